@@ -1,0 +1,369 @@
+"""Machinery shared by the MuJoCo worlds built on robosuite (LIBERO-Pro, robosuite).
+
+Subclasses say how to build an environment for a task, how to put it in an init
+state and what the instruction is; everything a :class:`World` promises (rendering,
+calibration, proprioception, path following, gripper, snapshots) lives here.
+"""
+
+from __future__ import annotations
+
+from abc import abstractmethod
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
+
+from waa.world.base import World, joint_path_array
+from waa.world.camera import Camera
+from waa.world.errors import SimulatorError, WorldError
+from waa.world.pointcloud import PointCloud, fuse_frames, ring_cameras
+from waa.world.privileged import SimOracle
+from waa.world.registry import TaskSpec, get_task
+from waa.world.render import MujocoRenderer
+from waa.world.types import CameraFrame, GripperResult, Observation, PathResult, RobotState
+
+ARM_DOF = 7
+# MuJoCo cameras look along -z with y up; OpenCV cameras along +z with y down.
+_MJ_TO_CV = np.diag([1.0, -1.0, -1.0])
+
+
+@dataclass
+class SimWorldConfig:
+    """Settings of a simulated world."""
+
+    control_freq: int = 20  # controller rate (Hz) of robosuite's joint-position controller
+    kp: float = 150.0  # joint stiffness; robosuite's default 50 lags a plan by ~0.1 rad
+    max_joint_step: float = 0.05  # rad per control step the controller may be asked for
+    settle_steps: int = 60  # max extra steps spent converging at the end of a path
+    settle_tol: float = 2e-3  # rad: "reached" when every joint is this close
+    gripper_steps: int = 40  # max steps waited for the fingers to settle
+    init_settle_steps: int = 10  # steps run after loading an init state (objects settle)
+    show_collision_geoms: bool = False
+
+    def __post_init__(self) -> None:
+        if self.control_freq <= 0 or self.kp <= 0 or self.max_joint_step <= 0:
+            raise ValueError("control_freq, kp and max_joint_step must be positive")
+
+
+def _root_label(model: mujoco.MjModel, body_id: int) -> str:
+    """Name of the top-level body that owns ``body_id`` (robot parts -> ``robot``)."""
+    root = int(model.body_rootid[body_id])
+    name = model.body(root).name or f"body{root}"
+    if name.startswith(("robot0_", "gripper0_", "mount0_")):
+        return "robot"
+    return name.removesuffix("_main")
+
+
+class SimWorld(World):
+    """A robosuite-based MuJoCo world; see the module docstring."""
+
+    #: Registry families this world runs.
+    families: tuple[str, ...] = ()
+    default_cameras = ("agentview", "robot0_eye_in_hand")
+
+    def __init__(self, config: SimWorldConfig | None = None) -> None:
+        self.config = config or SimWorldConfig()
+        self._env: Any = None
+        self._spec: TaskSpec | None = None
+        self._renderer: MujocoRenderer | None = None
+        self._q_hold = np.zeros(ARM_DOF)
+        self._gripper_closed = False
+        self._init_index = -1
+        #: Purposes for which privileged simulator information was read.
+        self.privileged_uses: set[str] = set()
+
+    # ------------------------------------------------------------------ subclass hooks
+    @abstractmethod
+    def _build_env(self, spec: TaskSpec) -> Any:
+        """Build the robosuite environment for ``spec`` (camera observations off)."""
+
+    @abstractmethod
+    def _load_init_state(self, spec: TaskSpec, init_index: int) -> None:
+        """Put the built environment into init state ``init_index``."""
+
+    @abstractmethod
+    def _check_success(self) -> bool:
+        """The benchmark's own success predicate."""
+
+    def _controller_config(self) -> dict[str, Any]:
+        import robosuite
+
+        cfg = robosuite.load_controller_config(default_controller="JOINT_POSITION")
+        cfg["kp"] = self.config.kp
+        cfg["output_max"] = self.config.max_joint_step
+        cfg["output_min"] = -self.config.max_joint_step
+        return cfg
+
+    # ------------------------------------------------------------------ lifecycle
+    def reset(self, task: str, init_index: int = 0) -> Observation:
+        spec = get_task(task)
+        if spec.family not in self.families:
+            raise WorldError(f"{task} belongs to the {spec.family!r} world, not {type(self).__name__}")
+        spec.check_init_index(init_index)
+        try:
+            if self._spec is None or self._spec.name != spec.name:
+                self.close()
+                self._env = self._build_env(spec)
+                self._spec = spec
+                self._index_model()
+            self._load_init_state(spec, init_index)
+            mujoco.mj_forward(self.model, self.data)
+        except WorldError:
+            raise
+        except Exception as exc:  # the simulator's own errors carry little context
+            self.close()
+            raise SimulatorError(f"could not reset {task} (init {init_index}): {exc!r}") from exc
+        self._init_index = init_index
+        self._q_hold = self._arm_q().copy()
+        self._gripper_closed = False
+        for _ in range(self.config.init_settle_steps):
+            self._step()
+        return self.observe([])
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        if self._env is not None:
+            try:
+                self._env.close()
+            except Exception:  # closing a half-built env must not mask the real error
+                pass
+        self._env = None
+        self._spec = None
+
+    @property
+    def task(self) -> TaskSpec:
+        if self._spec is None:
+            raise WorldError("no task loaded: call reset(task, init_index) first")
+        return self._spec
+
+    @property
+    def init_index(self) -> int:
+        return self._init_index
+
+    @property
+    def instruction(self) -> str:
+        return self.task.instruction
+
+    @property
+    def env(self) -> Any:
+        """The underlying robosuite environment (for world-room code only)."""
+        if self._env is None:
+            raise WorldError("no task loaded: call reset(task, init_index) first")
+        return self._env
+
+    @property
+    def sim(self) -> Any:
+        return self.env.sim
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        return self.sim.model._model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        return self.sim.data._data
+
+    @property
+    def sim_time(self) -> float:
+        return float(self.data.time) if self._env is not None else 0.0
+
+    def _index_model(self) -> None:
+        m = self.model
+        names = [f"robot0_joint{i}" for i in range(1, ARM_DOF + 1)]
+        jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
+        if min(jids) < 0:
+            raise SimulatorError("the scene has no Panda arm joints robot0_joint1..7")
+        self.arm_joint_ids = np.array(jids)
+        self.arm_qpos_adr = m.jnt_qposadr[jids].copy()
+        self.arm_dof_adr = m.jnt_dofadr[jids].copy()
+        self.joint_limits = m.jnt_range[jids].copy()
+        fj = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"gripper0_finger_joint{i}") for i in (1, 2)]
+        self.finger_qpos_adr = m.jnt_qposadr[fj].copy()
+        self.pad_geom_ids = np.array(
+            [
+                mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"gripper0_finger{i}_pad_collision")
+                for i in (1, 2)
+            ]
+        )
+        self.grip_site_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "gripper0_grip_site")
+        self.base_body_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "robot0_base")
+        mujoco.mj_forward(m, self.data)
+        T = np.eye(4)
+        T[:3, :3] = self.data.xmat[self.base_body_id].reshape(3, 3)
+        T[:3, 3] = self.data.xpos[self.base_body_id]
+        self.T_world_base = T
+        self.T_base_world = np.linalg.inv(T)
+        self.geom_labels_by_body = [_root_label(m, b) for b in range(m.nbody)]
+        self.geom_labels = [self.geom_labels_by_body[int(m.geom_bodyid[g])] for g in range(m.ngeom)]
+        self.robot_geom = np.array([lbl == "robot" for lbl in self.geom_labels])
+
+    # ------------------------------------------------------------------ cameras
+    def camera_names(self) -> list[str]:
+        return [self.model.camera(i).name for i in range(self.model.ncam)]
+
+    def camera(self, name: str, width: int = 256, height: int = 256) -> Camera:
+        cid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+        if cid < 0:
+            raise WorldError(f"unknown camera {name!r}; cameras are: {', '.join(self.camera_names())}")
+        T_world_cam = np.eye(4)
+        T_world_cam[:3, :3] = self.data.cam_xmat[cid].reshape(3, 3) @ _MJ_TO_CV
+        T_world_cam[:3, 3] = self.data.cam_xpos[cid]
+        fovy = float(self.model.cam_fovy[cid])
+        return Camera.from_fovy(name, width, height, fovy, self.T_base_world @ T_world_cam)
+
+    def render(self, camera: Camera) -> CameraFrame:
+        view = self._get_renderer().render(self.data, camera, rgb=True, depth=True)
+        return CameraFrame(camera, view.rgb, view.depth)
+
+    def _get_renderer(self) -> MujocoRenderer:
+        if self._renderer is None:
+            self._renderer = MujocoRenderer(self.model, self.T_world_base, self.config.show_collision_geoms)
+        return self._renderer
+
+    def workspace_center(self) -> NDArray[np.float64]:
+        """A point on the table top in front of the robot (base frame)."""
+        return self.to_base(self._table_center_world())
+
+    @abstractmethod
+    def _table_center_world(self) -> NDArray[np.float64]:
+        """World-frame centre of the table top."""
+
+    def to_base(self, p_world: ArrayLike) -> NDArray[np.float64]:
+        p = np.asarray(p_world, dtype=np.float64)
+        return p @ self.T_base_world[:3, :3].T + self.T_base_world[:3, 3]
+
+    def fusion_cameras(self, size: int = 256) -> list[Camera]:
+        """Cameras fused into the scene point cloud: the scene's agentview plus a
+        ring of virtual viewpoints around the workspace."""
+        return [self.camera("agentview", size, size), *ring_cameras(self.workspace_center(), size)]
+
+    def scene_point_cloud(
+        self, cameras: list[Camera] | None = None, size: int = 256, voxel: float | None = 0.004
+    ) -> PointCloud:
+        """Coloured base-frame cloud fused from ``cameras`` (default: :meth:`fusion_cameras`)."""
+        frames = [self.render(c) for c in (cameras or self.fusion_cameras(size))]
+        return fuse_frames(frames, voxel=voxel)[0]
+
+    def privileged(self, purpose: str) -> SimOracle:
+        """Ground-truth access (object names, poses, segmentation); the access is
+        recorded in :attr:`privileged_uses` for the episode trace."""
+        self.privileged_uses.add(purpose)
+        return SimOracle(self)
+
+    # ------------------------------------------------------------------ robot
+    def _arm_q(self) -> NDArray[np.float64]:
+        return self.data.qpos[self.arm_qpos_adr]
+
+    def gripper_opening(self) -> float:
+        q = self.data.qpos[self.finger_qpos_adr]
+        return float(q[0] - q[1])
+
+    def tcp_pose_world(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Finger-pad midpoint and tool rotation (world frame)."""
+        pos = self.data.geom_xpos[self.pad_geom_ids].mean(axis=0)
+        R = self.data.site_xmat[self.grip_site_id].reshape(3, 3)
+        return pos.copy(), R.copy()
+
+    def robot_state(self) -> RobotState:
+        pos, R = self.tcp_pose_world()
+        Rb = self.T_base_world[:3, :3] @ R
+        return RobotState(
+            joint_positions=self._arm_q().copy(),
+            gripper_opening=self.gripper_opening(),
+            tcp_position=self.to_base(pos),
+            tcp_quat_xyzw=Rotation.from_matrix(Rb).as_quat(),
+        )
+
+    # ------------------------------------------------------------------ control
+    def _step(self, q_target: NDArray[np.float64] | None = None) -> None:
+        q_target = self._q_hold if q_target is None else q_target
+        delta = np.clip((q_target - self._arm_q()) / self.config.max_joint_step, -1.0, 1.0)
+        action = np.concatenate([delta, [1.0 if self._gripper_closed else -1.0]])
+        try:
+            self.env.step(action)
+        except Exception as exc:
+            raise SimulatorError(f"simulator step failed: {exc!r}") from exc
+        if not np.all(np.isfinite(self.data.qpos)):
+            raise SimulatorError("simulation became unstable (non-finite state)")
+
+    def _robot_contacts(self) -> set[str]:
+        d = self.data
+        out: set[str] = set()
+        for i in range(d.ncon):
+            g1, g2 = int(d.contact[i].geom1), int(d.contact[i].geom2)
+            r1, r2 = self.robot_geom[g1], self.robot_geom[g2]
+            if r1 != r2:
+                out.add(self.geom_labels[g2 if r1 else g1])
+        return out
+
+    def follow_joint_path(self, path: ArrayLike, settle: bool = True) -> PathResult:
+        """Feed the path one waypoint per control step, then converge on its end."""
+        waypoints = joint_path_array(path, ARM_DOF)
+        lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
+        if np.any(waypoints < lo - 1e-6) or np.any(waypoints > hi + 1e-6):
+            raise WorldError("joint path leaves the arm's joint limits; nothing was executed")
+        contacts: set[str] = set()
+        steps = 0
+        for q in waypoints:
+            self._step(q)
+            steps += 1
+            contacts |= self._robot_contacts()
+        goal = waypoints[-1]
+        self._q_hold = goal.copy()
+        if settle:
+            for _ in range(self.config.settle_steps):
+                err = np.max(np.abs(self._arm_q() - goal))
+                if err < self.config.settle_tol and np.max(np.abs(self.data.qvel[self.arm_dof_adr])) < 0.02:
+                    break
+                self._step(goal)
+                steps += 1
+                contacts |= self._robot_contacts()
+        err = float(np.max(np.abs(self._arm_q() - goal)))
+        reached = err < max(self.config.settle_tol * 2.5, 5e-3)
+        reason = "" if reached else f"stopped {err:.3f} rad from the goal (blocked or too slow)"
+        return PathResult(reached, steps, err, sorted(contacts), reason)
+
+    def set_gripper(self, closed: bool) -> GripperResult:
+        self._gripper_closed = bool(closed)
+        prev = self.gripper_opening()
+        still = 0
+        for step in range(1, self.config.gripper_steps + 1):
+            self._step()
+            now = self.gripper_opening()
+            still = still + 1 if abs(now - prev) < 2e-4 else 0
+            prev = now
+            if still >= 3 and step >= 5:
+                return GripperResult(now, True, step)
+        return GripperResult(self.gripper_opening(), False, self.config.gripper_steps)
+
+    @property
+    def gripper_closed(self) -> bool:
+        """The last gripper command (True = close)."""
+        return self._gripper_closed
+
+    def success(self) -> bool:
+        return bool(self._check_success())
+
+    # ------------------------------------------------------------------ snapshots
+    def get_state(self) -> dict[str, Any]:
+        return {
+            "task": self.task.name,
+            "init_index": self._init_index,
+            "mujoco": self.sim.get_state().flatten().tolist(),
+            "q_hold": self._q_hold.tolist(),
+            "gripper_closed": self._gripper_closed,
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        if state.get("task") != self.task.name:
+            raise WorldError(f"snapshot is of task {state.get('task')!r}, the world runs {self.task.name!r}")
+        self.sim.set_state_from_flattened(np.asarray(state["mujoco"], dtype=np.float64))
+        self.sim.forward()
+        self._q_hold = np.asarray(state["q_hold"], dtype=np.float64)
+        self._gripper_closed = bool(state["gripper_closed"])
+        self._init_index = int(state.get("init_index", self._init_index))
