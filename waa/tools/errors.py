@@ -1,0 +1,36 @@
+"""Exceptions of the tools room."""
+
+
+class ToolError(Exception):
+    """Base class for errors raised by :mod:`waa.tools`."""
+
+
+class ToolDefinitionError(ToolError):
+    """A tool definition or registry is malformed (a programming error, raised loudly)."""
+
+
+class ToolArgumentError(ToolError):
+    """A call's arguments do not match the tool's definition.
+
+    Attributes:
+        tool: The tool that was called.
+        problems: One actionable sentence per problem (argument, given value, what is allowed).
+        signature: The tool's signature, appended to the message so the pilot can retry.
+    """
+
+    def __init__(self, tool: str, problems: list[str], signature: str = "") -> None:
+        self.tool = tool
+        self.problems = list(problems)
+        self.signature = signature
+        text = f"{tool}: " + "; ".join(self.problems) + "."
+        if signature:
+            text += f" Expected {signature}."
+        super().__init__(text)
+
+
+class ToolCallParseError(ToolError):
+    """A model's tool call is not a JSON object of arguments (it is never executed as code)."""
+
+
+class ToolRefusal(ToolError):
+    """Raised by a handler to refuse a call cleanly; the message goes to the pilot as feedback."""

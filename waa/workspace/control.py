@@ -1,0 +1,216 @@
+"""The control context sent to the pilot every turn: memory, pending action, feedback, budgets.
+
+CONTROL MEMORY lists what was *commanded* and the immediate feedback — not verified physical
+effects (the Canvas is the evidence for those). The budgets follow the paper's protocol:
+50 main-agent turns, 50 physical operations and one hour per episode, at most 6 turns per
+Imagination call. The rendering is deliberately terse because it is sent on every turn.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from waa.workspace.references import KIND_INFO, References
+
+
+@dataclass(frozen=True)
+class ControlConfig:
+    """Budgets and rendering limits of the control context.
+
+    Attributes:
+        max_turns: Main-agent turns per episode.
+        max_physical_ops: Physical operations (calls that moved the robot or gripper) per episode.
+        max_wall_s: Wall time per episode, seconds.
+        max_imagination_turns: Turns one Imagination Agent call may use.
+        memory_shown: Most recent memory entries rendered in the prompt (older ones are counted).
+        feedback_chars: Longest feedback text rendered per entry (the latest feedback gets 3x).
+        refs_shown: Most ids listed per reference kind.
+    """
+
+    max_turns: int = 50
+    max_physical_ops: int = 50
+    max_wall_s: float = 3600.0
+    max_imagination_turns: int = 6
+    memory_shown: int = 10
+    feedback_chars: int = 100
+    refs_shown: int = 6
+
+    def __post_init__(self) -> None:
+        for name in ("max_turns", "max_physical_ops", "max_imagination_turns", "memory_shown", "refs_shown"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if not self.max_wall_s > 0:
+            raise ValueError(f"max_wall_s must be positive, got {self.max_wall_s}")
+        if self.feedback_chars < 20:
+            raise ValueError(f"feedback_chars must be >= 20, got {self.feedback_chars}")
+
+
+@dataclass(frozen=True)
+class MemoryEntry:
+    """One commanded call and its immediate feedback."""
+
+    turn: int
+    tool: str
+    arguments: dict[str, Any]
+    ok: bool
+    message: str
+    moved_robot: bool
+
+    def to_record(self) -> dict[str, Any]:
+        return {
+            "turn": self.turn,
+            "tool": self.tool,
+            "arguments": self.arguments,
+            "ok": self.ok,
+            "message": self.message,
+            "moved_robot": self.moved_robot,
+        }
+
+
+def _short(text: str, n: int) -> str:
+    text = " ".join(text.split())
+    return text if len(text) <= n else text[: n - 1] + "…"
+
+
+def _call_text(tool: str, arguments: Mapping[str, Any]) -> str:
+    parts = []
+    for k, v in arguments.items():
+        if isinstance(v, list | tuple) and all(isinstance(x, float | int) for x in v):
+            v = "[" + ",".join(f"{x:.3g}" for x in v) + "]"
+        elif isinstance(v, float):
+            v = f"{v:.3g}"
+        else:
+            v = json.dumps(v, ensure_ascii=False)
+        parts.append(f"{k}={v}")
+    return f"{tool}({', '.join(parts)})"
+
+
+class ControlContext:
+    """Control memory, budgets and references of one episode.
+
+    Args:
+        config: Budgets and rendering limits.
+        references: The episode's reference registry (a new one if omitted); its epoch is
+            advanced after every call that moved the robot.
+        clock: Monotonic clock in seconds (injectable for tests).
+    """
+
+    def __init__(
+        self,
+        config: ControlConfig | None = None,
+        references: References | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.config = config or ControlConfig()
+        self.references = references if references is not None else References()
+        self._clock = clock
+        self._t0 = clock()
+        self.memory: list[MemoryEntry] = []
+        self.physical_ops = 0
+        self.skill_guidance: str | None = None
+
+    @property
+    def turns(self) -> int:
+        """Main-agent turns recorded so far."""
+        return len(self.memory)
+
+    @property
+    def elapsed_s(self) -> float:
+        return self._clock() - self._t0
+
+    def record(
+        self, tool: str, arguments: Mapping[str, Any], ok: bool, message: str, moved_robot: bool
+    ) -> MemoryEntry:
+        """Append one turn's call and feedback; a call that moved the robot starts a new epoch."""
+        entry = MemoryEntry(self.turns + 1, tool, dict(arguments), bool(ok), message, bool(moved_robot))
+        self.memory.append(entry)
+        if entry.moved_robot:
+            self.physical_ops += 1
+            self.references.advance()
+        return entry
+
+    def record_feedback(self, tool: str, arguments: Mapping[str, Any], feedback: Any) -> MemoryEntry:
+        """:meth:`record` from any object with ``ok``, ``message`` and ``moved_robot`` (a tools Feedback)."""
+        return self.record(tool, arguments, feedback.ok, feedback.message, feedback.moved_robot)
+
+    def set_skill_guidance(self, text: str | None) -> None:
+        """Skill text or guidance shown until replaced (``None`` clears it)."""
+        self.skill_guidance = text
+
+    def budget_exhausted(self) -> str | None:
+        """Why the episode must stop now, or ``None`` while every budget has room."""
+        c = self.config
+        if self.turns >= c.max_turns:
+            return f"turn budget used ({self.turns}/{c.max_turns} main-agent turns)"
+        if self.physical_ops >= c.max_physical_ops:
+            return f"physical-operation budget used ({self.physical_ops}/{c.max_physical_ops})"
+        if self.elapsed_s >= c.max_wall_s:
+            return f"time budget used ({self.elapsed_s:.0f} s of {c.max_wall_s:.0f} s)"
+        return None
+
+    def render(self) -> str:
+        """Compact text for the prompt: budgets, memory, pending action, latest feedback, references."""
+        c = self.config
+        mins, secs = divmod(int(self.elapsed_s), 60)
+        lines = [
+            f"BUDGET: turn {self.turns + 1}/{c.max_turns}, "
+            f"physical ops {self.physical_ops}/{c.max_physical_ops}, "
+            f"time {mins}:{secs:02d}/{int(c.max_wall_s // 60)}:00",
+            "CONTROL MEMORY (commanded, not verified):",
+        ]
+        shown = self.memory[-c.memory_shown :]
+        if len(self.memory) > len(shown):
+            lines.append(f"  ({len(self.memory) - len(shown)} earlier turns omitted)")
+        for e in shown:
+            tag = ("ok" if e.ok else "failed") + (", moved" if e.moved_robot else "")
+            text = _short(e.message, c.feedback_chars)
+            lines.append(f"  t{e.turn} {_call_text(e.tool, e.arguments)} -> {tag}: {text}")
+        if not self.memory:
+            lines.append("  (none yet)")
+        pending = self.references.pending_action()
+        if pending is None:
+            lines.append("PENDING ACTION: none")
+        else:
+            lines.append(f"PENDING ACTION: {pending.id} {pending.label} (not executed)".rstrip())
+        if self.memory:
+            lines.append(f"LATEST FEEDBACK: {_short(self.memory[-1].message, 3 * c.feedback_chars)}")
+        lines.append("VALID REFERENCES: " + self._refs_text())
+        if self.skill_guidance:
+            lines.append(f"SKILL GUIDANCE: {self.skill_guidance}")
+        return "\n".join(lines)
+
+    def _refs_text(self) -> str:
+        parts = []
+        for kind in KIND_INFO:
+            refs = self.references.valid(kind)
+            if not refs:
+                continue
+            shown = refs[-self.config.refs_shown :]
+            items = [f"{r.id}" + (f" ({_short(r.label, 40)})" if r.label else "") for r in shown]
+            more = f" +{len(refs) - len(shown)} older" if len(refs) > len(shown) else ""
+            parts.append(", ".join(items) + more)
+        return "; ".join(parts) if parts else "none"
+
+    def snapshot(self) -> dict[str, Any]:
+        """JSON-able state for the trace (memory entries as shown, counters, references)."""
+        pending = self.references.pending_action()
+        return {
+            "turn": self.turns + 1,
+            "physical_ops": self.physical_ops,
+            "elapsed_s": round(self.elapsed_s, 3),
+            "budgets": {
+                "max_turns": self.config.max_turns,
+                "max_physical_ops": self.config.max_physical_ops,
+                "max_wall_s": self.config.max_wall_s,
+                "max_imagination_turns": self.config.max_imagination_turns,
+            },
+            "memory": [e.to_record() for e in self.memory[-self.config.memory_shown :]],
+            "pending_action": pending.summary() if pending else None,
+            "latest_feedback": self.memory[-1].message if self.memory else None,
+            "references": self.references.snapshot(),
+            "skill_guidance": self.skill_guidance,
+        }
