@@ -1,0 +1,13 @@
+"""Exceptions of the traces room."""
+
+
+class TraceError(Exception):
+    """Base class for errors raised by :mod:`waa.traces`."""
+
+
+class TraceFormatError(TraceError):
+    """A trace folder or file is missing or unreadable (the message names the file and the cause)."""
+
+
+class TraceWriteError(TraceError):
+    """The writer was used wrongly (folder already holds an episode, episode already finished)."""

@@ -1,0 +1,113 @@
+"""The record types of a trace: the episode header and one record per turn.
+
+Folder layout (all paths inside records are relative to the folder, so it can be moved)::
+
+    episode.json          EpisodeInfo + outcome, timings, usage (rewritten atomically)
+    turns.jsonl           one TurnRecord per line, appended and fsynced every turn
+    canvas/turn_0001.png  the Canvas the pilot saw on that turn
+    states/turn_0001.npz  World.get_state() at the start of that turn
+    report.html           written by waa.traces.report
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
+
+#: Version of the trace format; bump when a reader would misread older folders.
+TRACE_FORMAT = 1
+
+EPISODE_FILE = "episode.json"
+TURNS_FILE = "turns.jsonl"
+CANVAS_DIR = "canvas"
+STATES_DIR = "states"
+
+
+@dataclass
+class BackendUse:
+    """One backend that produced observations or decisions (grounding, point cloud, pilot model).
+
+    Attributes:
+        role: What it was used for, e.g. ``grounding``, ``point_cloud``, ``pilot``.
+        name: Backend name, e.g. ``sim``.
+        privileged: Whether it reads simulator-only information (true names, segmentation, poses).
+        detail: Free-form settings worth keeping (model name, endpoint without secrets).
+    """
+
+    role: str
+    name: str
+    privileged: bool = False
+    detail: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class EpisodeInfo:
+    """What an episode was: set when it starts; outcome fields are filled when it ends.
+
+    Attributes:
+        task: Registry task name.
+        init_index: Init-state index.
+        instruction: The natural-language goal the pilot was given.
+        pilot: Pilot description, e.g. ``{"name": "scripted"}`` or ``{"name": "openai", "model": ...}``.
+        backends: Every backend used (see :class:`BackendUse`).
+        config: The harness configuration (JSON-able).
+        system_prompt: System prompt of the main agent (constant over the episode), if any.
+        tools: The ``tools`` list offered to the pilot (OpenAI format), for SFT export.
+    """
+
+    task: str
+    init_index: int
+    instruction: str
+    pilot: dict[str, Any]
+    backends: list[BackendUse] = field(default_factory=list)
+    config: dict[str, Any] = field(default_factory=dict)
+    system_prompt: str | None = None
+    tools: list[dict[str, Any]] = field(default_factory=list)
+
+
+@dataclass
+class TurnRecord:
+    """Exactly what the pilot saw and did on one turn, plus the state to branch from.
+
+    Attributes:
+        turn: 1-based turn number.
+        started_at: Unix time at the start of the turn.
+        prompt: The text the pilot received this turn (task, context, DRAG COORDINATES, ...).
+        canvas: Relative path of the Canvas PNG, or ``None``.
+        context: Control-context snapshot (``ControlContext.snapshot()``).
+        skill_guidance: Skill text or guidance shown this turn, if any.
+        pilot_output: Text the pilot wrote beside its call (e.g. OBSERVED / INTENT lines).
+        call: The tool call record (``ToolCall.to_record()``: name, arguments, raw_arguments, class, error).
+        feedback: The feedback record (``Feedback.to_record()``: ok, message, data, moved_robot).
+        timing: Seconds per phase, e.g. ``observe_s``, ``canvas_s``, ``pilot_s``, ``tool_s``, ``total_s``.
+        usage: Model usage of this turn (token counts, calls).
+        state: Relative path of the simulator snapshot ``.npz``, or ``None``.
+        extra: Anything else worth keeping (JSON-able).
+    """
+
+    turn: int
+    started_at: float
+    prompt: str
+    call: dict[str, Any]
+    feedback: dict[str, Any]
+    canvas: str | None = None
+    context: dict[str, Any] = field(default_factory=dict)
+    skill_guidance: str | None = None
+    pilot_output: str | None = None
+    timing: dict[str, float] = field(default_factory=dict)
+    usage: dict[str, Any] = field(default_factory=dict)
+    state: str | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> TurnRecord:
+        """Build from a decoded line; unknown keys (newer writers) go to ``extra``."""
+        known = {f.name for f in fields(cls)}
+        kwargs = {k: v for k, v in d.items() if k in known}
+        unknown = {k: v for k, v in d.items() if k not in known}
+        if unknown:
+            kwargs["extra"] = {**kwargs.get("extra", {}), **unknown}
+        return cls(**kwargs)

@@ -1,0 +1,282 @@
+"""Writing an episode folder: append-only turns, each fsynced before the next turn starts.
+
+Order of writes per turn: Canvas PNG, state ``.npz``, then the ``turns.jsonl`` line that refers
+to them — so a line on disk always points at complete files, and a process killed at any
+moment leaves every finished turn readable (at worst a partial last line, which the reader
+skips). ``episode.json`` is replaced atomically (write, fsync, rename).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from PIL import Image
+
+from waa.traces.errors import TraceWriteError
+from waa.traces.jsonable import to_jsonable
+from waa.traces.records import (
+    CANVAS_DIR,
+    EPISODE_FILE,
+    STATES_DIR,
+    TRACE_FORMAT,
+    TURNS_FILE,
+    BackendUse,
+    EpisodeInfo,
+    TurnRecord,
+)
+from waa.traces.states import save_state
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:  # not supported on every platform; the data files are synced anyway
+        return
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write_json_atomic(path: Path, obj: Any) -> None:
+    """Replace ``path`` with ``obj`` as JSON so that a reader sees the old or the new file, never half."""
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        json.dump(to_jsonable(obj), f, indent=2, ensure_ascii=False, allow_nan=False)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+    _fsync_dir(path.parent)
+
+
+def _png_bytes(image: Any) -> bytes:
+    if isinstance(image, bytes | bytearray):
+        if not bytes(image[:8]) == b"\x89PNG\r\n\x1a\n":
+            raise ValueError("canvas bytes are not a PNG image")
+        return bytes(image)
+    if isinstance(image, np.ndarray):
+        if image.dtype != np.uint8 or image.ndim not in (2, 3):
+            raise ValueError(f"canvas array must be uint8 HxW or HxWxC, got {image.dtype} {image.shape}")
+        image = Image.fromarray(image)
+    if not isinstance(image, Image.Image):
+        raise ValueError(
+            f"canvas must be a PIL image, a uint8 array or PNG bytes, got {type(image).__name__}"
+        )
+    buf = io.BytesIO()
+    image.save(buf, format="PNG", compress_level=3)  # level 3: ~3x faster than the default, ~10% larger
+    return buf.getvalue()
+
+
+class EpisodeWriter:
+    """Writes one episode folder.
+
+    Args:
+        folder: Episode folder (created; must not already hold an episode unless ``overwrite``).
+        info: The episode header.
+        overwrite: Replace an existing episode in ``folder``.
+        clock: Wall clock (Unix seconds).
+    """
+
+    def __init__(
+        self,
+        folder: str | Path,
+        info: EpisodeInfo,
+        overwrite: bool = False,
+        clock: Callable[[], float] = time.time,
+    ) -> None:
+        self.folder = Path(folder)
+        if (self.folder / EPISODE_FILE).exists() or (self.folder / TURNS_FILE).exists():
+            if not overwrite:
+                raise TraceWriteError(
+                    f"{self.folder} already holds an episode; pass overwrite=True or a new folder"
+                )
+            for name in (EPISODE_FILE, TURNS_FILE):
+                (self.folder / name).unlink(missing_ok=True)
+        (self.folder / CANVAS_DIR).mkdir(parents=True, exist_ok=True)
+        (self.folder / STATES_DIR).mkdir(parents=True, exist_ok=True)
+        self.info = info
+        self._clock = clock
+        self._started = clock()
+        self._turns = 0
+        self._usage: dict[str, float] = {}
+        self._phase_s: dict[str, float] = {}
+        self._status = "running"
+        self._outcome: dict[str, Any] = {"success": None, "agent_success": None, "terminated_by": None}
+        self._failure_reason: str | None = None
+        self._finished_at: float | None = None
+        self._turns_file = open(self.folder / TURNS_FILE, "ab")
+        self._write_episode()
+
+    @property
+    def turns(self) -> int:
+        """Turns written so far."""
+        return self._turns
+
+    def header(self) -> dict[str, Any]:
+        """The current content of ``episode.json``."""
+        backends = [to_jsonable(b) for b in self.info.backends]
+        wall = (self._finished_at or self._clock()) - self._started
+        return {
+            "format": TRACE_FORMAT,
+            "status": self._status,
+            "task": self.info.task,
+            "init_index": self.info.init_index,
+            "instruction": self.info.instruction,
+            "pilot": self.info.pilot,
+            "backends": backends,
+            "privileged": any(b["privileged"] for b in backends),
+            "config": self.info.config,
+            "system_prompt": self.info.system_prompt,
+            "tools": self.info.tools,
+            "outcome": self._outcome,
+            "failure_reason": self._failure_reason,
+            "n_turns": self._turns,
+            "timings": {
+                "started_at": self._started,
+                "finished_at": self._finished_at,
+                "wall_s": round(wall, 3),
+                "phase_totals_s": {k: round(v, 4) for k, v in self._phase_s.items()},
+            },
+            "usage": self._usage,
+        }
+
+    def _write_episode(self) -> None:
+        write_json_atomic(self.folder / EPISODE_FILE, self.header())
+
+    def note_backend(self, role: str, name: str, privileged: bool = False, **detail: Any) -> None:
+        """Record a backend the first time it is used (e.g. grounding ``sim``, privileged)."""
+        for b in self.info.backends:
+            if b.role == role and b.name == name:
+                return
+        self.info.backends.append(BackendUse(role, name, privileged, dict(detail)))
+        self._write_episode()
+
+    def record_turn(
+        self,
+        *,
+        prompt: str,
+        call: Any,
+        feedback: Any,
+        canvas: Any = None,
+        state: dict[str, Any] | None = None,
+        context: dict[str, Any] | None = None,
+        skill_guidance: str | None = None,
+        pilot_output: str | None = None,
+        timing: dict[str, float] | None = None,
+        usage: dict[str, Any] | None = None,
+        started_at: float | None = None,
+        extra: dict[str, Any] | None = None,
+    ) -> TurnRecord:
+        """Append one turn and make it durable before returning.
+
+        Args:
+            prompt: Text the pilot received this turn.
+            call: The call (``ToolCall`` or its record dict).
+            feedback: The answer (``Feedback`` or its record dict).
+            canvas: The Canvas image: PIL image, uint8 array or PNG bytes.
+            state: ``World.get_state()`` taken when the pilot saw the Canvas.
+            context: ``ControlContext.snapshot()``.
+            skill_guidance, pilot_output, timing, usage, extra: See :class:`TurnRecord`.
+            started_at: Unix time the turn began (default: now).
+        """
+        if self._status != "running":
+            raise TraceWriteError(f"episode in {self.folder} is {self._status}; no more turns can be added")
+        n = self._turns + 1
+        canvas_rel = state_rel = None
+        if canvas is not None:
+            canvas_rel = f"{CANVAS_DIR}/turn_{n:04d}.png"
+            data = _png_bytes(canvas)
+            with open(self.folder / canvas_rel, "wb") as f:
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+        if state is not None:
+            state_rel = f"{STATES_DIR}/turn_{n:04d}.npz"
+            save_state(state, self.folder / state_rel)
+        record = TurnRecord(
+            turn=n,
+            started_at=self._clock() if started_at is None else started_at,
+            prompt=prompt,
+            call=to_jsonable(call),
+            feedback=to_jsonable(feedback),
+            canvas=canvas_rel,
+            context=to_jsonable(context or {}),
+            skill_guidance=skill_guidance,
+            pilot_output=pilot_output,
+            timing={k: float(v) for k, v in (timing or {}).items()},
+            usage=to_jsonable(usage or {}),
+            state=state_rel,
+            extra=to_jsonable(extra or {}),
+        )
+        line = json.dumps(record.to_dict(), ensure_ascii=False, allow_nan=False) + "\n"
+        self._turns_file.write(line.encode("utf-8"))
+        self._turns_file.flush()
+        os.fsync(self._turns_file.fileno())
+        self._turns = n
+        for k, v in record.timing.items():
+            self._phase_s[k] = self._phase_s.get(k, 0.0) + v
+        for k, v in record.usage.items():
+            if isinstance(v, int | float) and not isinstance(v, bool):
+                self._usage[k] = self._usage.get(k, 0) + v
+        return record
+
+    def finish(
+        self,
+        success: bool | None,
+        failure_reason: str | None = None,
+        agent_success: bool | None = None,
+        terminated_by: str | None = None,
+        status: str = "finished",
+        **outcome: Any,
+    ) -> dict[str, Any]:
+        """Write the outcome and close the episode; returns the final ``episode.json`` content.
+
+        Args:
+            success: The benchmark's own check (``World.success()``), ``None`` if it could not run.
+            failure_reason: Why the episode failed or stopped (budget, crash, wrong placement).
+            agent_success: The pilot's own claim via ``finish_task``, if it made one.
+            terminated_by: What ended it: ``finish_task``, ``budget``, ``success``, ``error``...
+            status: ``finished`` or ``crashed``.
+            outcome: Further outcome fields (JSON-able).
+        """
+        if self._status != "running":
+            raise TraceWriteError(f"episode in {self.folder} is already {self._status}")
+        self._status = status
+        self._outcome = {
+            "success": success,
+            "agent_success": agent_success,
+            "terminated_by": terminated_by,
+            **to_jsonable(outcome),
+        }
+        self._failure_reason = failure_reason
+        self._finished_at = self._clock()
+        self._turns_file.close()
+        self._write_episode()
+        return self.header()
+
+    def close(self) -> None:
+        """Close the turns file (an unfinished episode stays ``running`` on disk)."""
+        if not self._turns_file.closed:
+            self._turns_file.close()
+
+    def __enter__(self) -> EpisodeWriter:
+        return self
+
+    def __exit__(self, exc_type: Any, exc: BaseException | None, tb: Any) -> None:
+        if self._status == "running":
+            if exc is not None:
+                self.finish(
+                    None,
+                    failure_reason=f"{type(exc).__name__}: {exc}",
+                    terminated_by="error",
+                    status="crashed",
+                )
+            else:
+                self.close()
