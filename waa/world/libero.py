@@ -122,5 +122,8 @@ class LiberoWorld(SimWorld):
     def _check_success(self) -> bool:
         return bool(self.env._check_success())
 
+    def _goal_predicates(self) -> list[list[str]]:
+        return [list(map(str, g)) for g in self.env.parsed_problem["goal_state"]]
+
     def _table_center_world(self) -> NDArray[np.float64]:
         return np.asarray(self.env.workspace_offset, dtype=np.float64)

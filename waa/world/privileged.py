@@ -84,6 +84,34 @@ class SimOracle:
         w.data.qpos[w.model.jnt_qposadr[j]] = value
         mujoco.mj_forward(w.model, w.data)
 
+    def site_position(self, name: str) -> NDArray[np.float64]:
+        """Base-frame position of a named MuJoCo site (e.g. a LIBERO goal region)."""
+        w = self.world
+        sid = mujoco.mj_name2id(w.model, mujoco.mjtObj.mjOBJ_SITE, name)
+        if sid < 0:
+            raise WorldError(f"unknown site {name!r}")
+        return w.to_base(w.data.site_xpos[sid])
+
+    def object_aabb(self, name: str) -> NDArray[np.float64]:
+        """Axis-aligned box ``[min_xyz, max_xyz]`` (base frame) around an object's geoms."""
+        w = self.world
+        m, d = w.model, w.data
+        geoms = [g for g in range(m.ngeom) if w.geom_labels[g] == name]
+        if not geoms:
+            raise WorldError(f"no object {name!r}; labels are: {', '.join(self.label_names)}")
+        signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+        corners = []
+        for g in geoms:
+            c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+            local = c + signs * h
+            corners.append(local @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g])
+        pts = w.to_base(np.concatenate(corners))
+        return np.stack([pts.min(axis=0), pts.max(axis=0)])
+
+    def goal_predicates(self) -> list[list[str]]:
+        """The task's goal as the benchmark defines it (LIBERO: the BDDL goal state)."""
+        return self.world._goal_predicates()
+
     def _joint(self, name: str) -> int:
         joints = self._free_joints()
         if name not in joints:

@@ -18,7 +18,8 @@ class Restack(Stack):
         super()._reset_internal()  # samples both cubes on the table
         if self.deterministic_reset:
             return
-        a_pos = np.array(self.sim.data.body_xpos[self.cubeA_body_id])
+        # body_xpos is stale until the next forward pass: read A's joint instead
+        a_pos = np.array(self.sim.data.get_joint_qpos(self.cubeA.joints[0])[:3])
         half_a = self.cubeA.size[2]
         half_b = self.cubeB.size[2]
         yaw = np.random.uniform(0.0, 2.0 * np.pi)

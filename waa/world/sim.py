@@ -88,6 +88,10 @@ class SimWorld(World):
     def _check_success(self) -> bool:
         """The benchmark's own success predicate."""
 
+    def _goal_predicates(self) -> list[list[str]]:
+        """Goal predicates of the task when the benchmark states them (privileged)."""
+        return []
+
     def _controller_config(self) -> dict[str, Any]:
         import robosuite
 

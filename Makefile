@@ -1,0 +1,36 @@
+# One entry point for people and CI. `make run` and `make test` set everything up first.
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+TASK ?= libero_pro/spatial_swap/0
+INIT ?= 0
+
+.PHONY: setup run test test-all lint bench clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml requirements.lock scripts/setup.sh
+	bash scripts/setup.sh
+	touch $(STAMP)
+
+## The main job: a snapshot of a LIBERO-Pro scene (cameras + point cloud) in runs/.
+run: setup
+	$(VENV)/bin/waa snapshot $(TASK) --init $(INIT) --out runs/snapshot
+
+## Default test suite (what CI runs).
+test: setup
+	$(PY) -m pytest -q
+
+## Every test, including the slow ones (every task's scene is built).
+test-all: setup
+	$(PY) -m pytest -q -m ""
+
+lint: setup
+	$(VENV)/bin/ruff check waa tests bench
+	$(VENV)/bin/ruff format --check waa tests bench
+
+bench: setup
+	$(PY) bench/world.py
+
+clean:
+	rm -rf $(VENV) .waa runs

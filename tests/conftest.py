@@ -1,0 +1,7 @@
+"""Shared test setup: the environment waa needs, set before anything imports mujoco."""
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import waa  # noqa: E402,F401  (configures MUJOCO_GL and LIBERO_CONFIG_PATH)

@@ -1,0 +1,84 @@
+"""The ``waa`` command. Each subcommand is a thin wrapper over a room's function."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+Command = Callable[[argparse.Namespace], int]
+_COMMANDS: dict[str, tuple[Callable[[argparse.ArgumentParser], None], Command]] = {}
+
+
+def command(name: str, add_args: Callable[[argparse.ArgumentParser], None]):
+    """Register a subcommand: ``add_args`` declares its flags, the function runs it."""
+
+    def deco(fn: Command) -> Command:
+        _COMMANDS[name] = (add_args, fn)
+        return fn
+
+    return deco
+
+
+def _tasks_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--suite", help="only this suite, e.g. libero_pro/spatial_swap, libero_pro, robosuite")
+
+
+@command("tasks", _tasks_args)
+def _tasks(args: argparse.Namespace) -> int:
+    """List every registered task with its instruction."""
+    from waa.world.registry import all_tasks
+
+    tasks = all_tasks(args.suite)
+    width = max(len(t.name) for t in tasks)
+    for t in tasks:
+        print(f"{t.name:<{width}}  {t.instruction}")
+    print(f"{len(tasks)} tasks", file=sys.stderr)
+    return 0
+
+
+def _snapshot_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("task", help="registry name, e.g. libero_pro/spatial_swap/3 (see `waa tasks`)")
+    p.add_argument("--init", type=int, default=0, help="init-state index (default 0)")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--size", type=int, default=256, help="image size in pixels (square)")
+    p.add_argument("--cameras", nargs="*", help="scene cameras to render (default: all standard ones)")
+
+
+@command("snapshot", _snapshot_args)
+def _snapshot(args: argparse.Namespace) -> int:
+    """Write a PNG per camera and the scene point cloud (PLY) of a task's init state."""
+    from waa.world.snapshot import write_snapshot
+
+    for p in write_snapshot(args.task, args.init, args.out, args.cameras, args.size):
+        print(p)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="waa", description="World Action Agent harness")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, (add_args, fn) in _COMMANDS.items():
+        p = sub.add_parser(name, help=(fn.__doc__ or "").strip().splitlines()[0], description=fn.__doc__)
+        add_args(p)
+        p.set_defaults(_run=fn)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    import waa  # noqa: F401  (sets the rendering / threading environment first)
+    from waa.world.errors import WorldError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return args._run(args)
+    except WorldError as exc:
+        print(f"waa {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"waa {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
