@@ -2,7 +2,16 @@
 
 import pytest
 
-from waa.tools import Feedback, ToolDefinitionError, ToolRefusal, dispatch, main_registry, run_tool
+from waa.tools import (
+    Feedback,
+    ToolDefinitionError,
+    ToolRefusal,
+    dispatch,
+    imagination_registry,
+    main_registry,
+    run_tool,
+    skill_registry,
+)
 from waa.workspace.references import References
 
 
@@ -131,3 +140,36 @@ def test_binding_unknown_tool_is_a_wiring_error():
     """Binding a name the registry lacks raises at wiring time."""
     with pytest.raises(ToolDefinitionError, match="has no tool 'shift_preview'"):
         main_registry().bind("shift_preview", lambda a: Feedback(True, ""))
+
+
+_ALL_REGS = (main_registry, imagination_registry, skill_registry)
+_WRONG = {"string": 5, "number": "five", "integer": "five", "boolean": "yes", "enum": 5}
+
+
+def _cases():
+    for make in _ALL_REGS:
+        for d in make():
+            for spec in d.specs:
+                yield make, d.name, spec
+
+
+@pytest.mark.parametrize(("make", "tool", "spec"), list(_cases()), ids=lambda x: getattr(x, "name", str(x)))
+def test_every_argument_of_every_tool_rejects_wrong_type(make, tool, spec):
+    """For every argument of every tool, a wrong type is refused with its name and reaches no handler."""
+    reg = make()
+    rec = Recorder(moved=True)
+    reg.bind(tool, rec)
+    refs = References()
+    example = dict(reg[tool].example)
+    for name, _, kind in reg[tool].ref_args(reg[tool].validate(example)):
+        example[name] = refs.add(kind, None).id  # the example's ids become valid references
+    bad = {**example, spec.name: _WRONG.get(spec.kind, "not an array")}
+    call, fb = run_tool(reg, tool, bad, refs)
+    assert not fb.ok and not fb.moved_robot and f"'{spec.name}' must be" in fb.message
+    assert not rec.calls
+    if spec.ref_kind:  # an unknown id of the right kind is refused too
+        bad = {**example, spec.name: f"{spec.ref_kind}_999"}
+        fb = dispatch(reg, tool, bad, refs)
+        assert not fb.ok and f"{spec.ref_kind}_999 does not exist" in fb.message and not rec.calls
+    fb = dispatch(reg, tool, example, refs)  # the example itself goes through
+    assert fb.ok and rec.calls
