@@ -132,3 +132,16 @@ def test_killed_writer_keeps_finished_turns(tmp_path, mode):
     for t in trace:
         assert trace.load_state(t) == fake_state(t.turn)
         assert trace.load_canvas(t).size == (32, 24)
+
+
+def test_overwrite_leaves_no_stale_files(tmp_path, info):
+    """Overwriting an episode removes the old turns' images and states."""
+    w = EpisodeWriter(tmp_path, info)
+    for i in (1, 2):
+        w.record_turn(**turn_kwargs(i))
+    w.close()
+    w = EpisodeWriter(tmp_path, info, overwrite=True)
+    w.record_turn(**turn_kwargs(1))
+    w.close()
+    assert sorted(p.name for p in (tmp_path / "canvas").iterdir()) == ["turn_0001.png"]
+    assert len(EpisodeTrace.open(tmp_path)) == 1

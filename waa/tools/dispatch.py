@@ -19,6 +19,9 @@ from waa.tools.registry import ToolRegistry
 
 log = logging.getLogger(__name__)
 
+#: Longest raw-arguments text kept in a call record.
+_RAW_LIMIT = 4000
+
 
 class ReferenceChecker(Protocol):
     """Anything that can say why a reference id is not usable (``waa.workspace.references.References``)."""
@@ -52,6 +55,8 @@ class ToolCall:
         raw = self.raw_arguments
         if not isinstance(raw, str | type(None)):
             raw = dict(raw) if isinstance(raw, Mapping) else repr(raw)
+        if isinstance(raw, str) and len(raw) > _RAW_LIMIT:  # a runaway model must not bloat the trace
+            raw = raw[:_RAW_LIMIT] + f"... ({len(raw)} characters)"
         return {
             "name": self.name,
             "arguments": self.arguments or {},

@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import shutil
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -97,8 +98,10 @@ class EpisodeWriter:
                 raise TraceWriteError(
                     f"{self.folder} already holds an episode; pass overwrite=True or a new folder"
                 )
-            for name in (EPISODE_FILE, TURNS_FILE):
+            for name in (EPISODE_FILE, TURNS_FILE, "report.html"):
                 (self.folder / name).unlink(missing_ok=True)
+            for sub in (CANVAS_DIR, STATES_DIR):  # no stale images/states from the old episode
+                shutil.rmtree(self.folder / sub, ignore_errors=True)
         (self.folder / CANVAS_DIR).mkdir(parents=True, exist_ok=True)
         (self.folder / STATES_DIR).mkdir(parents=True, exist_ok=True)
         self.info = info
