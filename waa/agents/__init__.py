@@ -1,0 +1,1 @@
+"""Pilots and agents: model backends, the main loop, sub-agents, the scripted expert."""

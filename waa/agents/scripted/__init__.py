@@ -1,0 +1,1 @@
+"""The scripted pilot: a deterministic expert that plays the same tools as a model."""
