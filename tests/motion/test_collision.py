@@ -1,0 +1,96 @@
+"""Collision queries: scene, self-collision, allowances, readable reasons."""
+
+import numpy as np
+import pytest
+
+from waa.motion.collision import CollisionChecker, Contact, describe_contacts
+from waa.motion.ik import IKSolver
+from waa.motion.scene import PlanningScene
+
+from .conftest import tcp_rotation
+
+# Found by sampling: link1 folds into the hand; nothing else is touched.
+SELF_COLLIDING = [0.732, -0.363, -1.018, -3.072, 0.014, 1.086, 0.594]
+
+
+@pytest.fixture(scope="module")
+def scene(lift_world):
+    return PlanningScene(lift_world)
+
+
+def _low_pose(scene, lift_world, z: float) -> np.ndarray:
+    """IK (no collision check) for the TCP at height z above the cube-free table area."""
+    st = lift_world.robot_state()
+    res = IKSolver(scene).solve([0.45, 0.15, z], tcp_rotation(lift_world), st.joint_positions)
+    assert res.ok, res.message
+    return res.q
+
+
+def test_current_configuration_is_free(scene):
+    """The init configuration is collision-free."""
+    assert CollisionChecker(scene)(scene.q_current)
+
+
+def test_hand_in_the_table_names_the_table(scene, lift_world):
+    """A TCP 1 cm below the table top collides with the table, with a positive depth."""
+    table_z = lift_world.workspace_center()[2]
+    q = _low_pose(scene, lift_world, table_z - 0.01)
+    contacts = CollisionChecker(scene).contacts(q)
+    assert contacts and any(c.other == "table" and c.depth > 0 for c in contacts)
+    assert "table" in describe_contacts(contacts)
+
+
+def test_self_collision_is_detected(scene):
+    """Arm links folding into the hand are a self-collision."""
+    contacts = CollisionChecker(scene).contacts(SELF_COLLIDING)
+    assert contacts and all(c.self_collision for c in contacts)
+    assert any("link1" in c.robot_part or "link1" in c.other for c in contacts)
+
+
+def test_joint_limits_make_a_configuration_invalid(scene):
+    """A configuration beyond a joint limit is invalid even without contacts."""
+    q = scene.q_current.copy()
+    q[3] = 0.5  # joint 4 range ends at -0.07 rad
+    assert not CollisionChecker(scene)(q)
+
+
+def test_allowed_contacts_apply_to_the_gripper_only(scene, lift_world):
+    """An allowed label lets the fingers touch it, but arm links touching it still collide."""
+    table_z = lift_world.workspace_center()[2]
+    q = _low_pose(scene, lift_world, table_z + 0.003)
+    strict = CollisionChecker(scene)
+    assert not strict(q) and all(c.robot_part.startswith("gripper0_") for c in strict.contacts(q))
+    assert CollisionChecker(scene, allowed=("table",))(q)
+    contacts = CollisionChecker(scene, allowed=("table",)).contacts(SELF_COLLIDING)
+    assert contacts  # the allowance does not excuse self-collisions
+
+
+def test_start_contacts_may_persist_but_not_deepen(scene, lift_world):
+    """A start touching the table may move away, not further into it."""
+    table_z = lift_world.workspace_center()[2]
+    q_touch = _low_pose(scene, lift_world, table_z + 0.012)
+    q_up = _low_pose(scene, lift_world, table_z + 0.05)
+    q_down = _low_pose(scene, lift_world, table_z + 0.0)
+    assert not CollisionChecker(scene)(q_touch)
+    checker = CollisionChecker(scene, start_q=q_touch)
+    assert checker.start_contacts == ["table"]
+    assert checker(q_touch) and checker(q_up)
+    assert not checker(q_down)
+
+
+def test_dense_check_finds_the_failing_segment(scene, lift_world):
+    """first_invalid reports the segment of a polyline that dips into the table."""
+    table_z = lift_world.workspace_center()[2]
+    q_a = _low_pose(scene, lift_world, table_z + 0.06)
+    q_b = _low_pose(scene, lift_world, table_z - 0.02)
+    checker = CollisionChecker(scene)
+    assert checker.first_invalid(np.stack([q_a, q_a]), 0.005) is None
+    hit = checker.first_invalid(np.stack([q_a, q_a, q_b]), 0.005)
+    assert hit is not None and hit[0] == 2 and any(c.other == "table" for c in hit[1])
+
+
+def test_describe_is_deepest_first():
+    """Summaries list the deepest contact first and count the rest."""
+    cs = [Contact("a", "x", 0.001), Contact("b", "y", 0.01), Contact("c", "z", 0.002), Contact("d", "w", 0.0)]
+    text = describe_contacts(cs, limit=2)
+    assert text.startswith("b touches y") and text.endswith("and 2 more")

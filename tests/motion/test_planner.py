@@ -1,0 +1,84 @@
+"""Joint-space planning: validity first, straight line, RRTConnect, dense re-check."""
+
+import numpy as np
+import pytest
+
+from waa.motion.collision import Contact, _interpolate
+from waa.motion.config import PlannerConfig
+from waa.motion.feasibility import Reason
+from waa.motion.planner import JointPlanner
+
+LIMITS = np.array([[-2.9, 2.9], [-1.76, 1.76], [-2.9, 2.9], [-3.07, -0.07], [-2.9, 2.9], [-0.02, 3.75], [-2.9, 2.9]])
+HOME = np.array([0.0, 0.2, 0.0, -2.6, 0.0, 2.9, 0.78])
+
+
+class BoxChecker:
+    """A joint-space obstacle: joints 1 and 2 may not both be near their box centre."""
+
+    def __init__(self, centre: tuple[float, float] = (0.0, 0.2), half: float = 0.25) -> None:
+        self.centre, self.half, self.calls = np.array(centre), half, 0
+
+    def __call__(self, q) -> bool:
+        self.calls += 1
+        q = np.asarray(q)
+        return not np.all(np.abs(q[:2] - self.centre) < self.half)
+
+    def contacts(self, q) -> list[Contact]:
+        return [] if self(q) else [Contact("robot0_link7", "box", 0.01)]
+
+    def first_invalid(self, path, resolution):
+        pts = np.asarray(path)
+        for i in range(len(pts)):
+            seg = [pts[0]] if i == 0 else _interpolate(pts[i - 1], pts[i], resolution)[1:]
+            for q in seg:
+                if not self(q):
+                    return i, self.contacts(q)
+        return None
+
+
+@pytest.fixture()
+def planner() -> JointPlanner:
+    return JointPlanner(LIMITS, PlannerConfig(timeout=2.0))
+
+
+def test_free_straight_line_is_taken(planner):
+    """With nothing in the way the plan is the straight two-point line."""
+    a, b = HOME + [0.6, 0, 0, 0, 0, 0, 0], HOME + [1.2, 0.1, 0, 0, 0, 0, 0]
+    res = planner.plan(a, b, BoxChecker())
+    assert res.ok and res.method == "straight" and len(res.waypoints) == 2
+
+
+def test_blocked_line_is_planned_around(planner):
+    """A box across the straight line makes RRTConnect find a path that passes the dense re-check."""
+    a, b = HOME + [-0.6, 0, 0, 0, 0, 0, 0], HOME + [0.6, 0, 0, 0, 0, 0, 0]
+    checker = BoxChecker()
+    res = planner.plan(a, b, checker)
+    assert res.ok and res.method == "rrtconnect"
+    assert np.allclose(res.waypoints[0], a) and np.allclose(res.waypoints[-1], b)
+    assert checker.first_invalid(res.waypoints, 0.001) is None
+
+
+def test_goal_in_collision_fails_before_searching(planner):
+    """A goal inside the obstacle is reported without running RRTConnect."""
+    res = planner.plan(HOME + [-0.6, 0, 0, 0, 0, 0, 0], HOME, BoxChecker())
+    assert not res.ok and res.reason is Reason.TARGET_IN_COLLISION
+    assert "solve" not in res.timings and "box" in res.message
+
+
+def test_start_in_collision_is_reported(planner):
+    """A start inside the obstacle is 'start in collision'."""
+    res = planner.plan(HOME, HOME + [0.6, 0, 0, 0, 0, 0, 0], BoxChecker())
+    assert not res.ok and res.reason is Reason.START_IN_COLLISION
+
+
+def test_unsolvable_problem_reports_planning_failed():
+    """When the goal is walled off, planning fails with the blocking contact named."""
+
+    class Wall(BoxChecker):
+        def __call__(self, q) -> bool:
+            self.calls += 1
+            return not (-0.05 < np.asarray(q)[0] < 0.05)
+
+    planner = JointPlanner(LIMITS, PlannerConfig(timeout=0.2, attempts=1))
+    res = planner.plan(HOME + [-0.5, 0, 0, 0, 0, 0, 0], HOME + [0.5, 0, 0, 0, 0, 0, 0], Wall())
+    assert not res.ok and res.reason is Reason.PLANNING_FAILED and "box" in res.message

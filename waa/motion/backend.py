@@ -1,0 +1,64 @@
+"""One entry point per world: propose, execute, move locally, operate the gripper."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from numpy.typing import ArrayLike
+
+from waa.motion.config import MotionConfig
+from waa.motion.execute import ExecutionReport, execute_proposal
+from waa.motion.local import GripperReport, LocalMotionReport, move_tcp_delta, rotate_tcp_delta, set_gripper
+from waa.motion.proposal import Proposal
+from waa.motion.rehearsal import Rehearsal
+
+
+class MotionBackend:
+    """The motion room's facade for one live world (see :mod:`waa.motion`).
+
+    Args:
+        world: A MuJoCo-backed world (``SimWorld``): its ``model``/``data`` are copied
+            for planning, never modified.
+        config: All motion settings.
+    """
+
+    def __init__(self, world: Any, config: MotionConfig | None = None) -> None:
+        self.rehearsal = Rehearsal(world, config)
+
+    @property
+    def world(self) -> Any:
+        return self.rehearsal.world
+
+    @property
+    def config(self) -> MotionConfig:
+        return self.rehearsal.config
+
+    def propose(
+        self,
+        position: ArrayLike,
+        quat_xyzw: ArrayLike | None = None,
+        approach_distance: float = 0.0,
+        allowed_contacts: tuple[str, ...] | list[str] = (),
+    ) -> Proposal:
+        """Rehearse a TCP target (base frame); the robot does not move."""
+        return Proposal(self.rehearsal, position, quat_xyzw, approach_distance, tuple(allowed_contacts))
+
+    def execute(self, proposal: Proposal) -> ExecutionReport:
+        """Run a feasible, unexpired proposal (raises :class:`NotExecutableError` otherwise)."""
+        return execute_proposal(proposal)
+
+    def move_tcp_delta(
+        self, delta_xyz_m: ArrayLike, frame: str = "base", allowed_contacts: tuple[str, ...] = ()
+    ) -> LocalMotionReport:
+        """Bounded straight TCP translation, orientation kept (moves the robot)."""
+        return move_tcp_delta(self.rehearsal, delta_xyz_m, frame, tuple(allowed_contacts))
+
+    def rotate_tcp_delta(self, angle_deg: float, allowed_contacts: tuple[str, ...] = ()) -> LocalMotionReport:
+        """Bounded rotation about tool +Z, position kept (moves the robot)."""
+        return rotate_tcp_delta(self.rehearsal, angle_deg, tuple(allowed_contacts))
+
+    def open_gripper(self) -> GripperReport:
+        return set_gripper(self.rehearsal, False)
+
+    def close_gripper(self) -> GripperReport:
+        return set_gripper(self.rehearsal, True)

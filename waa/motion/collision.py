@@ -1,0 +1,171 @@
+"""Collision queries on a :class:`~waa.motion.scene.PlanningScene`.
+
+A :class:`CollisionChecker` answers "is the arm free at ``q``?" for the planner and
+"what does it touch, how deep?" for feasibility messages. Two allowances are explicit:
+
+* ``allowed`` labels: the *gripper* (hand, fingers, pads) may touch these objects --
+  the object being grasped at the end of an approach. Arm links may not.
+* start contacts: with ``CollisionConfig.allow_start_contacts``, a robot-vs-scene
+  contact already present in the start configuration may persist as long as it does
+  not get deeper than at the start (+1 mm), so a gripper resting on something, or a
+  just-grasped object still touching the table, can move away but not push through.
+
+Self-collisions of arm links are always collisions; contacts inside the gripper
+(finger vs finger, held object vs the fingers holding it) are not.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike
+
+from waa.motion.scene import PlanningScene
+
+_DEEPEN_TOL = 1e-3  # m a start contact may deepen before it counts
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One offending contact.
+
+    Attributes:
+        robot_part: Robot body name (``robot0_link7``, ``gripper0_leftfinger``) or
+            ``held <label>`` for the carried object.
+        other: What it touches: a scene label (``table``, ``cube``) or a robot body.
+        depth: Penetration (m) beyond the clearance; negative = closer than the clearance.
+        self_collision: Both sides belong to the robot (or its held object).
+    """
+
+    robot_part: str
+    other: str
+    depth: float
+    self_collision: bool = False
+
+    def describe(self) -> str:
+        what = f"{self.robot_part} touches {self.other}"
+        if self.depth > 0:
+            return f"{what} ({self.depth * 1000:.1f} mm deep)"
+        return f"{what} (within {-self.depth * 1000:.1f} mm of the clearance)"
+
+
+def describe_contacts(contacts: Iterable[Contact], limit: int = 3) -> str:
+    """Human-readable summary, deepest first, one entry per touching pair."""
+    best: dict[tuple[str, str], Contact] = {}
+    for c in contacts:
+        key = (c.robot_part, c.other)
+        if key not in best or c.depth > best[key].depth:
+            best[key] = c
+    ordered = sorted(best.values(), key=lambda c: -c.depth)
+    text = "; ".join(c.describe() for c in ordered[:limit])
+    return text + (f"; and {len(ordered) - limit} more" if len(ordered) > limit else "")
+
+
+class CollisionChecker:
+    """Validity of arm configurations in a planning scene.
+
+    Args:
+        scene: The planning copy (its held object is part of the robot).
+        allowed: Labels the gripper may touch (a grasp target).
+        start_q: Configuration whose existing contacts may persist (see module doc);
+            ``None`` allows none.
+    """
+
+    def __init__(self, scene: PlanningScene, allowed: Iterable[str] = (), start_q: ArrayLike | None = None) -> None:
+        self.scene = scene
+        self.allowed = frozenset(allowed)
+        labels = np.array(scene.labels, dtype=object)
+        self._allowed_geom = np.array([lbl in self.allowed for lbl in labels], dtype=bool)
+        self._robotish = scene.moving | scene.held_geoms
+        self.checks = 0
+        self._start: dict[tuple[int, str], float] = {}
+        if start_q is not None and scene.config.allow_start_contacts:
+            for c, g, _ in self._raw(start_q):
+                if not c.self_collision:
+                    self._start[(g, c.other)] = min(self._start.get((g, c.other), np.inf), -c.depth)
+
+    @property
+    def start_contacts(self) -> list[str]:
+        """Labels touched in the start configuration that the plan may keep touching."""
+        return sorted({other for _, other in self._start})
+
+    def _part(self, g: int) -> str:
+        s = self.scene
+        if s.held_geoms[g]:
+            return f"held {s.labels[g]}"
+        return s.body_names[int(s.model.geom_bodyid[g])]
+
+    def _raw(self, q: ArrayLike) -> list[tuple[Contact, int, float]]:
+        """Every filtered contact at ``q`` as (contact, robot geom id, dist)."""
+        s = self.scene
+        s.set_arm(q)
+        mujoco.mj_collision(s.model, s.data)
+        self.checks += 1
+        n = s.data.ncon
+        if n == 0:
+            return []
+        geoms = s.data.contact.geom[:n]
+        dists = s.data.contact.dist[:n]
+        out = []
+        for (g1, g2), dist in zip(geoms, dists, strict=True):
+            r1, r2 = self._robotish[g1], self._robotish[g2]
+            if not (r1 or r2):
+                continue
+            b1, b2 = s.model.geom_bodyid[g1], s.model.geom_bodyid[g2]
+            if s.model.body_parentid[b1] == b2 or s.model.body_parentid[b2] == b1:
+                continue  # adjacent links overlap by design (MuJoCo skips these only off the world body)
+            if r1 and r2:
+                # contacts inside the gripper, and a held object with the hand holding it, are expected
+                in_hand = (s.gripper[g1] or s.held_geoms[g1]) and (s.gripper[g2] or s.held_geoms[g2])
+                if in_hand:
+                    continue
+                out.append((Contact(self._part(g1), self._part(g2), -float(dist), True), int(g1), float(dist)))
+                continue
+            g, o = (g1, g2) if r1 else (g2, g1)
+            if self._allowed_geom[o] and (s.gripper[g] or s.held_geoms[g]):
+                continue
+            static_robot = s.labels[o] == "robot"
+            other = s.body_names[int(s.model.geom_bodyid[o])] if static_robot else s.labels[o]
+            out.append((Contact(self._part(g), other, -float(dist), static_robot), int(g), float(dist)))
+        return out
+
+    def contacts(self, q: ArrayLike) -> list[Contact]:
+        """Contacts at ``q`` that make it invalid (allowances applied)."""
+        bad = []
+        for c, g, dist in self._raw(q):
+            start = self._start.get((g, c.other))
+            if start is not None and dist >= start - _DEEPEN_TOL:
+                continue
+            bad.append(c)
+        return bad
+
+    def __call__(self, q: ArrayLike) -> bool:
+        """True when ``q`` is within joint limits and collision-free."""
+        qa = np.asarray(q, dtype=np.float64)
+        lim = self.scene.joint_limits
+        if np.any(qa < lim[:, 0] - 1e-9) or np.any(qa > lim[:, 1] + 1e-9):
+            return False
+        return not self.contacts(qa)
+
+    def first_invalid(self, path: ArrayLike, resolution: float) -> tuple[int, list[Contact]] | None:
+        """Densely check the polyline ``path`` (N, 7) at ``resolution`` rad (max joint step).
+
+        Returns:
+            ``None`` when every interpolated configuration is valid, else the index of
+            the segment that fails and the contacts found there.
+        """
+        pts = np.asarray(path, dtype=np.float64)
+        for i in range(len(pts)):
+            seg = [pts[0]] if i == 0 else _interpolate(pts[i - 1], pts[i], resolution)[1:]
+            for q in seg:
+                if not self(q):
+                    return i, self.contacts(q)
+        return None
+
+
+def _interpolate(a: np.ndarray, b: np.ndarray, resolution: float) -> np.ndarray:
+    n = max(1, int(np.ceil(np.max(np.abs(b - a)) / resolution)))
+    return a + (b - a) * np.linspace(0.0, 1.0, n + 1)[:, None]

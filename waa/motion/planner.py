@@ -1,0 +1,143 @@
+"""Collision-free joint-space paths: a straight line when it is free, else OMPL RRTConnect.
+
+Order of work, cheapest verdict first:
+
+1. start and goal validity (a goal in collision would otherwise cost RRTConnect's
+   whole timeout before it gives up);
+2. the straight joint-space line, densely checked (most short motions are free);
+3. RRTConnect with a coarse motion check, OMPL's path simplification, then a dense
+   re-check of the simplified polyline at ``dense_resolution``; a path that fails
+   the re-check is discarded and planning is retried.
+
+Only a polyline that passed the dense re-check is returned as a plan.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from waa.motion.collision import CollisionChecker, Contact, describe_contacts
+from waa.motion.config import PlannerConfig
+from waa.motion.feasibility import Reason
+
+ou.setLogLevel(ou.LogLevel.LOG_WARN)
+
+
+@dataclass
+class PlanResult:
+    """A planning outcome.
+
+    Attributes:
+        ok: A densely re-checked path exists.
+        waypoints: (K, 7) polyline from start to goal (empty when not ok).
+        method: ``straight`` or ``rrtconnect``.
+        reason, message, contacts: Verdict when not ok.
+        timings: Seconds spent per stage (``straight``, ``solve``, ``simplify``, ``recheck``).
+    """
+
+    ok: bool
+    waypoints: NDArray[np.float64]
+    method: str = ""
+    reason: Reason = Reason.OK
+    message: str = ""
+    contacts: list[Contact] = field(default_factory=list)
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def _fail(reason: Reason, message: str, contacts: list[Contact], timings: dict[str, float]) -> PlanResult:
+    return PlanResult(False, np.zeros((0, 7)), "", reason, message, contacts, timings)
+
+
+class JointPlanner:
+    """Plans between two arm configurations with a given :class:`CollisionChecker`."""
+
+    def __init__(self, joint_limits: ArrayLike, config: PlannerConfig | None = None) -> None:
+        self.config = config or PlannerConfig()
+        self.limits = np.asarray(joint_limits, dtype=np.float64)
+
+    def plan(self, q_start: ArrayLike, q_goal: ArrayLike, checker: CollisionChecker) -> PlanResult:
+        """Collision-free polyline from ``q_start`` to ``q_goal``."""
+        c = self.config
+        qs = np.asarray(q_start, dtype=np.float64)
+        qg = np.asarray(q_goal, dtype=np.float64)
+        timings: dict[str, float] = {}
+        if not checker(qs):
+            contacts = checker.contacts(qs)
+            why = describe_contacts(contacts) if contacts else "it is outside the joint limits"
+            return _fail(
+                Reason.START_IN_COLLISION,
+                f"the robot's start configuration is invalid: {why}",
+                contacts,
+                timings,
+            )
+        if not checker(qg):
+            contacts = checker.contacts(qg)
+            why = describe_contacts(contacts) if contacts else "it is outside the joint limits"
+            return _fail(Reason.TARGET_IN_COLLISION, f"the goal configuration is invalid: {why}", contacts, timings)
+        t0 = time.perf_counter()
+        hit = checker.first_invalid(np.stack([qs, qg]), c.dense_resolution)
+        timings["straight"] = time.perf_counter() - t0
+        if hit is None:
+            return PlanResult(True, np.stack([qs, qg]), "straight", timings=timings)
+        last_contacts = hit[1]
+        for _ in range(c.attempts):
+            path, t_solve, t_simp = self._rrt(qs, qg, checker)
+            timings["solve"] = timings.get("solve", 0.0) + t_solve
+            timings["simplify"] = timings.get("simplify", 0.0) + t_simp
+            if path is None:
+                break  # RRTConnect already used its whole timeout; another try rarely helps
+            t0 = time.perf_counter()
+            hit = checker.first_invalid(path, c.dense_resolution)
+            timings["recheck"] = timings.get("recheck", 0.0) + time.perf_counter() - t0
+            if hit is None:
+                return PlanResult(True, path, "rrtconnect", timings=timings)
+            last_contacts = hit[1]
+        blocked = describe_contacts(last_contacts) if last_contacts else "joint limits"
+        msg = f"no collision-free path found within {c.timeout:.1f} s (the direct path is blocked: {blocked})"
+        return _fail(Reason.PLANNING_FAILED, msg, last_contacts, timings)
+
+    def _rrt(
+        self, qs: NDArray[np.float64], qg: NDArray[np.float64], checker: CollisionChecker
+    ) -> tuple[NDArray[np.float64] | None, float, float]:
+        c = self.config
+        n = len(qs)
+        space = ob.RealVectorStateSpace(n)
+        bounds = ob.RealVectorBounds(n)
+        lo = self.limits[:, 0] + c.joint_margin
+        hi = self.limits[:, 1] - c.joint_margin
+        for i in range(n):
+            # never let the bounds exclude the start or goal themselves
+            bounds.setLow(i, float(min(lo[i], qs[i], qg[i])))
+            bounds.setHigh(i, float(max(hi[i], qs[i], qg[i])))
+        space.setBounds(bounds)
+        ss = og.SimpleSetup(space)
+        ss.setStateValidityChecker(lambda s: checker([s[i] for i in range(n)]))
+        si = ss.getSpaceInformation()
+        si.setStateValidityCheckingResolution(c.coarse_resolution / space.getMaximumExtent())
+        start, goal = space.allocState(), space.allocState()
+        for i in range(n):
+            start[i] = float(qs[i])
+            goal[i] = float(qg[i])
+        ss.setStartAndGoalStates(start, goal)
+        planner = og.RRTConnect(si)
+        planner.setRange(c.rrt_range)
+        ss.setPlanner(planner)
+        t0 = time.perf_counter()
+        ss.solve(c.timeout)
+        t_solve = time.perf_counter() - t0
+        if not ss.haveExactSolutionPath():
+            return None, t_solve, 0.0
+        t0 = time.perf_counter()
+        ss.simplifySolution(c.simplify_time)
+        t_simp = time.perf_counter() - t0
+        p = ss.getSolutionPath()
+        path = np.array([[p.getState(k)[i] for i in range(n)] for k in range(p.getStateCount())])
+        path[0], path[-1] = qs, qg
+        return path, t_solve, t_simp
