@@ -39,7 +39,7 @@ def reachable_targets(motion: MotionBackend, n: int, seed: int = 0) -> list[tupl
     rng = np.random.default_rng(seed)
     out = []
     while len(out) < n:
-        q = np.clip(q0 + rng.normal(0.0, 0.45, 7), lo, hi)
+        q = np.clip(q0 + rng.normal(0.0, 0.6, 7), lo, hi)
         p, R = scene.tcp_pose(q)
         if p[2] < table_z + 0.05 or not checker(q):
             continue

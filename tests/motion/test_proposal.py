@@ -119,5 +119,9 @@ def test_proposal_expires_when_the_robot_moves(lift, lift_world):
     """After a local motion the old proposal is expired."""
     p = lift.propose(lift_world.robot_state().tcp_position + [0.0, 0.05, 0.0])
     assert not p.is_expired()
+    assert p.executable().ok
     lift.move_tcp_delta([0.0, 0.0, 0.02])
     assert p.is_expired()
+    verdict = p.executable()
+    assert not verdict.ok and verdict.reason is Reason.EXPIRED
+    assert p.replan().ok and not p.is_expired()  # re-planning from the new state revives it

@@ -3,8 +3,9 @@
 A :class:`CollisionChecker` answers "is the arm free at ``q``?" for the planner and
 "what does it touch, how deep?" for feasibility messages. Two allowances are explicit:
 
-* ``allowed`` labels: the *gripper* (hand, fingers, pads) may touch these objects --
-  the object being grasped at the end of an approach. Arm links may not.
+* ``allowed`` labels: the *gripper* (hand, fingers, pads) and a held object may touch
+  these objects -- the object being grasped at the end of an approach, or the support
+  a held object is put down on. Arm links may not.
 * start contacts: with ``CollisionConfig.allow_start_contacts``, a robot-vs-scene
   contact already present in the start configuration may persist as long as it does
   not get deeper than at the start (+1 mm), so a gripper resting on something, or a

@@ -93,10 +93,9 @@ def execute_proposal(proposal: Proposal) -> ExecutionReport:
         NotExecutableError: The proposal is infeasible, has no plan, or expired
             (the robot or the scene moved since it was planned: re-plan it first).
     """
-    if not proposal.feasibility.ok or proposal.plan is None:
-        raise NotExecutableError(f"the proposal is not executable: {proposal.feasibility.message}")
-    if proposal.is_expired():
-        raise NotExecutableError("the proposal expired: the robot or the scene moved since it was planned; re-plan it")
+    verdict = proposal.executable()
+    if not verdict.ok or proposal.plan is None:
+        raise NotExecutableError(f"the proposal is not executable: {verdict.message}")
     r = proposal._rehearsal
     planned = set(proposal.allowed_contacts)
     if proposal.start and proposal.start.held:

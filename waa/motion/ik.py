@@ -105,15 +105,18 @@ class IKSolver:
                 best = (score, pe, ae, cfg.q[self.scene.arm_qpos_adr].copy())
             if (pe <= c.position_tolerance and ae <= c.angle_tolerance_deg) or stall >= c.stall_iterations:
                 break
-            v = mink.solve_ik(
-                cfg,
-                [self.task],
-                c.dt,
-                "daqp",
-                damping=c.damping,
-                limits=self.limits,
-                constraints=self.constraints,
-            )
+            try:
+                v = mink.solve_ik(
+                    cfg,
+                    [self.task],
+                    c.dt,
+                    "daqp",
+                    damping=c.damping,
+                    limits=self.limits,
+                    constraints=self.constraints,
+                )
+            except mink.NoSolutionFound:
+                break  # an infeasible QP (e.g. a seed on a limit) ends this seed like a stall
             cfg.integrate_inplace(v, c.dt)
             self.iterations += 1
         return best[1], best[2], best[3]

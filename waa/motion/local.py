@@ -22,6 +22,7 @@ from waa.motion.errors import InvalidTargetError
 from waa.motion.execute import ExecutionReport, run_plan
 from waa.motion.feasibility import Feasibility, Reason
 from waa.motion.rehearsal import Plan, Rehearsal
+from waa.motion.validate import as_position
 
 
 def clamp_translation(delta: ArrayLike, bounds: MotionBounds) -> tuple[NDArray[np.float64], str]:
@@ -124,11 +125,9 @@ def move_tcp_delta(
     """Translate the TCP by a bounded displacement, keeping its orientation."""
     st = r.world.robot_state()
     R = Rotation.from_quat(st.tcp_quat_xyzw).as_matrix()
-    d = np.asarray(delta_xyz_m, dtype=np.float64).reshape(-1)
+    d = as_position(delta_xyz_m, "delta_xyz_m")
     if frame not in ("base", "tool"):
         raise InvalidTargetError(f"frame must be 'base' or 'tool', got {frame!r}")
-    if d.shape != (3,):
-        raise InvalidTargetError(f"delta_xyz_m must be 3 numbers, got {delta_xyz_m!r}")
     d_base = R @ d if frame == "tool" else d
     applied, note = clamp_translation(d_base, r.config.bounds)
     feas, rep = _move_to(r, st.tcp_position + applied, R, tuple(allowed_contacts))

@@ -18,31 +18,7 @@ from scipy.spatial.transform import Rotation
 from waa.motion.errors import InvalidTargetError
 from waa.motion.feasibility import Feasibility, Reason
 from waa.motion.rehearsal import Plan, Rehearsal, StartState
-
-
-def as_position(value: ArrayLike, name: str = "position") -> NDArray[np.float64]:
-    """A finite 3-vector, or :class:`InvalidTargetError`."""
-    try:
-        p = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise InvalidTargetError(f"{name} must be 3 numbers (metres), got {value!r}") from exc
-    if p.shape != (3,) or not np.all(np.isfinite(p)):
-        raise InvalidTargetError(f"{name} must be 3 finite numbers (metres), got {value!r}")
-    return p
-
-
-def as_quaternion(value: ArrayLike) -> NDArray[np.float64]:
-    """A unit quaternion (x, y, z, w), or :class:`InvalidTargetError`."""
-    try:
-        q = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise InvalidTargetError(f"quaternion_xyzw must be 4 numbers, got {value!r}") from exc
-    if q.shape != (4,) or not np.all(np.isfinite(q)):
-        raise InvalidTargetError(f"quaternion_xyzw must be 4 finite numbers [x, y, z, w], got {value!r}")
-    n = float(np.linalg.norm(q))
-    if n < 1e-6:
-        raise InvalidTargetError("quaternion_xyzw has zero length; give a unit quaternion [x, y, z, w]")
-    return q / n
+from waa.motion.validate import as_position, as_quaternion
 
 
 class Proposal:
@@ -182,6 +158,17 @@ class Proposal:
             return True
         moved = np.abs(now.object_positions - self.start.object_positions)
         return bool(moved.size and np.max(moved) > ex.object_tolerance)
+
+    def executable(self) -> Feasibility:
+        """The verdict for executing now: the plan's feasibility, or ``EXPIRED`` when the
+        robot or the scene moved since it was planned (re-plan with :meth:`replan`)."""
+        if not self.feasibility.ok or self.plan is None:
+            return self.feasibility
+        if self.is_expired():
+            return Feasibility.failure(
+                Reason.EXPIRED, "the proposal expired: the robot or the scene moved since it was planned; re-plan it"
+            )
+        return self.feasibility
 
     def summary(self) -> dict[str, Any]:
         """JSON-friendly state for feedback and traces."""

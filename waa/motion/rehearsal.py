@@ -71,6 +71,25 @@ class PlanOutcome:
     timings: dict[str, float]
 
 
+def controller_speed(world: Any) -> float | None:
+    r"""Fastest joint speed the world's position controller can track (rad/s), if known.
+
+    The sim world commands a target at most ``max_joint_step`` ahead of the current
+    joint angle and robosuite's PD (critically damped, :math:`k_d = 2\sqrt{k_p}`)
+    then settles at the speed where :math:`k_p e = k_d v`, i.e.
+    :math:`v = \sqrt{k_p}\,\Delta_{max} / 2` (~0.31 rad/s at kp=150, 0.05 rad):
+    a plan faster than that lags further and further behind and cuts corners.
+    """
+    wc = getattr(world, "config", None)
+    step = getattr(wc, "max_joint_step", None)
+    if step is None:
+        return None
+    kp = getattr(wc, "kp", None)
+    if kp is None:
+        return float(step) * float(getattr(wc, "control_freq", 20))
+    return float(np.sqrt(kp) * step / 2.0)
+
+
 class Rehearsal:
     """Plans for one live MuJoCo world (see :mod:`waa.motion` for the overview)."""
 
@@ -123,11 +142,7 @@ class Rehearsal:
         return 1.0 / float(freq)
 
     def _limits(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        wc = getattr(self.world, "config", None)
-        ctrl = None
-        if wc is not None and hasattr(wc, "max_joint_step"):
-            ctrl = float(wc.max_joint_step) * float(wc.control_freq)  # the controller's own rate cap
-        return self.config.velocity_limits(ctrl), self.config.acceleration_limits()
+        return self.config.velocity_limits(controller_speed(self.world)), self.config.acceleration_limits()
 
     def time_and_check(self, waypoints: ArrayLike, checker: CollisionChecker) -> TimedPath | None:
         """toppra retiming, densely re-checked; falls back to stop-at-waypoints retiming.
