@@ -28,6 +28,7 @@ class IKConfig:
         max_iterations: Iterations per seed.
         restarts: Extra seeds, Gaussian-perturbed around the current configuration.
         restart_sigma: Standard deviation of that perturbation (rad).
+        collision_restarts: Further seeds tried when every converged solution collided.
         dt: Integration step of the velocity IK (s).
         damping: Levenberg-Marquardt damping of the QP.
         stall_iterations: A seed is abandoned after this many iterations without progress.
@@ -41,6 +42,7 @@ class IKConfig:
     max_iterations: int = 80
     restarts: int = 4
     restart_sigma: float = 0.35
+    collision_restarts: int = 8
     dt: float = 0.2
     damping: float = 1e-4
     stall_iterations: int = 8
@@ -56,7 +58,7 @@ class IKConfig:
             dt=self.dt,
             damping=self.damping,
         )
-        if self.max_iterations < 1 or self.stall_iterations < 1 or self.restarts < 0:
+        if self.max_iterations < 1 or self.stall_iterations < 1 or min(self.restarts, self.collision_restarts) < 0:
             raise ValueError("max_iterations and stall_iterations must be >= 1, restarts >= 0")
 
 

@@ -148,8 +148,13 @@ class IKSolver:
         best: tuple[float, float, float, NDArray[np.float64]] | None = None
         collided: tuple[NDArray[np.float64], float, float, list[Contact]] | None = None
         seeds = 0
-        for k in range((c.restarts if restarts is None else restarts) + 1):
-            q0 = q_seed if k == 0 else np.clip(q_seed + rng.normal(0, c.restart_sigma, 7), lo + 0.05, hi - 0.05)
+        base = (c.restarts if restarts is None else restarts) + 1
+        extra = c.collision_restarts if restarts != 0 else 0
+        for k in range(base + extra):
+            if k >= base and collided is None:
+                break  # extra seeds only when every converged solution so far collided
+            sigma = c.restart_sigma * (2.0 if k >= base else 1.0)  # look for other IK branches
+            q0 = q_seed if k == 0 else np.clip(q_seed + rng.normal(0, sigma, 7), lo + 0.05, hi - 0.05)
             seeds += 1
             pe, ae, q = self._descend(q0, position, R)
             q = np.clip(q, lo, hi)

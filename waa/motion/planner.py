@@ -28,6 +28,8 @@ from waa.motion.config import PlannerConfig
 from waa.motion.feasibility import Reason
 
 ou.setLogLevel(ou.LogLevel.LOG_WARN)
+# One fixed seed for OMPL's process-wide RNG: the same problem sequence plans the same way.
+ou.RNG.setSeed(20261213)
 
 
 @dataclass
