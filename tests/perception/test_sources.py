@@ -1,0 +1,90 @@
+"""Tests of the point-cloud sources (sim and rgbd) on a LIBERO-Pro scene."""
+
+import numpy as np
+import pytest
+
+from waa.perception import PointLabel, UnknownSourceError, make_source, source_names
+from waa.perception.rgbd_source import WRIST_CAMERA
+from waa.workspace.splat import SplatConfig, render_points
+from waa.world import make_world
+
+TASK = "libero_pro/spatial_swap/0"
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = make_world(TASK, 0)
+    yield w
+    w.close()
+
+
+@pytest.fixture(scope="module")
+def sources():
+    s = {name: make_source(name) for name in ("sim", "rgbd")}
+    yield s
+    for src in s.values():
+        src.close()
+
+
+def test_registry_lists_both_and_rejects_unknown():
+    """Both sources are registered; an unknown name lists the valid ones."""
+    assert {"sim", "rgbd"} <= set(source_names())
+    with pytest.raises(UnknownSourceError, match="rgbd"):
+        make_source("vggt_typo")
+
+
+def test_wrong_config_type_is_refused():
+    """A source refuses another source's config."""
+    from waa.perception import SimSourceConfig
+
+    with pytest.raises(TypeError):
+        make_source("rgbd", SimSourceConfig())
+
+
+@pytest.mark.parametrize("name", ["sim", "rgbd"])
+def test_capture_is_labelled_and_has_the_gripper(world, sources, name):
+    """Each cloud carries labels, robot points around the TCP and scene points on the table."""
+    cap = sources[name].capture(world)
+    c = cap.cloud
+    assert c.labels is not None and len(c.labels) == len(c.points) > 10_000
+    tcp = cap.robot.tcp_position
+    robot = c.points[cap.mask(PointLabel.ROBOT)]
+    assert (np.linalg.norm(robot - tcp, axis=1) < 0.05).sum() > 50
+    table_z = world.workspace_center()[2]
+    scene = c.points[cap.mask(PointLabel.SCENE)]
+    assert (np.abs(scene[:, 2] - table_z) < 0.005).sum() > 1000
+    assert not cap.mask(PointLabel.HELD).any()  # the gripper starts open
+
+
+def test_rgbd_is_not_privileged_and_keeps_rig_frames(world, sources):
+    """The rgbd source uses no simulator-only information and returns agentview and wrist images."""
+    cap = sources["rgbd"].capture(world)
+    assert not cap.privileged
+    assert {"agentview", WRIST_CAMERA, "rig_left", "rig_right"} <= set(cap.frames)
+
+
+def test_sim_cloud_matches_the_simulator_depth(world, sources):
+    """The sim cloud seen through agentview agrees with the simulator's own depth image."""
+    cam = world.camera("agentview", 128, 128)
+    truth = world.render(cam).depth
+    c = sources["sim"].capture(world).cloud
+    pr = render_points(cam, c.points, c.colors, c.labels, SplatConfig(scale=1.0, max_size=3))
+    both = np.isfinite(truth) & np.isfinite(pr.depth) & (truth < 1.6)
+    assert both.mean() > 0.5
+    assert np.median(np.abs(pr.depth[both] - truth[both])) < 0.01
+
+
+def test_sim_caches_the_static_scene_until_an_object_moves(world, sources):
+    """A second sim capture re-renders nothing; moving an object makes it render again."""
+    src = sources["sim"]
+    src.capture(world)
+    assert "render" not in src.capture(world).timings
+    oracle = world.privileged("test: move an object")
+    name = oracle.object_names()[0]
+    pos, quat = oracle.object_pose(name)
+    state = world.get_state()
+    try:
+        oracle.set_object_pose(name, pos + [0.0, 0.0, 0.05], quat)
+        assert "render" in src.capture(world).timings
+    finally:
+        world.set_state(state)

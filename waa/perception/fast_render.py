@@ -1,0 +1,82 @@
+"""One-pass RGB-D rendering for point-cloud capture.
+
+:class:`~waa.world.render.MujocoRenderer` draws the scene twice per camera (colour,
+then depth) with shadows and reflections on. A capture needs neither the effects nor
+the second pass: here colour and depth are read back from one draw, which on a CPU
+(llvmpipe) roughly halves the cost per camera. Multisampling is off so that depth is
+exact. Metric depth follows MuJoCo's reverse-Z
+projection, exactly as ``mujoco.Renderer`` converts it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from waa.world.camera import Camera
+from waa.world.render import MujocoRenderer
+from waa.world.types import CameraFrame
+
+
+class FastRGBDRenderer(MujocoRenderer):
+    """A :class:`MujocoRenderer` that reads colour and depth from a single draw.
+
+    Args:
+        model: Scene model.
+        T_world_base: Robot base pose in MuJoCo's world frame.
+        hidden_geoms: Geom ids never drawn (moved out of sight after the scene update),
+            e.g. the robot when only the static scene is captured.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        T_world_base: NDArray[np.float64],
+        hidden_geoms: Sequence[int] = (),
+    ) -> None:
+        super().__init__(model, T_world_base)
+        self.hidden_geoms = frozenset(int(g) for g in hidden_geoms)
+
+    def _renderer(self, width: int, height: int) -> mujoco.Renderer:
+        # Without multisampling the depth read back with the colour is exact (the
+        # multisample resolve blends depth) and the draw is cheaper; the model's own
+        # setting is restored for every other renderer.
+        quality = self.model.vis.quality
+        saved = int(quality.offsamples)
+        quality.offsamples = 0
+        try:
+            return super()._renderer(width, height)
+        finally:
+            quality.offsamples = saved
+
+    def render_rgbd(self, data: mujoco.MjData, cam: Camera) -> CameraFrame:
+        """Colour (H, W, 3) and metric z-depth (H, W) (``inf`` = nothing hit) of ``cam``."""
+        r = self._renderer(cam.width, cam.height)
+        r.update_scene(data, camera=-1, scene_option=self._option)
+        self._apply_camera(r, cam)
+        scn = r.scene
+        scn.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        if self.hidden_geoms:
+            geom_type = int(mujoco.mjtObj.mjOBJ_GEOM)
+            for i in range(scn.ngeom):
+                g = scn.geoms[i]
+                if g.objtype == geom_type and g.objid in self.hidden_geoms:
+                    g.rgba[3] = 0.0
+                    g.pos[:] = (0.0, 0.0, -1e3)  # far below the floor, outside every frustum
+        r._gl_context.make_current()
+        mujoco.mjr_render(r._rect, scn, r._mjr_context)
+        rgb = np.empty((cam.height, cam.width, 3), np.uint8)
+        zbuf = np.empty((cam.height, cam.width), np.float32)
+        mujoco.mjr_readPixels(rgb, zbuf, r._rect, r._mjr_context)
+        extent = self.model.stat.extent
+        near = np.float32(self.model.vis.map.znear * extent)
+        far = np.float32(self.model.vis.map.zfar * extent)
+        c = np.float32(-0.5) * (-(far + near) / (far - near)) - np.float32(0.5)
+        d = np.float32(-0.5) * (-(np.float32(2) * far * near) / (far - near))
+        depth = (d / (zbuf.astype(np.float64) + c)).astype(np.float32)
+        depth[depth >= far * 0.999] = np.inf
+        return CameraFrame(cam, np.flipud(rgb).copy(), np.flipud(depth).copy())

@@ -1,0 +1,168 @@
+"""The robot's own surface from forward kinematics: points sampled on its visual meshes.
+
+On a real robot the same points come from the URDF meshes and the joint encoders, so
+they are not privileged. They serve three purposes: the hand geometry added to a
+fused RGB-D cloud, the robot-membership label of observed points, and the ghost
+preview of a proposal drawn at its goal configuration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
+
+from waa.perception.errors import PerceptionError
+
+
+@dataclass(frozen=True)
+class RobotSurfaceConfig:
+    """Sampling densities (points per square metre of mesh surface) and caps."""
+
+    hand_density: float = 250_000.0  # ~2 mm spacing on the gripper
+    arm_density: float = 25_000.0  # ~6 mm spacing on the links
+    max_points_per_geom: int = 6000
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.hand_density <= 0 or self.arm_density <= 0 or self.max_points_per_geom <= 0:
+            raise ValueError("densities and max_points_per_geom must be positive")
+
+
+def _sample_mesh(model: mujoco.MjModel, mesh_id: int, n: int, rng: np.random.Generator) -> NDArray:
+    """``n`` area-weighted uniform samples on a mesh's triangles (mesh = geom frame)."""
+    va, fa = model.mesh_vertadr[mesh_id], model.mesh_faceadr[mesh_id]
+    verts = model.mesh_vert[va : va + model.mesh_vertnum[mesh_id]].astype(np.float64)
+    faces = model.mesh_face[fa : fa + model.mesh_facenum[mesh_id]]
+    a, b, c = verts[faces[:, 0]], verts[faces[:, 1]], verts[faces[:, 2]]
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    tri = rng.choice(len(faces), size=n, p=area / area.sum())
+    r1, r2 = rng.random(n), rng.random(n)
+    s = np.sqrt(r1)  # uniform barycentric sampling
+    return (1 - s)[:, None] * a[tri] + (s * (1 - r2))[:, None] * b[tri] + (s * r2)[:, None] * c[tri]
+
+
+def _mesh_area(model: mujoco.MjModel, mesh_id: int) -> float:
+    va, fa = model.mesh_vertadr[mesh_id], model.mesh_faceadr[mesh_id]
+    verts = model.mesh_vert[va : va + model.mesh_vertnum[mesh_id]].astype(np.float64)
+    f = model.mesh_face[fa : fa + model.mesh_facenum[mesh_id]]
+    cross = np.cross(verts[f[:, 1]] - verts[f[:, 0]], verts[f[:, 2]] - verts[f[:, 0]])
+    return float(0.5 * np.linalg.norm(cross, axis=1).sum())
+
+
+def _geom_color(model: mujoco.MjModel, g: int) -> NDArray[np.uint8]:
+    mat = int(model.geom_matid[g])
+    rgba = model.mat_rgba[mat] if mat >= 0 else model.geom_rgba[g]
+    return np.clip(np.asarray(rgba[:3]) * 255.0, 0, 255).astype(np.uint8)
+
+
+class RobotSurface:
+    """Surface samples of the robot's moving visual meshes, posed by forward kinematics.
+
+    Args:
+        model: The scene model (only read).
+        robot_geom: Boolean mask over geoms that belong to the robot.
+        T_base_world: 4x4 transform from MuJoCo's world frame to the robot base frame.
+        config: Sampling settings.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        robot_geom: NDArray[np.bool_],
+        T_base_world: NDArray[np.float64],
+        config: RobotSurfaceConfig | None = None,
+    ) -> None:
+        self.config = cfg = config or RobotSurfaceConfig()
+        self.model = model
+        self.T_base_world = np.asarray(T_base_world, dtype=np.float64)
+        rng = np.random.default_rng(cfg.seed)
+        local, geom_of, colors, hand = [], [], [], []
+        for g in np.flatnonzero(robot_geom):
+            name = model.geom(g).name or ""
+            # visual meshes of moving parts only: collision geoms (group 0) double the
+            # surface, and the mount never moves
+            if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_MESH or model.geom_group[g] == 0:
+                continue
+            if name.startswith("mount0_") or "collision" in name:
+                continue
+            mesh = int(model.geom_dataid[g])
+            is_hand = name.startswith("gripper0_")
+            density = cfg.hand_density if is_hand else cfg.arm_density
+            n = int(np.clip(_mesh_area(model, mesh) * density, 16, cfg.max_points_per_geom))
+            local.append(_sample_mesh(model, mesh, n, rng))
+            geom_of.append(np.full(n, g, np.int32))
+            colors.append(np.broadcast_to(_geom_color(model, g), (n, 3)))
+            hand.append(np.full(n, is_hand))
+        if not local:
+            raise PerceptionError("the robot has no visual mesh geoms to sample")
+        self.local = np.concatenate(local)
+        self.geom_of = np.concatenate(geom_of)
+        self.colors = np.ascontiguousarray(np.concatenate(colors))
+        self.is_hand = np.concatenate(hand)
+        self._data = mujoco.MjData(model)
+
+    def __len__(self) -> int:
+        return len(self.local)
+
+    def points(self, data: mujoco.MjData, hand_only: bool = False) -> NDArray[np.float64]:
+        """Base-frame samples at the (already computed) kinematics of ``data``."""
+        sel = slice(None) if not hand_only else self.is_hand
+        g = self.geom_of[sel]
+        R = data.geom_xmat[g].reshape(-1, 3, 3)
+        p_world = np.einsum("nij,nj->ni", R, self.local[sel]) + data.geom_xpos[g]
+        return p_world @ self.T_base_world[:3, :3].T + self.T_base_world[:3, 3]
+
+    def points_at(
+        self,
+        qpos: ArrayLike,
+        arm_qpos_adr: ArrayLike,
+        q_arm: ArrayLike,
+        finger_qpos_adr: ArrayLike | None = None,
+        gripper_opening: float | None = None,
+        hand_only: bool = False,
+    ) -> NDArray[np.float64]:
+        """Samples with the arm at ``q_arm`` (FK on a private copy of the state).
+
+        Args:
+            qpos: Full current ``qpos`` (the rest of the scene stays as it is).
+            arm_qpos_adr: Addresses of the 7 arm joints in ``qpos``.
+            q_arm: Goal arm joint angles (rad).
+            finger_qpos_adr: Addresses of the two finger joints (needed with an opening).
+            gripper_opening: Finger-pad distance to draw (m); ``None`` keeps the current one.
+            hand_only: Only the gripper's samples.
+        """
+        q_arm = np.asarray(q_arm, dtype=np.float64).reshape(-1)
+        adr = np.asarray(arm_qpos_adr)
+        if q_arm.shape != adr.shape or not np.all(np.isfinite(q_arm)):
+            raise PerceptionError(f"q_arm must hold {len(adr)} finite joint angles, got {q_arm.tolist()}")
+        d = self._data
+        d.qpos[:] = qpos
+        d.qpos[adr] = q_arm
+        if gripper_opening is not None:
+            if finger_qpos_adr is None:
+                raise PerceptionError("finger_qpos_adr is needed to draw a gripper opening")
+            half = 0.5 * float(gripper_opening)
+            d.qpos[np.asarray(finger_qpos_adr)] = [half, -half]
+        mujoco.mj_kinematics(self.model, d)
+        return self.points(d, hand_only=hand_only)
+
+
+def near_surface(points: NDArray[np.float64], surface: NDArray[np.float64], radius: float) -> NDArray[np.bool_]:
+    """Which ``points`` lie within ``radius`` of any ``surface`` sample.
+
+    Only points inside the surface's bounding box (grown by ``radius``) are queried,
+    which keeps the cost proportional to the robot's neighbourhood, not the scene.
+    """
+    out = np.zeros(len(points), bool)
+    if len(points) == 0 or len(surface) == 0:
+        return out
+    lo, hi = surface.min(axis=0) - radius, surface.max(axis=0) + radius
+    cand = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
+    if len(cand):
+        dist, _ = cKDTree(surface).query(points[cand], k=1, distance_upper_bound=radius)
+        out[cand] = np.isfinite(dist)
+    return out

@@ -1,0 +1,178 @@
+"""The point-cloud source interface, its result and the registry of sources by name.
+
+A source turns the current state of a world into coloured base-frame points with a
+:class:`~waa.perception.labels.PointLabel` per point. Callers only ever see
+:class:`PointCloudSource` and :class:`Capture`, so a learned reconstruction model
+(e.g. VGGT from RGB views) plugs in as one more registered subclass.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from waa.perception.errors import UnknownSourceError
+from waa.perception.labels import LABEL_NAMES, PointLabel, held_object_mask
+from waa.perception.robot_surface import RobotSurface, near_surface
+from waa.world.pointcloud import PointCloud
+from waa.world.types import CameraFrame, RobotState
+
+if TYPE_CHECKING:
+    from waa.world.sim import SimWorld
+
+
+@dataclass
+class Capture:
+    """What a source saw in one turn.
+
+    Attributes:
+        cloud: Base-frame points with ``labels`` (:class:`PointLabel` values) and
+            ``label_names == LABEL_NAMES``.
+        robot: Proprioception at capture time.
+        pad_positions: The two finger-pad centres (2, 3) from forward kinematics.
+        frames: Camera images the source rendered that a Canvas may show as they are
+            (e.g. ``agentview``, ``robot0_eye_in_hand``); empty when it has none.
+        source: Name of the source that produced it.
+        privileged: Whether simulator-only information shaped the cloud.
+        timings: Seconds spent per stage (for benchmarks).
+    """
+
+    cloud: PointCloud
+    robot: RobotState
+    pad_positions: NDArray[np.float64]
+    frames: dict[str, CameraFrame] = field(default_factory=dict)
+    source: str = ""
+    privileged: bool = False
+    timings: dict[str, float] = field(default_factory=dict)
+
+    def mask(self, label: PointLabel) -> NDArray[np.bool_]:
+        """Boolean mask of the points with ``label``."""
+        return self.cloud.labels == int(label)
+
+
+class PointCloudSource(ABC):
+    """Produces a labelled base-frame point cloud of a world's current state.
+
+    Subclasses set :attr:`name` and :attr:`config_class` and implement :meth:`capture`.
+    One instance serves one world at a time; anything that does not change between
+    turns (camera lists, render contexts, robot surface samples, static scene parts)
+    is cached on the instance and dropped by :meth:`reset`.
+    """
+
+    name: ClassVar[str] = ""
+    config_class: ClassVar[type] = object
+    privileged: ClassVar[bool] = False
+
+    def __init__(self, config: Any | None = None) -> None:
+        if config is None:
+            config = self.config_class()
+        if not isinstance(config, self.config_class):
+            raise TypeError(f"{type(self).__name__} takes a {self.config_class.__name__}, got {type(config)}")
+        self.config = config
+        self._world_key: tuple[int, str] | None = None
+        self._surface: RobotSurface | None = None
+
+    @abstractmethod
+    def capture(self, world: SimWorld) -> Capture:
+        """Labelled point cloud of ``world``'s current state."""
+
+    def reset(self) -> None:
+        """Forget every cache (a new world or task)."""
+        self._world_key = None
+        self._surface = None
+
+    def close(self) -> None:
+        """Release rendering contexts."""
+        self.reset()
+
+    # ------------------------------------------------------------------ shared helpers
+    def _bind(self, world: SimWorld) -> bool:
+        """Attach to ``world``; returns True when the caches had to be rebuilt."""
+        key = (id(world.model), world.task.name)
+        if key == self._world_key:
+            return False
+        self.reset()
+        self._world_key = key
+        self._surface = RobotSurface(world.model, world.robot_geom, world.T_base_world)
+        return True
+
+    @property
+    def surface(self) -> RobotSurface:
+        if self._surface is None:
+            raise RuntimeError("source is not bound to a world yet: call capture(world) first")
+        return self._surface
+
+    @staticmethod
+    def pad_positions(world: SimWorld) -> NDArray[np.float64]:
+        """Finger-pad centres in the base frame (forward kinematics)."""
+        return world.to_base(world.data.geom_xpos[world.pad_geom_ids])
+
+    def label_points(
+        self, world: SimWorld, points: NDArray[np.float64], robot_radius: float = 0.01
+    ) -> NDArray[np.int32]:
+        """Robot membership from FK geometry, then the held object, else scene."""
+        robot = near_surface(points, self.surface.points(world.data), robot_radius)
+        held = held_object_mask(points, ~robot, self.pad_positions(world), bool(world.gripper_closed))
+        labels = np.full(len(points), int(PointLabel.SCENE), np.int32)
+        labels[robot] = int(PointLabel.ROBOT)
+        labels[held] = int(PointLabel.HELD)
+        return labels
+
+
+def labelled_cloud(points: NDArray, colors: NDArray, labels: NDArray) -> PointCloud:
+    """A :class:`PointCloud` carrying :class:`PointLabel` labels."""
+    return PointCloud(
+        np.asarray(points, np.float64), np.asarray(colors, np.uint8), labels.astype(np.int32), LABEL_NAMES
+    )
+
+
+def fast_voxel_indices(points: NDArray[np.float64], voxel: float) -> NDArray[np.intp]:
+    """One point per occupied voxel, like :func:`waa.world.pointcloud.voxel_indices`
+    but with the three voxel coordinates packed into one integer key (much faster
+    than a row-wise unique on a few hundred thousand points)."""
+    if len(points) == 0:
+        return np.zeros(0, np.intp)
+    k = np.floor(points / voxel).astype(np.int64)
+    k -= k.min(axis=0)
+    span = k.max(axis=0) + 1
+    key = (k[:, 0] * span[1] + k[:, 1]) * span[2] + k[:, 2]
+    _, idx = np.unique(key, return_index=True)
+    return np.sort(idx)
+
+
+_SOURCES: dict[str, type[PointCloudSource]] = {}
+#: Built-in sources, imported (and so registered) on first use.
+_BUILTIN = {"sim": "waa.perception.sim_source", "rgbd": "waa.perception.rgbd_source"}
+
+
+def _load_builtin() -> None:
+    import importlib
+
+    for module in _BUILTIN.values():
+        importlib.import_module(module)
+
+
+def register_source(cls: type[PointCloudSource]) -> type[PointCloudSource]:
+    """Class decorator: make a source available to :func:`make_source` by its name."""
+    if not cls.name:
+        raise ValueError(f"{cls.__name__} has no name")
+    _SOURCES[cls.name] = cls
+    return cls
+
+
+def source_names() -> list[str]:
+    """Registered source names."""
+    _load_builtin()
+    return sorted(_SOURCES)
+
+
+def make_source(name: str, config: Any | None = None) -> PointCloudSource:
+    """Build the source registered as ``name`` (its default config unless one is given)."""
+    _load_builtin()
+    if name not in _SOURCES:
+        raise UnknownSourceError(f"unknown point-cloud source {name!r}; sources are: {', '.join(source_names())}")
+    return _SOURCES[name](config)
