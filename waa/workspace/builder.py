@@ -1,0 +1,212 @@
+"""One turn of the visual action workspace: capture -> Contact views -> panels -> Canvas.
+
+:class:`VisualWorkspace` owns a point-cloud source, remembers the previous Contact
+views (for the stability term) and the last Canvas (for drags). Panels:
+
+* ``now`` ("NOW"): the source's own agentview image when it has one (``rgbd``),
+  otherwise the simulator's agentview image (a one-pass render);
+* ``contact_front`` / ``contact_side``: splat renders of the cloud through the
+  selected Contact cameras (with depth and labels: drags are drawn here);
+* ``wrist``: the source's wrist image when it has one, else a splat render.
+
+Every panel gets the overlays: ghost, TCP marker, anchors, region outlines, arrows.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from PIL import Image, ImageDraw
+
+from waa.perception.fast_render import FastRGBDRenderer
+from waa.perception.labels import PointLabel
+from waa.perception.source import Capture, PointCloudSource
+from waa.workspace.canvas import Canvas, Panel, compose_canvas
+from waa.workspace.contact_views import ContactViewConfig, ContactViews, select_contact_views
+from waa.workspace.drag import DragConfig, DragResult, convert_drag
+from waa.workspace.ghost import GhostSpec, draw_ghost, ghost_points
+from waa.workspace.overlays import (
+    Anchor,
+    DragArrow,
+    RegionMark,
+    draw_anchor,
+    draw_arrow,
+    draw_region,
+    draw_tcp_marker,
+)
+from waa.workspace.region import interaction_region
+from waa.workspace.splat import PanelRender, SplatConfig, render_points
+from waa.world.camera import Camera
+from waa.world.types import CameraFrame
+
+if TYPE_CHECKING:
+    from waa.world.sim import SimWorld
+
+GLOBAL_CAMERA = "agentview"
+WRIST_CAMERA = "robot0_eye_in_hand"
+
+
+@dataclass(frozen=True)
+class WorkspaceConfig:
+    """Panel size, the Contact-view objective and splatting, the active profile."""
+
+    panel_size: int = 320
+    contact: ContactViewConfig = field(default_factory=ContactViewConfig)
+    splat: SplatConfig = field(default_factory=SplatConfig)
+    drag: DragConfig = field(default_factory=DragConfig)
+    profile: str = "pixel_xy"
+    show_wrist: bool = True
+
+    def __post_init__(self) -> None:
+        if self.panel_size < 64:
+            raise ValueError("panel_size must be at least 64 px")
+        if (self.contact.width, self.contact.height) != (self.panel_size, self.panel_size):
+            # the Contact cameras render straight into panels, so they share the panel size
+            object.__setattr__(self, "contact", replace(self.contact, width=self.panel_size, height=self.panel_size))
+
+
+@dataclass
+class Overlays:
+    """What to draw on top of the views this turn."""
+
+    ghost: GhostSpec | None = None
+    anchors: Sequence[Anchor] = ()
+    regions: Sequence[RegionMark] = ()
+    arrows: Sequence[DragArrow] = ()
+
+
+def _frame_panel(frame: CameraFrame, size: int) -> PanelRender:
+    """A camera image as a panel at ``size`` (nearest-neighbour depth keeps it exact)."""
+    cam = frame.camera.resized(size, size)
+    rgb = np.asarray(Image.fromarray(frame.rgb).resize((size, size), Image.BILINEAR))
+    depth = np.asarray(Image.fromarray(frame.depth).resize((size, size), Image.NEAREST))
+    return PanelRender(cam, rgb, depth, None)
+
+
+class VisualWorkspace:
+    """Builds the Canvas of a world's current state; see the module docstring."""
+
+    def __init__(self, source: PointCloudSource, config: WorkspaceConfig | None = None) -> None:
+        self.source = source
+        self.config = config or WorkspaceConfig()
+        self.previous_views: ContactViews | None = None
+        self.last_canvas: Canvas | None = None
+        self.last_capture: Capture | None = None
+        self.timings: dict[str, float] = {}
+        self._sim_renderer: FastRGBDRenderer | None = None
+        self._sim_model: int | None = None
+
+    def close(self) -> None:
+        if self._sim_renderer is not None:
+            self._sim_renderer.close()
+            self._sim_renderer = None
+        self.source.close()
+
+    def forget_views(self) -> None:
+        """Drop the previous Contact views (a new episode)."""
+        self.previous_views = None
+
+    # ------------------------------------------------------------------ panels
+    def _global_frame(self, world: SimWorld, capture: Capture) -> CameraFrame:
+        if GLOBAL_CAMERA in capture.frames:
+            return capture.frames[GLOBAL_CAMERA]
+        if self._sim_renderer is None or self._sim_model != id(world.model):
+            self._sim_renderer = FastRGBDRenderer(world.model, world.T_world_base)
+            self._sim_model = id(world.model)
+        s = self.config.panel_size
+        return self._sim_renderer.render_rgbd(world.data, world.camera(GLOBAL_CAMERA, s, s))
+
+    def _splat(self, camera: Camera, capture: Capture) -> PanelRender:
+        c = capture.cloud
+        return render_points(camera, c.points, c.colors, c.labels, self.config.splat)
+
+    def _decorate(self, pr: PanelRender, capture: Capture, ghost_pts: NDArray | None, ov: Overlays) -> NDArray:
+        rgb = pr.rgb
+        if ghost_pts is not None:
+            rgb = draw_ghost(rgb, pr.depth, pr.camera, ghost_pts)
+        img = Image.fromarray(rgb)
+        d = ImageDraw.Draw(img)
+        for r in ov.regions:
+            draw_region(d, pr.camera, r)
+        for a in ov.arrows:
+            draw_arrow(d, pr.camera, a)
+        for a in ov.anchors:
+            draw_anchor(d, pr.camera, a)
+        draw_tcp_marker(d, pr.camera, capture.robot.tcp_position)
+        return np.asarray(img)
+
+    # ------------------------------------------------------------------ the turn
+    def build_canvas(
+        self,
+        world: SimWorld,
+        target: ArrayLike | None = None,
+        target_points: NDArray[np.float64] | None = None,
+        overlays: Overlays | None = None,
+    ) -> Canvas:
+        """Capture the world and compose this turn's Canvas.
+
+        Args:
+            world: The world to look at (never moved).
+            target: Current target point (base frame), e.g. a located point.
+            target_points: Points of the current target region, e.g. a detected object.
+            overlays: Ghost preview and marks to draw.
+        """
+        ov = overlays or Overlays()
+        s = self.config.panel_size
+        t0 = time.perf_counter()
+        cap = self.source.capture(world)
+        t1 = time.perf_counter()
+        tcp = cap.robot.tcp_position
+        region = interaction_region(cap.cloud, tcp, target=target, target_points=target_points)
+        g = world.camera(GLOBAL_CAMERA, s, s)
+        views = select_contact_views(region, g, self.previous_views, self.config.contact)
+        t2 = time.perf_counter()
+        renders: list[tuple[str, str, PanelRender, bool]] = [
+            ("now", "NOW", _frame_panel(self._global_frame(world, cap), s), False),
+            ("contact_front", "Contact Front", self._splat(views.front, cap), True),
+            ("contact_side", "Contact Side", self._splat(views.side, cap), True),
+        ]
+        if self.config.show_wrist:
+            if WRIST_CAMERA in cap.frames:
+                wrist = _frame_panel(cap.frames[WRIST_CAMERA], s)
+            else:
+                wrist = self._splat(world.camera(WRIST_CAMERA, s, s), cap)
+            renders.append(("wrist", "Wrist", wrist, False))
+        t3 = time.perf_counter()
+        ghost_pts = ghost_points(world, self.source.surface, ov.ghost) if ov.ghost is not None else None
+        panels = [
+            Panel(name, title, pr.camera, self._decorate(pr, cap, ghost_pts, ov), pr.depth, pr.label, contact)
+            for name, title, pr, contact in renders
+        ]
+        canvas = compose_canvas(
+            panels,
+            columns=2,
+            meta={"source": cap.source, "privileged": cap.privileged, "contact_terms": views.terms},
+        )
+        canvas.tcp = tcp.copy()
+        t4 = time.perf_counter()
+        self.previous_views = views
+        self.last_canvas, self.last_capture = canvas, cap
+        self.timings = {
+            "capture": t1 - t0,
+            "select": t2 - t1,
+            "render": t3 - t2,
+            "overlay_compose": t4 - t3,
+            "total": t4 - t0,
+        }
+        return canvas
+
+    def drag(
+        self, axis: str, end: Sequence[float], start: Sequence[float] | None = None, profile: str | None = None
+    ) -> DragResult:
+        """Convert a drag drawn on the last Canvas (see :func:`convert_drag`)."""
+        if self.last_canvas is None or self.last_capture is None:
+            raise RuntimeError("no Canvas yet: call build_canvas(world) first")
+        cap = self.last_capture
+        robot = cap.cloud.points[cap.mask(PointLabel.ROBOT)]
+        return convert_drag(self.last_canvas, axis, end, start, profile or self.config.profile, robot, self.config.drag)

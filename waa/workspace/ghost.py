@@ -1,0 +1,74 @@
+"""The ghost preview: the robot drawn translucent purple at a proposal's goal configuration.
+
+The goal is a 7-joint arm configuration ``q_goal`` (and optionally a gripper opening),
+which is what a motion proposal carries; forward kinematics runs on a private copy of
+the MuJoCo state, so the world itself never moves.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from waa.perception.robot_surface import RobotSurface
+from waa.workspace.splat import SplatConfig, zbuffer_splat
+from waa.world.camera import Camera
+
+GHOST_COLOR = (170, 70, 230)
+
+
+@dataclass(frozen=True)
+class GhostSpec:
+    """A goal configuration to preview: 7 arm angles (rad) and an optional opening (m)."""
+
+    q_goal: tuple[float, ...]
+    gripper_opening: float | None = None
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        q = np.asarray(self.q_goal, dtype=np.float64)
+        if q.shape != (7,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"q_goal must be 7 finite joint angles, got {list(self.q_goal)}")
+        if self.gripper_opening is not None and not 0.0 <= self.gripper_opening <= 0.1:
+            raise ValueError(f"gripper_opening must lie in [0, 0.1] m, got {self.gripper_opening}")
+
+
+def ghost_points(world, surface: RobotSurface, ghost: GhostSpec) -> NDArray[np.float64]:
+    """Base-frame robot surface samples at the ghost's configuration (world untouched)."""
+    return surface.points_at(
+        world.data.qpos,
+        world.arm_qpos_adr,
+        ghost.q_goal,
+        finger_qpos_adr=world.finger_qpos_adr,
+        gripper_opening=ghost.gripper_opening,
+    )
+
+
+def draw_ghost(
+    rgb: NDArray[np.uint8],
+    depth: NDArray[np.float32],
+    camera: Camera,
+    points: ArrayLike,
+    color: tuple[int, int, int] = GHOST_COLOR,
+    alpha_front: float = 0.6,
+    alpha_behind: float = 0.25,
+    splat: SplatConfig | None = None,
+) -> NDArray[np.uint8]:
+    """Blend the ghost into a panel image.
+
+    Ghost pixels in front of the panel's depth (within 5 mm) are blended with
+    ``alpha_front``, those hidden behind the scene with ``alpha_behind``, so the
+    preview stays visible without pretending to occlude what is in front of it.
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    gdepth, winner = zbuffer_splat(camera, pts, splat or SplatConfig(voxel=0.004))
+    hit = winner >= 0
+    out = rgb.astype(np.float32)
+    front = hit & (gdepth <= depth + 0.005)
+    behind = hit & ~front
+    col = np.asarray(color, np.float32)
+    out[front] = (1 - alpha_front) * out[front] + alpha_front * col
+    out[behind] = (1 - alpha_behind) * out[behind] + alpha_behind * col
+    return np.clip(out, 0, 255).astype(np.uint8)
