@@ -93,3 +93,22 @@ def test_gripper_closing_on_nothing_is_detected(lift):
     assert closed.empty and closed.holding is None and "nothing" in closed.message
     opened = lift.open_gripper()
     assert not opened.empty and opened.opening > 0.06
+
+
+def test_tool_frame_move_goes_along_the_approach_axis(lift, lift_world):
+    """A tool-frame +Z move of 2 cm moves the TCP along the tool's approach axis."""
+    st = lift_world.robot_state()
+    axis = tcp_rotation(lift_world)[:, 2]
+    rep = lift.move_tcp_delta([0.0, 0.0, 0.02], frame="tool")
+    assert rep.executed
+    moved = lift_world.robot_state().tcp_position - st.tcp_position
+    assert np.linalg.norm(moved - 0.02 * axis) < 0.004
+
+
+@pytest.mark.parametrize(("delta", "frame"), [("up", "base"), ([0, 0, 0.01], "world"), ([0, 0], "base")])
+def test_bad_local_requests_are_rejected(lift, lift_world, delta, frame):
+    """Malformed deltas or frames raise InvalidTargetError and nothing moves."""
+    before = lift_world.data.qpos.copy()
+    with pytest.raises(InvalidTargetError):
+        lift.move_tcp_delta(delta, frame=frame)
+    assert np.array_equal(lift_world.data.qpos, before)

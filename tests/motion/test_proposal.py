@@ -125,3 +125,19 @@ def test_proposal_expires_when_the_robot_moves(lift, lift_world):
     verdict = p.executable()
     assert not verdict.ok and verdict.reason is Reason.EXPIRED
     assert p.replan().ok and not p.is_expired()  # re-planning from the new state revives it
+
+
+def test_start_contacts_are_explicit(lift, lift_world):
+    """Resting within the clearance of the table: strict settings say 'start in collision', defaults plan away."""
+    from waa.motion import CollisionConfig, MotionBackend, MotionConfig
+
+    table_z = lift_world.workspace_center()[2]
+    st = lift_world.robot_state()
+    low = lift.propose([st.tcp_position[0], st.tcp_position[1] + 0.15, table_z + 0.012], allowed_contacts=("table",))
+    assert lift.execute(low).reached
+    up = lift_world.robot_state().tcp_position + [0.0, 0.0, 0.05]
+    strict = MotionBackend(lift_world, MotionConfig(collision=CollisionConfig(allow_start_contacts=False)))
+    p = strict.propose(up)
+    assert not p.ok and p.feasibility.reason is Reason.START_IN_COLLISION and "table" in p.feasibility.message
+    q = lift.propose(up)
+    assert q.ok and "keeps touching table" in q.feasibility.message
