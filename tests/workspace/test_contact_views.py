@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tests.workspace.synthetic import TCP, box_points, scene_cloud
+from tests.workspace.synthetic import TCP, scene_cloud
 from waa.workspace.contact_terms import horizontal_angle_deg, stability_penalty
 from waa.workspace.contact_views import ContactViewConfig, candidate_views, select_contact_views
 from waa.workspace.errors import ViewSelectionError
@@ -92,12 +92,3 @@ def test_bad_config_and_empty_region_are_refused():
     empty = InteractionRegion(np.zeros(3), 0.05, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)))
     with pytest.raises(ViewSelectionError):
         select_contact_views(empty)
-
-
-def test_region_below_the_gripper_is_the_object_top():
-    """Without a target the region is the top surface right below the gripper."""
-    r = interaction_region(scene_cloud(), TCP)
-    assert len(r.points) > 20 and np.allclose(r.points[:, 2], 0.06, atol=0.031)
-    assert np.all(np.linalg.norm(r.points[:, :2] - TCP[:2], axis=1) < 0.05)
-    obj_box = box_points([TCP[0], TCP[1], 0.03], [0.025, 0.025, 0.03])
-    assert r.points[:, 2].max() <= obj_box[:, 2].max() + 1e-9

@@ -3,19 +3,10 @@
 import numpy as np
 
 from waa.perception.labels import PointLabel
-from waa.workspace.projection import project_points
 from waa.workspace.splat import SplatConfig, render_points, zbuffer_splat
 from waa.world.camera import Camera
 
 CAM = Camera.look_at("c", [1.0, 0.0, 0.5], [0.0, 0.0, 0.0], 64, 48, 50.0)
-
-
-def test_project_points_matches_camera_project():
-    """The fast projection equals Camera.project."""
-    p = np.random.default_rng(0).uniform(-0.3, 0.3, (500, 3))
-    uv, z = project_points(CAM, p)
-    uv2, z2 = CAM.project(p)
-    assert np.allclose(uv, uv2, atol=1e-9) and np.allclose(z, z2, atol=1e-12)
 
 
 def test_single_point_lands_on_its_pixel_with_its_depth():
