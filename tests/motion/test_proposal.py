@@ -141,3 +141,14 @@ def test_start_contacts_are_explicit(lift, lift_world):
     assert not p.ok and p.feasibility.reason is Reason.START_IN_COLLISION and "table" in p.feasibility.message
     q = lift.propose(up)
     assert q.ok and "keeps touching table" in q.feasibility.message
+
+
+def test_ghost_qpos_puts_the_arm_at_the_goal(lift, lift_world):
+    """The ghost state has the goal arm joints and leaves everything else as it is."""
+    p = lift.propose(lift_world.robot_state().tcp_position + [0.0, 0.06, 0.02])
+    ghost = p.ghost_qpos()
+    arm = lift_world.arm_qpos_adr
+    assert np.allclose(ghost[arm], p.q_goal)
+    others = np.setdiff1d(np.arange(len(ghost)), arm)
+    assert np.allclose(ghost[others], lift_world.data.qpos[others])
+    assert lift.propose([1.6, 0.0, 0.3]).ghost_qpos() is None

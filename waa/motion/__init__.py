@@ -24,14 +24,17 @@ Proposal API for the workspace (drawing) and tools (editing):
 * ``Proposal.q_goal``: goal arm configuration (7,) to draw the ghost at; set when
   IK converged (also when that configuration collides, so the collision can be
   seen), ``None`` when unreachable. ``Proposal.q_pre``: the pre-pose, if any.
+* ``Proposal.ghost_qpos()``: full ``qpos`` (live model layout) with the arm at
+  ``q_goal`` and a held object carried along, ready to render as the ghost.
 * ``Proposal.feasibility``: ``ok``, ``reason`` (:class:`Reason`: ``unreachable``,
   ``joint_limit``, ``target_in_collision``, ``start_in_collision``,
   ``planning_failed``, ``expired``), ``message``, ``contacts``; ``to_dict()``.
 * ``Proposal.plan``: ``path`` (N, 7) at the control rate, ``duration``, ``segments``.
 * ``Proposal.shift(delta, frame)``, ``rotate(angle_deg)``, ``set_target(...)``,
-  ``copy()``, ``is_expired()`` (robot or objects moved since planning), ``summary()``.
+  ``copy()``, ``is_expired()`` (robot or objects moved since planning),
+  ``executable()`` (the feasibility, or ``expired``), ``summary()``.
 
-Allowances are explicit: ``allowed_contacts`` lets the gripper (not the arm) touch
+Allowances are explicit: ``allowed_contacts`` lets the gripper and a held object (not the arm) touch
 named objects at and into the goal; contacts present at the start may persist but
 not deepen; a held object (gripper closed, touching both fingers) is attached to the
 hand and checked against the scene. See :mod:`waa.motion.collision`.

@@ -83,6 +83,12 @@ class Proposal:
             return None
         return self.position - self.approach_distance * self.rotation[:, 2]
 
+    def ghost_qpos(self) -> NDArray[np.float64] | None:
+        """Full ``qpos`` (live model layout) with the arm at :attr:`q_goal` and a held
+        object carried along: what the workspace renders as the ghost. ``None`` when
+        there is no goal configuration."""
+        return None if self.q_goal is None else self._rehearsal.ghost_qpos(self.q_goal)
+
     # ------------------------------------------------------------------ editing
     def replan(self) -> Feasibility:
         """Solve and plan the current target from the robot's current state."""

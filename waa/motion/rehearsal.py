@@ -161,6 +161,40 @@ class Rehearsal:
         return timed if checker.first_invalid(timed.positions, res) is None else None
 
     # ------------------------------------------------------------------ planning
+    def _approach(
+        self,
+        p: NDArray[np.float64],
+        R: NDArray[np.float64],
+        distance: float,
+        q_target: NDArray[np.float64],
+        strict: CollisionChecker,
+        loose: CollisionChecker,
+    ) -> tuple[Feasibility | None, NDArray[np.float64] | None, NDArray[np.float64]]:
+        """Pre-pose ``distance`` back along tool -Z and the straight approach from it.
+
+        Returns:
+            (failure or None, pre-pose configuration, approach waypoints).
+        """
+        pre_ik = self.ik.solve(p - distance * R[:, 2], R, q_target, strict)
+        if not pre_ik.ok:
+            msg = f"the pre-pose {distance * 100:.0f} cm before the target fails: {pre_ik.message}"
+            return Feasibility.failure(pre_ik.reason, msg, pre_ik.contacts), None, np.zeros((0, 7))
+        step, res = self.config.execution.cartesian_step, self.config.planner.dense_resolution
+        approach = cartesian_path(self.ik, loose, pre_ik.q, p, R, step, res)
+        if not approach.ok:
+            reason = approach.reason if approach.reason != Reason.START_IN_COLLISION else Reason.PLANNING_FAILED
+            msg = f"the straight approach from the pre-pose fails: {approach.message}"
+            return Feasibility.failure(reason, msg, approach.contacts), pre_ik.q, approach.waypoints
+        return None, pre_ik.q, approach.waypoints
+
+    def ghost_qpos(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Full ``qpos`` of the live model with the arm at ``q`` (a held object carried
+        along), for drawing a ghost robot; the live world is not touched."""
+        self.scene.set_arm(np.asarray(q, dtype=np.float64))
+        out = self.scene.data.qpos.copy()
+        self.scene.set_arm(self.scene.q_current)
+        return out
+
     def plan_pose(
         self,
         position: ArrayLike,
@@ -212,29 +246,14 @@ class Rehearsal:
         q_pre = None
         segments: list[tuple[str, NDArray[np.float64], CollisionChecker]] = []
         if approach_distance > 0:
-            p_pre = p - approach_distance * R[:, 2]
             t = time.perf_counter()
-            pre_ik = self.ik.solve(p_pre, R, goal_ik.q, strict)
+            fail, q_pre, approach = self._approach(p, R, approach_distance, goal_ik.q, strict, loose)
             timings["ik"] += time.perf_counter() - t
-            if not pre_ik.ok:
-                msg = f"the pre-pose {approach_distance * 100:.0f} cm before the target fails: {pre_ik.message}"
-                return done(Feasibility.failure(pre_ik.reason, msg, pre_ik.contacts, **ik_details), q_goal)
-            q_pre = pre_ik.q
-            approach = cartesian_path(
-                self.ik,
-                loose,
-                q_pre,
-                p,
-                R,
-                self.config.execution.cartesian_step,
-                self.config.planner.dense_resolution,
-            )
-            if not approach.ok:
-                reason = approach.reason if approach.reason != Reason.START_IN_COLLISION else Reason.PLANNING_FAILED
-                msg = f"the straight approach from the pre-pose fails: {approach.message}"
-                return done(Feasibility.failure(reason, msg, approach.contacts, **ik_details), q_goal, q_pre)
-            q_goal = approach.waypoints[-1]
-            segments.append(("approach", approach.waypoints, loose))
+            if fail is not None:
+                fail.details.update(ik_details)
+                return done(fail, q_goal, q_pre)
+            q_goal = approach[-1]
+            segments.append(("approach", approach, loose))
         t = time.perf_counter()
         transit = self.planner.plan(q0, q_pre if q_pre is not None else q_goal, strict if q_pre is not None else loose)
         timings["plan"] = time.perf_counter() - t
