@@ -88,3 +88,22 @@ def test_sim_caches_the_static_scene_until_an_object_moves(world, sources):
         assert "render" in src.capture(world).timings
     finally:
         world.set_state(state)
+
+
+def test_rgbd_reuses_frames_of_the_same_instant_only(world, sources):
+    """A capture of an unchanged state reuses the frames; a moved arm is rendered afresh."""
+    import mujoco
+
+    src = sources["rgbd"]
+    first = src.capture(world)
+    assert src.capture(world).timings.get("reused") == 1.0
+    q = world.data.qpos[world.arm_qpos_adr].copy()
+    try:
+        world.data.qpos[world.arm_qpos_adr] = q + 0.01
+        mujoco.mj_forward(world.model, world.data)
+        moved = src.capture(world)
+        assert "render" in moved.timings
+        assert not np.allclose(moved.robot.tcp_position, first.robot.tcp_position)
+    finally:
+        world.data.qpos[world.arm_qpos_adr] = q
+        mujoco.mj_forward(world.model, world.data)

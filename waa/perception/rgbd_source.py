@@ -7,8 +7,10 @@ near the robot's FK surface are labelled robot, the hand's own FK samples fill i
 what the cameras miss of the gripper, and the held object is grown from between the
 closed finger pads. No simulator-only information is used.
 
-Cached between turns: the fixed cameras' calibrations, the render context and the
-robot surface samples; the wrist camera is re-calibrated every turn (it moves).
+Cached between turns: the fixed cameras' calibrations and per-pixel rays, the render
+context and the robot surface samples; the wrist camera is re-calibrated every turn
+(it moves). A capture of the very same instant (nothing stepped or moved, e.g. after a
+query or proposal turn) reuses the previous frames.
 """
 
 from __future__ import annotations
@@ -29,7 +31,6 @@ from waa.perception.source import (
     register_source,
 )
 from waa.world.camera import Camera
-from waa.world.pointcloud import fuse_frames
 
 if TYPE_CHECKING:
     from waa.world.sim import SimWorld
@@ -97,6 +98,8 @@ class RGBDSource(PointCloudSource):
             r.close()
         self._renderer: FastRGBDRenderer | None = None
         self._fixed: list[Camera] = []
+        self._ray_cache: dict[str, np.ndarray] = {}
+        self._last: tuple[bytes, Capture] | None = None
 
     def _setup(self, world: SimWorld) -> None:
         cfg = self.config
@@ -116,14 +119,54 @@ class RGBDSource(PointCloudSource):
             cams.append(world.camera(WRIST_CAMERA, self.config.size, self.config.size))
         return cams
 
+    def _rays(self, cam: Camera, fixed: bool) -> np.ndarray:
+        """Base-frame ray per pixel scaled to unit z-depth (H*W, 3); cached for fixed cameras."""
+        key = cam.name
+        if fixed and key in self._ray_cache:
+            return self._ray_cache[key]
+        rows, cols = np.mgrid[0 : cam.height, 0 : cam.width]
+        d_cam = np.stack(
+            [
+                (cols.ravel() + 0.5 - cam.K[0, 2]) / cam.K[0, 0],
+                (rows.ravel() + 0.5 - cam.K[1, 2]) / cam.K[1, 1],
+                np.ones(rows.size),
+            ],
+            axis=1,
+        )
+        rays = np.einsum("ij,nj->ni", cam.T_base_cam[:3, :3], d_cam)
+        if fixed:
+            self._ray_cache[key] = rays
+        return rays
+
+    def _lift(self, frames: list, n_fixed: int) -> tuple[np.ndarray, np.ndarray]:
+        """All frames' valid pixels as base-frame points and colours, cropped to the workspace
+        (the same geometry as :meth:`Camera.unproject_depth`, with cached rays)."""
+        pts, cols = [], []
+        for k, f in enumerate(frames):
+            depth = f.depth.ravel()
+            ok = np.flatnonzero(np.isfinite(depth) & (depth > 0) & (depth < self.config.max_depth))
+            rays = self._rays(f.camera, fixed=k < n_fixed)
+            p = f.camera.position + rays[ok] * depth[ok, None]
+            inside = np.all((p >= self._bounds[0]) & (p <= self._bounds[1]), axis=1)
+            pts.append(p[inside])
+            cols.append(f.rgb.reshape(-1, 3)[ok[inside]])
+        return np.concatenate(pts), np.concatenate(cols)
+
     def capture(self, world: SimWorld) -> Capture:
         t0 = time.perf_counter()
         cams = self.cameras(world)
+        # the same instant (nothing stepped or moved since the last capture) gives the same
+        # frames: a query or proposal turn reuses them instead of rendering again
+        key = np.concatenate([[world.sim_time], world.data.qpos]).tobytes()
+        if self._last is not None and self._last[0] == key:
+            cap = self._last[1]
+            cap.timings = {"reused": 1.0, "total": time.perf_counter() - t0}
+            return cap
         frames = [self._renderer.render_rgbd(world.data, c) for c in cams]
         t1 = time.perf_counter()
-        cloud, _ = fuse_frames(frames, voxel=None, max_depth=self.config.max_depth, bounds=self._bounds)
-        idx = fast_voxel_indices(cloud.points, self.config.voxel)
-        pts, cols = cloud.points[idx], cloud.colors[idx]
+        pts, cols = self._lift(frames, n_fixed=len(self._fixed))
+        idx = fast_voxel_indices(pts, self.config.voxel)
+        pts, cols = pts[idx], cols[idx]
         t2 = time.perf_counter()
         labels = self.label_points(world, pts, self.config.robot_radius)
         hand = self.surface.points(world.data, hand_only=True)
@@ -131,7 +174,7 @@ class RGBDSource(PointCloudSource):
         colors = np.concatenate([cols, self.surface.colors[self.surface.is_hand]])
         labels = np.concatenate([labels, np.full(len(hand), int(PointLabel.ROBOT), np.int32)])
         t3 = time.perf_counter()
-        return Capture(
+        cap = Capture(
             cloud=labelled_cloud(points, colors, labels),
             robot=world.robot_state(),
             pad_positions=self.pad_positions(world),
@@ -140,3 +183,5 @@ class RGBDSource(PointCloudSource):
             privileged=False,
             timings={"render": t1 - t0, "fuse": t2 - t1, "label": t3 - t2, "total": t3 - t0},
         )
+        self._last = (key, cap)
+        return cap

@@ -84,6 +84,11 @@ class SimSource(PointCloudSource):
         self._static: tuple[NDArray, NDArray] | None = None
         self._movable_bodies: NDArray[np.intp] | None = None
 
+    def invalidate(self) -> None:
+        """Drop the cached static scene: the next capture renders every viewpoint again."""
+        self._static_key = None
+        self._static = None
+
     def _setup(self, world: SimWorld) -> None:
         cfg = self.config
         center = world.workspace_center()

@@ -121,6 +121,12 @@ class VisualWorkspace:
         s = self.config.panel_size
         return self._sim_renderer.render_rgbd(world.data, world.camera(GLOBAL_CAMERA, s, s))
 
+    def _wrist(self, world: SimWorld, capture: Capture) -> PanelRender:
+        s = self.config.panel_size
+        if WRIST_CAMERA in capture.frames:
+            return _frame_panel(capture.frames[WRIST_CAMERA], s)
+        return self._splat(world.camera(WRIST_CAMERA, s, s), capture)
+
     def _splat(self, camera: Camera, capture: Capture) -> PanelRender:
         c = capture.cloud
         return render_points(camera, c.points, c.colors, c.labels, self.config.splat)
@@ -163,20 +169,25 @@ class VisualWorkspace:
         t1 = time.perf_counter()
         tcp = cap.robot.tcp_position
         region = interaction_region(cap.cloud, tcp, target=target, target_points=target_points)
+        t_region = time.perf_counter()
         g = world.camera(GLOBAL_CAMERA, s, s)
         views = select_contact_views(region, g, self.previous_views, self.config.contact)
         t2 = time.perf_counter()
+        panel_times: dict[str, float] = {}
+
+        def timed(name: str, fn):
+            t = time.perf_counter()
+            out = fn()
+            panel_times[f"panel_{name}"] = time.perf_counter() - t
+            return out
+
         renders: list[tuple[str, str, PanelRender, bool]] = [
-            ("now", "NOW", _frame_panel(self._global_frame(world, cap), s), False),
-            ("contact_front", "Contact Front", self._splat(views.front, cap), True),
-            ("contact_side", "Contact Side", self._splat(views.side, cap), True),
+            ("now", "NOW", timed("now", lambda: _frame_panel(self._global_frame(world, cap), s)), False),
+            ("contact_front", "Contact Front", timed("contact_front", lambda: self._splat(views.front, cap)), True),
+            ("contact_side", "Contact Side", timed("contact_side", lambda: self._splat(views.side, cap)), True),
         ]
         if self.config.show_wrist:
-            if WRIST_CAMERA in cap.frames:
-                wrist = _frame_panel(cap.frames[WRIST_CAMERA], s)
-            else:
-                wrist = self._splat(world.camera(WRIST_CAMERA, s, s), cap)
-            renders.append(("wrist", "Wrist", wrist, False))
+            renders.append(("wrist", "Wrist", timed("wrist", lambda: self._wrist(world, cap)), False))
         t3 = time.perf_counter()
         ghost_pts = ghost_points(world, self.source.surface, ov.ghost) if ov.ghost is not None else None
         panels = [
@@ -194,10 +205,12 @@ class VisualWorkspace:
         self.last_canvas, self.last_capture = canvas, cap
         self.timings = {
             "capture": t1 - t0,
-            "select": t2 - t1,
+            "region": t_region - t1,
+            "select": t2 - t_region,
             "render": t3 - t2,
             "overlay_compose": t4 - t3,
             "total": t4 - t0,
+            **panel_times,
         }
         return canvas
 
