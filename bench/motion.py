@@ -6,9 +6,11 @@ collision-free, within the joint limits and put the TCP at least 5 cm above the
 table; their FK TCP poses are the targets (so every target is reachable by
 construction). Every target is proposed from the init state (IK + plan + report);
 the first ``--execute`` feasible ones are executed (the state is restored between
-runs) and their paths re-checked at a finer resolution afterwards.
+runs) and their paths re-checked at a finer resolution afterwards. A second, smaller
+set per scene (``--blocked``) keeps only targets whose straight joint-space line from
+the start collides, so RRTConnect has to plan around something.
 
-Usage: ``python bench/motion.py [--targets 50] [--execute 10] [--scenes ...]``.
+Usage: ``python bench/motion.py [--targets 50] [--execute 20] [--blocked 10] [--scenes ...]``.
 """
 
 from __future__ import annotations
@@ -26,8 +28,11 @@ from waa.world import make_world
 DEFAULT_SCENES = ("robosuite/lift", "libero_pro/spatial_swap/0", "libero_pro/goal_task/3")
 
 
-def reachable_targets(motion: MotionBackend, n: int, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
-    """``n`` (position, quat_xyzw) TCP targets from valid random configurations near the start."""
+def reachable_targets(
+    motion: MotionBackend, n: int, seed: int = 0, blocked: bool = False
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``n`` (position, quat_xyzw) TCP targets from valid random configurations near the start;
+    with ``blocked`` only those whose straight joint line from the start collides."""
     from scipy.spatial.transform import Rotation
 
     r = motion.rehearsal
@@ -39,20 +44,22 @@ def reachable_targets(motion: MotionBackend, n: int, seed: int = 0) -> list[tupl
     rng = np.random.default_rng(seed)
     out = []
     while len(out) < n:
-        q = np.clip(q0 + rng.normal(0.0, 0.6, 7), lo, hi)
+        q = np.clip(q0 + rng.normal(0.0, 1.0 if blocked else 0.6, 7), lo, hi)
         p, R = scene.tcp_pose(q)
         if p[2] < table_z + 0.05 or not checker(q):
+            continue
+        if blocked and checker.first_invalid(np.stack([q0, q]), 0.005) is None:
             continue
         out.append((p, Rotation.from_matrix(R).as_quat()))
     scene.set_arm(q0)
     return out
 
 
-def bench_scene(task: str, n_targets: int, n_execute: int) -> dict:
+def bench_scene(task: str, n_targets: int, n_execute: int, blocked: bool = False) -> dict:
     world = make_world(task, 0)
     try:
         motion = MotionBackend(world)
-        targets = reachable_targets(motion, n_targets)
+        targets = reachable_targets(motion, n_targets, blocked=blocked)
         snapshot = world.get_state()
         motion.propose(targets[0][0], targets[0][1])  # builds the planning copy once (not timed)
         ik_t, plan_t, total_t, wall_t, methods = [], [], [], [], {}
@@ -90,7 +97,7 @@ def bench_scene(task: str, n_targets: int, n_execute: int) -> dict:
             ang_err.append(rep.angle_error_deg)
         world.set_state(snapshot)
         return {
-            "task": task,
+            "task": task + (" [blocked]" if blocked else ""),
             "targets": len(targets),
             "ok": ok,
             "ik": np.array(ik_t),
@@ -118,14 +125,16 @@ def _ms(a: np.ndarray) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--targets", type=int, default=50)
-    ap.add_argument("--execute", type=int, default=10)
+    ap.add_argument("--execute", type=int, default=20)
+    ap.add_argument("--blocked", type=int, default=10, help="extra targets per scene whose straight line collides")
     ap.add_argument("--scenes", nargs="*", default=list(DEFAULT_SCENES))
     args = ap.parse_args()
     rows = [bench_scene(t, args.targets, args.execute) for t in args.scenes]
+    hard = [bench_scene(t, args.blocked, args.blocked, blocked=True) for t in args.scenes if args.blocked > 0]
     print("\ntimes in ms, median / p90; 'proposal' = IK + plan + timing + report (wall clock)")
     head = f"{'scene':28s} {'IK':>17s} {'plan':>17s} {'proposal':>17s} {'success':>9s} {'exec reached':>13s}"
     print(head + f" {'unplanned':>9s} {'refused':>7s} {'graze@2mrad':>11s}  errors (median mm / deg)")
-    for r in rows + [_merge(rows)]:
+    for r in rows + [_merge(rows)] + hard + ([_merge(hard, "ALL [blocked]")] if hard else []):
         succ = f"{r['ok']}/{r['targets']}"
         ex = f"{r['reached']}/{r['executed']}"
         err = f"{np.median(r['pos_err']) * 1e3:.1f} / {np.median(r['ang_err']):.2f}" if r["pos_err"].size else "n/a"
@@ -133,12 +142,12 @@ def main() -> None:
             f"{r['task']:28s} {_ms(r['ik']):>17s} {_ms(r['plan']):>17s} {_ms(r['wall']):>17s} {succ:>9s} "
             f"{ex:>13s} {r['unplanned']:>9d} {r['refused']:>7d} {r['grazing']:>11d}  {err}"
         )
-    for r in rows:
+    for r in rows + hard:
         print(f"  {r['task']}: outcomes {r['methods']}")
 
 
-def _merge(rows: list[dict]) -> dict:
-    out: dict = {"task": "ALL", "methods": {}}
+def _merge(rows: list[dict], name: str = "ALL") -> dict:
+    out: dict = {"task": name, "methods": {}}
     for k in ("ik", "plan", "total", "wall", "pos_err", "ang_err"):
         out[k] = np.concatenate([r[k] for r in rows])
     for k in ("targets", "ok", "executed", "reached", "unplanned", "grazing", "refused"):

@@ -23,6 +23,7 @@ from waa.motion.config import (
         lambda: CollisionConfig(clearance=0.2),
         lambda: PlannerConfig(dense_resolution=0.1, coarse_resolution=0.01),
         lambda: PlannerConfig(attempts=0),
+        lambda: PlannerConfig(simplify="smooth"),
         lambda: TimingConfig(velocity_scale=0.0),
         lambda: TimingConfig(max_velocity=(1.0,) * 6),
         lambda: MotionBounds(max_axis=-0.03),

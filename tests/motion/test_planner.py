@@ -48,8 +48,10 @@ def test_free_straight_line_is_taken(planner):
     assert res.ok and res.method == "straight" and len(res.waypoints) == 2
 
 
-def test_blocked_line_is_planned_around(planner):
+@pytest.mark.parametrize("simplify", ["fast", "full", "none"])
+def test_blocked_line_is_planned_around(simplify):
     """A box across the straight line makes RRTConnect find a path that passes the dense re-check."""
+    planner = JointPlanner(LIMITS, PlannerConfig(timeout=2.0, simplify=simplify))
     a, b = HOME + [-0.6, 0, 0, 0, 0, 0, 0], HOME + [0.6, 0, 0, 0, 0, 0, 0]
     checker = BoxChecker()
     res = planner.plan(a, b, checker)

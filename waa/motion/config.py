@@ -91,7 +91,9 @@ class PlannerConfig:
         attempts: Plans tried when a simplified path fails the dense re-check.
         coarse_resolution: OMPL's motion-check resolution (rad along the path).
         dense_resolution: Step of the final dense re-check (rad, max over joints).
-        simplify_time: Time budget of OMPL's path simplification (s).
+        simplify: ``fast`` (OMPL vertex reduction + partial shortcuts), ``full``
+            (OMPL's complete simplification, shorter paths, ~5x slower) or ``none``.
+        simplify_time: Time budget of the ``full`` simplification (s).
         rrt_range: Maximum RRTConnect extension (rad).
         joint_margin: Planned configurations keep this far from the joint limits (rad).
     """
@@ -100,6 +102,7 @@ class PlannerConfig:
     attempts: int = 3
     coarse_resolution: float = 0.02
     dense_resolution: float = 0.005
+    simplify: str = "fast"
     simplify_time: float = 0.1
     rrt_range: float = 0.5
     joint_margin: float = 0.01
@@ -114,6 +117,8 @@ class PlannerConfig:
         )
         if self.attempts < 1:
             raise ValueError("attempts must be >= 1")
+        if self.simplify not in ("fast", "full", "none"):
+            raise ValueError(f"simplify must be 'fast', 'full' or 'none', got {self.simplify!r}")
         if self.dense_resolution > self.coarse_resolution:
             raise ValueError("dense_resolution must not be coarser than coarse_resolution")
         if not 0 <= self.joint_margin < 0.2:
