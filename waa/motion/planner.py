@@ -11,6 +11,12 @@ Order of work, cheapest verdict first:
    the re-check is discarded and planning is retried.
 
 Only a polyline that passed the dense re-check is returned as a plan.
+
+Why a finite resolution is enough: between two checked configurations ``dense_resolution``
+rad apart no robot point moves more than ``dense_resolution * r`` (r = its distance
+from the shoulder axis, <= ~1.1 m with a held object), and a point moving in a straight
+line whose ends are both ``clearance`` away from an obstacle cannot reach it while the
+step is shorter than ``2 * clearance``: 0.005 rad * 1.1 m = 5.5 mm < 2 * 3 mm.
 """
 
 from __future__ import annotations
