@@ -189,9 +189,22 @@ class VisualWorkspace:
         if self.config.show_wrist:
             renders.append(("wrist", "Wrist", timed("wrist", lambda: self._wrist(world, cap)), False))
         t3 = time.perf_counter()
-        ghost_pts = ghost_points(world, self.source.surface, ov.ghost) if ov.ghost is not None else None
+        # the whole ghost robot in the global view; close-ups show only its hand, where
+        # the arm would hide the contact the view was chosen for
+        ghost_all = ghost_hand = None
+        if ov.ghost is not None:
+            ghost_all = ghost_points(world, self.source.surface, ov.ghost)
+            ghost_hand = ghost_all[self.source.surface.is_hand]
         panels = [
-            Panel(name, title, pr.camera, self._decorate(pr, cap, ghost_pts, ov), pr.depth, pr.label, contact)
+            Panel(
+                name,
+                title,
+                pr.camera,
+                self._decorate(pr, cap, ghost_all if name == "now" else ghost_hand, ov),
+                pr.depth,
+                pr.label,
+                contact,
+            )
             for name, title, pr, contact in renders
         ]
         canvas = compose_canvas(

@@ -42,7 +42,7 @@ def occluder_depth_buffers(
 
 
 def fractions_seen(
-    small: CameraBatch, zimg: NDArray[np.float64], targets: NDArray[np.float64], tolerance: float = 0.01
+    small: CameraBatch, zimg: NDArray[np.float64], targets: NDArray[np.float64], tolerance: float = 0.015
 ) -> NDArray[np.float64]:
     """Per camera, the fraction of ``targets`` in the image, in front of the camera and
     not behind an occluder by more than ``tolerance`` metres (``small, zimg`` from

@@ -59,7 +59,7 @@ class ContactViewConfig:
     width: int = 320
     height: int = 320
     fovy_deg: float = 40.0
-    vis_resolution: int = 48
+    vis_resolution: int = 64
     target_fill: float = 0.3
     min_distance: float = 0.3
 

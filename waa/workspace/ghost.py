@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.ndimage import binary_erosion
 
 from waa.perception.robot_surface import RobotSurface
 from waa.workspace.splat import SplatConfig, zbuffer_splat
@@ -35,7 +36,7 @@ class GhostSpec:
             raise ValueError(f"gripper_opening must lie in [0, 0.1] m, got {self.gripper_opening}")
 
 
-def ghost_points(world, surface: RobotSurface, ghost: GhostSpec) -> NDArray[np.float64]:
+def ghost_points(world, surface: RobotSurface, ghost: GhostSpec, hand_only: bool = False) -> NDArray[np.float64]:
     """Base-frame robot surface samples at the ghost's configuration (world untouched)."""
     return surface.points_at(
         world.data.qpos,
@@ -43,6 +44,7 @@ def ghost_points(world, surface: RobotSurface, ghost: GhostSpec) -> NDArray[np.f
         ghost.q_goal,
         finger_qpos_adr=world.finger_qpos_adr,
         gripper_opening=ghost.gripper_opening,
+        hand_only=hand_only,
     )
 
 
@@ -52,15 +54,17 @@ def draw_ghost(
     camera: Camera,
     points: ArrayLike,
     color: tuple[int, int, int] = GHOST_COLOR,
-    alpha_front: float = 0.6,
-    alpha_behind: float = 0.25,
+    alpha_front: float = 0.45,
+    alpha_behind: float = 0.2,
+    alpha_outline: float = 0.9,
     splat: SplatConfig | None = None,
 ) -> NDArray[np.uint8]:
     """Blend the ghost into a panel image.
 
     Ghost pixels in front of the panel's depth (within 5 mm) are blended with
     ``alpha_front``, those hidden behind the scene with ``alpha_behind``, so the
-    preview stays visible without pretending to occlude what is in front of it.
+    preview stays visible without pretending to occlude what is in front of it; the
+    silhouette's rim is drawn nearly opaque so the goal pose reads at a glance.
     """
     pts = np.asarray(points, dtype=np.float64)
     gdepth, winner = zbuffer_splat(camera, pts, splat or SplatConfig(voxel=0.004))
@@ -71,4 +75,6 @@ def draw_ghost(
     col = np.asarray(color, np.float32)
     out[front] = (1 - alpha_front) * out[front] + alpha_front * col
     out[behind] = (1 - alpha_behind) * out[behind] + alpha_behind * col
+    rim = hit & ~binary_erosion(hit, iterations=1, border_value=0)
+    out[rim] = (1 - alpha_outline) * out[rim] + alpha_outline * col
     return np.clip(out, 0, 255).astype(np.uint8)

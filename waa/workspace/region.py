@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
 
 from waa.perception.labels import PointLabel
 from waa.perception.source import fast_voxel_indices
@@ -60,6 +61,7 @@ def interaction_region(
     gripper_reach: float = 0.08,
     occluder_reach: float = 0.6,
     occluder_voxel: float = 0.02,
+    local_margin: float = 0.03,
     max_points: int = 400,
 ) -> InteractionRegion:
     """Build the region from a labelled cloud.
@@ -68,7 +70,9 @@ def interaction_region(
     points within ``neighbourhood`` of ``target`` (a located point), else the surface
     right below the gripper (:func:`surface_below`); the held object always belongs
     to it. The gripper part is the robot points within ``gripper_reach`` of
-    the TCP (finger-pad midpoint).
+    the TCP (finger-pad midpoint). Occluders are the other points within
+    ``occluder_reach``, voxel-thinned, minus those within ``local_margin`` of a shown
+    point.
     """
     tcp = np.asarray(tcp, dtype=np.float64)
     pts, lab = cloud.points, cloud.labels
@@ -99,4 +103,11 @@ def interaction_region(
     others = ~(region_mask | gripper_mask) & (np.linalg.norm(pts - center, axis=1) < occluder_reach)
     occ = pts[others]
     occ = occ[fast_voxel_indices(occ, occluder_voxel)]
-    return InteractionRegion(center, radius, _thin(region_pts, max_points), _thin(gripper, max_points), occ)
+    region_pts, gripper = _thin(region_pts, max_points), _thin(gripper, max_points)
+    # the surface right around the region (the table under an object, the rest of the
+    # object) is not an occluder: on a coarse z-buffer it would hide its own neighbours
+    shown = np.concatenate([region_pts, gripper])
+    if len(occ) and len(shown):
+        dist, _ = cKDTree(shown).query(occ, k=1, distance_upper_bound=local_margin)
+        occ = occ[~np.isfinite(dist)]
+    return InteractionRegion(center, radius, region_pts, gripper, occ)
