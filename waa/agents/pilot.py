@@ -1,0 +1,108 @@
+"""The pilot interface: whatever chooses one tool call per turn (a model, a script, a person)."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from waa.tools import Feedback
+from waa.workspace.canvas import Canvas
+from waa.workspace.profiles import CoordinateProfile
+
+
+class PilotError(Exception):
+    """The pilot could not produce a call (e.g. its endpoint stayed down); ends the episode."""
+
+
+@dataclass
+class PilotView:
+    """What a pilot is given each turn.
+
+    Attributes:
+        turn: 1-based main-agent turn.
+        instruction: The task's goal in words.
+        context: CONTROL MEMORY, PENDING ACTION, latest feedback, references, budgets.
+        canvas: This turn's Canvas (image + per-panel calibration).
+        profile: How Canvas coordinates are written in drags.
+        coordinate_text: The sentence describing ``profile`` to a model.
+        tools: The function schemas (OpenAI ``tools`` format).
+        feedback: Answer to the previous call (``None`` on the first turn).
+    """
+
+    turn: int
+    instruction: str
+    context: str
+    canvas: Canvas
+    profile: CoordinateProfile
+    coordinate_text: str
+    tools: list[dict[str, Any]]
+    feedback: Feedback | None = None
+
+    @property
+    def image(self) -> NDArray[np.uint8]:
+        return self.canvas.image
+
+
+@dataclass
+class PilotAction:
+    """One tool call, with the pilot's own words (``OBSERVED: … INTENT: …``) and usage."""
+
+    name: str
+    arguments: dict[str, Any] | str
+    text: str = ""
+    usage: dict[str, Any] = field(default_factory=dict)
+
+
+class Pilot(ABC):
+    """Chooses the next tool call from a :class:`PilotView`."""
+
+    name: str = ""
+
+    def reset(self, instruction: str) -> None:
+        """A new episode starts with this instruction."""
+
+    @abstractmethod
+    def act(self, view: PilotView) -> PilotAction:
+        """The next call (raise :class:`PilotError` when none can be produced)."""
+
+    def describe(self) -> dict[str, Any]:
+        """Identity for traces (name, model, endpoint …)."""
+        return {"name": self.name}
+
+    def close(self) -> None:
+        """Release connections."""
+
+
+_PILOTS: dict[str, Callable[..., Pilot]] = {}
+
+
+def register_pilot(name: str):
+    """Class decorator: make a pilot available to :func:`make_pilot` by name."""
+
+    def deco(cls):
+        cls.name = name
+        _PILOTS[name] = cls
+        return cls
+
+    return deco
+
+
+def pilot_names() -> list[str]:
+    _load_builtin()
+    return sorted(_PILOTS)
+
+
+def make_pilot(name: str, **options: Any) -> Pilot:
+    _load_builtin()
+    if name not in _PILOTS:
+        raise KeyError(f"unknown pilot {name!r}; pilots are: {', '.join(sorted(_PILOTS))}")
+    return _PILOTS[name](**options)
+
+
+def _load_builtin() -> None:
+    import waa.agents.scripted.pilot  # noqa: F401

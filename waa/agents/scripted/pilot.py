@@ -1,0 +1,141 @@
+"""The scripted pilot: a deterministic expert that plays the harness's tools.
+
+It reads the goal from the instruction (:mod:`~waa.agents.scripted.instruction`),
+grounds objects with ``detect_region`` / ``locate_point``, picks among look-alikes
+with the instruction's spatial words, rehearses every motion before executing it and
+corrects residuals with drags it computes from the Canvas calibration. It is the
+offline default pilot, the end-to-end test driver and the demonstrator.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
+from waa.agents.scripted import skills
+from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Step, parse_instruction
+from waa.agents.scripted.select import choose_instance
+from waa.agents.scripted.skills import Skill, SkillFailed
+
+
+@dataclass
+class ScriptedConfig:
+    """Knobs of the scripted expert."""
+
+    max_grasp_seeds: int = 4  # candidates tried before giving up on an object
+    release_gap_m: float = 0.015  # held object's bottom above the target surface at release
+
+    def __post_init__(self) -> None:
+        if self.max_grasp_seeds < 1 or not 0.0 <= self.release_gap_m <= 0.1:
+            raise ValueError("max_grasp_seeds >= 1 and release_gap_m in [0, 0.1] m")
+
+
+@register_pilot("scripted")
+class ScriptedPilot(Pilot):
+    """See the module docstring."""
+
+    def __init__(self, config: ScriptedConfig | None = None) -> None:
+        self.config = config or ScriptedConfig()
+        self.view: PilotView | None = None
+        self._gen: Generator | None = None
+        self._started = False
+        self.outcome: str = ""
+
+    def describe(self) -> dict[str, Any]:
+        return {"name": self.name, "kind": "scripted expert", "config": vars(self.config)}
+
+    def reset(self, instruction: str) -> None:
+        self.instruction = instruction
+        self._gen = self._episode(instruction)
+        self._started = False
+        self.outcome = ""
+
+    # ------------------------------------------------------------------ turn
+    def act(self, view: PilotView) -> PilotAction:
+        self.view = view
+        try:
+            call = next(self._gen) if not self._started else self._gen.send(view.feedback)
+            self._started = True
+        except StopIteration:
+            call = self._final_call()
+        tool, args, intent = call
+        text = f"OBSERVED: turn {view.turn}. INTENT: {intent}."
+        return PilotAction(tool, args, text)
+
+    def _final_call(self) -> tuple[str, dict, str]:
+        names = {t["function"]["name"] for t in self.view.tools}
+        ok = self.outcome == "done"
+        if "finish_task" in names:
+            return ("finish_task", {"success": ok}, f"stop: {self.outcome or 'plan finished'}")
+        return ("open_gripper", {}, "nothing left to do")
+
+    # ------------------------------------------------------------------ plan
+    def _episode(self, instruction: str) -> Generator:
+        try:
+            steps = parse_instruction(instruction)
+        except InstructionParseError as e:
+            self.outcome = f"cannot read the instruction: {e}"
+            return
+        try:
+            for step in steps:
+                yield from self._step(step)
+            self.outcome = "done"
+        except SkillFailed as e:
+            self.outcome = f"failed: {e}"
+
+    def _step(self, step: Step) -> Skill:
+        n, gap = self.config.max_grasp_seeds, self.config.release_gap_m
+        if step.action == "lift":
+            q, region = yield from self._resolve(step.obj)
+            yield from skills.grasp(self, q, n, region)
+            yield from skills.lift(self, 0.05)
+        elif step.action == "pick_place":
+            q, region = yield from self._resolve(step.obj)
+            target = yield from self._resolve_target(step)
+            held = yield from skills.grasp(self, q, n, region)
+            yield from skills.place(self, q, target, gap, held)
+        elif step.action == "restack":
+            top, region = yield from self._resolve(step.target)  # currently on top: move it aside first
+            bottom, _ = yield from self._resolve(step.obj)
+            held = yield from skills.grasp(self, top, n, region)
+            yield from skills.put_aside(self, top, bottom, held, gap)
+            held = yield from skills.grasp(self, bottom, n)
+            yield from skills.place(self, bottom, top, gap, held)
+        else:
+            raise SkillFailed(f"the scripted pilot has no skill for '{step.action}' yet")
+
+    def _resolve(self, phrase: ObjectPhrase | None) -> Skill:
+        """``(query, detection)``: a query naming exactly one object — the phrase itself, or
+        the look-alike its spatial words select (by its label); the detection is that
+        object's when it is the one detected, else ``None``."""
+        if phrase is None:
+            raise SkillFailed("the instruction names no object here")
+        data = yield from skills.detect(self, phrase.noun)
+        instances = {i["label"]: i["centroid"] for i in data["instances"] if i["centroid"] is not None}
+        if phrase.selector is None or len(instances) <= 1:
+            return (data["label"] if len(instances) > 1 else phrase.noun), data
+        anchors = []
+        for a in phrase.selector.anchors:
+            ad = yield from skills.detect(self, a)
+            anchors.append(np.asarray(ad["centroid"], float))
+        center = None
+        if phrase.selector.relation == "center":
+            td = yield from skills.detect(self, "table")
+            center = np.asarray(td["centroid"], float)
+        label = choose_instance(instances, phrase.selector, anchors, center)
+        return label, (data if label == data["label"] else None)
+
+    def _resolve_target(self, step: Step) -> Skill:
+        t = step.target
+        if t is None:  # "... and put it inside": the drawer opened by the previous step
+            return f"{step.part or 'top'} drawer" if step.part else "top drawer"
+        if step.part == "top" and t.noun in ("drawer", "cabinet", "wooden cabinet"):
+            return "top of the cabinet"
+        if step.part in ("top", "middle", "bottom") and step.relation == "in":
+            return f"{step.part} drawer"
+        q, _ = yield from self._resolve(t)
+        return q

@@ -1,0 +1,175 @@
+"""The scripted expert's skills, written as generators of tool calls.
+
+A skill yields ``(tool, arguments, intent)`` and receives the call's
+:class:`~waa.tools.Feedback`; it returns what it achieved. Skills see only what any
+pilot sees: the feedback of its own calls and the current Canvas (``pilot.view``),
+whose calibration it uses to draw drags.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from waa.agents.scripted.drags import drag_for
+
+if TYPE_CHECKING:
+    from waa.agents.scripted.pilot import ScriptedPilot
+    from waa.tools import Feedback
+
+Call = tuple[str, dict[str, Any], str]
+Skill = Generator[Call, "Feedback", Any]
+
+
+class SkillFailed(Exception):
+    """A skill could not reach its goal (the message says where it stopped)."""
+
+
+def tcp(p: ScriptedPilot) -> np.ndarray:
+    return np.asarray(p.view.canvas.tcp, float)
+
+
+def detect(p: ScriptedPilot, query: str) -> Skill:
+    """detect_region; returns the feedback data (id, centroid, box, instances)."""
+    fb = yield ("detect_region", {"query": query}, f"find the {query}")
+    if not fb.ok:
+        raise SkillFailed(f"could not find '{query}': {fb.message}")
+    return fb.data
+
+
+def move(p: ScriptedPilot, delta, axis: str, why: str) -> Skill:
+    """One drag moving the TCP by ``delta`` (bounded by the harness)."""
+    args = drag_for(p.view.canvas, p.view.profile, tcp(p), delta, axis)
+    if args is None:
+        return False
+    fb = yield ("move_tcp_delta", args, why)
+    return fb.ok
+
+
+def move_to(p: ScriptedPilot, goal, axis: str, why: str, tol: float = 0.004, max_drags: int = 4) -> Skill:
+    """Drag repeatedly until the TCP is within ``tol`` of ``goal`` along the axis mode."""
+    goal = np.asarray(goal, float)
+    for _ in range(max_drags):
+        d = goal - tcp(p)
+        if axis == "horizontal":
+            d[2] = 0.0
+        elif axis == "vertical":
+            d[:2] = 0.0
+        if np.linalg.norm(d) < tol:
+            return True
+        ok = yield from move(p, d, axis, why)
+        if not ok:
+            return False
+    return bool(np.linalg.norm((goal - tcp(p))[: 2 if axis == "horizontal" else 3]) < 3 * tol)
+
+
+def lift(p: ScriptedPilot, height: float = 0.08) -> Skill:
+    return (yield from move(p, [0.0, 0.0, height], "vertical", f"lift {height * 100:.0f} cm"))
+
+
+def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None = None) -> Skill:
+    """Try the grasp candidates of ``query`` (detected now unless ``region`` is its fresh
+    detection) until one holds, and lift it. Returns the held object's region data."""
+    if region is None:
+        region = yield from detect(p, query)
+    fb = yield ("propose_grasps", {"region_id": region["region_id"]}, f"grasp candidates for the {query}")
+    if not fb.ok:
+        raise SkillFailed(f"no grasp for '{query}': {fb.message}")
+    for seed in fb.data["seeds"][:max_seeds]:
+        fb = yield ("preview_grasp", {"seed_id": seed["seed_id"]}, f"rehearse {seed['seed_id']}")
+        if not fb.ok or not fb.data.get("feasible"):
+            continue
+        fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, "move to the grasp")
+        if not fb.ok:
+            yield ("open_gripper", {}, "reset after a failed approach")
+            yield from lift(p, 0.05)
+            continue
+        fb = yield ("close_gripper", {}, f"close on the {query}")
+        if fb.data.get("empty"):
+            yield ("open_gripper", {}, "empty grasp: reopen")
+            yield from lift(p, 0.05)
+            continue
+        yield from lift(p, 0.08)
+        held = yield from detect(p, query)
+        if held["box"][0][2] < region["box"][0][2] + 0.02:  # it stayed on the table
+            yield ("open_gripper", {}, f"the {query} did not come up: release and retry")
+            continue
+        return held
+    raise SkillFailed(f"no grasp candidate of '{query}' held")
+
+
+def place(
+    p: ScriptedPilot, held_query: str, target_query: str, release_gap: float = 0.015, held: dict | None = None
+) -> Skill:
+    """Carry the held object over ``target_query``, align it in the Contact views, lower, release.
+
+    ``held`` is the held object's detection after lifting (detected now when omitted)."""
+    if held is None:
+        held = yield from detect(p, held_query)
+    hang = tcp(p)[2] - held["box"][0][2]  # how far the object reaches below the TCP
+    grip_off = np.asarray(held["centroid"][:2]) - tcp(p)[:2]
+    fb = yield ("locate_point", {"query": target_query}, f"anchor on the {target_query}")
+    if not fb.ok:
+        raise SkillFailed(f"could not locate '{target_query}': {fb.message}")
+    anchor = np.asarray(fb.data["position"], float)  # the top centre of the target
+    point_id = fb.data["point_id"]
+    top = anchor[2]
+    goal_xy = anchor[:2] - grip_off
+    release_z = top + hang + release_gap
+    for extra in (0.05, 0.09, 0.13):
+        offset = [goal_xy[0] - anchor[0], goal_xy[1] - anchor[1], release_z + extra - anchor[2]]
+        args = {"point_id": point_id, "offset_xyz_m": [round(float(v), 4) for v in offset]}
+        fb = yield ("preview_pose", args, f"rehearse carrying over the {target_query}")
+        if fb.ok and fb.data.get("feasible"):
+            break
+    else:
+        raise SkillFailed(f"no feasible transport over '{target_query}'")
+    fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, f"carry over the {target_query}")
+    # correct the residual in the Contact views: where is the object now?
+    for _ in range(3):
+        held = yield from detect(p, held_query)
+        err = anchor[:2] - np.asarray(held["centroid"][:2])
+        if np.linalg.norm(err) < 0.008:
+            break
+        ok = yield from move(p, [err[0], err[1], 0.0], "horizontal", f"align the {held_query} over the target")
+        if not ok:
+            break
+    yield from move_to(p, [*tcp(p)[:2], release_z], "vertical", f"lower onto the {target_query}")
+    yield ("open_gripper", {}, f"release the {held_query}")
+    yield from lift(p, 0.06)
+    return True
+
+
+def put_aside(p: ScriptedPilot, held_query: str, away_from: str, held: dict, release_gap: float = 0.015) -> Skill:
+    """Set the held object (``held``: its detection) down on the table beside ``away_from``."""
+    table = yield from detect(p, "table")
+    hang = tcp(p)[2] - held["box"][0][2]
+    fb = yield ("locate_point", {"query": away_from}, f"anchor next to the {away_from}")
+    if not fb.ok:
+        raise SkillFailed(fb.message)
+    c = anchor = np.asarray(fb.data["position"], float)
+    point_id = fb.data["point_id"]
+    towards = np.asarray(table["centroid"][:2]) - c[:2]
+    side = np.array([-towards[1], towards[0]]) if np.linalg.norm(towards) > 1e-3 else np.array([0.0, 1.0])
+    side /= np.linalg.norm(side)
+    table_z = float(table["top_z"])
+    for sign in (1.0, -1.0):
+        spot = c[:2] + sign * 0.12 * side
+        release_z = table_z + hang + release_gap
+        offset = [spot[0] - anchor[0], spot[1] - anchor[1], release_z + 0.05 - anchor[2]]
+        fb = yield (
+            "preview_pose",
+            {"point_id": point_id, "offset_xyz_m": [round(float(v), 4) for v in offset]},
+            f"rehearse setting the {held_query} aside",
+        )
+        if fb.ok and fb.data.get("feasible"):
+            break
+    else:
+        raise SkillFailed(f"no free spot beside '{away_from}'")
+    yield ("execute_action", {"action_id": fb.data["action_id"]}, f"carry the {held_query} aside")
+    yield from move_to(p, [*tcp(p)[:2], release_z], "vertical", "lower onto the table")
+    yield ("open_gripper", {}, f"release the {held_query}")
+    yield from lift(p, 0.06)
+    return True

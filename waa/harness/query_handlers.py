@@ -1,0 +1,105 @@
+"""Handlers of the query tools: detect_region, locate_point, propose_grasps.
+
+They read the scene (never move it) and register what they found as references.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from waa.perception.errors import PerceptionError
+from waa.perception.grasps import propose_grasps as sample_grasps
+from waa.perception.grounding import GroundingError
+from waa.tools import Feedback
+
+if TYPE_CHECKING:
+    from waa.harness.session import Harness
+
+
+def _fmt(v) -> str:
+    return "[" + ", ".join(f"{float(c):.3f}" for c in v) + "]"
+
+
+def _view(h: Harness):
+    s = h.config.workspace.panel_size
+    return h.world.camera("agentview", s, s)
+
+
+def _within(h: Harness, region_id: str | None):
+    if region_id is None:
+        return None
+    return h.references.get(region_id, "region").payload
+
+
+def detect_region(h: Harness, args) -> Feedback:
+    try:
+        region = h.grounding.detect_region(h.world, args.query, _view(h), _within(h, args.within_region_id))
+    except GroundingError as e:
+        return Feedback.refused(str(e))
+    ref = h.references.add("region", region, label=args.query, turn=h.control.turns + 1)
+    h.focus_point, h.focus_points = region.centroid, region.points
+    box = region.box
+    top_z = float(np.percentile(region.points[:, 2], 95))
+    others = [a.describe() for a in region.alternatives[1:]]
+    msg = (
+        f"{ref.id}: '{args.query}' is {region.label}, {len(region.points)} visible points, centroid "
+        f"{_fmt(region.centroid)} m, height {box[0, 2]:.3f}..{top_z:.3f} m"
+    )
+    if others:
+        msg += f"; other matches: {'; '.join(others)}"
+    instances = [
+        {"label": a.label, "centroid": None if a.centroid is None else [float(v) for v in a.centroid]}
+        for a in region.alternatives
+    ]
+    data = {"region_id": ref.id, **region.summary(), "box": box.tolist(), "top_z": top_z, "instances": instances}
+    return Feedback(True, msg, data)
+
+
+def locate_point(h: Harness, args) -> Feedback:
+    try:
+        point = h.grounding.locate_point(
+            h.world, args.query, _view(h), _within(h, args.within_region_id), bool(args.force_refresh)
+        )
+    except GroundingError as e:
+        return Feedback.refused(str(e))
+    ref = h.references.add("point", point, label=args.query, turn=h.control.turns + 1)
+    h.focus_point, h.focus_points = point.position, None
+    msg = f"{ref.id}: '{args.query}' at {_fmt(point.position)} m (on {point.on})"
+    return Feedback(True, msg, {"point_id": ref.id, **point.summary()})
+
+
+def propose_grasps(h: Harness, args) -> Feedback:
+    region = h.references.get(args.region_id, "region").payload
+    try:
+        seeds = sample_grasps(region)[: h.config.max_grasp_seeds]
+    except PerceptionError as e:
+        return Feedback.refused(str(e))
+    if not seeds:
+        return Feedback.refused(
+            f"no collision-free grasp fits {args.region_id}; try detect_region on a part of it or preview_pose"
+        )
+    lines, data = [], []
+    for s in seeds:
+        ref = h.references.add("seed", s, label=s.description, parent=args.region_id, turn=h.control.turns + 1)
+        lines.append(f"{ref.id}: {s.description}")
+        data.append(
+            {
+                "seed_id": ref.id,
+                "position": [round(float(v), 4) for v in s.position],
+                "quaternion_xyzw": [round(float(v), 4) for v in s.quat_xyzw],
+                "width_m": round(float(s.width), 4),
+                "kind": s.kind,
+                "description": s.description,
+            }
+        )
+    h.grasp_target = region.label
+    return Feedback(True, f"{len(seeds)} grasp candidates for {args.region_id}: " + "; ".join(lines), {"seeds": data})
+
+
+QUERY_HANDLERS = {
+    "detect_region": detect_region,
+    "locate_point": locate_point,
+    "propose_grasps": propose_grasps,
+}

@@ -1,0 +1,119 @@
+"""One episode's harness: the rooms wired together behind the tool registries."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from functools import partial
+from typing import Any
+
+import numpy as np
+
+from waa.harness.action_handlers import ACTION_HANDLERS
+from waa.harness.config import HarnessConfig
+from waa.harness.query_handlers import QUERY_HANDLERS
+from waa.motion import MotionBackend
+from waa.perception.grounding import make_grounding
+from waa.perception.source import make_source
+from waa.tools import Feedback, MainToolsConfig, ToolCall, main_registry, run_tool
+from waa.workspace.builder import Overlays, VisualWorkspace
+from waa.workspace.canvas import Canvas
+from waa.workspace.control import ControlContext
+from waa.workspace.ghost import GhostSpec
+from waa.workspace.overlays import Anchor, DragArrow, RegionMark
+from waa.workspace.profiles import get_profile
+from waa.workspace.references import References
+
+# Outlines are drawn from a subsample: enough for a hull, cheap to project.
+_REGION_OUTLINE_POINTS = 400
+
+
+class Harness:
+    """Everything a pilot acts on in one episode.
+
+    Args:
+        world: A simulated world, already reset to its task.
+        config: Backends, budgets and bounds.
+    """
+
+    def __init__(self, world: Any, config: HarnessConfig | None = None) -> None:
+        self.world = world
+        self.config = config or HarnessConfig()
+        c = self.config
+        self.motion = MotionBackend(world, c.motion)
+        self.source = make_source(c.source)
+        self.workspace = VisualWorkspace(self.source, c.workspace)
+        self.grounding = make_grounding(c.grounding)
+        self.references = References()
+        self.control = ControlContext(c.control, self.references)
+        self.profile = get_profile(c.profile)
+        self.registry = main_registry(MainToolsConfig(finish_task=c.finish_task))
+        for name, fn in {**QUERY_HANDLERS, **ACTION_HANDLERS}.items():
+            if name in self.registry:
+                self.registry.bind(name, partial(fn, self))
+        #: What the Contact views centre on: the latest located point / detected region.
+        self.focus_point: np.ndarray | None = None
+        self.focus_points: np.ndarray | None = None
+        #: Label of the object the latest grasp proposal approaches (its contact is planned).
+        self.grasp_target: str | None = None
+        #: The pilot's own verdict from finish_task (None until called).
+        self.agent_verdict: bool | None = None
+        self.last_arrow: DragArrow | None = None
+        self.canvas: Canvas | None = None
+
+    # ------------------------------------------------------------------ backends
+    def backends(self) -> list[tuple[str, str, bool]]:
+        """``(role, name, privileged)`` of every backend that produces observations or feedback."""
+        return [
+            ("point_cloud", self.source.name, bool(getattr(self.source, "privileged", False))),
+            ("grounding", self.grounding.name, bool(self.grounding.privileged)),
+            # collision checks and contact reports use the simulator's model of the scene
+            ("planning_scene", "sim", True),
+        ]
+
+    def close(self) -> None:
+        self.workspace.close()
+
+    # ------------------------------------------------------------------ the turn
+    def build_canvas(self) -> Canvas:
+        """Compose this turn's Canvas with the pending proposal, anchors and regions drawn."""
+        self.canvas = self.workspace.build_canvas(
+            self.world, target=self.focus_point, target_points=self.focus_points, overlays=self._overlays()
+        )
+        return self.canvas
+
+    def _overlays(self) -> Overlays:
+        ghost = None
+        pending = self.references.pending_action()
+        if pending is not None and pending.payload.q_goal is not None:
+            ghost = GhostSpec(tuple(float(q) for q in pending.payload.q_goal), label=pending.id)
+        anchors = [Anchor(r.id, tuple(float(v) for v in r.payload.position)) for r in self.references.valid("point")]
+        regions = []
+        for r in self.references.valid("region")[-3:]:
+            pts = r.payload.points
+            if len(pts) > _REGION_OUTLINE_POINTS:
+                pts = pts[:: len(pts) // _REGION_OUTLINE_POINTS + 1]
+            regions.append(RegionMark(r.id, pts))
+        arrows = [self.last_arrow] if self.last_arrow is not None else []
+        return Overlays(ghost=ghost, anchors=anchors, regions=regions, arrows=arrows)
+
+    def context_text(self) -> str:
+        """CONTROL MEMORY, PENDING ACTION, feedback and references, as the prompt shows them."""
+        return self.control.render()
+
+    def coordinate_text(self) -> str:
+        """The sentence that tells a model how to read Canvas coordinates."""
+        if self.canvas is None:
+            raise RuntimeError("build_canvas() first")
+        return self.profile.describe(self.canvas)
+
+    def call(self, name: str, arguments: str | Mapping[str, Any] | None) -> tuple[ToolCall, Feedback]:
+        """Run one tool call and record it in the control memory."""
+        call, fb = run_tool(self.registry, name, arguments, self.references)
+        self.control.record_feedback(call.name, call.arguments or {}, fb)
+        if fb.moved_robot:
+            self.grounding.reset()  # cached estimates describe the old scene
+        return call, fb
+
+    @property
+    def finished(self) -> bool:
+        return self.agent_verdict is not None
