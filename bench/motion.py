@@ -132,14 +132,17 @@ def main() -> None:
     rows = [bench_scene(t, args.targets, args.execute) for t in args.scenes]
     hard = [bench_scene(t, args.blocked, args.blocked, blocked=True) for t in args.scenes if args.blocked > 0]
     print("\ntimes in ms, median / p90; 'proposal' = IK + plan + timing + report (wall clock)")
-    head = f"{'scene':28s} {'IK':>17s} {'plan':>17s} {'proposal':>17s} {'success':>9s} {'exec reached':>13s}"
+    print("exec reached: executed plans ending within 5 mm / 2 deg; unplanned: executions touching anything")
+    print("not allowed by the plan; refused: plans without the dense re-check; graze@2mrad: executed paths")
+    print("that a finer re-check (0.002 rad, clearance included) flags\n")
+    head = f"{'scene':38s} {'IK':>17s} {'plan':>17s} {'proposal':>17s} {'success':>9s} {'exec reached':>13s}"
     print(head + f" {'unplanned':>9s} {'refused':>7s} {'graze@2mrad':>11s}  errors (median mm / deg)")
     for r in rows + [_merge(rows)] + hard + ([_merge(hard, "ALL [blocked]")] if hard else []):
         succ = f"{r['ok']}/{r['targets']}"
         ex = f"{r['reached']}/{r['executed']}"
         err = f"{np.median(r['pos_err']) * 1e3:.1f} / {np.median(r['ang_err']):.2f}" if r["pos_err"].size else "n/a"
         print(
-            f"{r['task']:28s} {_ms(r['ik']):>17s} {_ms(r['plan']):>17s} {_ms(r['wall']):>17s} {succ:>9s} "
+            f"{r['task']:38s} {_ms(r['ik']):>17s} {_ms(r['plan']):>17s} {_ms(r['wall']):>17s} {succ:>9s} "
             f"{ex:>13s} {r['unplanned']:>9d} {r['refused']:>7d} {r['grazing']:>11d}  {err}"
         )
     for r in rows + hard:
