@@ -1,5 +1,7 @@
 """Bounded local motions and the gripper."""
 
+import json
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -54,6 +56,7 @@ def test_ten_cm_move_is_shortened_and_orientation_kept(lift, lift_world):
     moved = lift_world.robot_state().tcp_position - st.tcp_position
     assert np.linalg.norm(moved - [0.0, 0.03, 0.0]) < 0.005
     assert angle_deg(tcp_rotation(lift_world), R0) < 1.0
+    json.dumps(rep.to_dict())  # feedback is JSON-serialisable
 
 
 def test_upward_move_may_reach_eight_cm(lift, lift_world):
@@ -93,6 +96,7 @@ def test_gripper_closing_on_nothing_is_detected(lift):
     assert closed.empty and closed.holding is None and "nothing" in closed.message
     opened = lift.open_gripper()
     assert not opened.empty and opened.opening > 0.06
+    assert "holding" not in closed.to_dict() and json.dumps(opened.to_dict())
 
 
 def test_tool_frame_move_goes_along_the_approach_axis(lift, lift_world):

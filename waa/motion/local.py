@@ -11,6 +11,7 @@ then executed. Nothing runs when any of that fails.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -92,6 +93,18 @@ class LocalMotionReport:
     execution: ExecutionReport | None = None
     message: str = field(default="")
 
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly form (for feedback and traces)."""
+        return {
+            "executed": self.executed,
+            "requested": [round(float(x), 4) for x in self.requested],
+            "applied": [round(float(x), 4) for x in self.applied],
+            "note": self.note,
+            "feasibility": self.feasibility.to_dict(),
+            "execution": None if self.execution is None else self.execution.to_dict(),
+            "message": self.message,
+        }
+
 
 def _move_to(
     r: Rehearsal, position: NDArray[np.float64], R: NDArray[np.float64], allowed: tuple[str, ...]
@@ -166,6 +179,16 @@ class GripperReport:
     empty: bool
     holding: str | None
     message: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly form; ``holding`` is left out (simulator knowledge, see above)."""
+        return {
+            "closed": self.closed,
+            "opening_m": round(self.opening, 4),
+            "settled": self.settled,
+            "empty": self.empty,
+            "message": self.message,
+        }
 
 
 def set_gripper(r: Rehearsal, closed: bool) -> GripperReport:
