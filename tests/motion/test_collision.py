@@ -94,3 +94,14 @@ def test_describe_is_deepest_first():
     cs = [Contact("a", "x", 0.001), Contact("b", "y", 0.01), Contact("c", "z", 0.002), Contact("d", "w", 0.0)]
     text = describe_contacts(cs, limit=2)
     assert text.startswith("b touches y") and text.endswith("and 2 more")
+
+
+def test_hand_meets_the_static_base_but_link1_does_not(scene, lift_world):
+    """The hand folded against the pedestal collides with it; link 1 resting on link 0 never counts."""
+    st = lift_world.robot_state()
+    res = IKSolver(scene).solve([0.2, 0.0, -0.1], tcp_rotation(lift_world), st.joint_positions)
+    assert res.ok
+    contacts = CollisionChecker(scene).contacts(res.q)
+    assert any(c.other.startswith("mount0_") and c.self_collision for c in contacts)
+    assert not any({c.robot_part, c.other} == {"robot0_link1", "robot0_link0"} for c in contacts)
+    assert not CollisionChecker(scene).contacts(scene.q_current)

@@ -81,6 +81,8 @@ class CollisionChecker:
         labels = np.array(scene.labels, dtype=object)
         self._allowed_geom = np.array([lbl in self.allowed for lbl in labels], dtype=bool)
         self._robotish = scene.moving | scene.held_geoms
+        self._lo = scene.joint_limits[:, 0] - 1e-9
+        self._hi = scene.joint_limits[:, 1] + 1e-9
         self.checks = 0
         self._start: dict[tuple[int, str], float] = {}
         if start_q is not None and scene.config.allow_start_contacts:
@@ -146,9 +148,14 @@ class CollisionChecker:
     def __call__(self, q: ArrayLike) -> bool:
         """True when ``q`` is within joint limits and collision-free."""
         qa = np.asarray(q, dtype=np.float64)
-        lim = self.scene.joint_limits
-        if np.any(qa < lim[:, 0] - 1e-9) or np.any(qa > lim[:, 1] + 1e-9):
+        if np.any(qa < self._lo) or np.any(qa > self._hi):
             return False
+        s = self.scene
+        s.set_arm(qa)
+        mujoco.mj_collision(s.model, s.data)
+        self.checks += 1
+        if s.data.ncon == 0:  # the common case: no pair within the clearance at all
+            return True
         return not self.contacts(qa)
 
     def first_invalid(self, path: ArrayLike, resolution: float) -> tuple[int, list[Contact]] | None:

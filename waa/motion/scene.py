@@ -8,11 +8,12 @@ matter (scene-vs-scene contacts, e.g. objects resting on the table, are never
 generated):
 
 * moving robot geoms (links 1-7, hand, fingers) keep their own bits (self-collision as
-  in the live model, adjacent links excluded by MuJoCo) plus bit 2 to meet the scene;
-* everything else -- table, objects, and the robot's static base / mount -- gets
-  ``contype=0, conaffinity=2``: it meets moving robot geoms and nothing else;
-* a held object becomes part of the robot: ``contype=2, conaffinity=1``, and its free
-  joint follows the tool frame rigidly.
+  in the live model, adjacent links excluded by MuJoCo) plus bit 2 to meet the scene
+  and bit 4 to meet the robot's static base (except link 1, which sits on it);
+* the scene -- table, objects -- gets ``contype=0, conaffinity=2`` and the static base
+  / mount ``contype=0, conaffinity=4``: they meet moving robot geoms and nothing else;
+* a held object becomes part of the robot: ``contype=2|4, conaffinity=1``, and its
+  free joint follows the tool frame rigidly.
 
 A clearance is added as geom margin, so "in collision" means "closer than
 ``clearance``" and the depth reported is ``clearance``-relative penetration
@@ -98,7 +99,11 @@ class PlanningScene:
         moving_bodies = self._moving_bodies(m, world)
         robot = np.asarray(world.robot_geom, dtype=bool)
         gbody = m.geom_bodyid
+        self.robot = robot
         self.moving = robot & moving_bodies[gbody]
+        static_robot_body = np.zeros(m.nbody, dtype=bool)
+        static_robot_body[gbody[robot & ~self.moving]] = True
+        self._on_base = self.moving & static_robot_body[m.body_parentid[gbody]]
         self.gripper = self.moving & np.array([self.body_names[b].startswith("gripper0_") for b in gbody])
         self.left = np.array([self.body_names[b] in _LEFT for b in gbody])
         self.right = np.array([self.body_names[b] in _RIGHT for b in gbody])
@@ -184,11 +189,16 @@ class PlanningScene:
                 self.held_geoms = geoms
         collide = (self._contype0 | self._conaff0) > 0
         mov = self.moving & collide
-        m.geom_contype[mov] = self._contype0[mov] | 2
+        m.geom_contype[mov] = self._contype0[mov] | 2 | 4
+        # the first moving link sits on the static base by design: it never meets it
+        m.geom_contype[mov & self._on_base] = self._contype0[mov & self._on_base] | 2
         held = self.held_geoms & collide
-        m.geom_contype[held] = 2
+        m.geom_contype[held] = 2 | 4
         m.geom_conaffinity[held] = 1
-        rest = collide & ~mov & ~held
+        base = collide & self.robot & ~self.moving
+        m.geom_contype[base] = 0
+        m.geom_conaffinity[base] = 4
+        rest = collide & ~self.robot & ~held
         m.geom_contype[rest] = 0
         m.geom_conaffinity[rest] = 2
         m.geom_margin[mov | held] = self.config.clearance
