@@ -120,12 +120,17 @@ class SimOracle:
 
     def segmentation(self, camera: Camera) -> NDArray[np.int32]:
         """Per-pixel label index into :attr:`label_names` (-1 for background)."""
-        view = self.world._get_renderer().render(
-            self.world.data, camera, rgb=False, depth=False, segmentation=True
-        )
+        view = self.world._get_renderer().render(self.world.data, camera, rgb=False, depth=False, segmentation=True)
         names = self.label_names
         lut = np.array([names.index(lbl) for lbl in self.world.geom_labels] + [-1], dtype=np.int32)
         return lut[np.where(view.geom_ids >= 0, view.geom_ids, -1)]
+
+    def geom_segmentation(self, camera: Camera) -> NDArray[np.int32]:
+        """Per-pixel MuJoCo geom id (-1 for background), for part-level labels
+        (a drawer, its handle, a stove knob) that :meth:`segmentation` merges into
+        their fixture's label; ``world.model.geom_bodyid`` maps ids to bodies."""
+        view = self.world._get_renderer().render(self.world.data, camera, rgb=False, depth=False, segmentation=True)
+        return np.where(view.geom_ids >= 0, view.geom_ids, -1).astype(np.int32)
 
     def labelled_point_cloud(
         self, cameras: list[Camera], voxel: float | None = 0.004, bounds: NDArray[np.float64] | None = None

@@ -1,0 +1,389 @@
+"""The ``sim`` grounding backend: queries resolved against the simulator's own names.
+
+Privileged: it reads object names, geoms and segmentation through
+``world.privileged("grounding: sim")``, so every trace records that it was used.
+
+``detect_region`` matches the query's words to the scene's objects, fixture parts and
+goal regions (:mod:`waa.perception.sim_entities`), segments the best match in the given
+view by geom id and lifts its pixels with the view's rendered depth. A few extra
+viewpoints around the match (configurable) complete its far side, so grasps can be
+sampled from its shape; the scene points around it come along as collision context.
+``locate_point`` turns the match into one anchor: the top surface at the centre of an
+object or region, the centroid of a part such as a handle or knob.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from waa.perception.grounding import (
+    GroundingBackend,
+    GroundingError,
+    NoMatchError,
+    NotVisibleError,
+    register_grounding,
+)
+from waa.perception.grounding_types import Instance, Point, Region
+from waa.perception.query_words import ParsedQuery, match_score, parse_query
+from waa.perception.sim_entities import Entity, scene_entities
+from waa.perception.sim_views import SceneView, entity_points, render_view
+from waa.perception.source import fast_voxel_indices
+from waa.world.camera import Camera
+from waa.world.pointcloud import ring_cameras
+
+if TYPE_CHECKING:
+    from waa.world.base import World
+    from waa.world.privileged import SimOracle
+    from waa.world.sim import SimWorld
+
+PURPOSE = "grounding: sim"
+_CENTRE = re.compile(r"^\s*(?:the\s+)?(?:cent(?:er|re)|middle)\s+(?:point\s+)?of\s+")
+
+
+@dataclass(frozen=True)
+class SimGroundingConfig:
+    """Settings of the ``sim`` backend.
+
+    Attributes:
+        extra_views: Viewpoints around the match fused with the given view (0: the view alone).
+        extra_size: Square image size of those viewpoints (px).
+        extra_radius: Their distance from the match (m).
+        extra_elevation_deg: Their elevation above the horizontal.
+        extra_fovy_deg: Their vertical field of view.
+        context_radius: Scene points this far around the region's box become its
+            collision context (m).
+        voxel: Voxel edge thinning fused points (m).
+        within_margin: Margin around an earlier region's box for ``within`` (m).
+        anchor_radius: Horizontal radius around an object's centre whose highest point is
+            its ``locate_point`` anchor (m).
+        cache_size: ``locate_point`` answers kept for reuse.
+    """
+
+    extra_views: int = 4
+    extra_size: int = 160
+    extra_radius: float = 0.55
+    extra_elevation_deg: float = 55.0
+    extra_fovy_deg: float = 50.0
+    context_radius: float = 0.12
+    voxel: float = 0.003
+    within_margin: float = 0.01
+    anchor_radius: float = 0.015
+    cache_size: int = 32
+
+    def __post_init__(self) -> None:
+        if self.extra_views < 0 or self.cache_size < 0:
+            raise ValueError("extra_views and cache_size must be >= 0")
+        if self.extra_size < 16:
+            raise ValueError(f"extra_size must be >= 16 px, got {self.extra_size}")
+        positive = ("extra_radius", "context_radius", "voxel", "anchor_radius", "extra_fovy_deg")
+        for name in positive:
+            if getattr(self, name) <= 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.within_margin < 0:
+            raise ValueError(f"within_margin must be >= 0, got {self.within_margin}")
+
+
+@dataclass
+class _Ranked:
+    entity: Entity
+    score: float  # match score with its tie-break (see match_score)
+    ratio: float  # share of the query's words matched
+    points: NDArray[np.float64]  # visible in the given view (after ``within``)
+
+
+@register_grounding
+class SimGrounding(GroundingBackend):
+    """Privileged grounding from simulator names and segmentation (module docstring)."""
+
+    name = "sim"
+    config_class = SimGroundingConfig
+    privileged = True
+
+    def __init__(self, config: SimGroundingConfig | None = None) -> None:
+        super().__init__(config)
+        self._entities: tuple[tuple[int, str], list[Entity]] | None = None
+        self._cache: OrderedDict[tuple, Point] = OrderedDict()
+
+    def reset(self) -> None:
+        self._entities = None
+        self._cache.clear()
+
+    # ------------------------------------------------------------------ public
+    def entities(self, world: World) -> list[Entity]:
+        """The groundable things of ``world``'s scene (cached per task)."""
+        oracle = self._oracle(world)
+        w = oracle.world
+        key = (id(w.model), w.task.name)
+        if self._entities is None or self._entities[0] != key:
+            self._entities = (key, scene_entities(w))
+        return self._entities[1]
+
+    def detect_region(self, world: World, query: str, view: Camera, within: Region | None = None) -> Region:
+        parsed = _check_query(query)
+        oracle = self._oracle(world)
+        entities = self.entities(world)
+        main = render_view(oracle, view)
+        ranked = self._rank(parsed, entities, main, within)
+        best = ranked[0]
+        alternatives = self._alternatives(best, ranked, entities, main, within)
+        pts, context, mask = self._gather(oracle, best.entity, main, within)
+        if len(pts) == 0:
+            raise NotVisibleError(
+                f"{best.entity.label!r} matches {query!r} but none of it is visible "
+                f"(from {view.name} or around it){_inside(within)}; it may be hidden inside or behind "
+                "something, or try another instance: " + ", ".join(a.label for a in alternatives[1:])
+            )
+        rows, cols = np.nonzero(mask)
+        bbox = None if len(rows) == 0 else (int(cols.min()), int(rows.min()), int(cols.max()) + 1, int(rows.max()) + 1)
+        notes = []
+        if parsed.qualifier:
+            notes.append(
+                f"the qualifier {parsed.qualifier!r} was not used: choose among the instances listed "
+                "(with their centroids) yourself"
+            )
+        region = Region(
+            query=query,
+            label=best.entity.label,
+            kind=best.entity.kind,
+            points=pts,
+            centroid=pts.mean(axis=0),
+            view=view,
+            mask=mask,
+            bbox=bbox,
+            context=context,
+            alternatives=alternatives,
+            backend=self.name,
+            privileged=self.privileged,
+            notes=notes,
+        )
+        region.description = _describe_region(region)
+        return region
+
+    def locate_point(
+        self,
+        world: World,
+        query: str,
+        view: Camera,
+        within: Region | None = None,
+        force_refresh: bool = False,
+    ) -> Point:
+        _check_query(query)
+        oracle = self._oracle(world)
+        w = oracle.world
+        key = (
+            id(w),
+            query.strip().lower(),
+            view.name,
+            view.T_base_cam.tobytes(),
+            None if within is None else (within.label, within.centroid.tobytes()),
+            round(w.sim_time, 6),
+            w.data.qpos.tobytes(),
+        )
+        if not force_refresh and key in self._cache:
+            return self._cache[key]
+        region = self.detect_region(world, _CENTRE.sub("", query), view, within)
+        entity = next(e for e in self.entities(world) if e.label == region.label)
+        if entity.kind == "part":
+            anchor, what = region.centroid, "centroid"
+        else:
+            anchor, what = _top_centre(region.points, self.config.anchor_radius), "top centre"
+        uv, z = view.project(anchor)
+        pixel = uv if z > 0 and bool(view.in_image(uv)[0]) else None
+        where = "outside the view" if pixel is None else f"pixel ({pixel[0]:.0f}, {pixel[1]:.0f}) in {view.name}"
+        point = Point(
+            query=query,
+            position=np.asarray(anchor, dtype=np.float64),
+            pixel=pixel,
+            view=view,
+            on=region.label,
+            kind=region.kind,
+            description=f"{what} of {region.label}: [{_fmt(anchor)}] m, {where}",
+            backend=self.name,
+            privileged=self.privileged,
+            alternatives=region.alternatives,
+        )
+        if self.config.cache_size:
+            self._cache[key] = point
+            while len(self._cache) > self.config.cache_size:
+                self._cache.popitem(last=False)
+        return point
+
+    # ------------------------------------------------------------------ internals
+    def _oracle(self, world: World) -> SimOracle:
+        if not hasattr(world, "privileged") or not hasattr(world, "geom_labels"):
+            raise GroundingError(
+                f"the 'sim' grounding backend needs a simulated world, got {type(world).__name__}; "
+                "use a non-privileged backend on a real robot"
+            )
+        return world.privileged(PURPOSE)  # type: ignore[attr-defined]
+
+    def _rank(
+        self, parsed: ParsedQuery, entities: list[Entity], main: SceneView, within: Region | None
+    ) -> list[_Ranked]:
+        explicit = _explicit(parsed.text, entities)
+        scored = (
+            [(e, 1.0) for e in explicit]
+            if explicit
+            else [(e, s) for e in entities if (s := match_score(parsed.words, e.words, e.keys)) > 0]
+        )
+        if not scored:
+            raise NoMatchError(_no_match(parsed, entities), [e.label for e in entities])
+        n = max(len(parsed.words), 1)
+        ranked = [
+            _Ranked(
+                e,
+                s,
+                1.0 if explicit else len(parsed.words & e.words) / n,
+                self._restrict(entity_points(main, e), within),
+            )
+            for e, s in scored
+        ]
+        if within is not None and not any(len(r.points) for r in ranked):
+            raise NotVisibleError(
+                f"nothing matching {parsed.text!r} is visible inside region {within.label!r}; "
+                "detect it without within_region_id or check the region"
+            )
+        # best word match first; among equals the plainest name, then the most visible
+        ranked.sort(key=lambda r: (-r.ratio, -r.score, len(r.points) == 0, -len(r.points), r.entity.label))
+        return ranked
+
+    def _alternatives(
+        self,
+        best: _Ranked,
+        ranked: list[_Ranked],
+        entities: list[Entity],
+        main: SceneView,
+        within: Region | None,
+    ) -> list[Instance]:
+        chosen = [r for r in ranked if r.ratio == best.ratio]
+        labels = {r.entity.label for r in chosen}
+        for e in entities:  # every instance of the same kind of thing, matched or not
+            if e.base_name == best.entity.base_name and e.label not in labels and e.kind == best.entity.kind:
+                chosen.append(_Ranked(e, 0.0, 0.0, self._restrict(entity_points(main, e), within)))
+                labels.add(e.label)
+        return [
+            Instance(
+                r.entity.label, r.entity.kind, r.points.mean(axis=0) if len(r.points) else None, len(r.points), r.ratio
+            )
+            for r in chosen
+        ]
+
+    def _restrict(self, points: NDArray[np.float64], within: Region | None) -> NDArray[np.float64]:
+        if within is None or len(points) == 0:
+            return points
+        return points[within.contains(points, self.config.within_margin)]
+
+    def _gather(
+        self, oracle: SimOracle, entity: Entity, main: SceneView, within: Region | None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        """Region points, context points and the view mask of ``entity``."""
+        cfg = self.config
+        views = [main]
+        first = self._restrict(entity_points(main, entity), within)
+        aim = first.mean(axis=0) if len(first) else _aim(oracle.world, entity)
+        if cfg.extra_views:
+            az = np.arange(cfg.extra_views) * 360.0 / cfg.extra_views + 45.0
+            cams = ring_cameras(
+                aim, cfg.extra_size, cfg.extra_radius, cfg.extra_elevation_deg, az, cfg.extra_fovy_deg, "ground"
+            )
+            views += [render_view(oracle, c) for c in cams]
+        own, rest = [], []
+        for v in views:
+            sel = v.entity_mask(entity)
+            p = self._restrict(v.points[sel], within)
+            own.append(p)
+            rest.append(v.points[~sel & ~v.robot])
+        pts = np.concatenate(own)
+        pts = pts[fast_voxel_indices(pts, cfg.voxel)]
+        mask = np.zeros((main.camera.height, main.camera.width), bool)
+        flat = main.pixels[main.entity_mask(entity)]
+        if within is not None and len(flat):
+            flat = flat[within.contains(main.points[main.entity_mask(entity)], cfg.within_margin)]
+        mask.reshape(-1)[flat] = True
+        context = np.concatenate(rest)
+        if len(pts):
+            lo, hi = pts.min(axis=0) - cfg.context_radius, pts.max(axis=0) + cfg.context_radius
+            context = context[np.all((context >= lo) & (context <= hi), axis=1)]
+            context = context[fast_voxel_indices(context, cfg.voxel)]
+        return pts, context, mask
+
+
+def _check_query(query: object) -> ParsedQuery:
+    if not isinstance(query, str) or not query.strip():
+        raise GroundingError(f"query must be a non-empty string naming something in the scene, got {query!r}")
+    parsed = parse_query(query)
+    if not parsed.words:
+        raise GroundingError(
+            f"query {query!r} has no words that name a thing; say what it is (e.g. 'black bowl', 'top drawer')"
+        )
+    return parsed
+
+
+def _explicit(text: str, entities: list[Entity]) -> list[Entity]:
+    """Entities named by their exact label in the query (the longest label wins). Labels
+    that are plain words (``cube``, ``table``) go through word matching instead, so that
+    "green cube" is not taken as a label."""
+    low = text.lower()
+    hits = [
+        e
+        for e in entities
+        if re.search(r"[_/0-9A-Z]", e.label)
+        and re.search(r"(?<![a-z0-9_/])" + re.escape(e.label.lower()) + r"(?![a-z0-9_])", low)
+    ]
+    if not hits:
+        return []
+    longest = max(len(e.label) for e in hits)
+    return [e for e in hits if len(e.label) == longest]
+
+
+def _no_match(parsed: ParsedQuery, entities: list[Entity]) -> str:
+    things = [e.label for e in entities if e.kind != "site"]
+    sites = [e.label for e in entities if e.kind == "site"]
+    msg = (
+        f"no match for {parsed.text!r} (words: {', '.join(sorted(parsed.words))}); candidates are: {', '.join(things)}"
+    )
+    if sites:
+        msg += f"; goal regions (say 'region', 'front', 'inside' …): {', '.join(sites)}"
+    return msg
+
+
+def _aim(world: SimWorld, entity: Entity) -> NDArray[np.float64]:
+    """Where to point the extra viewpoints when the given view does not see the match."""
+    if entity.site >= 0:
+        return world.to_base(world.data.site_xpos[entity.site])
+    return world.to_base(world.data.geom_xpos[sorted(entity.geoms)].mean(axis=0))
+
+
+def _top_centre(points: NDArray[np.float64], radius: float) -> NDArray[np.float64]:
+    """Centre of the horizontal footprint, at the highest point within ``radius`` of it."""
+    lo, hi = np.percentile(points[:, :2], [2.0, 98.0], axis=0)
+    c = 0.5 * (lo + hi)
+    near = np.linalg.norm(points[:, :2] - c, axis=1) < radius
+    z = points[near, 2].max() if near.any() else points[:, 2].max()
+    return np.array([c[0], c[1], z])
+
+
+def _inside(within: Region | None) -> str:
+    return "" if within is None else f" inside region {within.label!r}"
+
+
+def _fmt(v: NDArray[np.float64]) -> str:
+    return ", ".join(f"{c:.3f}" for c in v)
+
+
+def _describe_region(r: Region) -> str:
+    size = (r.box[1] - r.box[0]) * 100
+    text = (
+        f"{r.label} ({r.kind}): {len(r.points)} visible points, centroid [{_fmt(r.centroid)}] m, "
+        f"extent {size[0]:.1f} x {size[1]:.1f} x {size[2]:.1f} cm"
+    )
+    others = [a for a in r.alternatives if a.label != r.label]
+    if others:
+        text += "; also matching: " + "; ".join(a.describe() for a in others)
+    return text
