@@ -158,3 +158,20 @@ def test_unknown_axis_and_error_reasons(canvas):
     assert len(reasons) == 6
     with pytest.raises(ValueError):
         DragConfig(occlusion_tol=0.0)
+
+
+def test_start_on_the_held_object(canvas):
+    """A start on a held-object pixel is accepted and reported as such."""
+    panel = canvas.panel("contact_front")
+    rows, cols = np.nonzero(panel.label == 0)
+    tcp_uv, _ = panel.camera.project(TCP)
+    k = np.argmin((rows - tcp_uv[1] - 25) ** 2 + (cols - tcp_uv[0]) ** 2)  # a scene pixel below the pads
+    r, c = rows[k], cols[k]
+    lab = panel.label.copy()
+    lab[r - 1 : r + 2, c - 1 : c + 2] = 2  # pretend the gripper holds what is there
+    held = type(panel)(panel.name, panel.title, panel.camera, panel.rgb, panel.depth, lab, True, panel.rect)
+    canvas2 = type(canvas)(canvas.image, [held], canvas.tcp)
+    res = convert_drag(
+        canvas2, "vertical", _px(canvas, panel.name, [c + 0.5, r - 20]), _px(canvas, panel.name, [c + 0.5, r + 0.5])
+    )
+    assert res.start_kind == "held" and res.requested[2] > 0 and abs(res.requested[0]) < 1e-9

@@ -152,7 +152,8 @@ class RobotSurface:
 
 
 def near_surface(points: NDArray[np.float64], surface: NDArray[np.float64], radius: float) -> NDArray[np.bool_]:
-    """Which ``points`` lie within ``radius`` of any ``surface`` sample.
+    """Which ``points`` lie within ``radius`` of any ``surface`` sample (up to the
+    thinning tolerance of ``0.22 radius``).
 
     Only points inside the surface's bounding box (grown by ``radius``) are queried,
     which keeps the cost proportional to the robot's neighbourhood, not the scene.
@@ -163,6 +164,14 @@ def near_surface(points: NDArray[np.float64], surface: NDArray[np.float64], radi
     lo, hi = surface.min(axis=0) - radius, surface.max(axis=0) + radius
     cand = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
     if len(cand):
-        dist, _ = cKDTree(surface).query(points[cand], k=1, distance_upper_bound=radius)
+        # one sample per radius/4 voxel keeps the tree small; the radius grows by the
+        # thinning's worst case (half a voxel diagonal) so no point is lost
+        cell = radius / 4.0
+        k = np.floor(surface / cell).astype(np.int64)
+        k -= k.min(axis=0)
+        span = k.max(axis=0) + 1
+        _, first = np.unique((k[:, 0] * span[1] + k[:, 1]) * span[2] + k[:, 2], return_index=True)
+        reach = radius + 0.5 * np.sqrt(3.0) * cell
+        dist, _ = cKDTree(surface[first]).query(points[cand], k=1, distance_upper_bound=reach)
         out[cand] = np.isfinite(dist)
     return out

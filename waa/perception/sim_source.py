@@ -114,6 +114,9 @@ class SimSource(PointCloudSource):
         t0 = time.perf_counter()
         if self._bind(world) or self._renderer is None:
             self._setup(world)
+        uses = getattr(world, "privileged_uses", None)
+        if uses is not None:  # the episode trace must say the cloud came from the simulator
+            uses.add("point cloud: sim source (virtual viewpoints; body poses validate its cache)")
         timings: dict[str, float] = {}
         key = self._scene_key(world)
         if key != self._static_key or self._static is None:
