@@ -5,7 +5,7 @@ STAMP := $(VENV)/.installed
 TASK ?= libero_pro/spatial_swap/0
 INIT ?= 0
 
-.PHONY: setup run test test-all lint bench clean
+.PHONY: setup run snapshot test test-all lint bench clean
 
 setup: $(STAMP)
 
@@ -13,8 +13,13 @@ $(STAMP): pyproject.toml requirements.lock scripts/setup.sh
 	bash scripts/setup.sh
 	touch $(STAMP)
 
-## The main job: a snapshot of a LIBERO-Pro scene (cameras + point cloud) in runs/.
+## The main job: one LIBERO-Pro episode, scripted pilot, simulator backends (no API key).
+## Prints a line per turn; the trace and report.html go to runs/<task>/init_<N>/.
 run: setup
+	$(VENV)/bin/waa run $(TASK) --init $(INIT) --pilot scripted
+
+## A scene snapshot: a PNG per camera + the fused point cloud (PLY).
+snapshot: setup
 	$(VENV)/bin/waa snapshot $(TASK) --init $(INIT) --out runs/snapshot
 
 ## Default test suite (what CI runs).

@@ -99,6 +99,7 @@ def run_episode(
                 tools=harness.registry.openai_tools(),
                 feedback=feedback,
             )
+            seen_context = harness.control.snapshot()
             t_pilot = time.monotonic()
             try:
                 action = pilot.act(view)
@@ -117,7 +118,7 @@ def run_episode(
                 feedback=feedback,
                 canvas=canvas.image,
                 state=state,
-                context=harness.control.snapshot(),
+                context=seen_context,
                 pilot_output=action.text,
                 timing={
                     "observe_s": t_pilot - t_obs,

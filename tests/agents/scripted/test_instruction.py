@@ -17,9 +17,7 @@ def test_every_registered_instruction_parses(spec):
 
 def test_spatial_between_and_not_between():
     """'between A and B' and 'not between A and B' keep both anchors and the negation."""
-    (s,) = parse_instruction(
-        "pick the akita black bowl between the plate and the ramekin and place it on the plate"
-    )
+    (s,) = parse_instruction("pick the akita black bowl between the plate and the ramekin and place it on the plate")
     assert s.obj.noun == "akita black bowl"
     assert s.obj.selector == Selector("between", ("plate", "ramekin"))
     assert (s.relation, s.target.noun) == ("on", "plate")
