@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from waa.motion.collision import CollisionChecker, Contact, describe_contacts
+from waa.motion.collision import CollisionChecker, Contact, dense_points, describe_contacts
 from waa.motion.ik import IKSolver
 from waa.motion.scene import PlanningScene
 
@@ -105,3 +105,13 @@ def test_hand_meets_the_static_base_but_link1_does_not(scene, lift_world):
     assert any(c.other.startswith("mount0_") and c.self_collision for c in contacts)
     assert not any({c.robot_part, c.other} == {"robot0_link1", "robot0_link0"} for c in contacts)
     assert not CollisionChecker(scene).contacts(scene.q_current)
+
+
+def test_dense_points_cover_the_polyline():
+    """Dense points start and end on the polyline ends, pass every vertex, and are never farther apart than asked."""
+    path = np.array([[0.0] * 7, [0.1] + [0.0] * 6, [0.1, 0.023] + [0.0] * 5])
+    pts, seg = dense_points(path, 0.01)
+    assert np.allclose(pts[0], path[0]) and np.allclose(pts[-1], path[-1])
+    assert np.max(np.abs(np.diff(pts, axis=0))) <= 0.01 + 1e-12
+    assert any(np.allclose(p, path[1]) for p in pts)
+    assert seg[0] == 0 and set(seg[1:]) == {1, 2} and len(pts) == 1 + 10 + 3

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from waa.motion.collision import Contact, _interpolate
+from waa.motion.collision import Contact, dense_points
 from waa.motion.config import PlannerConfig
 from waa.motion.feasibility import Reason
 from waa.motion.planner import JointPlanner
@@ -27,12 +27,9 @@ class BoxChecker:
         return [] if self(q) else [Contact("robot0_link7", "box", 0.01)]
 
     def first_invalid(self, path, resolution):
-        pts = np.asarray(path)
-        for i in range(len(pts)):
-            seg = [pts[0]] if i == 0 else _interpolate(pts[i - 1], pts[i], resolution)[1:]
-            for q in seg:
-                if not self(q):
-                    return i, self.contacts(q)
+        for q, i in zip(*dense_points(path, resolution), strict=True):
+            if not self(q):
+                return int(i), self.contacts(q)
         return None
 
 

@@ -163,17 +163,26 @@ class CollisionChecker:
 
         Returns:
             ``None`` when every interpolated configuration is valid, else the index of
-            the segment that fails and the contacts found there.
+            the segment that fails (0 = the first configuration itself) and the contacts
+            found there.
         """
-        pts = np.asarray(path, dtype=np.float64)
-        for i in range(len(pts)):
-            seg = [pts[0]] if i == 0 else _interpolate(pts[i - 1], pts[i], resolution)[1:]
-            for q in seg:
-                if not self(q):
-                    return i, self.contacts(q)
+        points, segment = dense_points(path, resolution)
+        for q, i in zip(points, segment, strict=True):
+            if not self(q):
+                return int(i), self.contacts(q)
         return None
 
 
-def _interpolate(a: np.ndarray, b: np.ndarray, resolution: float) -> np.ndarray:
-    n = max(1, int(np.ceil(np.max(np.abs(b - a)) / resolution)))
-    return a + (b - a) * np.linspace(0.0, 1.0, n + 1)[:, None]
+def dense_points(path: ArrayLike, resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """Configurations along a polyline no more than ``resolution`` apart in any joint,
+    with the index of the segment each belongs to (0 for the start)."""
+    pts = np.atleast_2d(np.asarray(path, dtype=np.float64))
+    if len(pts) == 1:
+        return pts, np.zeros(1, dtype=int)
+    steps = np.maximum(1, np.ceil(np.max(np.abs(np.diff(pts, axis=0)), axis=1) / resolution).astype(int))
+    seg = np.repeat(np.arange(len(steps)), steps)
+    # fraction k / n_i for k = 1..n_i of every segment i
+    k = np.arange(len(seg)) - np.repeat(np.cumsum(steps) - steps, steps) + 1
+    frac = (k / np.repeat(steps, steps))[:, None]
+    inner = pts[seg] + (pts[seg + 1] - pts[seg]) * frac
+    return np.concatenate([pts[:1], inner]), np.concatenate([[0], seg + 1])
