@@ -118,7 +118,7 @@ class CollisionChecker:
             if not (r1 or r2):
                 continue
             b1, b2 = s.model.geom_bodyid[g1], s.model.geom_bodyid[g2]
-            if s.model.body_parentid[b1] == b2 or s.model.body_parentid[b2] == b1:
+            if s.robot[g1] and s.robot[g2] and (s.model.body_parentid[b1] == b2 or s.model.body_parentid[b2] == b1):
                 continue  # adjacent links overlap by design (MuJoCo skips these only off the world body)
             if r1 and r2:
                 # contacts inside the gripper, and a held object with the hand holding it, are expected
