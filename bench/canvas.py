@@ -8,12 +8,15 @@ is reused that a real turn could not reuse), and prints medians in milliseconds.
 
 Rows: ``sim`` (static scene cached: only the robot moved), ``sim*`` (the static scene
 invalidated each turn, as after an object moved), ``rgbd`` (every rig camera
-rendered every turn). Every turn draws a ghost at a nearby configuration.
+rendered every turn). Every turn draws a ghost at a nearby configuration. ``CPU ms``
+is the process CPU time of the whole Canvas (all threads, the renderer's included):
+on a shared machine it is the figure least distorted by other work.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
@@ -60,11 +63,14 @@ def bench_task(task: str, repeats: int) -> list[dict]:
             ws.build_canvas(world, overlays=Overlays(ghost=ghost))
             setup = time.perf_counter() - t
             samples: dict[str, list[float]] = {k: [] for k, _ in COLUMNS}
+            samples["cpu"] = []
             for _ in range(repeats):
                 nudge_arm(world, rng, q0)
                 if invalidate:
                     ws.source.invalidate()
+                c0 = time.process_time()
                 ws.build_canvas(world, overlays=Overlays(ghost=ghost))
+                samples["cpu"].append(time.process_time() - c0)
                 for k, _ in COLUMNS:
                     samples[k].append(ws.timings.get(k, 0.0))
             ws.close()
@@ -83,12 +89,13 @@ def main() -> None:
     ap.add_argument("--tasks", nargs="*", default=TASKS)
     args = ap.parse_args()
     rows = [r for task in args.tasks for r in bench_task(task, args.repeats)]
-    head = ["task", "source", "first turn"] + [h for _, h in COLUMNS]
+    head = ["task", "source", "first turn"] + [h for _, h in COLUMNS] + ["CPU ms"]
     print(f"median ms over {args.repeats} turns (first turn = one-time setup + first capture, ms)")
+    print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (wall times grow with load)")
     print(" | ".join(f"{h:>10}" if i > 1 else f"{h:<26}"[: 26 if i == 0 else 6] for i, h in enumerate(head)))
     for r in rows:
         cells = [f"{r['task']:<26}", f"{r['source']:<6}", f"{r['first turn'] * 1e3:>10.0f}"]
-        cells += [f"{r[k] * 1e3:>10.1f}" for k, _ in COLUMNS]
+        cells += [f"{r[k] * 1e3:>10.1f}" for k, _ in COLUMNS] + [f"{r['cpu'] * 1e3:>10.0f}"]
         print(" | ".join(cells))
     for src in ("sim", "sim*", "rgbd"):
         tot = [r["total"] for r in rows if r["source"] == src]
