@@ -30,17 +30,16 @@ from waa.perception.grounding import (
     register_grounding,
 )
 from waa.perception.grounding_types import Instance, Point, Region
-from waa.perception.query_words import ParsedQuery, match_score, parse_query
+from waa.perception.query_words import ParsedQuery, match_score
 from waa.perception.sim_entities import Entity, scene_entities
-from waa.perception.sim_views import SceneView, entity_points, render_view
-from waa.perception.source import fast_voxel_indices
+from waa.perception.sim_queries import check_query, describe_region, explicit_labels, fmt, inside_text, no_match_message
+from waa.perception.sim_views import SceneView, aim_point, entity_points, gather, render_view, top_centre
 from waa.world.camera import Camera
 from waa.world.pointcloud import ring_cameras
 
 if TYPE_CHECKING:
     from waa.world.base import World
     from waa.world.privileged import SimOracle
-    from waa.world.sim import SimWorld
 
 PURPOSE = "grounding: sim"
 _CENTRE = re.compile(r"^\s*(?:the\s+)?(?:cent(?:er|re)|middle)\s+(?:point\s+)?of\s+")
@@ -125,7 +124,7 @@ class SimGrounding(GroundingBackend):
         return self._entities[1]
 
     def detect_region(self, world: World, query: str, view: Camera, within: Region | None = None) -> Region:
-        parsed = _check_query(query)
+        parsed = check_query(query)
         oracle = self._oracle(world)
         entities = self.entities(world)
         main = render_view(oracle, view)
@@ -136,7 +135,7 @@ class SimGrounding(GroundingBackend):
         if len(pts) == 0:
             raise NotVisibleError(
                 f"{best.entity.label!r} matches {query!r} but none of it is visible "
-                f"(from {view.name} or around it){_inside(within)}; it may be hidden inside or behind "
+                f"(from {view.name} or around it){inside_text(within)}; it may be hidden inside or behind "
                 "something, or try another instance: " + ", ".join(a.label for a in alternatives[1:])
             )
         rows, cols = np.nonzero(mask)
@@ -162,7 +161,7 @@ class SimGrounding(GroundingBackend):
             privileged=self.privileged,
             notes=notes,
         )
-        region.description = _describe_region(region)
+        region.description = describe_region(region)
         return region
 
     def locate_point(
@@ -173,7 +172,7 @@ class SimGrounding(GroundingBackend):
         within: Region | None = None,
         force_refresh: bool = False,
     ) -> Point:
-        _check_query(query)
+        check_query(query)
         oracle = self._oracle(world)
         w = oracle.world
         key = (
@@ -192,7 +191,7 @@ class SimGrounding(GroundingBackend):
         if entity.kind == "part":
             anchor, what = region.centroid, "centroid"
         else:
-            anchor, what = _top_centre(region.points, self.config.anchor_radius), "top centre"
+            anchor, what = top_centre(region.points, self.config.anchor_radius), "top centre"
         uv, z = view.project(anchor)
         pixel = uv if z > 0 and bool(view.in_image(uv)[0]) else None
         where = "outside the view" if pixel is None else f"pixel ({pixel[0]:.0f}, {pixel[1]:.0f}) in {view.name}"
@@ -203,7 +202,7 @@ class SimGrounding(GroundingBackend):
             view=view,
             on=region.label,
             kind=region.kind,
-            description=f"{what} of {region.label}: [{_fmt(anchor)}] m, {where}",
+            description=f"{what} of {region.label}: [{fmt(anchor)}] m, {where}",
             backend=self.name,
             privileged=self.privileged,
             alternatives=region.alternatives,
@@ -226,14 +225,14 @@ class SimGrounding(GroundingBackend):
     def _rank(
         self, parsed: ParsedQuery, entities: list[Entity], main: SceneView, within: Region | None
     ) -> list[_Ranked]:
-        explicit = _explicit(parsed.text, entities)
+        explicit = explicit_labels(parsed.text, entities)
         scored = (
             [(e, 1.0) for e in explicit]
             if explicit
             else [(e, s) for e in entities if (s := match_score(parsed.words, e.words, e.keys)) > 0]
         )
         if not scored:
-            raise NoMatchError(_no_match(parsed, entities), [e.label for e in entities])
+            raise NoMatchError(no_match_message(parsed, entities), [e.label for e in entities])
         n = max(len(parsed.words), 1)
         ranked = [
             _Ranked(
@@ -284,106 +283,17 @@ class SimGrounding(GroundingBackend):
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
         """Region points, context points and the view mask of ``entity``."""
         cfg = self.config
-        views = [main]
         first = self._restrict(entity_points(main, entity), within)
-        aim = first.mean(axis=0) if len(first) else _aim(oracle.world, entity)
+        aim = first.mean(axis=0) if len(first) else aim_point(oracle.world, entity)
+        cams = []
         if cfg.extra_views:
             az = np.arange(cfg.extra_views) * 360.0 / cfg.extra_views + 45.0
             cams = ring_cameras(
                 aim, cfg.extra_size, cfg.extra_radius, cfg.extra_elevation_deg, az, cfg.extra_fovy_deg, "ground"
             )
-            views += [render_view(oracle, c) for c in cams]
-        own, rest = [], []
-        for v in views:
-            sel = v.entity_mask(entity)
-            p = self._restrict(v.points[sel], within)
-            own.append(p)
-            rest.append(v.points[~sel & ~v.robot])
-        pts = np.concatenate(own)
-        pts = pts[fast_voxel_indices(pts, cfg.voxel)]
-        mask = np.zeros((main.camera.height, main.camera.width), bool)
-        flat = main.pixels[main.entity_mask(entity)]
-        if within is not None and len(flat):
-            flat = flat[within.contains(main.points[main.entity_mask(entity)], cfg.within_margin)]
-        mask.reshape(-1)[flat] = True
-        context = np.concatenate(rest)
-        if len(pts):
-            lo, hi = pts.min(axis=0) - cfg.context_radius, pts.max(axis=0) + cfg.context_radius
-            context = context[np.all((context >= lo) & (context <= hi), axis=1)]
-            context = context[fast_voxel_indices(context, cfg.voxel)]
-        return pts, context, mask
 
+        def keep(points: NDArray[np.float64]) -> NDArray[np.bool_]:
+            ok = np.ones(len(points), bool)
+            return ok if within is None else within.contains(points, cfg.within_margin)
 
-def _check_query(query: object) -> ParsedQuery:
-    if not isinstance(query, str) or not query.strip():
-        raise GroundingError(f"query must be a non-empty string naming something in the scene, got {query!r}")
-    parsed = parse_query(query)
-    if not parsed.words:
-        raise GroundingError(
-            f"query {query!r} has no words that name a thing; say what it is (e.g. 'black bowl', 'top drawer')"
-        )
-    return parsed
-
-
-def _explicit(text: str, entities: list[Entity]) -> list[Entity]:
-    """Entities named by their exact label in the query (the longest label wins). Labels
-    that are plain words (``cube``, ``table``) go through word matching instead, so that
-    "green cube" is not taken as a label."""
-    low = text.lower()
-    hits = [
-        e
-        for e in entities
-        if re.search(r"[_/0-9A-Z]", e.label)
-        and re.search(r"(?<![a-z0-9_/])" + re.escape(e.label.lower()) + r"(?![a-z0-9_])", low)
-    ]
-    if not hits:
-        return []
-    longest = max(len(e.label) for e in hits)
-    return [e for e in hits if len(e.label) == longest]
-
-
-def _no_match(parsed: ParsedQuery, entities: list[Entity]) -> str:
-    things = [e.label for e in entities if e.kind != "site"]
-    sites = [e.label for e in entities if e.kind == "site"]
-    msg = (
-        f"no match for {parsed.text!r} (words: {', '.join(sorted(parsed.words))}); candidates are: {', '.join(things)}"
-    )
-    if sites:
-        msg += f"; goal regions (say 'region', 'front', 'inside' …): {', '.join(sites)}"
-    return msg
-
-
-def _aim(world: SimWorld, entity: Entity) -> NDArray[np.float64]:
-    """Where to point the extra viewpoints when the given view does not see the match."""
-    if entity.site >= 0:
-        return world.to_base(world.data.site_xpos[entity.site])
-    return world.to_base(world.data.geom_xpos[sorted(entity.geoms)].mean(axis=0))
-
-
-def _top_centre(points: NDArray[np.float64], radius: float) -> NDArray[np.float64]:
-    """Centre of the horizontal footprint, at the highest point within ``radius`` of it."""
-    lo, hi = np.percentile(points[:, :2], [2.0, 98.0], axis=0)
-    c = 0.5 * (lo + hi)
-    near = np.linalg.norm(points[:, :2] - c, axis=1) < radius
-    z = points[near, 2].max() if near.any() else points[:, 2].max()
-    return np.array([c[0], c[1], z])
-
-
-def _inside(within: Region | None) -> str:
-    return "" if within is None else f" inside region {within.label!r}"
-
-
-def _fmt(v: NDArray[np.float64]) -> str:
-    return ", ".join(f"{c:.3f}" for c in v)
-
-
-def _describe_region(r: Region) -> str:
-    size = (r.box[1] - r.box[0]) * 100
-    text = (
-        f"{r.label} ({r.kind}): {len(r.points)} visible points, centroid [{_fmt(r.centroid)}] m, "
-        f"extent {size[0]:.1f} x {size[1]:.1f} x {size[2]:.1f} cm"
-    )
-    others = [a for a in r.alternatives if a.label != r.label]
-    if others:
-        text += "; also matching: " + "; ".join(a.describe() for a in others)
-    return text
+        return gather(oracle, entity, main, cams, keep, cfg.voxel, cfg.context_radius)

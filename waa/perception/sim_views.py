@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -9,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.perception.sim_entities import Entity, site_box
+from waa.perception.source import fast_voxel_indices
 from waa.world.camera import Camera
 
 if TYPE_CHECKING:
@@ -73,3 +75,62 @@ def render_view(oracle: SimOracle, camera: Camera) -> SceneView:
 def entity_points(view: SceneView, entity: Entity) -> NDArray[np.float64]:
     """The points of ``view`` that belong to ``entity``."""
     return view.points[view.entity_mask(entity)]
+
+
+def gather(
+    oracle: SimOracle,
+    entity: Entity,
+    main: SceneView,
+    cameras: list[Camera],
+    keep: Callable[[NDArray[np.float64]], NDArray[np.bool_]],
+    voxel: float,
+    context_radius: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """Fuse ``entity``'s points from ``main`` and extra ``cameras``.
+
+    Args:
+        oracle: Privileged access to the world.
+        entity: What to collect.
+        main: The given view (its mask is returned).
+        cameras: Extra viewpoints to render.
+        keep: Which of the entity's points to keep (a ``within`` restriction).
+        voxel: Voxel edge thinning the fused points (m).
+        context_radius: How far around the entity's box other points are kept (m).
+
+    Returns:
+        ``(points, context, mask)``: the entity's fused points, the other non-robot scene
+        points around them, and the entity's pixels in ``main`` (H, W).
+    """
+    own, rest = [], []
+    for v in [main, *(render_view(oracle, c) for c in cameras)]:
+        sel = v.entity_mask(entity)
+        p = v.points[sel]
+        own.append(p[keep(p)])
+        rest.append(v.points[~sel & ~v.robot])
+    pts = np.concatenate(own)
+    pts = pts[fast_voxel_indices(pts, voxel)]
+    sel = main.entity_mask(entity)
+    mask = np.zeros((main.camera.height, main.camera.width), bool)
+    mask.reshape(-1)[main.pixels[sel][keep(main.points[sel])]] = True
+    context = np.concatenate(rest)
+    if len(pts):
+        lo, hi = pts.min(axis=0) - context_radius, pts.max(axis=0) + context_radius
+        context = context[np.all((context >= lo) & (context <= hi), axis=1)]
+        context = context[fast_voxel_indices(context, voxel)]
+    return pts, context, mask
+
+
+def aim_point(world: SimWorld, entity: Entity) -> NDArray[np.float64]:
+    """Where to point the extra viewpoints when the given view does not see the match."""
+    if entity.site >= 0:
+        return world.to_base(world.data.site_xpos[entity.site])
+    return world.to_base(world.data.geom_xpos[sorted(entity.geoms)].mean(axis=0))
+
+
+def top_centre(points: NDArray[np.float64], radius: float) -> NDArray[np.float64]:
+    """Centre of the horizontal footprint, at the highest point within ``radius`` of it."""
+    lo, hi = np.percentile(points[:, :2], [2.0, 98.0], axis=0)
+    c = 0.5 * (lo + hi)
+    near = np.linalg.norm(points[:, :2] - c, axis=1) < radius
+    z = points[near, 2].max() if near.any() else points[:, 2].max()
+    return np.array([c[0], c[1], z])

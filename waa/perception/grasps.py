@@ -1,0 +1,300 @@
+"""Grasp proposals from a region's points: a geometric sampler for a parallel gripper.
+
+:func:`propose_grasps` generates top-down, rim and side candidates
+(:mod:`waa.perception.grasp_candidates`), centres each between the pads on the object
+points it would pinch, and keeps only those whose pinched width fits the open gripper with a
+margin and whose finger and palm boxes (:class:`~waa.perception.gripper_model.GripperModel`),
+swept back along the approach, are free of scene points (the object's own points count too,
+except those between the fingers). Survivors are scored — top-down preferred, centred on the
+footprint, deep enough, far from other points, narrow — and returned best first as
+:class:`GraspSeed` poses in the tool convention of :class:`~waa.world.types.RobotState`
+(+Z approach, +X closing).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
+
+from waa.perception.errors import PerceptionError
+from waa.perception.grasp_candidates import (
+    Candidate,
+    Footprint,
+    footprint,
+    rim_candidates,
+    side_candidates,
+    top_down_candidates,
+)
+from waa.perception.gripper_model import GripperModel, box_distance, in_box
+from waa.perception.grounding import EmptyRegionError
+from waa.perception.grounding_types import Region
+
+
+class NoGraspError(PerceptionError):
+    """No candidate fits the gripper and is free of collision; the message counts why."""
+
+
+@dataclass(frozen=True)
+class GraspConfig:
+    """Settings of :func:`propose_grasps`.
+
+    Attributes:
+        gripper: Box model of the open gripper.
+        width_margin: Free gap required between the object and each open pad (m).
+        min_width: Narrowest pinch that counts as holding something (m).
+        clearance: Growth of the gripper boxes against points (m).
+        tip_clearance: Free space required past the fingertips (m): small, so a flat box
+            can be pinched just above the surface it rests on.
+        approach_distance: Length of the straight approach checked behind the pose (m).
+        yaw_steps: Top-down closing directions over 180 degrees (plus the principal axes).
+        depths: Top-down and rim depths of the TCP below the object's top (m).
+        rim_samples: Rim points tried.
+        side_heights: Side-grasp heights as fractions of the object's height.
+        side_depths: Side-grasp TCP depths past the object's near face (m).
+        robot_xy: Robot base position (x, y); side grasps come from its side.
+        min_points: Fewest region points accepted.
+        max_seeds: Most seeds returned.
+    """
+
+    gripper: GripperModel = field(default_factory=GripperModel)
+    width_margin: float = 0.005
+    min_width: float = 0.003
+    clearance: float = 0.002
+    tip_clearance: float = 0.0005
+    approach_distance: float = 0.05
+    yaw_steps: int = 6
+    depths: tuple[float, ...] = (0.0, 0.005, 0.01, 0.015, 0.02)
+    rim_samples: int = 12
+    side_heights: tuple[float, ...] = (0.35, 0.5, 0.65)
+    side_depths: tuple[float, ...] = (0.0, 0.008, 0.015, 0.025)
+    robot_xy: tuple[float, float] = (0.0, 0.0)
+    min_points: int = 20
+    max_seeds: int = 8
+
+    def __post_init__(self) -> None:
+        if self.width_margin < 0 or self.clearance < 0 or self.approach_distance < 0:
+            raise ValueError("width_margin, clearance and approach_distance must be >= 0")
+        if self.gripper.max_opening - 2 * self.width_margin <= self.min_width:
+            raise ValueError("the gripper's opening leaves no room for an object with these margins")
+        if self.yaw_steps < 1 or self.rim_samples < 0 or self.max_seeds < 1 or self.min_points < 1:
+            raise ValueError("yaw_steps, max_seeds and min_points must be >= 1, rim_samples >= 0")
+        if not self.depths or any(d < 0 for d in self.depths + self.side_depths):
+            raise ValueError("depths must be non-empty and >= 0")
+        if any(not 0.0 <= f <= 1.0 for f in self.side_heights):
+            raise ValueError("side_heights are fractions in [0, 1]")
+
+    @property
+    def max_width(self) -> float:
+        """Widest object the gripper takes with its margins (m)."""
+        return self.gripper.max_opening - 2 * self.width_margin
+
+
+@dataclass(frozen=True)
+class GraspSeed:
+    """One scored grasp pose.
+
+    Attributes:
+        position: TCP (finger-pad midpoint) at the grasp (3,), base frame.
+        quat_xyzw: Tool orientation: +Z the approach direction, +X the closing direction.
+        approach: Unit approach direction (3,) (tool +Z).
+        closing: Unit closing direction (3,) (tool +X).
+        width: Width of the object between the pads (m).
+        depth: How far the TCP lies inside the object from where the fingers meet it (m).
+        kind: ``top-down``, ``rim`` or ``side``.
+        yaw_deg: Angle of the closing direction in the base x-y plane (top-down and rim).
+        clearance: Distance from the gripper boxes to the nearest other point (m).
+        score: Higher is better.
+        region: Label of the region it grasps.
+        description: One line for the pilot.
+    """
+
+    position: NDArray[np.float64]
+    quat_xyzw: NDArray[np.float64]
+    approach: NDArray[np.float64]
+    closing: NDArray[np.float64]
+    width: float
+    depth: float
+    kind: str
+    yaw_deg: float
+    clearance: float
+    score: float
+    region: str
+    description: str
+
+    @property
+    def matrix(self) -> NDArray[np.float64]:
+        """4x4 TCP pose in the base frame."""
+        T = np.eye(4)
+        T[:3, :3] = Rotation.from_quat(self.quat_xyzw).as_matrix()
+        T[:3, 3] = self.position
+        return T
+
+    def pregrasp(self, distance: float = 0.08) -> NDArray[np.float64]:
+        """TCP position ``distance`` back along the approach (where the approach starts)."""
+        return self.position - distance * self.approach
+
+
+@dataclass
+class _Scored:
+    cand: Candidate
+    position: NDArray[np.float64]
+    width: float
+    clearance: float
+    score: float
+
+
+def _evaluate(
+    c: Candidate, obj: NDArray[np.float64], ctx: NDArray[np.float64], fp: Footprint, cfg: GraspConfig
+) -> _Scored | str:
+    """Centre the candidate between the pads and check it; a string says why it failed."""
+    g = cfg.gripper
+    q = (obj - c.position) @ c.R
+    pinched = in_box(q, g.pad_zone())
+    if not pinched.any():
+        return "nothing between the pads"
+    lo, hi = q[pinched, 0].min(), q[pinched, 0].max()
+    width = float(hi - lo)
+    if width > cfg.max_width:
+        return f"wider than {cfg.max_width * 100:.1f} cm"
+    if width < cfg.min_width:
+        return "too thin a pinch"
+    pos = c.position + c.R[:, 0] * 0.5 * (lo + hi)
+    q = (obj - pos) @ c.R
+    body = g.body_boxes(cfg.clearance, cfg.approach_distance, cfg.tip_clearance)
+    if any(in_box(q, b).any() for b in body):
+        return "fingers or palm inside the object"
+    qc = (ctx - pos) @ c.R
+    if len(qc) and (
+        any(in_box(qc, b).any() for b in body) or in_box(qc, g.gap_box(cfg.clearance, cfg.approach_distance)).any()
+    ):
+        return "collides with the scene"
+    clear = min((float(box_distance(qc, b).min()) for b in g.body_boxes()), default=0.1) if len(qc) else 0.1
+    return _Scored(c, pos, width, clear, _score(c, pos, width, clear, fp, cfg))
+
+
+def _score(c: Candidate, pos: NDArray, width: float, clear: float, fp: Footprint, cfg: GraspConfig) -> float:
+    """Top-down first, then centred, deep enough, clear of other points and narrow."""
+    size = max(0.5 * float(np.linalg.norm(fp.extent)), 0.01)
+    off_centre = float(np.linalg.norm(pos[:2] - fp.centre)) / size
+    if c.kind == "side":  # for a side grasp "centred" means at the footprint's lateral centre
+        lateral = (pos[:2] - fp.centre) - ((pos[:2] - fp.centre) @ c.R[:2, 2]) * c.R[:2, 2]
+        off_centre = float(np.linalg.norm(lateral)) / size
+    kind_bonus = {"top-down": 0.4, "rim": 0.3, "side": 0.0}[c.kind]
+    depth_term = min(c.depth / 0.015, 1.0)
+    return (
+        kind_bonus
+        - 0.6 * off_centre
+        + 0.3 * depth_term
+        + 0.2 * min(clear / 0.008, 1.0)
+        - 0.2 * width / cfg.gripper.max_opening
+    )
+
+
+def _describe(seed_kind: str, yaw: float, width: float, depth: float, approach: NDArray) -> str:
+    if seed_kind == "side":
+        a = ", ".join(f"{v:+.2f}" for v in approach)
+        head = f"side, approach [{a}]"
+    else:
+        head = f"{seed_kind}, yaw {yaw:.0f}°"
+    return f"{head}, width {width * 100:.1f} cm, depth {depth * 100:.1f} cm"
+
+
+def propose_grasps(
+    region: Region, config: GraspConfig | None = None, scene: ArrayLike | None = None
+) -> list[GraspSeed]:
+    """Grasp seeds for ``region``, best first (see the module docstring).
+
+    Args:
+        region: A detected region; its ``points`` are the object, its ``context`` the scene
+            around it.
+        config: Sampler settings.
+        scene: Scene points (N, 3) to check against instead of ``region.context``; points
+            within 4 mm of the region's own points are ignored.
+
+    Raises:
+        EmptyRegionError: The region has too few points.
+        NoGraspError: Nothing fits; the message counts the reasons.
+    """
+    cfg = config or GraspConfig()
+    obj = np.asarray(region.points, dtype=np.float64).reshape(-1, 3)
+    if len(obj) < cfg.min_points:
+        raise EmptyRegionError(
+            f"region {region.label!r} has {len(obj)} visible points (need {cfg.min_points}); "
+            "detect it again from a view that shows it"
+        )
+    ctx = _context(obj, region.context if scene is None else scene, scene is not None)
+    fp = footprint(obj)
+    # the deepest top-down pinch whose fingertips still clear the surface the object rests on
+    deepest = fp.z_max - fp.z_min - cfg.gripper.finger_tip - cfg.tip_clearance
+    depths = tuple(sorted(set(cfg.depths) | ({round(deepest, 4)} if 0 < deepest < max(cfg.depths) else set())))
+    cands = top_down_candidates(fp, cfg.yaw_steps, depths)
+    cands += rim_candidates(obj, fp, cfg.rim_samples, depths)
+    cands += side_candidates(obj, fp, np.asarray(cfg.robot_xy, float), cfg.side_heights, cfg.side_depths)
+    reasons: Counter[str] = Counter()
+    good: list[_Scored] = []
+    for c in cands:
+        r = _evaluate(c, obj, ctx, fp, cfg)
+        if isinstance(r, str):
+            reasons[r] += 1
+        else:
+            good.append(r)
+    if not good:
+        why = ", ".join(f"{n} {r}" for r, n in reasons.most_common())
+        raise NoGraspError(
+            f"no grasp for {region.label!r} among {len(cands)} candidates ({why}); the object is "
+            f"{fp.extent[0] * 100:.1f} x {fp.extent[1] * 100:.1f} cm across: try a part of it (a rim, a handle) "
+            "or push it instead"
+        )
+    good.sort(key=lambda s: (-s.score, s.cand.kind, tuple(np.round(s.position, 4))))
+    return [_seed(s, region.label) for s in _distinct(good, cfg.max_seeds)]
+
+
+def _context(obj: NDArray, scene: ArrayLike, drop_own: bool) -> NDArray[np.float64]:
+    ctx = np.asarray(scene, dtype=np.float64).reshape(-1, 3)
+    if len(ctx) and drop_own:
+        from scipy.spatial import cKDTree
+
+        d, _ = cKDTree(obj).query(ctx, distance_upper_bound=0.004)
+        ctx = ctx[~np.isfinite(d)]
+    lo, hi = obj.min(axis=0) - 0.25, obj.max(axis=0) + 0.25
+    return ctx[np.all((ctx >= lo) & (ctx <= hi), axis=1)]
+
+
+def _distinct(good: list[_Scored], n: int) -> list[_Scored]:
+    """Best seeds that differ: 1 cm apart or 15 degrees in closing/approach direction."""
+    out: list[_Scored] = []
+    for s in good:
+        same = any(
+            np.linalg.norm(s.position - o.position) < 0.01
+            and abs(s.cand.R[:, 0] @ o.cand.R[:, 0]) > np.cos(np.deg2rad(15))
+            and s.cand.R[:, 2] @ o.cand.R[:, 2] > np.cos(np.deg2rad(15))
+            for o in out
+        )
+        if not same:
+            out.append(s)
+        if len(out) == n:
+            break
+    return out
+
+
+def _seed(s: _Scored, label: str) -> GraspSeed:
+    R = s.cand.R
+    yaw = float(np.rad2deg(np.arctan2(R[1, 0], R[0, 0])))
+    return GraspSeed(
+        position=s.position,
+        quat_xyzw=Rotation.from_matrix(R).as_quat(),
+        approach=R[:, 2].copy(),
+        closing=R[:, 0].copy(),
+        width=s.width,
+        depth=s.cand.depth,
+        kind=s.cand.kind,
+        yaw_deg=yaw,
+        clearance=s.clearance,
+        score=float(s.score),
+        region=label,
+        description=_describe(s.cand.kind, yaw, s.width, s.cand.depth, R[:, 2]),
+    )
