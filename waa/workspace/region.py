@@ -40,12 +40,17 @@ def _thin(points: NDArray[np.float64], n: int) -> NDArray[np.float64]:
     return points[np.linspace(0, len(points) - 1, n).astype(int)]
 
 
+def _sq_dist(points: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[np.float64]:
+    d = points - c
+    return np.einsum("ij,ij->i", d, d)
+
+
 def surface_below(
     points: NDArray[np.float64], free: NDArray[np.bool_], tcp: NDArray[np.float64], radius: float, depth: float = 0.03
 ) -> NDArray[np.bool_]:
     """The top surface under the gripper: ``free`` points in the vertical column of
     ``radius`` below the TCP that lie within ``depth`` of the column's highest point."""
-    col = free & (np.linalg.norm(points[:, :2] - tcp[:2], axis=1) < radius) & (points[:, 2] < tcp[2])
+    col = free & (_sq_dist(points[:, :2], tcp[:2]) < radius**2) & (points[:, 2] < tcp[2])
     if not col.any():
         return col
     top = points[col, 2].max()
@@ -80,13 +85,13 @@ def interaction_region(
         raise ViewSelectionError("the cloud has no labels: build it with a waa.perception source")
     robot = lab == int(PointLabel.ROBOT)
     held = lab == int(PointLabel.HELD)
-    gripper_mask = robot & (np.linalg.norm(pts - tcp, axis=1) < gripper_reach)
+    gripper_mask = robot & (_sq_dist(pts, tcp) < gripper_reach**2)
     if target_points is not None and len(target_points):
         region_pts = np.asarray(target_points, dtype=np.float64)
         region_mask = np.zeros(len(pts), bool)
     elif target is not None:
         anchor = np.asarray(target, dtype=np.float64)
-        region_mask = ~robot & ~held & (np.linalg.norm(pts - anchor, axis=1) < neighbourhood)
+        region_mask = ~robot & ~held & (_sq_dist(pts, anchor) < neighbourhood**2)
         region_pts = pts[region_mask]
     else:
         region_mask = surface_below(pts, ~robot & ~held, tcp, neighbourhood)
@@ -100,8 +105,11 @@ def interaction_region(
     lo, hi = both.min(axis=0), both.max(axis=0)
     center = 0.5 * (lo + hi)
     radius = float(max(np.linalg.norm(both - center, axis=1).max(), 0.03))
-    others = ~(region_mask | gripper_mask) & (np.linalg.norm(pts - center, axis=1) < occluder_reach)
+    others = ~(region_mask | gripper_mask) & (_sq_dist(pts, center) < occluder_reach**2)
     occ = pts[others]
+    # occluders only need voxel coverage: a regular subsample first keeps the voxel pass cheap
+    stride = max(1, len(occ) // 30_000)
+    occ = occ[::stride]
     occ = occ[fast_voxel_indices(occ, occluder_voxel)]
     region_pts, gripper = _thin(region_pts, max_points), _thin(gripper, max_points)
     # the surface right around the region (the table under an object, the rest of the
