@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from waa.motion.config import MotionConfig
 from waa.workspace.builder import WorkspaceConfig
@@ -25,6 +26,10 @@ class HarnessConfig:
         control: Budgets and context rendering.
         workspace: Canvas, Contact views and drags.
         motion: IK, planning and motion bounds.
+        grounding_config: Settings object of the grounding backend (its default when ``None``),
+            e.g. :class:`waa.perception.grounding_vlm.VLMGroundingConfig` for ``vlm``.
+        imagination: An Imagination Agent serving ``imagine_action`` (``None``: the tool answers
+            that none is configured); see :meth:`waa.harness.Harness.enable_imagination`.
     """
 
     source: str = "sim"
@@ -36,6 +41,8 @@ class HarnessConfig:
     control: ControlConfig = field(default_factory=ControlConfig)
     workspace: WorkspaceConfig = field(default_factory=WorkspaceConfig)
     motion: MotionConfig = field(default_factory=MotionConfig)
+    grounding_config: Any | None = None
+    imagination: Any | None = None
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.grasp_approach_m <= 0.2:

@@ -42,7 +42,7 @@ class Harness:
         self.motion = MotionBackend(world, c.motion)
         self.source = make_source(c.source)
         self.workspace = VisualWorkspace(self.source, c.workspace)
-        self.grounding = make_grounding(c.grounding)
+        self.grounding = make_grounding(c.grounding, c.grounding_config)
         self.references = References()
         self.control = ControlContext(c.control, self.references)
         self.profile = get_profile(c.profile)
@@ -59,6 +59,16 @@ class Harness:
         self.agent_verdict: bool | None = None
         self.last_arrow: DragArrow | None = None
         self.canvas: Canvas | None = None
+        if c.imagination is not None:
+            self.enable_imagination(c.imagination)
+
+    # ------------------------------------------------------------------ sub-agents
+    def enable_imagination(self, agent: Any) -> None:
+        """Serve ``imagine_action`` with ``agent`` (anything with ``imagine(harness, args) -> Feedback``,
+        e.g. :class:`waa.agents.imagination.ImaginationAgent`) instead of the "not configured" refusal."""
+        if not callable(getattr(agent, "imagine", None)):
+            raise TypeError(f"an Imagination Agent needs an imagine(harness, args) method, got {type(agent).__name__}")
+        self.registry.bind("imagine_action", partial(agent.imagine, self))
 
     # ------------------------------------------------------------------ backends
     def backends(self) -> list[tuple[str, str, bool]]:

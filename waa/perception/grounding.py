@@ -134,6 +134,7 @@ def _load_builtin() -> None:
     # The built-in backends register themselves on import; importing here keeps this
     # module free of simulator dependencies for code that only needs the types.
     import waa.perception.grounding_sim  # noqa: F401
+    import waa.perception.grounding_vlm  # noqa: F401
 
 
 __all__ = [

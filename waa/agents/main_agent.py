@@ -1,0 +1,151 @@
+"""The ``openai`` pilot: a VLM behind an OpenAI-compatible endpoint chooses each tool call (eq. 1).
+
+Every turn is one stateless request ``u_t ~ pi(. | g, C_t, m_t)``: the system prompt
+(workspace rules and the coordinate profile), then one user message with the task ``g``,
+the control context ``m_t`` (CONTROL MEMORY, PENDING ACTION, feedback, references) and the
+latest Canvas ``C_t`` only. Earlier Canvases are never resent; what happened before
+reaches the model through the control memory and a one-line note of its own last intent.
+
+Malformed replies (decided here, and recorded in the trace):
+
+* no call, or several calls: nothing runs. The turn is recorded as a refused pseudo-call
+  (``no_function_call`` / ``several_function_calls``, the calls sent kept as arguments),
+  so it counts against the turn budget; the next prompt says what was wrong.
+* an unknown function or malformed arguments: passed to the harness as sent, which refuses
+  it with a precise message (no handler runs); that message is the next turn's feedback.
+* no retry within the turn: a model that keeps failing the format spends its own budget.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from waa.agents.model_config import ModelConfig
+from waa.agents.openai_backend import ChatBackend
+from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
+from waa.agents.prompts import load_prompt
+from waa.agents.tool_calls import ModelReply
+
+NO_CALL = "no_function_call"
+SEVERAL_CALLS = "several_function_calls"
+_INTENT_CHARS = 240
+
+
+def system_prompt(view: PilotView) -> str:
+    """The main agent's system prompt with the active coordinate profile filled in."""
+    return load_prompt("main", profile_name=view.profile.name, coordinate_text=view.coordinate_text)
+
+
+def user_text(view: PilotView, note: str = "", last_intent: str = "") -> str:
+    """The text part of the turn's user message."""
+    parts = [f"TASK: {view.instruction}", view.context]
+    if last_intent:
+        parts.append(f"YOUR PREVIOUS INTENT: {last_intent}")
+    if note:
+        parts.append(f"FORMAT NOTE: {note}")
+    parts.append("The latest Canvas follows. Reply with OBSERVED / INTENT and exactly one function call.")
+    return "\n".join(parts)
+
+
+def build_messages(
+    view: PilotView, image_part: dict[str, Any], note: str = "", last_intent: str = ""
+) -> list[dict[str, Any]]:
+    """The whole request of one turn: system prompt + one user message (text + the latest Canvas)."""
+    return [
+        {"role": "system", "content": system_prompt(view)},
+        {
+            "role": "user",
+            "content": [{"type": "text", "text": user_text(view, note, last_intent)}, image_part],
+        },
+    ]
+
+
+def _intent(text: str) -> str:
+    for line in text.splitlines():
+        if line.strip().upper().startswith("INTENT:"):
+            return " ".join(line.split(":", 1)[1].split())[:_INTENT_CHARS]
+    return ""
+
+
+@register_pilot("openai")
+class OpenAIPilot(Pilot):
+    """A model behind an OpenAI-compatible endpoint as the main agent (see the module docstring).
+
+    Args:
+        config: The model endpoint; built from ``model`` / ``base_url`` / ``api_key_env`` and the
+            environment when omitted.
+        model: Model name (else ``WAA_MODEL``).
+        base_url: Endpoint (else ``WAA_BASE_URL``; ``None`` = OpenAI).
+        api_key_env: Variable holding the key.
+        imagination: An :class:`~waa.agents.imagination.ImaginationAgent` whose usage is
+            added to this pilot's (it is bound to the harness separately).
+        backend: A pre-built :class:`ChatBackend` (tests).
+    """
+
+    def __init__(
+        self,
+        config: ModelConfig | None = None,
+        model: str | None = None,
+        base_url: str | None = None,
+        api_key_env: str | None = None,
+        imagination: Any | None = None,
+        backend: ChatBackend | None = None,
+    ) -> None:
+        self.config = config or ModelConfig.from_env(model, base_url, api_key_env)
+        self.backend = backend or ChatBackend(self.config)
+        self.imagination = imagination
+        self._note = ""
+        self._last_intent = ""
+        self.format_errors = 0
+
+    def describe(self) -> dict[str, Any]:
+        out = {"name": self.name, "kind": "vlm", **self.config.describe()}
+        if self.imagination is not None:
+            out["imagination"] = self.imagination.describe()
+        return out
+
+    def reset(self, instruction: str) -> None:
+        self._note, self._last_intent, self.format_errors = "", "", 0
+
+    def act(self, view: PilotView) -> PilotAction:
+        messages = build_messages(view, self.backend.image_part(view.image), self._note, self._last_intent)
+        reply = self.backend.complete(messages, view.tools)
+        action = self._interpret(reply)
+        self._last_intent = _intent(reply.text) or self._last_intent
+        usage = dict(reply.usage)
+        usage["format_errors"] = int(action.name in (NO_CALL, SEVERAL_CALLS) or bool(reply.calls[0].error))
+        if self.imagination is not None:
+            for k, v in self.imagination.drain_usage().items():
+                usage[f"imagination_{k}"] = v
+        action.usage = usage
+        return action
+
+    def _interpret(self, reply: ModelReply) -> PilotAction:
+        text = reply.text
+        if not reply.calls:
+            self.format_errors += 1
+            self._note = (
+                "your previous reply contained no function call, so nothing was done. Write OBSERVED / INTENT, "
+                "then call exactly one of the listed functions."
+            )
+            return PilotAction(NO_CALL, {"reply": text[:2000]}, text)
+        if len(reply.calls) > 1:
+            self.format_errors += 1
+            names = ", ".join(c.name or "?" for c in reply.calls)
+            self._note = (
+                f"your previous reply made {len(reply.calls)} function calls ({names}); none was run. "
+                "Make exactly one call per turn."
+            )
+            return PilotAction(SEVERAL_CALLS, {"calls": [c.to_record() for c in reply.calls]}, text)
+        call = reply.calls[0]
+        self._note = ""
+        if call.error:  # a <tool_call> block whose JSON did not decode: the dispatcher reports it
+            self.format_errors += 1
+            self._note = f"{call.error}; write the call as valid JSON."
+            raw = call.arguments if isinstance(call.arguments, str) else json.dumps(call.arguments)
+            return PilotAction(call.name or NO_CALL, raw if call.name else {"reply": raw}, text)
+        return PilotAction(call.name, call.arguments, text)
+
+    def close(self) -> None:
+        self.backend.close()
