@@ -94,6 +94,48 @@ def _run(args: argparse.Namespace) -> int:
     return 0 if r.success else 1
 
 
+def _eval_args(p: argparse.ArgumentParser) -> None:
+    from waa.eval.command import add_eval_args
+
+    add_eval_args(p)
+
+
+@command("eval", _eval_args)
+def _eval(args: argparse.Namespace) -> int:
+    """Evaluate a pilot over suites: a fresh process per episode, resumable, paper-format tables."""
+    from waa.eval.command import eval_command
+
+    return eval_command(args)
+
+
+def _report_args(p: argparse.ArgumentParser) -> None:
+    from waa.eval.command import add_report_args
+
+    add_report_args(p)
+
+
+@command("report", _report_args)
+def _report(args: argparse.Namespace) -> int:
+    """Regenerate the tables, CSV, HTML index and chart of a `waa eval` results folder."""
+    from waa.eval.command import report_command
+
+    return report_command(args)
+
+
+def _compare_args(p: argparse.ArgumentParser) -> None:
+    from waa.eval.command import add_compare_args
+
+    add_compare_args(p)
+
+
+@command("compare", _compare_args)
+def _compare(args: argparse.Namespace) -> int:
+    """Two `waa eval` runs side by side, per split, with the differences."""
+    from waa.eval.command import compare_command
+
+    return compare_command(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="waa", description="World Action Agent harness")
     sub = parser.add_subparsers(dest="command", required=True)

@@ -1,0 +1,159 @@
+"""Settings of one evaluation run: which episodes, which pilot, which harness, how to run them."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from waa.eval.errors import EvalConfigError
+
+#: Pilot-option keys whose values never reach ``run.json`` or the results (API keys, tokens).
+SECRET_WORDS = ("key", "token", "secret", "password")
+
+
+@dataclass(frozen=True)
+class EvalConfig:
+    """One evaluation: the episodes, the pilot, the harness settings and the execution.
+
+    Attributes:
+        out: Results folder (``run.json``, ``results.jsonl``, ``episodes/``, reports).
+        suites: Suites or suite prefixes (``libero_pro``, ``libero_pro/object_swap``, ``robosuite``).
+        tasks: Individual task names, added to the suites' tasks.
+        episodes_per_task: Episodes per task (the paper: 6, i.e. 60 per ten-task split).
+        inits: Explicit init indices used for every task (overrides ``seed``; length must
+            cover ``episodes_per_task``).
+        seed: Picks distinct init indices per task deterministically (see :func:`~waa.eval.plan.choose_inits`).
+        pilot: Pilot registry name (``waa.agents.pilot.make_pilot``).
+        pilot_options: Keyword arguments of the pilot (e.g. ``model``, ``base_url``).
+        pilot_modules: Modules imported in each worker before the pilot is made (third-party pilots).
+        source, grounding, profile, finish_task: Harness settings (see ``HarnessConfig``).
+        max_turns, max_ops, max_wall_s: Per-episode budgets (the paper: 50, 50, 3600 s).
+        watchdog_s: Wall-clock limit of one episode's process; past it the process is killed and
+            the episode recorded as ``timeout`` (default: ``max_wall_s`` + 300 s for start-up
+            and the scene build).
+        workers: Episodes run at once (local processes, or in-flight Ray tasks).
+        episodes_per_process: Consecutive episodes of one task that share a process (1 = a fresh
+            process per episode, the paper's protocol).
+        ray_address: Run on a Ray cluster (``auto`` or ``HOST:PORT``; ``local`` starts one here).
+        ray_cpus: CPUs Ray reserves per episode.
+        retry_crashed: Re-run episodes whose process crashed or timed out in an earlier attempt.
+    """
+
+    out: str
+    suites: tuple[str, ...] = ()
+    tasks: tuple[str, ...] = ()
+    episodes_per_task: int = 6
+    inits: tuple[int, ...] | None = None
+    seed: int = 0
+    pilot: str = "scripted"
+    pilot_options: dict[str, Any] = field(default_factory=dict)
+    pilot_modules: tuple[str, ...] = ()
+    source: str = "sim"
+    grounding: str = "sim"
+    profile: str = "pixel_xy"
+    finish_task: bool = True
+    max_turns: int = 50
+    max_ops: int = 50
+    max_wall_s: float = 3600.0
+    watchdog_s: float | None = None
+    workers: int = 1
+    episodes_per_process: int = 1
+    ray_address: str | None = None
+    ray_cpus: float = 1.0
+    retry_crashed: bool = False
+
+    def __post_init__(self) -> None:
+        if not self.suites and not self.tasks:
+            raise EvalConfigError("choose what to evaluate: --suite (e.g. libero_pro, robosuite) or --tasks")
+        for name in ("episodes_per_task", "max_turns", "max_ops", "workers", "episodes_per_process"):
+            if getattr(self, name) < 1:
+                raise EvalConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if not self.max_wall_s > 0:
+            raise EvalConfigError(f"max_wall_s must be positive, got {self.max_wall_s}")
+        if self.watchdog_s is not None and not self.watchdog_s > 0:
+            raise EvalConfigError(f"watchdog_s must be positive, got {self.watchdog_s}")
+        if self.inits is not None:
+            if len(self.inits) < self.episodes_per_task:
+                raise EvalConfigError(
+                    f"--inits gives {len(self.inits)} indices but --episodes asks for {self.episodes_per_task}"
+                )
+            if len(set(self.inits)) != len(self.inits):
+                raise EvalConfigError(f"--inits repeats an index: {list(self.inits)}")
+        if not self.ray_cpus > 0:
+            raise EvalConfigError(f"ray_cpus must be positive, got {self.ray_cpus}")
+
+    @property
+    def watchdog_limit_s(self) -> float:
+        return self.watchdog_s if self.watchdog_s is not None else self.max_wall_s + 300.0
+
+    @property
+    def run_dir(self) -> Path:
+        return Path(self.out)
+
+    def harness_settings(self) -> dict[str, Any]:
+        """What a worker needs to build ``HarnessConfig`` (JSON-able)."""
+        return {
+            "source": self.source,
+            "grounding": self.grounding,
+            "profile": self.profile,
+            "finish_task": self.finish_task,
+            "max_turns": self.max_turns,
+            "max_ops": self.max_ops,
+            "max_wall_s": self.max_wall_s,
+        }
+
+    def public_pilot_options(self) -> dict[str, Any]:
+        """Pilot options with secret values replaced by a short hash (safe to write to disk)."""
+        return {k: (_redact(v) if _is_secret(k) else v) for k, v in self.pilot_options.items()}
+
+    def identity(self) -> dict[str, Any]:
+        """Settings that make two runs comparable; a resumed run must match them exactly."""
+        return {
+            "pilot": self.pilot,
+            "pilot_options": self.public_pilot_options(),
+            "pilot_modules": list(self.pilot_modules),
+            **self.harness_settings(),
+            "episodes_per_process": self.episodes_per_process,
+        }
+
+    def to_record(self) -> dict[str, Any]:
+        """``run.json`` content: everything except secrets."""
+        d = asdict(self)
+        d["pilot_options"] = self.public_pilot_options()
+        for k in ("suites", "tasks", "pilot_modules"):
+            d[k] = list(d[k])
+        d["inits"] = list(self.inits) if self.inits is not None else None
+        return d
+
+
+def _is_secret(key: str) -> bool:
+    return any(w in key.lower() for w in SECRET_WORDS)
+
+
+def _redact(value: Any) -> str:
+    digest = hashlib.sha256(json.dumps(value, sort_keys=True, default=str).encode()).hexdigest()[:8]
+    return f"<redacted sha256:{digest}>"
+
+
+def parse_pilot_options(items: list[str] | None) -> dict[str, Any]:
+    """``["model=gpt-x", "temperature=0.2"]`` -> ``{"model": "gpt-x", "temperature": 0.2}``.
+
+    Values are read as JSON when they parse (numbers, booleans, lists), else kept as strings.
+
+    Raises:
+        EvalConfigError: On an item without ``=`` or with an empty key.
+    """
+    options: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, raw = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise EvalConfigError(f"pilot option {item!r} must look like key=value")
+        try:
+            options[key] = json.loads(raw)
+        except ValueError:
+            options[key] = raw
+    return options

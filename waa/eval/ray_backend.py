@@ -1,0 +1,135 @@
+"""Ray execution: the same episode processes, scheduled on the nodes of a Ray cluster.
+
+Each Ray task starts the worker process on its node exactly as the local runner does (a fresh
+process per episode, the same watchdog), into a scratch folder there; it then returns the
+rows and the episode folders packed as ``.tar.gz`` bytes, which the driver unpacks into the
+run folder. So nodes need the same ``waa`` install (and LIBERO assets) but no shared disk.
+``ray`` is an optional dependency (``pip install 'waa[ray]'``), imported only here.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import shutil
+import tarfile
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from waa.eval.config import EvalConfig
+from waa.eval.errors import EvalError
+from waa.eval.plan import EpisodeJob
+from waa.eval.results import EpisodeRow
+
+
+def _import_ray():
+    try:
+        import ray
+    except ImportError:
+        raise EvalError(
+            "--ray-address needs Ray: install it with `pip install 'waa[ray]'` (or `pip install ray`)"
+        ) from None
+    return ray
+
+
+def run_batch_remote(batch: list[dict[str, Any]], config_record: dict[str, Any]) -> list[tuple[dict, bytes]]:
+    """Body of the Ray task: run one batch on this node; rows + packed episode folders."""
+    import threading
+
+    import waa  # noqa: F401
+    from waa.eval.config import EvalConfig
+    from waa.eval.launch import run_process
+
+    config = EvalConfig(**config_record)
+    jobs = [EpisodeJob(**j) for j in batch]
+    scratch = Path(tempfile.mkdtemp(prefix="waa-eval-"))
+    try:
+        rows = run_process(jobs, config, scratch, threading.Event())
+        out = []
+        for job, row in zip(jobs, rows, strict=True):
+            if row is None:
+                continue
+            buf = io.BytesIO()
+            folder = job.folder(scratch)
+            with tarfile.open(fileobj=buf, mode="w:gz") as tar:
+                if folder.exists():
+                    tar.add(folder, arcname=".")
+                log = scratch / "logs" / f"{jobs[0].task.replace('/', '_')}_init_{jobs[0].init_index}.log"
+                if log.exists():
+                    tar.add(log, arcname="worker.log")
+            out.append((row.to_dict(), buf.getvalue()))
+        return out
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _unpack(data: bytes, folder: Path) -> None:
+    if folder.exists():
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True)
+    with tarfile.open(fileobj=io.BytesIO(data), mode="r:gz") as tar:
+        tar.extractall(folder, filter="data")
+
+
+class RayBackend:
+    """Runs batches as Ray tasks; at most ``config.workers`` in flight (0 CPUs idle otherwise)."""
+
+    def __init__(self, config: EvalConfig, run_dir: Path) -> None:
+        self.config = config
+        self.run_dir = run_dir
+        self.ray = _import_ray()
+        self._inflight: dict[Any, list[EpisodeJob]] = {}
+        self._started_here = False
+
+    def describe(self) -> str:
+        return f"Ray at {self.config.ray_address}, {self.config.workers} episode(s) in flight"
+
+    def _init(self) -> None:
+        ray = self.ray
+        if ray.is_initialized():
+            return
+        address = None if self.config.ray_address == "local" else self.config.ray_address
+        # The workers run the episodes in subprocesses that import waa from this environment.
+        env_vars = {k: os.environ[k] for k in ("MUJOCO_GL", "LIBERO_CONFIG_PATH", "WAA_CACHE_DIR") if k in os.environ}
+        ray.init(address=address, runtime_env={"env_vars": env_vars}, log_to_driver=False, include_dashboard=False)
+        self._started_here = True
+
+    def run(self, batches: list[list[EpisodeJob]]) -> Iterator[EpisodeRow]:
+        ray = self.ray
+        self._init()
+        remote = ray.remote(num_cpus=self.config.ray_cpus, max_retries=0)(run_batch_remote)
+        record = self.config.to_record()
+        record["pilot_options"] = self.config.pilot_options  # the workers need the real values
+        todo = list(batches)
+        inflight = self._inflight
+        while todo or inflight:
+            while todo and len(inflight) < self.config.workers:
+                batch = todo.pop(0)
+                inflight[remote.remote([j.to_record() for j in batch], record)] = batch
+            done, _ = ray.wait(list(inflight), num_returns=1, timeout=1.0)
+            for ref in done:
+                batch = inflight.pop(ref)
+                results = ray.get(ref)
+                got = set()
+                for row_d, data in results:
+                    row = EpisodeRow.from_dict(row_d)
+                    job = next(j for j in batch if j.key == row.key)
+                    folder = job.folder(self.run_dir)
+                    _unpack(data, folder)
+                    row.folder = os.path.relpath(folder, self.run_dir)
+                    got.add(row.key)
+                    yield row
+                missed = [j for j in batch if j.key not in got]
+                if missed:
+                    todo.insert(0, missed)
+
+    def stop(self) -> None:
+        for ref in list(self._inflight):
+            try:
+                self.ray.cancel(ref, force=True)
+            except Exception:  # already finished or gone with its node
+                pass
+        if self._started_here:
+            self.ray.shutdown()
