@@ -19,9 +19,20 @@ SPATIAL = "libero_pro/spatial_task/0"
 OBJECT = "libero_pro/object_task/0"
 
 # The objects, fixtures and regions each scene's instructions talk about.
+# (ordered so that the scene-specific tests after the parametrised one reuse its world)
 INSTRUCTION_QUERIES = {
     "robosuite/lift": {"the red cube": "cube"},
     "robosuite/stack": {"red cube": "cubeA", "the green cube": "cubeB"},
+    OBJECT: {
+        "alphabet soup": "alphabet_soup_1",
+        "cream cheese": "cream_cheese_1",
+        "tomato sauce": "tomato_sauce_1",
+        "milk": "milk_1",
+        "butter": "butter_1",
+        "salad dressing": "salad_dressing_1",
+        "basket": "basket_1",
+        "inside the basket": "basket_1_contain_region",
+    },
     SPATIAL: {
         "the plate": "plate_1",
         "the ramekin": "glazed_rim_porcelain_ramekin_1",
@@ -43,16 +54,6 @@ INSTRUCTION_QUERIES = {
         "the front of the stove": "main_table_stove_front_region",
         "the top of the drawer": "wooden_cabinet_1_top_side",
         "stove burner": "flat_stove_1/burner",
-    },
-    OBJECT: {
-        "alphabet soup": "alphabet_soup_1",
-        "cream cheese": "cream_cheese_1",
-        "tomato sauce": "tomato_sauce_1",
-        "milk": "milk_1",
-        "butter": "butter_1",
-        "salad dressing": "salad_dressing_1",
-        "basket": "basket_1",
-        "inside the basket": "basket_1_contain_region",
     },
 }
 
@@ -118,23 +119,6 @@ def _geom_box(world, label):
     return np.stack([pts.min(axis=0), pts.max(axis=0)])
 
 
-@pytest.mark.parametrize("task", list(INSTRUCTION_QUERIES))
-def test_resolves_instruction_objects(worlds, fast, task):
-    """Every object, part and region an instruction mentions resolves, with its points on it."""
-    world = worlds.get(task)
-    view = _view(world)
-    for query, label in INSTRUCTION_QUERIES[task].items():
-        region = fast.detect_region(world, query, view)
-        assert region.label == label, f"{query!r} -> {region.label}"
-        lo, hi = _geom_box(world, label)
-        inside = np.all((region.points >= lo - 0.01) & (region.points <= hi + [0.01, 0.01, 0.06]), axis=1)
-        assert inside.mean() > 0.95, f"{query!r}: points off the {label}"
-        assert region.mask.sum() > 0 and region.bbox is not None
-        uv, _ = view.project(region.centroid)
-        u0, v0, u1, v1 = region.bbox
-        assert u0 - 2 <= uv[0] <= u1 + 2 and v0 - 2 <= uv[1] <= v1 + 2
-
-
 def test_sim_backend_is_privileged_and_recorded(worlds, fast):
     """The backend declares itself privileged, its answers say so, and the world records it."""
     world = worlds.get("robosuite/lift")
@@ -163,28 +147,43 @@ def test_empty_query_is_refused(worlds, fast, query):
     assert not isinstance(err.value, NoMatchError)
 
 
-def test_lists_both_black_bowls(worlds, fast):
-    """Two look-alike bowls: the best visible is chosen, both are listed with their centroids."""
-    world = worlds.get(SPATIAL)
+def test_locate_point_cache_and_refresh(worlds, fast):
+    """The same query in the same state is answered from the cache unless a refresh is forced."""
+    world = worlds.get("robosuite/lift")
     view = _view(world)
-    region = fast.detect_region(world, "akita black bowl between the plate and the ramekin", view)
-    labels = {a.label: a for a in region.alternatives}
-    assert set(labels) == {"akita_black_bowl_1", "akita_black_bowl_2"}
-    for label, inst in labels.items():
-        p, _ = world.privileged("test").object_pose(label)
-        assert np.linalg.norm(inst.centroid[:2] - p[:2]) < 0.03
-    assert labels[region.label].visible_points == max(a.visible_points for a in labels.values())
-    assert any("between the plate and the ramekin" in n for n in region.notes)
+    a = fast.locate_point(world, "red cube", view)
+    assert fast.locate_point(world, "red cube", view) is a
+    b = fast.locate_point(world, "red cube", view, force_refresh=True)
+    assert b is not a and np.allclose(a.position, b.position)
 
 
-def test_explicit_label_picks_an_instance(worlds, fast):
-    """Naming an instance by its label selects it even when the other one is more visible."""
-    world = worlds.get(SPATIAL)
+def test_fused_views_complete_the_object(worlds, fast, full):
+    """Extra viewpoints add the far side of an object the given view cannot see."""
+    world = worlds.get("robosuite/lift")
     view = _view(world)
-    default = fast.detect_region(world, "black bowl", view).label
-    other = "akita_black_bowl_1" if default == "akita_black_bowl_2" else "akita_black_bowl_2"
-    region = fast.detect_region(world, f"the bowl {other}", view)
-    assert region.label == other
+    one = fast.detect_region(world, "cube", view)
+    many = full.detect_region(world, "cube", view)
+    assert len(many.points) > len(one.points)
+    p, _ = world.privileged("test").object_pose("cube")
+    assert np.linalg.norm(many.centroid[:2] - p[:2]) < 0.005
+    assert len(many.context) > 100
+
+
+@pytest.mark.parametrize("task", list(INSTRUCTION_QUERIES))
+def test_resolves_instruction_objects(worlds, fast, task):
+    """Every object, part and region an instruction mentions resolves, with its points on it."""
+    world = worlds.get(task)
+    view = _view(world)
+    for query, label in INSTRUCTION_QUERIES[task].items():
+        region = fast.detect_region(world, query, view)
+        assert region.label == label, f"{query!r} -> {region.label}"
+        lo, hi = _geom_box(world, label)
+        inside = np.all((region.points >= lo - 0.01) & (region.points <= hi + [0.01, 0.01, 0.06]), axis=1)
+        assert inside.mean() > 0.95, f"{query!r}: points off the {label}"
+        assert region.mask.sum() > 0 and region.bbox is not None
+        uv, _ = view.project(region.centroid)
+        u0, v0, u1, v1 = region.bbox
+        assert u0 - 2 <= uv[0] <= u1 + 2 and v0 - 2 <= uv[1] <= v1 + 2
 
 
 def test_within_restricts_to_a_region(worlds, fast):
@@ -211,6 +210,8 @@ def test_locate_point_anchors(worlds, full):
     lo, hi = oracle.object_aabb("plate_1")
     assert lo[2] - 0.005 < plate.position[2] < hi[2] + 0.005
     assert plate.pixel is not None and view.in_image(plate.pixel)[0]
+    on_plate = full.locate_point(world, "the centre", view, within=full.detect_region(world, "plate", view))
+    assert on_plate.on == "plate_1" and np.linalg.norm(on_plate.position - plate.position) < 0.005
     front = full.locate_point(world, "front of the stove", view)
     site = oracle.site_position("main_table_stove_front_region")
     assert np.linalg.norm(front.position[:2] - site[:2]) < 0.01
@@ -219,26 +220,28 @@ def test_locate_point_anchors(worlds, full):
     assert np.all(handle.position > lo - 0.005) and np.all(handle.position < hi + 0.005)
 
 
-def test_locate_point_cache_and_refresh(worlds, fast):
-    """The same query in the same state is answered from the cache unless a refresh is forced."""
-    world = worlds.get("robosuite/lift")
+def test_lists_both_black_bowls(worlds, fast):
+    """Two look-alike bowls: the best visible is chosen, both are listed with their centroids."""
+    world = worlds.get(SPATIAL)
     view = _view(world)
-    a = fast.locate_point(world, "red cube", view)
-    assert fast.locate_point(world, "red cube", view) is a
-    b = fast.locate_point(world, "red cube", view, force_refresh=True)
-    assert b is not a and np.allclose(a.position, b.position)
+    region = fast.detect_region(world, "akita black bowl between the plate and the ramekin", view)
+    labels = {a.label: a for a in region.alternatives}
+    assert set(labels) == {"akita_black_bowl_1", "akita_black_bowl_2"}
+    for label, inst in labels.items():
+        p, _ = world.privileged("test").object_pose(label)
+        assert np.linalg.norm(inst.centroid[:2] - p[:2]) < 0.03
+    assert labels[region.label].visible_points == max(a.visible_points for a in labels.values())
+    assert any("between the plate and the ramekin" in n for n in region.notes)
 
 
-def test_fused_views_complete_the_object(worlds, fast, full):
-    """Extra viewpoints add the far side of an object the given view cannot see."""
-    world = worlds.get("robosuite/lift")
+def test_explicit_label_picks_an_instance(worlds, fast):
+    """Naming an instance by its label selects it even when the other one is more visible."""
+    world = worlds.get(SPATIAL)
     view = _view(world)
-    one = fast.detect_region(world, "cube", view)
-    many = full.detect_region(world, "cube", view)
-    assert len(many.points) > len(one.points)
-    p, _ = world.privileged("test").object_pose("cube")
-    assert np.linalg.norm(many.centroid[:2] - p[:2]) < 0.005
-    assert len(many.context) > 100
+    default = fast.detect_region(world, "black bowl", view).label
+    other = "akita_black_bowl_1" if default == "akita_black_bowl_2" else "akita_black_bowl_2"
+    region = fast.detect_region(world, f"the bowl {other}", view)
+    assert region.label == other
 
 
 def test_registry_and_config():

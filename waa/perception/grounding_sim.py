@@ -30,7 +30,7 @@ from waa.perception.grounding import (
     register_grounding,
 )
 from waa.perception.grounding_types import Instance, Point, Region
-from waa.perception.query_words import ParsedQuery, match_score
+from waa.perception.query_words import ParsedQuery, match_score, parse_query
 from waa.perception.sim_entities import Entity, scene_entities
 from waa.perception.sim_queries import check_query, describe_region, explicit_labels, fmt, inside_text, no_match_message
 from waa.perception.sim_views import SceneView, aim_point, entity_points, gather, render_view, top_centre
@@ -42,6 +42,8 @@ if TYPE_CHECKING:
     from waa.world.privileged import SimOracle
 
 PURPOSE = "grounding: sim"
+#: Words that say where on a thing, not what: "the centre" within a region means its centre.
+_SPOT_WORDS = frozenset({"center", "top", "point", "spot", "middle", "here", "surface"})
 _CENTRE = re.compile(r"^\s*(?:the\s+)?(?:cent(?:er|re)|middle)\s+(?:point\s+)?of\s+")
 
 
@@ -186,7 +188,10 @@ class SimGrounding(GroundingBackend):
         )
         if not force_refresh and key in self._cache:
             return self._cache[key]
-        region = self.detect_region(world, _CENTRE.sub("", query), view, within)
+        target = _CENTRE.sub("", query)
+        if within is not None and parse_query(target).words <= _SPOT_WORDS:
+            target = within.label  # "the centre" inside a region: the region's own thing
+        region = self.detect_region(world, target, view, within)
         entity = next(e for e in self.entities(world) if e.label == region.label)
         if entity.kind == "part":
             anchor, what = region.centroid, "centroid"
