@@ -12,18 +12,14 @@ def settle(world: SimWorld, steps: int = 40) -> None:
         world._step()
 
 
-def place_above(
-    world: SimWorld, obj: str, target_xy: np.ndarray, support_z: float, gap: float = 0.005
-) -> None:
+def place_above(world: SimWorld, obj: str, target_xy: np.ndarray, support_z: float, gap: float = 0.005) -> None:
     """Put ``obj`` with its bottom ``gap`` above ``support_z`` at ``target_xy`` (base frame)."""
     o = world.privileged("test: teleport to goal")
     pos, _ = o.object_pose(obj)
     box = o.object_aabb(obj)
     bottom_offset = pos[2] - box[0, 2]
     center_xy = 0.5 * (box[0, :2] + box[1, :2]) - pos[:2]
-    o.set_object_pose(
-        obj, [target_xy[0] - center_xy[0], target_xy[1] - center_xy[1], support_z + gap + bottom_offset]
-    )
+    o.set_object_pose(obj, [target_xy[0] - center_xy[0], target_xy[1] - center_xy[1], support_z + gap + bottom_offset])
 
 
 def teleport_to_goal(world: SimWorld) -> None:

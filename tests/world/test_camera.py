@@ -8,9 +8,7 @@ from waa.world.camera import Camera
 
 @pytest.fixture
 def cam() -> Camera:
-    return Camera.look_at(
-        "c", eye=[1.2, 0.4, 0.8], target=[0.5, 0.0, 0.0], width=320, height=240, fovy_deg=50
-    )
+    return Camera.look_at("c", eye=[1.2, 0.4, 0.8], target=[0.5, 0.0, 0.0], width=320, height=240, fovy_deg=50)
 
 
 def test_project_unproject_round_trip(cam):

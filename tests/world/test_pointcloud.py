@@ -4,15 +4,11 @@ import numpy as np
 import pytest
 
 from waa.world.pointcloud import fuse_frames, read_ply, voxel_indices
-from waa.world.robosuite_world import RobosuiteWorld
 
 
 @pytest.fixture(scope="module")
-def world():
-    w = RobosuiteWorld()
-    w.reset("robosuite/lift", 0)
-    yield w
-    w.close()
+def world(lift_world):
+    return lift_world
 
 
 def test_fused_cloud_lies_on_scene_surfaces(world):

@@ -5,15 +5,11 @@ import pytest
 
 from waa.world.camera import Camera
 from waa.world.errors import WorldError
-from waa.world.robosuite_world import RobosuiteWorld
 
 
 @pytest.fixture(scope="module")
-def world():
-    w = RobosuiteWorld()
-    w.reset("robosuite/lift", 0)
-    yield w
-    w.close()
+def world(lift_world):
+    return lift_world
 
 
 @pytest.mark.parametrize("cam_name", ["agentview", "frontview", "sideview"])

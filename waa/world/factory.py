@@ -11,9 +11,7 @@ from waa.world.registry import get_task
 from waa.world.robosuite_world import RobosuiteWorld
 from waa.world.sim import SimWorldConfig
 
-WORLDS: dict[str, type[World]] = {
-    family: cls for cls in (LiberoWorld, RobosuiteWorld) for family in cls.families
-}
+WORLDS: dict[str, type[World]] = {family: cls for cls in (LiberoWorld, RobosuiteWorld) for family in cls.families}
 
 
 def world_class(task: str) -> type[World]:

@@ -95,19 +95,7 @@ class LiberoWorld(SimWorld):
 
         problem = bddl_utils.get_problem_info(spec.source["bddl"])["problem_name"]
         with _quiet():
-            return TASK_MAPPING[problem](
-                spec.source["bddl"],
-                robots=["Panda"],
-                controller_configs=self._controller_config(),
-                use_camera_obs=False,
-                has_renderer=False,
-                has_offscreen_renderer=False,
-                ignore_done=True,
-                horizon=10**7,
-                hard_reset=False,
-                control_freq=self.config.control_freq,
-                camera_names=["agentview"],
-            )
+            return TASK_MAPPING[problem](spec.source["bddl"], camera_names=["agentview"], **self._env_kwargs())
 
     def _load_init_state(self, spec: TaskSpec, init_index: int) -> None:
         states = _init_states(spec.source["init_states"])

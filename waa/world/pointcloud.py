@@ -53,9 +53,7 @@ def read_ply(path: str | Path) -> PointCloud:
     """Read a PLY written by :meth:`PointCloud.write_ply`."""
     data = Path(path).read_bytes()
     end = data.index(b"end_header\n") + len(b"end_header\n")
-    n = int(
-        next(ln.split()[-1] for ln in data[:end].decode().splitlines() if ln.startswith("element vertex"))
-    )
+    n = int(next(ln.split()[-1] for ln in data[:end].decode().splitlines() if ln.startswith("element vertex")))
     rec = np.frombuffer(data[end:], dtype=[("p", "<f4", 3), ("c", "u1", 3)], count=n)
     return PointCloud(rec["p"].astype(np.float64), rec["c"].copy())
 

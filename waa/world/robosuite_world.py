@@ -65,18 +65,7 @@ class RobosuiteWorld(SimWorld):
 
     def _build_env(self, spec: TaskSpec) -> Any:
         cls = _env_class(spec.source["env"])
-        return cls(
-            robots="Panda",
-            controller_configs=self._controller_config(),
-            use_camera_obs=False,
-            has_renderer=False,
-            has_offscreen_renderer=False,
-            ignore_done=True,
-            horizon=10**7,
-            hard_reset=False,
-            control_freq=self.config.control_freq,
-            reward_shaping=False,
-        )
+        return cls(reward_shaping=False, **self._env_kwargs())
 
     def _load_init_state(self, spec: TaskSpec, init_index: int) -> None:
         # robosuite's placement sampler and init noise draw from numpy's global RNG

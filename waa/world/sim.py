@@ -92,6 +92,22 @@ class SimWorld(World):
         """Goal predicates of the task when the benchmark states them (privileged)."""
         return []
 
+    def _env_kwargs(self) -> dict[str, Any]:
+        """robosuite constructor arguments every world uses: a Panda on our joint
+        controller, no camera observations or renderer of robosuite's own (we render on
+        demand), no episode horizon, and soft resets (init states are loaded explicitly)."""
+        return {
+            "robots": ["Panda"],
+            "controller_configs": self._controller_config(),
+            "use_camera_obs": False,
+            "has_renderer": False,
+            "has_offscreen_renderer": False,
+            "ignore_done": True,
+            "horizon": 10**7,
+            "hard_reset": False,
+            "control_freq": self.config.control_freq,
+        }
+
     def _controller_config(self) -> dict[str, Any]:
         import robosuite
 
@@ -189,10 +205,7 @@ class SimWorld(World):
         fj = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"gripper0_finger_joint{i}") for i in (1, 2)]
         self.finger_qpos_adr = m.jnt_qposadr[fj].copy()
         self.pad_geom_ids = np.array(
-            [
-                mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"gripper0_finger{i}_pad_collision")
-                for i in (1, 2)
-            ]
+            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"gripper0_finger{i}_pad_collision") for i in (1, 2)]
         )
         self.grip_site_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "gripper0_grip_site")
         self.base_body_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "robot0_base")
