@@ -98,12 +98,15 @@ class Harness:
             ghost = GhostSpec(tuple(float(q) for q in pending.payload.q_goal), label=pending.id)
         anchors = [Anchor(r.id, tuple(float(v) for v in r.payload.position)) for r in self.references.valid("point")]
         regions = []
-        for r in self.references.valid("region")[-3:]:
+        # outlines of regions seen since the last physical operation only: older ones may have moved
+        fresh = [r for r in self.references.valid("region") if r.epoch == self.references.epoch]
+        for r in fresh[-3:]:
             pts = r.payload.points
             if len(pts) > _REGION_OUTLINE_POINTS:
                 pts = pts[:: len(pts) // _REGION_OUTLINE_POINTS + 1]
             regions.append(RegionMark(r.id, pts))
         arrows = [self.last_arrow] if self.last_arrow is not None else []
+        self.last_arrow = None  # an executed drag is shown on the next Canvas only
         return Overlays(ghost=ghost, anchors=anchors, regions=regions, arrows=arrows)
 
     def context_text(self) -> str:
