@@ -68,6 +68,20 @@ def _intent(text: str) -> str:
     return ""
 
 
+def _malformed(action: PilotAction, reply: ModelReply, view: PilotView) -> bool:
+    """Whether the reply broke the format: no or several calls, an unknown name, undecodable arguments."""
+    if action.name in (NO_CALL, SEVERAL_CALLS) or reply.calls[0].error:
+        return True
+    if action.name not in {t["function"]["name"] for t in view.tools}:
+        return True
+    if isinstance(action.arguments, str) and action.arguments.strip():
+        try:
+            return not isinstance(json.loads(action.arguments), dict)
+        except json.JSONDecodeError:
+            return True
+    return False
+
+
 @register_pilot("openai")
 class OpenAIPilot(Pilot):
     """A model behind an OpenAI-compatible endpoint as the main agent (see the module docstring).
@@ -112,9 +126,11 @@ class OpenAIPilot(Pilot):
         messages = build_messages(view, self.backend.image_part(view.image), self._note, self._last_intent)
         reply = self.backend.complete(messages, view.tools)
         action = self._interpret(reply)
+        bad = _malformed(action, reply, view)
+        self.format_errors += int(bad)
         self._last_intent = _intent(reply.text) or self._last_intent
         usage = dict(reply.usage)
-        usage["format_errors"] = int(action.name in (NO_CALL, SEVERAL_CALLS) or bool(reply.calls[0].error))
+        usage["format_errors"] = int(bad)
         if self.imagination is not None:
             for k, v in self.imagination.drain_usage().items():
                 usage[f"imagination_{k}"] = v
@@ -124,14 +140,12 @@ class OpenAIPilot(Pilot):
     def _interpret(self, reply: ModelReply) -> PilotAction:
         text = reply.text
         if not reply.calls:
-            self.format_errors += 1
             self._note = (
                 "your previous reply contained no function call, so nothing was done. Write OBSERVED / INTENT, "
                 "then call exactly one of the listed functions."
             )
             return PilotAction(NO_CALL, {"reply": text[:2000]}, text)
         if len(reply.calls) > 1:
-            self.format_errors += 1
             names = ", ".join(c.name or "?" for c in reply.calls)
             self._note = (
                 f"your previous reply made {len(reply.calls)} function calls ({names}); none was run. "
@@ -141,7 +155,6 @@ class OpenAIPilot(Pilot):
         call = reply.calls[0]
         self._note = ""
         if call.error:  # a <tool_call> block whose JSON did not decode: the dispatcher reports it
-            self.format_errors += 1
             self._note = f"{call.error}; write the call as valid JSON."
             raw = call.arguments if isinstance(call.arguments, str) else json.dumps(call.arguments)
             return PilotAction(call.name or NO_CALL, raw if call.name else {"reply": raw}, text)

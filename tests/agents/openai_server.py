@@ -1,0 +1,157 @@
+"""A local OpenAI-compatible chat-completions server on 127.0.0.1 for offline tests.
+
+Real HTTP, spoken to by the real ``openai`` SDK. A ``responder(request_json)`` decides each
+answer (a :class:`Answer`: status, JSON body, headers, optional delay before answering).
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from typing import Any
+
+import numpy as np
+from PIL import Image
+
+
+@dataclass
+class Answer:
+    status: int = 200
+    body: dict[str, Any] = field(default_factory=dict)
+    headers: dict[str, str] = field(default_factory=dict)
+    delay_s: float = 0.0
+
+
+def completion(
+    text: str = "", calls: list[tuple[str, Any]] | None = None, prompt_tokens: int = 100, completion_tokens: int = 10
+) -> Answer:
+    """A 200 answer with ``text`` and native tool calls ``[(name, arguments JSON text or object)]``."""
+    msg: dict[str, Any] = {"role": "assistant", "content": text}
+    if calls:
+        msg["tool_calls"] = [
+            {
+                "id": f"call_{i}",
+                "type": "function",
+                "function": {"name": n, "arguments": a if isinstance(a, str) else json.dumps(a)},
+            }
+            for i, (n, a) in enumerate(calls)
+        ]
+    return Answer(
+        body={
+            "id": "chatcmpl-test",
+            "object": "chat.completion",
+            "created": int(time.time()),
+            "model": "test-model",
+            "choices": [{"index": 0, "message": msg, "finish_reason": "tool_calls" if calls else "stop"}],
+            "usage": {
+                "prompt_tokens": prompt_tokens,
+                "completion_tokens": completion_tokens,
+                "total_tokens": prompt_tokens + completion_tokens,
+            },
+        }
+    )
+
+
+def error(status: int, message: str = "test error", headers: dict[str, str] | None = None) -> Answer:
+    return Answer(status, {"error": {"message": message, "type": "test"}}, dict(headers or {}))
+
+
+def images_of(request: dict[str, Any]) -> list[np.ndarray]:
+    """Every base64 image in the request's messages, decoded."""
+    out = []
+    for m in request.get("messages", []):
+        content = m.get("content")
+        if not isinstance(content, list):
+            continue
+        for part in content:
+            if part.get("type") == "image_url":
+                url = part["image_url"]["url"]
+                assert url.startswith("data:image/"), url[:40]
+                data = base64.b64decode(url.split(",", 1)[1])
+                out.append(np.asarray(Image.open(io.BytesIO(data)).convert("RGB")))
+    return out
+
+
+def text_of(request: dict[str, Any]) -> str:
+    """All text of the request's messages, joined."""
+    parts = []
+    for m in request.get("messages", []):
+        c = m.get("content")
+        if isinstance(c, str):
+            parts.append(c)
+        elif isinstance(c, list):
+            parts += [p.get("text", "") for p in c if p.get("type") == "text"]
+    return "\n".join(parts)
+
+
+class FakeOpenAI:
+    """The server; ``base_url`` for the SDK, ``requests`` as received (decoded JSON)."""
+
+    def __init__(self, responder: Callable[[dict[str, Any]], Answer]) -> None:
+        self.responder = responder
+        self.requests: list[dict[str, Any]] = []
+        self.errors: list[str] = []
+        outer = self
+
+        class Handler(BaseHTTPRequestHandler):
+            def log_message(self, *args: Any) -> None:  # keep test output clean
+                pass
+
+            def do_POST(self) -> None:
+                n = int(self.headers.get("content-length", 0))
+                req = json.loads(self.rfile.read(n))
+                outer.requests.append(req)
+                try:
+                    ans = outer.responder(req)
+                except Exception as e:  # a failed check in the responder: answer 400 and remember why
+                    outer.errors.append(f"{type(e).__name__}: {e}")
+                    ans = error(400, f"responder failed: {e}")
+                if ans.delay_s:
+                    time.sleep(ans.delay_s)
+                payload = json.dumps(ans.body).encode()
+                try:
+                    self.send_response(ans.status)
+                    self.send_header("content-type", "application/json")
+                    self.send_header("content-length", str(len(payload)))
+                    for k, v in ans.headers.items():
+                        self.send_header(k, v)
+                    self.end_headers()
+                    self.wfile.write(payload)
+                except (BrokenPipeError, ConnectionResetError):  # the client timed out first
+                    pass
+
+        self._server = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self._server.daemon_threads = True
+        self._thread = threading.Thread(target=self._server.serve_forever, daemon=True)
+        self._thread.start()
+
+    @property
+    def base_url(self) -> str:
+        return f"http://127.0.0.1:{self._server.server_address[1]}/v1"
+
+    def close(self) -> None:
+        self._server.shutdown()
+        self._server.server_close()
+
+    def __enter__(self) -> FakeOpenAI:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def closed_port_url() -> str:
+    """A base URL on 127.0.0.1 where nothing listens (bind, read the port, close)."""
+    import socket
+
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return f"http://127.0.0.1:{port}/v1"
