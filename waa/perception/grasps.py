@@ -14,13 +14,12 @@ footprint, deep enough, far from other points, narrow — and returned best firs
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
-from waa.perception.errors import PerceptionError
 from waa.perception.grasp_candidates import (
     Candidate,
     Footprint,
@@ -29,113 +28,10 @@ from waa.perception.grasp_candidates import (
     side_candidates,
     top_down_candidates,
 )
-from waa.perception.gripper_model import GripperModel, box_distance, in_box
+from waa.perception.grasp_types import GraspConfig, GraspSeed, NoGraspError
+from waa.perception.gripper_model import box_distance, in_box
 from waa.perception.grounding import EmptyRegionError
 from waa.perception.grounding_types import Region
-
-
-class NoGraspError(PerceptionError):
-    """No candidate fits the gripper and is free of collision; the message counts why."""
-
-
-@dataclass(frozen=True)
-class GraspConfig:
-    """Settings of :func:`propose_grasps`.
-
-    Attributes:
-        gripper: Box model of the open gripper.
-        width_margin: Free gap required between the object and each open pad (m).
-        min_width: Narrowest pinch that counts as holding something (m).
-        clearance: Growth of the gripper boxes against points (m).
-        tip_clearance: Free space required past the fingertips (m): small, so a flat box
-            can be pinched just above the surface it rests on.
-        approach_distance: Length of the straight approach checked behind the pose (m).
-        yaw_steps: Top-down closing directions over 180 degrees (plus the principal axes).
-        depths: Top-down and rim depths of the TCP below the object's top (m).
-        rim_samples: Rim points tried.
-        side_heights: Side-grasp heights as fractions of the object's height.
-        side_depths: Side-grasp TCP depths past the object's near face (m).
-        robot_xy: Robot base position (x, y); side grasps come from its side.
-        min_points: Fewest region points accepted.
-        max_seeds: Most seeds returned.
-    """
-
-    gripper: GripperModel = field(default_factory=GripperModel)
-    width_margin: float = 0.005
-    min_width: float = 0.003
-    clearance: float = 0.002
-    tip_clearance: float = 0.0005
-    approach_distance: float = 0.05
-    yaw_steps: int = 6
-    depths: tuple[float, ...] = (0.0, 0.005, 0.01, 0.015, 0.02)
-    rim_samples: int = 12
-    side_heights: tuple[float, ...] = (0.35, 0.5, 0.65)
-    side_depths: tuple[float, ...] = (0.0, 0.008, 0.015, 0.025)
-    robot_xy: tuple[float, float] = (0.0, 0.0)
-    min_points: int = 20
-    max_seeds: int = 8
-
-    def __post_init__(self) -> None:
-        if self.width_margin < 0 or self.clearance < 0 or self.approach_distance < 0:
-            raise ValueError("width_margin, clearance and approach_distance must be >= 0")
-        if self.gripper.max_opening - 2 * self.width_margin <= self.min_width:
-            raise ValueError("the gripper's opening leaves no room for an object with these margins")
-        if self.yaw_steps < 1 or self.rim_samples < 0 or self.max_seeds < 1 or self.min_points < 1:
-            raise ValueError("yaw_steps, max_seeds and min_points must be >= 1, rim_samples >= 0")
-        if not self.depths or any(d < 0 for d in self.depths + self.side_depths):
-            raise ValueError("depths must be non-empty and >= 0")
-        if any(not 0.0 <= f <= 1.0 for f in self.side_heights):
-            raise ValueError("side_heights are fractions in [0, 1]")
-
-    @property
-    def max_width(self) -> float:
-        """Widest object the gripper takes with its margins (m)."""
-        return self.gripper.max_opening - 2 * self.width_margin
-
-
-@dataclass(frozen=True)
-class GraspSeed:
-    """One scored grasp pose.
-
-    Attributes:
-        position: TCP (finger-pad midpoint) at the grasp (3,), base frame.
-        quat_xyzw: Tool orientation: +Z the approach direction, +X the closing direction.
-        approach: Unit approach direction (3,) (tool +Z).
-        closing: Unit closing direction (3,) (tool +X).
-        width: Width of the object between the pads (m).
-        depth: How far the TCP lies inside the object from where the fingers meet it (m).
-        kind: ``top-down``, ``rim`` or ``side``.
-        yaw_deg: Angle of the closing direction in the base x-y plane (top-down and rim).
-        clearance: Distance from the gripper boxes to the nearest other point (m).
-        score: Higher is better.
-        region: Label of the region it grasps.
-        description: One line for the pilot.
-    """
-
-    position: NDArray[np.float64]
-    quat_xyzw: NDArray[np.float64]
-    approach: NDArray[np.float64]
-    closing: NDArray[np.float64]
-    width: float
-    depth: float
-    kind: str
-    yaw_deg: float
-    clearance: float
-    score: float
-    region: str
-    description: str
-
-    @property
-    def matrix(self) -> NDArray[np.float64]:
-        """4x4 TCP pose in the base frame."""
-        T = np.eye(4)
-        T[:3, :3] = Rotation.from_quat(self.quat_xyzw).as_matrix()
-        T[:3, 3] = self.position
-        return T
-
-    def pregrasp(self, distance: float = 0.08) -> NDArray[np.float64]:
-        """TCP position ``distance`` back along the approach (where the approach starts)."""
-        return self.position - distance * self.approach
 
 
 @dataclass
@@ -147,12 +43,26 @@ class _Scored:
     score: float
 
 
-def _evaluate(
-    c: Candidate, obj: NDArray[np.float64], ctx: NDArray[np.float64], fp: Footprint, cfg: GraspConfig
-) -> _Scored | str:
+class _Frames:
+    """Object and scene points in each candidate rotation's axes, computed once per rotation
+    (a rotation is shared by the candidates at several depths)."""
+
+    def __init__(self, obj: NDArray[np.float64], ctx: NDArray[np.float64]) -> None:
+        self.obj, self.ctx = obj, ctx
+        self._cache: dict[bytes, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
+
+    def rotated(self, R: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        key = R.tobytes()
+        if key not in self._cache:
+            self._cache[key] = (self.obj @ R, self.ctx @ R)
+        return self._cache[key]
+
+
+def _evaluate(c: Candidate, frames: _Frames, fp: Footprint, cfg: GraspConfig) -> _Scored | str:
     """Centre the candidate between the pads and check it; a string says why it failed."""
     g = cfg.gripper
-    q = (obj - c.position) @ c.R
+    obj_r, ctx_r = frames.rotated(c.R)
+    q = obj_r - c.position @ c.R
     pinched = in_box(q, g.pad_zone())
     if not pinched.any():
         return "nothing between the pads"
@@ -163,16 +73,17 @@ def _evaluate(
     if width < cfg.min_width:
         return "too thin a pinch"
     pos = c.position + c.R[:, 0] * 0.5 * (lo + hi)
-    q = (obj - pos) @ c.R
+    q = obj_r - pos @ c.R
     body = g.body_boxes(cfg.clearance, cfg.approach_distance, cfg.tip_clearance)
     if any(in_box(q, b).any() for b in body):
         return "fingers or palm inside the object"
-    qc = (ctx - pos) @ c.R
+    qc = ctx_r - pos @ c.R
     if len(qc) and (
         any(in_box(qc, b).any() for b in body) or in_box(qc, g.gap_box(cfg.clearance, cfg.approach_distance)).any()
     ):
         return "collides with the scene"
-    clear = min((float(box_distance(qc, b).min()) for b in g.body_boxes()), default=0.1) if len(qc) else 0.1
+    near = qc[np.linalg.norm(qc, axis=1) < 0.2]  # the hand reaches at most ~0.13 m from the TCP
+    clear = min((float(box_distance(near, b).min()) for b in g.body_boxes()), default=0.1) if len(near) else 0.1
     return _Scored(c, pos, width, clear, _score(c, pos, width, clear, fp, cfg))
 
 
@@ -236,8 +147,9 @@ def propose_grasps(
     cands += side_candidates(obj, fp, np.asarray(cfg.robot_xy, float), cfg.side_heights, cfg.side_depths)
     reasons: Counter[str] = Counter()
     good: list[_Scored] = []
+    frames = _Frames(obj, ctx)
     for c in cands:
-        r = _evaluate(c, obj, ctx, fp, cfg)
+        r = _evaluate(c, frames, fp, cfg)
         if isinstance(r, str):
             reasons[r] += 1
         else:
@@ -260,6 +172,7 @@ def _context(obj: NDArray, scene: ArrayLike, drop_own: bool) -> NDArray[np.float
 
         d, _ = cKDTree(obj).query(ctx, distance_upper_bound=0.004)
         ctx = ctx[~np.isfinite(d)]
+    # the gripper (hand, fingers, approach) reaches ~0.21 m from a TCP placed near the object
     lo, hi = obj.min(axis=0) - 0.25, obj.max(axis=0) + 0.25
     return ctx[np.all((ctx >= lo) & (ctx <= hi), axis=1)]
 
@@ -298,3 +211,6 @@ def _seed(s: _Scored, label: str) -> GraspSeed:
         region=label,
         description=_describe(s.cand.kind, yaw, s.width, s.cand.depth, R[:, 2]),
     )
+
+
+__all__ = ["GraspConfig", "GraspSeed", "NoGraspError", "propose_grasps"]

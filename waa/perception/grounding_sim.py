@@ -135,10 +135,11 @@ class SimGrounding(GroundingBackend):
         alternatives = self._alternatives(best, ranked, entities, main, within)
         pts, context, mask = self._gather(oracle, best.entity, main, within)
         if len(pts) == 0:
+            others = [a.label for a in alternatives if a.label != best.entity.label]
             raise NotVisibleError(
                 f"{best.entity.label!r} matches {query!r} but none of it is visible "
                 f"(from {view.name} or around it){inside_text(within)}; it may be hidden inside or behind "
-                "something, or try another instance: " + ", ".join(a.label for a in alternatives[1:])
+                "something" + (f"; other matches: {', '.join(others)}" if others else "")
             )
         rows, cols = np.nonzero(mask)
         bbox = None if len(rows) == 0 else (int(cols.min()), int(rows.min()), int(cols.max()) + 1, int(rows.max()) + 1)
@@ -248,11 +249,13 @@ class SimGrounding(GroundingBackend):
             )
             for e, s in scored
         ]
-        if within is not None and not any(len(r.points) for r in ranked):
-            raise NotVisibleError(
-                f"nothing matching {parsed.text!r} is visible inside region {within.label!r}; "
-                "detect it without within_region_id or check the region"
-            )
+        if within is not None:  # only what lies inside the earlier region can be meant
+            ranked = [r for r in ranked if len(r.points)]
+            if not ranked:
+                raise NotVisibleError(
+                    f"nothing matching {parsed.text!r} is visible inside region {within.label!r}; "
+                    "detect it without within_region_id or check the region"
+                )
         # best word match first; among equals the plainest name, then the most visible
         ranked.sort(key=lambda r: (-r.ratio, -r.score, len(r.points) == 0, -len(r.points), r.entity.label))
         return ranked
