@@ -48,7 +48,7 @@ def preview_grasp(h: Harness, args) -> Feedback:
     ref = h.references.get(args.seed_id, "seed")
     seed = ref.payload
     region = h.references.get(ref.parent, "region").payload if ref.parent in h.references else None
-    allowed = (region.label,) if region is not None else ()
+    allowed = _contact_labels(region.label) if region is not None else ()
     try:
         p = h.motion.propose(seed.position, seed.quat_xyzw, h.config.grasp_approach_m, allowed)
     except MotionError as e:
@@ -78,8 +78,15 @@ def execute_action(h: Harness, args) -> Feedback:
     return Feedback(report.reached, f"executed {args.action_id}: {report.message}", report.to_dict(), moved_robot=True)
 
 
+def _contact_labels(label: str) -> tuple[str, ...]:
+    """Collision labels a grasp target stands for: a fixture part (``cabinet/top_drawer_handle``)
+    has no geoms labelled with its own name, its geoms carry the fixture's label."""
+    owner = label.split("/", 1)[0]
+    return (label,) if owner == label else (label, owner)
+
+
 def _allowed(h: Harness) -> tuple[str, ...]:
-    return (h.grasp_target,) if h.grasp_target else ()
+    return _contact_labels(h.grasp_target) if h.grasp_target else ()
 
 
 def move_tcp_delta(h: Harness, args) -> Feedback:

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
-from waa.agents.scripted import skills
+from waa.agents.scripted import articulated, skills
 from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Step, parse_instruction
 from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
@@ -105,6 +105,20 @@ class ScriptedPilot(Pilot):
             yield from skills.put_aside(self, top, bottom, held, gap)
             held = yield from skills.grasp(self, bottom, n)
             yield from skills.place(self, bottom, top, gap, held)
+        elif step.action in ("open", "close"):
+            part = step.part or "top"
+            if step.action == "open":
+                yield from articulated.open_drawer(self, part)
+                self._opened = part  # "... and put the bowl inside": inside this drawer
+            else:
+                yield from articulated.close_drawer(self, part)
+        elif step.action in ("turn_on", "turn_off"):
+            noun = step.obj.noun if step.obj else "stove"
+            yield from articulated.turn_knob(self, f"{noun} knob", step.action == "turn_on")
+        elif step.action == "push":
+            q, _ = yield from self._resolve(step.obj)
+            target = yield from self._resolve_target(step)
+            yield from articulated.push_to(self, q, target)
         else:
             raise SkillFailed(f"the scripted pilot has no skill for '{step.action}' yet")
 
@@ -132,7 +146,9 @@ class ScriptedPilot(Pilot):
     def _resolve_target(self, step: Step) -> Skill:
         t = step.target
         if t is None:  # "... and put it inside": the drawer opened by the previous step
-            return f"{step.part or 'top'} drawer" if step.part else "top drawer"
+            return f"inside of the {step.part or getattr(self, '_opened', 'top')} drawer"
+        if step.relation == "front_of":
+            return f"front of the {t.noun}"
         if step.part == "top" and t.noun in ("drawer", "cabinet", "wooden cabinet"):
             return "top of the cabinet"
         if step.part in ("top", "middle", "bottom") and step.relation == "in":

@@ -1,0 +1,296 @@
+"""Scripted skills for articulated fixtures and pushes: drawers, the stove knob, pushing.
+
+Same contract as :mod:`~waa.agents.scripted.skills`: generators yielding
+``(tool, arguments, intent)`` and receiving the call's feedback. The geometry they need
+comes from the feedback of ``detect_region`` / ``locate_point`` (centroids and boxes)
+and from the rehearsal tools' feasibility verdicts, never from the simulator.
+
+Drawers are opened with a horizontal grasp of the handle bar: the tool's approach axis
+(+Z) points against the pull direction and the fingers close vertically across the bar,
+then the TCP is dragged out along the pull direction. A knob about a vertical axis is
+turned by sweeping the closed fingertips around its axis at lever height: the lever
+crosses the whole dial, so a sweep in the turning sense meets it wherever it points and
+carries it along (right-handed about +Z = counter-clockwise from above = "on").
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
+
+from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move, tcp
+
+if TYPE_CHECKING:
+    from waa.agents.scripted.pilot import ScriptedPilot
+
+# Tool frame: +X is the finger closing axis, +Z the approach direction (see RobotState).
+_UP = np.array([0.0, 0.0, 1.0])
+_DOWN_QUAT = [1.0, 0.0, 0.0, 0.0]  # tool +Z pointing straight down, fingers closing along base y
+
+
+def _unit(v: ArrayLike, what: str) -> NDArray[np.float64]:
+    v = np.asarray(v, float)
+    n = float(np.linalg.norm(v))
+    if not np.isfinite(n) or n < 1e-9:
+        raise ValueError(f"{what} must be a non-zero finite vector, got {v.tolist()}")
+    return v / n
+
+
+def frame_quat(approach: ArrayLike, closing: ArrayLike) -> list[float]:
+    """Quaternion (xyzw, base frame) of the tool with +Z along ``approach`` and +X along
+    ``closing`` (made orthogonal to the approach; +Y completes a right-handed frame)."""
+    z = _unit(approach, "approach")
+    x = np.asarray(closing, float) - np.dot(closing, z) * z
+    x = _unit(x, "closing axis (not parallel to the approach)")
+    R = np.column_stack([x, np.cross(z, x), z])
+    return [float(c) for c in Rotation.from_matrix(R).as_quat()]
+
+
+def pull_direction(handle_box: ArrayLike, handle_centroid: ArrayLike, body_centroid: ArrayLike) -> NDArray:
+    """Horizontal unit vector a drawer slides out along.
+
+    A handle bar is long across the pull: when its box is clearly elongated in one
+    horizontal axis, the pull is the other axis; its sign (and the direction when the
+    box says nothing) comes from the cabinet's centroid towards the handle.
+    """
+    box = np.asarray(handle_box, float)
+    away = np.asarray(handle_centroid, float)[:2] - np.asarray(body_centroid, float)[:2]
+    away = _unit(away, "handle minus cabinet centroid")
+    ext = box[1, :2] - box[0, :2]
+    if ext.max() > 2.0 * max(ext.min(), 1e-6):
+        d = np.zeros(2)
+        d[int(np.argmin(ext))] = 1.0
+        d *= np.sign(np.dot(d, away)) or 1.0
+    else:
+        d = away
+    return np.array([d[0], d[1], 0.0])
+
+
+def handle_grasp_quat(pull: ArrayLike, flip: bool = False) -> list[float]:
+    """Tool pointing against ``pull`` (into the cabinet), fingers closing vertically. Of the two
+    such frames, the one with tool +X down (the wrist's usual side); ``flip`` gives the other."""
+    z = -_unit(pull, "pull")
+    return frame_quat(z, _UP if flip else -_UP)
+
+
+def sweep_sign(turn_on: bool) -> float:
+    """Rotation sense about +Z that turns the knob on (+1: counter-clockwise from above)."""
+    return 1.0 if turn_on else -1.0
+
+
+def arc_points(centre: ArrayLike, radius: float, start: float, sweep: float, step: float) -> list[NDArray]:
+    """Points on a horizontal circle from angle ``start`` through ``sweep`` (rad, signed), at most
+    ``step`` rad apart (the start excluded)."""
+    if radius <= 0 or step <= 0:
+        raise ValueError("radius and step must be positive")
+    c = np.asarray(centre, float)
+    n = max(1, int(np.ceil(abs(sweep) / step)))
+    angles = start + sweep * np.arange(1, n + 1) / n
+    return [c + radius * np.array([np.cos(a), np.sin(a), 0.0]) for a in angles]
+
+
+def _preview(p: ScriptedPilot, point_id: str, anchor, goal, quat, why: str) -> Skill:
+    off = [round(float(v), 4) for v in np.asarray(goal, float) - anchor]
+    args = {"point_id": point_id, "offset_xyz_m": off}
+    if quat is not None:
+        args["quaternion_xyzw"] = [round(float(q), 5) for q in quat]
+    fb = yield ("preview_pose", args, why)
+    return fb.data["action_id"] if fb.ok and fb.data.get("feasible") else None
+
+
+def _locate(p: ScriptedPilot, query: str) -> Skill:
+    fb = yield ("locate_point", {"query": query}, f"anchor on the {query}")
+    if not fb.ok:
+        raise SkillFailed(f"could not locate '{query}': {fb.message}")
+    return fb.data["point_id"], np.asarray(fb.data["position"], float)
+
+
+def _allow_contact(p: ScriptedPilot, region: dict, what: str) -> Skill:
+    """Ask for grasp candidates of ``region``: the harness then lets the gripper touch it."""
+    fb = yield ("propose_grasps", {"region_id": region["region_id"]}, f"declare the {what} as the contact target")
+    return fb.ok
+
+
+def _drag_along(p: ScriptedPilot, direction, distance: float, why: str, step: float = 0.03) -> Skill:
+    """Drag the TCP ``distance`` along ``direction`` in bounded steps; returns the distance made."""
+    d = _unit(direction, "direction")
+    start = tcp(p)
+    stalls = 0
+    for _ in range(int(np.ceil(distance / step)) + 3):
+        made = float(np.dot(tcp(p) - start, d))
+        left = distance - made
+        if left < 0.004:
+            break
+        before = tcp(p)
+        ok = yield from move(p, d * min(step, left), "horizontal", why)
+        if not ok or np.linalg.norm(tcp(p) - before) < 0.004:
+            stalls += 1
+            if stalls >= 2:
+                break
+    return float(np.dot(tcp(p) - start, d))
+
+
+# ---------------------------------------------------------------------- drawers
+def _handle_geometry(p: ScriptedPilot, part: str) -> Skill:
+    handle = yield from detect(p, f"{part} drawer handle")
+    body = yield from detect(p, "cabinet")
+    pull = pull_direction(handle["box"], handle["centroid"], body["centroid"])
+    return handle, pull
+
+
+def _grip_point(handle: dict, anchor: NDArray, pull: NDArray, depth: float) -> NDArray:
+    """Where the finger pads should close: ``depth`` inside the handle's outermost face (the bar),
+    at the anchor's height and lateral position."""
+    box = np.asarray(handle["box"], float)
+    corners = np.array([[x, y] for x in box[:, 0] for y in box[:, 1]])
+    front = float(np.max(corners @ pull[:2]))
+    return anchor + (front - depth - float(anchor[:2] @ pull[:2])) * pull
+
+
+def open_drawer(
+    p: ScriptedPilot, part: str, travel: float = 0.155, depths: tuple[float, ...] = (0.006, 0.0, -0.005)
+) -> Skill:
+    """Grasp the ``part`` drawer's handle bar horizontally and pull it out by ``travel`` (m).
+
+    ``depths``: how far inside the handle's front face the pads close, tried in order (the
+    fingertips must clear the drawer faces above and below)."""
+    handle, pull = yield from _handle_geometry(p, part)
+    yield from _allow_contact(p, handle, f"{part} drawer handle")
+    point_id, anchor = yield from _locate(p, f"{part} drawer handle")
+    action = None
+    for quat in (handle_grasp_quat(pull), handle_grasp_quat(pull, flip=True)):
+        for depth in depths:
+            grip = _grip_point(handle, anchor, pull, depth)
+            action = yield from _preview(p, point_id, anchor, grip, quat, f"rehearse gripping the {part} handle")
+            if action is not None:
+                break
+        if action is not None:
+            break
+    if action is None:
+        raise SkillFailed(f"no feasible horizontal grasp of the {part} drawer handle")
+    fb = yield ("execute_action", {"action_id": action}, f"fingers around the {part} drawer handle")
+    if not fb.ok:
+        raise SkillFailed(f"could not reach the {part} drawer handle: {fb.message}")
+    fb = yield ("close_gripper", {}, f"grip the {part} drawer handle")
+    if fb.data.get("empty"):
+        yield ("open_gripper", {}, "missed: reopen")
+        raise SkillFailed(f"the fingers missed the {part} drawer handle")
+    pulled = yield from _drag_along(p, pull, travel, f"pull the {part} drawer open")
+    yield ("open_gripper", {}, "let go of the handle")
+    yield from _retreat(p, point_id, anchor, pull, quat)
+    if pulled < travel - 0.025:
+        raise SkillFailed(f"the {part} drawer came out only {pulled:.3f} m")
+    return pulled
+
+
+def _retreat(p: ScriptedPilot, point_id: str, anchor: NDArray, pull: NDArray, quat) -> Skill:
+    """Back off and up from the handle with a planned motion: at the end of a pull the arm is
+    stretched, and straight local moves from there often have no IK solution."""
+    back = tcp(p) + 0.06 * pull + np.array([0.0, 0.0, 0.08])
+    for q in (quat, _DOWN_QUAT):
+        action = yield from _preview(p, point_id, anchor, back, q, "rehearse backing off the handle")
+        if action is not None:
+            fb = yield ("execute_action", {"action_id": action}, "back off the handle")
+            if fb.ok:
+                return True
+    ok = yield from move(p, pull * 0.03, "horizontal", "back off the handle")
+    yield from lift(p, 0.06)
+    return ok
+
+
+def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05) -> Skill:
+    """Push the ``part`` drawer shut with the closed fingers against its handle."""
+    handle, pull = yield from _handle_geometry(p, part)
+    yield from _allow_contact(p, handle, f"{part} drawer handle")
+    body = yield from detect(p, "cabinet")
+    point_id, anchor = yield from _locate(p, f"{part} drawer handle")
+    # how far the handle stands out of the cabinet's front beyond its closed position
+    front = float(np.max(np.asarray(body["box"], float)[:, :2] @ pull[:2]))
+    out = float(np.dot(anchor[:2], pull[:2])) - front
+    yield ("close_gripper", {}, "fingers together to push")
+    quat = handle_grasp_quat(pull)
+    action = yield from _preview(p, point_id, anchor, anchor + standoff * pull, quat, "rehearse facing the handle")
+    if action is None:
+        raise SkillFailed(f"no feasible pose facing the {part} drawer handle")
+    yield ("execute_action", {"action_id": action}, f"face the {part} drawer handle")
+    pushed = yield from _drag_along(p, -pull, standoff + max(out, 0.0) + 0.01, f"push the {part} drawer shut")
+    yield from move(p, pull * 0.04, "horizontal", "back off")
+    yield from lift(p, 0.06)
+    return pushed
+
+
+# ---------------------------------------------------------------------- knob
+def turn_knob(
+    p: ScriptedPilot, query: str, turn_on: bool, radius: float = 0.03, height: float = 0.037, n_probe: int = 8
+) -> Skill:
+    """Sweep the closed fingertips around the knob's vertical axis in the turning sense.
+
+    The start angle is one where a rehearsed pose at lever height is collision-free (the
+    lever is elsewhere); the sweep covers half a turn (to meet the lever) plus the turn.
+    """
+    region = yield from detect(p, query)
+    box = np.asarray(region["box"], float)
+    centre = np.array([*(0.5 * (box[0, :2] + box[1, :2])), box[0, 2] + height])
+    yield from _allow_contact(p, region, query)
+    point_id, anchor = yield from _locate(p, query)
+    yield ("close_gripper", {}, "fingers together to push the lever")
+    action = None
+    # prefer starting on the robot's side of the knob (angles around -x first)
+    for k in range(n_probe):
+        start = np.pi + (k + 1) // 2 * (2 * np.pi / n_probe) * (1 if k % 2 else -1)
+        goal = centre + radius * np.array([np.cos(start), np.sin(start), 0.0])
+        action = yield from _preview(p, point_id, anchor, goal, _DOWN_QUAT, "rehearse a lever-free start")
+        if action is not None:
+            break
+    if action is None:
+        raise SkillFailed(f"no free spot beside the lever of '{query}'")
+    fb = yield ("execute_action", {"action_id": action}, "fingertips beside the lever")
+    if not fb.ok:
+        raise SkillFailed(f"could not reach the {query}: {fb.message}")
+    sign = sweep_sign(turn_on)
+    sweep = sign * (np.pi + (1.2 if turn_on else 0.6))
+    for pt in arc_points(centre, radius, start, sweep, np.deg2rad(50)):
+        yield from move(p, pt - tcp(p), "horizontal", f"sweep the lever {'on' if turn_on else 'off'}")
+    yield from lift(p, 0.06)
+    yield ("open_gripper", {}, "reopen")
+    return True
+
+
+# ---------------------------------------------------------------------- push
+def push_to(p: ScriptedPilot, obj_query: str, target_query: str, height: float = 0.012, tol: float = 0.015) -> Skill:
+    """Push ``obj_query`` horizontally until its centroid is within ``tol`` of ``target_query``'s
+    centre: fingertips behind it on the far side from the goal, then drags towards the goal,
+    re-aiming from a fresh detection after every few drags."""
+    region = yield from detect(p, obj_query)
+    yield from _allow_contact(p, region, obj_query)
+    target_id, goal = yield from _locate(p, target_query)
+    yield ("close_gripper", {}, "fingers together to push")
+    for _ in range(4):
+        c = np.asarray(region["centroid"], float)
+        box = np.asarray(region["box"], float)
+        d = goal[:2] - c[:2]
+        dist = float(np.linalg.norm(d))
+        if dist < tol:
+            return True
+        u = np.array([*(d / dist), 0.0])
+        # the object's extent along the push, from its box, plus the fingers' half width
+        reach = 0.5 * float(np.abs(box[1, :2] - box[0, :2]) @ np.abs(u[:2])) + 0.02
+        behind = np.array([*(c[:2] - reach * u[:2]), box[0, 2] + height])
+        action = yield from _preview(p, target_id, goal, behind + [0, 0, 0.06], _DOWN_QUAT, "rehearse above behind")
+        if action is None:
+            raise SkillFailed(f"no feasible pose behind the {obj_query}")
+        yield ("execute_action", {"action_id": action}, f"above the far side of the {obj_query}")
+        for _ in range(3):
+            yield from move(p, [0, 0, behind[2] - tcp(p)[2]], "vertical", "lower the fingertips to push height")
+            if abs(tcp(p)[2] - behind[2]) < 0.006:
+                break
+        yield from _drag_along(p, u, dist, f"push the {obj_query} towards the {target_query}")
+        yield from lift(p, 0.05)
+        region = yield from detect(p, obj_query)
+    c = np.asarray(region["centroid"], float)
+    if np.linalg.norm(goal[:2] - c[:2]) >= 2 * tol:
+        raise SkillFailed(f"the {obj_query} stopped {np.linalg.norm(goal[:2] - c[:2]):.3f} m from the goal")
+    return True
