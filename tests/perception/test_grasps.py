@@ -179,10 +179,15 @@ def test_too_wide_and_blocked_are_refused():
 
 
 def test_bad_regions_and_config():
-    """An empty region and impossible settings are refused with their specific errors."""
+    """An empty region, a goal region and impossible settings are refused with their errors."""
     empty = _synthetic_region(np.zeros((0, 3)), np.zeros((0, 3)))
     with pytest.raises(EmptyRegionError, match="0 visible points"):
         propose_grasps(empty)
+    c = np.array([0.55, 0.0, 0.0])
+    place = _synthetic_region(_box_points(c, (0.04, 0.04, 0.05), 0.0), _table(c), label="basket_1_contain_region")
+    place.kind = "site"
+    with pytest.raises(NoGraspError, match="goal region"):
+        propose_grasps(place)
     with pytest.raises(ValueError, match="no room"):
         GraspConfig(width_margin=0.04)
     with pytest.raises(ValueError, match="max_opening"):

@@ -128,9 +128,15 @@ def propose_grasps(
 
     Raises:
         EmptyRegionError: The region has too few points.
-        NoGraspError: Nothing fits; the message counts the reasons.
+        NoGraspError: The region is a goal region (a place), or nothing fits (the message
+            counts the reasons).
     """
     cfg = config or GraspConfig()
+    if region.kind == "site":
+        raise NoGraspError(
+            f"{region.label!r} is a goal region, not a thing to hold: detect the object (or the part, "
+            "e.g. a handle) to grasp, and use this region as where to put it"
+        )
     obj = np.asarray(region.points, dtype=np.float64).reshape(-1, 3)
     if len(obj) < cfg.min_points:
         raise EmptyRegionError(
