@@ -45,7 +45,9 @@ def add_eval_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--max-wall-s", type=float, default=3600.0, help="episode wall-time budget, s (paper: 3600)")
     g = p.add_argument_group("execution")
     g.add_argument("--out", help="results folder (default runs/eval/<pilot>); re-run the same command to resume")
-    g.add_argument("--workers", type=int, default=1, help="episodes at once (local processes or Ray tasks)")
+    g.add_argument(
+        "--workers", type=int, help="episodes at once: local processes (default 1) or Ray tasks (default: cluster CPUs)"
+    )
     g.add_argument(
         "--watchdog-s", type=float, help="kill an episode process after this long (default max-wall-s + 300)"
     )

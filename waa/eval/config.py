@@ -34,7 +34,8 @@ class EvalConfig:
         watchdog_s: Wall-clock limit of one episode's process; past it the process is killed and
             the episode recorded as ``timeout`` (default: ``max_wall_s`` + 300 s for start-up
             and the scene build).
-        workers: Episodes run at once (local processes, or in-flight Ray tasks).
+        workers: Episodes run at once: local processes (default 1), or in-flight Ray tasks
+            (default: the cluster's CPUs / ``ray_cpus``).
         episodes_per_process: Consecutive episodes of one task that share a process (1 = a fresh
             process per episode, the paper's protocol).
         ray_address: Run on a Ray cluster (``auto`` or ``HOST:PORT``; ``local`` starts one here).
@@ -59,7 +60,7 @@ class EvalConfig:
     max_ops: int = 50
     max_wall_s: float = 3600.0
     watchdog_s: float | None = None
-    workers: int = 1
+    workers: int | None = None
     episodes_per_process: int = 1
     ray_address: str | None = None
     ray_cpus: float = 1.0
@@ -68,7 +69,9 @@ class EvalConfig:
     def __post_init__(self) -> None:
         if not self.suites and not self.tasks:
             raise EvalConfigError("choose what to evaluate: --suite (e.g. libero_pro, robosuite) or --tasks")
-        for name in ("episodes_per_task", "max_turns", "max_ops", "workers", "episodes_per_process"):
+        if self.workers is not None and self.workers < 1:
+            raise EvalConfigError(f"workers must be >= 1, got {self.workers}")
+        for name in ("episodes_per_task", "max_turns", "max_ops", "episodes_per_process"):
             if getattr(self, name) < 1:
                 raise EvalConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not self.max_wall_s > 0:

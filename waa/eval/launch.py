@@ -71,7 +71,9 @@ def _exit_text(rc: int) -> str:
     return f"exit code {rc}"
 
 
-def _failed_row(job: EpisodeJob, config: EvalConfig, folder_rel: str, status: str, reason: str) -> EpisodeRow:
+def _failed_row(
+    job: EpisodeJob, config: EvalConfig, folder_rel: str, status: str, reason: str, elapsed_s: float
+) -> EpisodeRow:
     return EpisodeRow(
         task=job.task,
         split=job.split,
@@ -81,6 +83,7 @@ def _failed_row(job: EpisodeJob, config: EvalConfig, folder_rel: str, status: st
         success=False,
         status=status,
         failure_reason=reason,
+        wall_s=round(elapsed_s, 3),
         folder=folder_rel,
         finished_at=time.time(),
         host=socket.gethostname(),
@@ -128,7 +131,8 @@ def run_process(
     try:
         for idx, (job, folder) in enumerate(placed):
             rel = os.path.relpath(folder, run_dir.resolve())
-            deadline = time.monotonic() + limit
+            t_ep = time.monotonic()
+            deadline = t_ep + limit
             row = None
             while row is None:
                 result = folder / RESULT_FILE
@@ -147,11 +151,18 @@ def run_process(
                         continue
                     reason = f"worker died ({_exit_text(rc)}) before the episode ended"
                     tail = _log_tail(log)
-                    row = _failed_row(job, config, rel, "crashed", f"{reason}: {tail}" if tail else reason)
+                    row = _failed_row(
+                        job, config, rel, "crashed", f"{reason}: {tail}" if tail else reason, time.monotonic() - t_ep
+                    )
                 elif time.monotonic() > deadline:
                     _kill(proc)
                     row = _failed_row(
-                        job, config, rel, "timeout", f"watchdog: no result within {limit:.0f} s; the worker was killed"
+                        job,
+                        config,
+                        rel,
+                        "timeout",
+                        f"watchdog: no result within {limit:.0f} s; the worker was killed",
+                        time.monotonic() - t_ep,
                     )
                 else:
                     time.sleep(POLL_S)

@@ -22,16 +22,17 @@ _DONE = object()
 
 
 class LocalBackend:
-    """Runs batches on this machine with ``config.workers`` processes at once."""
+    """Runs batches on this machine with ``config.workers`` (default 1) processes at once."""
 
     def __init__(self, config: EvalConfig, run_dir: Path) -> None:
         self.config = config
         self.run_dir = run_dir
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
+        self.workers = config.workers or 1
 
     def describe(self) -> str:
-        return f"{self.config.workers} local worker process(es)"
+        return f"{self.workers} local worker process(es)"
 
     def run(self, batches: list[list[EpisodeJob]]) -> Iterator[EpisodeRow]:
         """Yield rows as episodes finish (in completion order)."""
@@ -59,7 +60,7 @@ class LocalBackend:
             finally:
                 out.put(_DONE)
 
-        n = min(self.config.workers, len(batches))
+        n = min(self.workers, len(batches))
         self._threads = [threading.Thread(target=drive, name=f"waa-eval-{i}", daemon=True) for i in range(n)]
         for t in self._threads:
             t.start()

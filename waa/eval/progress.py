@@ -3,20 +3,28 @@
 from __future__ import annotations
 
 import sys
+import time
 
 from tqdm import tqdm
 
 from waa.eval.results import EpisodeRow
 
 
-def episode_line(row: EpisodeRow, done: int, total: int, successes: int, finished: int) -> str:
-    """``[3/12] OK   robosuite/lift init 17: 6 turns, 5 ops, 24 s   (success 2/3 = 67%)``."""
+def _duration(s: float) -> str:
+    return f"{s / 3600:.1f} h" if s >= 5400 else f"{s / 60:.0f} min" if s >= 90 else f"{s:.0f} s"
+
+
+def episode_line(
+    row: EpisodeRow, done: int, total: int, successes: int, finished: int, eta_s: float | None = None
+) -> str:
+    """``[3/12] OK   robosuite/lift init 17: 6 turns, 5 ops, 24 s   (success 2/3 = 67%, ETA 4 min)``."""
     verdict = "OK  " if row.success else {"finished": "FAIL", "crashed": "CRASH", "timeout": "HUNG"}[row.status]
     reason = "" if row.success else f"  {(row.failure_reason or '')[:100]}"
     rate = successes / finished if finished else 0.0
     return (
         f"[{done}/{total}] {verdict:<5} {row.task} init {row.init_index}: {row.turns} turns, "
-        f"{row.physical_ops} ops, {row.wall_s:.0f} s{reason}   (success {successes}/{finished} = {rate:.0%})"
+        f"{row.physical_ops} ops, {row.wall_s:.0f} s{reason}   (success {successes}/{finished} = {rate:.0%}"
+        + (f", ETA {_duration(eta_s)})" if eta_s is not None and done < total else ")")
     )
 
 
@@ -34,6 +42,7 @@ class Progress:
         self.done = already
         self.successes = 0
         self.finished = 0
+        self._t0 = time.monotonic()
         self.bar = tqdm(
             total=total,
             initial=already,
@@ -47,7 +56,8 @@ class Progress:
         self.done += 1
         self.finished += 1
         self.successes += int(row.success)
-        line = episode_line(row, self.done, self.total, self.successes, self.finished)
+        eta = (time.monotonic() - self._t0) / self.finished * (self.total - self.done)
+        line = episode_line(row, self.done, self.total, self.successes, self.finished, eta)
         if self.bar.disable:
             print(line, flush=True)
         else:

@@ -74,7 +74,7 @@ def _unpack(data: bytes, folder: Path) -> None:
 
 
 class RayBackend:
-    """Runs batches as Ray tasks; at most ``config.workers`` in flight (0 CPUs idle otherwise)."""
+    """Runs batches as Ray tasks, at most :meth:`slots` in flight."""
 
     def __init__(self, config: EvalConfig, run_dir: Path) -> None:
         self.config = config
@@ -84,7 +84,15 @@ class RayBackend:
         self._started_here = False
 
     def describe(self) -> str:
-        return f"Ray at {self.config.ray_address}, {self.config.workers} episode(s) in flight"
+        self._init()
+        return f"Ray at {self.config.ray_address}, {self.slots()} episode(s) in flight"
+
+    def slots(self) -> int:
+        """Episodes in flight: ``workers`` if set, else what the cluster's CPUs hold."""
+        if self.config.workers:
+            return self.config.workers
+        cpus = self.ray.cluster_resources().get("CPU", 1.0)
+        return max(1, int(cpus // self.config.ray_cpus))
 
     def _init(self) -> None:
         ray = self.ray
@@ -104,8 +112,9 @@ class RayBackend:
         record["pilot_options"] = self.config.pilot_options  # the workers need the real values
         todo = list(batches)
         inflight = self._inflight
+        slots = self.slots()
         while todo or inflight:
-            while todo and len(inflight) < self.config.workers:
+            while todo and len(inflight) < slots:
                 batch = todo.pop(0)
                 inflight[remote.remote([j.to_record() for j in batch], record)] = batch
             done, _ = ray.wait(list(inflight), num_returns=1, timeout=1.0)
