@@ -62,9 +62,9 @@ class SceneView:
 def render_view(oracle: SimOracle, camera: Camera) -> SceneView:
     """Render ``camera``'s depth and geom segmentation and lift every hit pixel."""
     world = oracle.world
-    frame = world.render(camera)
-    seg = oracle.geom_segmentation(camera).reshape(-1)
-    points, flat = camera.unproject_depth(frame.depth)
+    depth, seg = oracle.depth_and_geoms(camera)
+    seg = seg.reshape(-1)
+    points, flat = camera.unproject_depth(depth)
     geoms = seg[flat]
     keep = geoms >= 0
     points, flat, geoms = points[keep], flat[keep], geoms[keep]

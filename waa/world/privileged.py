@@ -129,8 +129,15 @@ class SimOracle:
         """Per-pixel MuJoCo geom id (-1 for background), for part-level labels
         (a drawer, its handle, a stove knob) that :meth:`segmentation` merges into
         their fixture's label; ``world.model.geom_bodyid`` maps ids to bodies."""
-        view = self.world._get_renderer().render(self.world.data, camera, rgb=False, depth=False, segmentation=True)
-        return np.where(view.geom_ids >= 0, view.geom_ids, -1).astype(np.int32)
+        return self.depth_and_geoms(camera, depth=False)[1]
+
+    def depth_and_geoms(
+        self, camera: Camera, depth: bool = True
+    ) -> tuple[NDArray[np.float32] | None, NDArray[np.int32]]:
+        """Metric depth (``inf`` where nothing was hit; ``None`` unless asked for) and
+        the geom id per pixel (see :meth:`geom_segmentation`), without rendering colour."""
+        view = self.world._get_renderer().render(self.world.data, camera, rgb=False, depth=depth, segmentation=True)
+        return view.depth, np.where(view.geom_ids >= 0, view.geom_ids, -1).astype(np.int32)
 
     def labelled_point_cloud(
         self, cameras: list[Camera], voxel: float | None = 0.004, bounds: NDArray[np.float64] | None = None
