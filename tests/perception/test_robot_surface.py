@@ -58,3 +58,4 @@ def test_near_surface_radius():
     surf = np.zeros((1, 3))
     pts = np.array([[0.005, 0, 0], [0.02, 0, 0], [1.0, 1.0, 1.0]])
     assert near_surface(pts, surf, 0.01).tolist() == [True, False, False]
+    assert not near_surface(pts, surf, 0.0).any()  # radius 0: nothing is near

@@ -41,6 +41,7 @@ def test_wrong_config_type_is_refused():
         make_source("rgbd", SimSourceConfig())
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")
 @pytest.mark.parametrize("name", ["sim", "rgbd"])
 def test_capture_is_labelled_and_has_the_gripper(world, sources, name):
     """Each cloud carries labels, robot points around the TCP and scene points on the table."""

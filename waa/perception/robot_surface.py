@@ -159,7 +159,7 @@ def near_surface(points: NDArray[np.float64], surface: NDArray[np.float64], radi
     which keeps the cost proportional to the robot's neighbourhood, not the scene.
     """
     out = np.zeros(len(points), bool)
-    if len(points) == 0 or len(surface) == 0:
+    if len(points) == 0 or len(surface) == 0 or radius <= 0:
         return out
     lo, hi = surface.min(axis=0) - radius, surface.max(axis=0) + radius
     cand = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
