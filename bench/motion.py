@@ -65,6 +65,7 @@ def bench_scene(task: str, n_targets: int, n_execute: int, blocked: bool = False
         ik_t, plan_t, total_t, wall_t, methods = [], [], [], [], {}
         ok = 0
         feasible = []
+        failures: list[str] = []
         for p, q in targets:
             t0 = time.perf_counter()
             prop = motion.propose(p, q)
@@ -79,6 +80,7 @@ def bench_scene(task: str, n_targets: int, n_execute: int, blocked: bool = False
                 methods[seg] = methods.get(seg, 0) + 1
             else:
                 methods[prop.feasibility.reason.value] = methods.get(prop.feasibility.reason.value, 0) + 1
+                failures.append(f"{prop.feasibility.reason.value}: {prop.feasibility.message}")
         executed = reached = unplanned = grazing = refused = 0
         pos_err, ang_err = [], []
         fine = CollisionChecker(motion.rehearsal.scene, (), motion.rehearsal.scene.q_current)
@@ -105,6 +107,7 @@ def bench_scene(task: str, n_targets: int, n_execute: int, blocked: bool = False
             "total": np.array(total_t),
             "wall": np.array(wall_t),
             "methods": methods,
+            "failures": failures,
             "executed": executed,
             "reached": reached,
             "unplanned": unplanned,
@@ -147,6 +150,8 @@ def main() -> None:
         )
     for r in rows + hard:
         print(f"  {r['task']}: outcomes {r['methods']}")
+        for f in r["failures"]:
+            print(f"    failed: {f}")
 
 
 def _merge(rows: list[dict], name: str = "ALL") -> dict:

@@ -82,3 +82,18 @@ def test_unsolvable_problem_reports_planning_failed():
     planner = JointPlanner(LIMITS, PlannerConfig(timeout=0.2, attempts=1))
     res = planner.plan(HOME + [-0.5, 0, 0, 0, 0, 0, 0], HOME + [0.5, 0, 0, 0, 0, 0, 0], Wall())
     assert not res.ok and res.reason is Reason.PLANNING_FAILED and "box" in res.message
+
+
+def test_a_timed_out_search_is_retried_once(monkeypatch):
+    """A search that times out gets one fresh retry by default, then planning fails."""
+
+    class Wall(BoxChecker):
+        def __call__(self, q) -> bool:
+            return not (-0.05 < np.asarray(q)[0] < 0.05)
+
+    planner = JointPlanner(LIMITS, PlannerConfig(timeout=0.1, attempts=3))
+    runs = []
+    real = planner._rrt
+    monkeypatch.setattr(planner, "_rrt", lambda *a: runs.append(1) or real(*a))
+    res = planner.plan(HOME + [-0.5, 0, 0, 0, 0, 0, 0], HOME + [0.5, 0, 0, 0, 0, 0, 0], Wall())
+    assert not res.ok and len(runs) == 2

@@ -88,7 +88,10 @@ class PlannerConfig:
 
     Attributes:
         timeout: RRTConnect time budget (s).
-        attempts: Plans tried when a simplified path fails the dense re-check.
+        attempts: RRTConnect runs at most (a simplified path failing the dense re-check,
+            or a search timing out, starts another).
+        timeout_retries: Searches that time out which are retried (a fresh random tree
+            often succeeds where one did not; each costs up to ``timeout``).
         coarse_resolution: OMPL's motion-check resolution (rad along the path).
         dense_resolution: Step of the final dense re-check (rad, max over joints).
         simplify: ``fast`` (OMPL vertex reduction + partial shortcuts), ``full``
@@ -100,6 +103,7 @@ class PlannerConfig:
 
     timeout: float = 1.0
     attempts: int = 3
+    timeout_retries: int = 1
     coarse_resolution: float = 0.02
     dense_resolution: float = 0.005
     simplify: str = "fast"
@@ -115,8 +119,8 @@ class PlannerConfig:
             simplify_time=self.simplify_time,
             rrt_range=self.rrt_range,
         )
-        if self.attempts < 1:
-            raise ValueError("attempts must be >= 1")
+        if self.attempts < 1 or self.timeout_retries < 0:
+            raise ValueError("attempts must be >= 1 and timeout_retries >= 0")
         if self.simplify not in ("fast", "full", "none"):
             raise ValueError(f"simplify must be 'fast', 'full' or 'none', got {self.simplify!r}")
         if self.dense_resolution > self.coarse_resolution:

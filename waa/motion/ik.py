@@ -72,6 +72,12 @@ class IKSolver:
         frozen = sorted(set(range(m.nv)) - set(int(i) for i in scene.arm_dof_adr))
         self.constraints = [mink.DofFreezingTask(m, dof_indices=frozen)] if frozen else []
         self.limits = [mink.ConfigurationLimit(m)]
+        # Limited 1-DoF joints: a frozen one resting a hair outside its range (a fully open finger
+        # reads -0.04004 against -0.04) makes every limit QP infeasible, so seeds are clipped in.
+        lim = [j for j in range(m.njnt) if m.jnt_limited[j] and m.jnt_type[j] in (2, 3)]
+        self._lim_adr = np.array([m.jnt_qposadr[j] for j in lim], dtype=int)
+        self._lim_lo = np.array([m.jnt_range[j][0] for j in lim], dtype=np.float64)
+        self._lim_hi = np.array([m.jnt_range[j][1] for j in lim], dtype=np.float64)
         self.iterations = 0
         # Shoulder (joint 2 axis) in the base frame: targets beyond max_reach from it are out of reach.
         j2 = int(m.jnt_bodyid[int(np.flatnonzero(m.jnt_qposadr == scene.arm_qpos_adr[1])[0])])
@@ -91,6 +97,7 @@ class IKSolver:
         cfg, c = self.configuration, self.config
         full = self.scene.data.qpos.copy()
         full[self.scene.arm_qpos_adr] = q0
+        full[self._lim_adr] = np.clip(full[self._lim_adr], self._lim_lo, self._lim_hi)
         cfg.update(full)
         best = (np.inf, 0.0, 0.0, q0.copy())
         stall = 0

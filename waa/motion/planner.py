@@ -96,12 +96,16 @@ class JointPlanner:
         if hit is None:
             return PlanResult(True, np.stack([qs, qg]), "straight", timings=timings)
         last_contacts = hit[1]
+        timeouts = 0
         for _ in range(c.attempts):
             path, t_solve, t_simp = self._rrt(qs, qg, checker)
             timings["solve"] = timings.get("solve", 0.0) + t_solve
             timings["simplify"] = timings.get("simplify", 0.0) + t_simp
             if path is None:
-                break  # RRTConnect already used its whole timeout; another try rarely helps
+                timeouts += 1
+                if timeouts > c.timeout_retries:
+                    break  # start and goal are valid, yet repeated searches found nothing
+                continue
             t0 = time.perf_counter()
             hit = checker.first_invalid(path, c.dense_resolution)
             timings["recheck"] = timings.get("recheck", 0.0) + time.perf_counter() - t0
@@ -109,7 +113,8 @@ class JointPlanner:
                 return PlanResult(True, path, "rrtconnect", timings=timings)
             last_contacts = hit[1]
         blocked = describe_contacts(last_contacts) if last_contacts else "joint limits"
-        msg = f"no collision-free path found within {c.timeout:.1f} s (the direct path is blocked: {blocked})"
+        spent = timings.get("solve", 0.0)
+        msg = f"no collision-free path found in {spent:.1f} s of search (the direct path is blocked: {blocked})"
         return _fail(Reason.PLANNING_FAILED, msg, last_contacts, timings)
 
     def _rrt(
