@@ -137,3 +137,12 @@ def test_api_key_resolution(monkeypatch):
     monkeypatch.delenv("WAA_MODEL", raising=False)
     with pytest.raises(ModelConfigError, match="WAA_MODEL"):
         ModelConfig.from_env(None)
+
+
+def test_max_tokens_renamed_once_when_the_model_asks():
+    """A 400 asking for max_completion_tokens is answered by resending with that field, once."""
+    msg = "Unsupported parameter: 'max_tokens'. Use 'max_completion_tokens' instead."
+    with FakeOpenAI(sequence(error(400, msg), completion("ok"))) as srv:
+        r = backend(srv.base_url, []).complete(MSG)
+    assert r.text == "ok" and "max_tokens" in srv.requests[0] and "max_tokens" not in srv.requests[1]
+    assert srv.requests[1]["max_completion_tokens"] == 4096

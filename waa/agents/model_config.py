@@ -39,7 +39,7 @@ class ModelConfig:
         backoff_s: First retry delay; doubled per retry.
         max_backoff_s: Longest wait between attempts, also the cap on a server's Retry-After.
         temperature: Sampling temperature (``None``: the endpoint's default).
-        max_tokens: Most output tokens per reply.
+        max_tokens: Most output tokens per reply (thinking models spend part of it on reasoning).
         tool_choice: ``auto`` (widely supported), ``required``, or ``none`` to omit the field.
         image_format: How the Canvas is encoded: ``png`` (lossless), ``jpeg`` or ``webp``.
         image_quality: Quality for lossy formats (1-100).
@@ -57,7 +57,7 @@ class ModelConfig:
     backoff_s: float = 1.0
     max_backoff_s: float = 60.0
     temperature: float | None = None
-    max_tokens: int | None = 1024
+    max_tokens: int | None = 4096
     tool_choice: str = "auto"
     image_format: str = "png"
     image_quality: int = 90

@@ -163,7 +163,8 @@ class ChatBackend:
         self.waits = []
         last = ""
         t0 = time.monotonic()
-        for attempt in range(c.max_retries + 1):
+        attempt, renamed = 0, False
+        while True:
             wait = None
             try:
                 resp = self.client.chat.completions.create(**kw)
@@ -175,6 +176,11 @@ class ChatBackend:
             except openai.APIStatusError as e:
                 status = e.status_code
                 last = f"HTTP {status}: {_brief(e)}"
+                if status == 400 and not renamed and "max_completion_tokens" in last and "max_tokens" in kw:
+                    # newer OpenAI models renamed the output limit: switch once, at once
+                    kw["max_completion_tokens"] = kw.pop("max_tokens")
+                    renamed = True
+                    continue
                 if status < 500 and status not in _RETRY_STATUS:
                     raise EndpointError(f"model endpoint {self._where()} refused the request: {last}") from None
                 wait = retry_after_s(getattr(e.response, "headers", None))
@@ -184,6 +190,7 @@ class ChatBackend:
             delay = min(c.max_backoff_s, wait if wait is not None else backoff)
             self.waits.append(delay)
             self._sleep(delay)
+            attempt += 1
         raise EndpointError(
             f"model endpoint {self._where()} stayed unavailable after {c.max_retries + 1} attempts; last error: {last}"
         )
