@@ -123,7 +123,7 @@ class ImaginationAgent:
                     session.edits.append(f"turn {session.turns}: {call.name} refused: {fb.message}")
         except PilotError as e:
             return Feedback.refused(f"imagine_action: the Imagination Agent's endpoint failed ({e}); nothing changed")
-        data = {"imagination": session.to_record(), "usage": self.backend.meter.totals()}
+        data = {"imagination": session.to_record(), "usage_total": self.backend.meter.totals()}
         if session.status != "ready":
             why = "it gave up" if session.status == "failed" else f"it did not finish within {limit} turns"
             return Feedback.refused(
