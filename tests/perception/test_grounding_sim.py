@@ -37,6 +37,7 @@ INSTRUCTION_QUERIES = {
         "the plate": "plate_1",
         "the ramekin": "glazed_rim_porcelain_ramekin_1",
         "cookie box": "cookies_1",
+        "top of the cookies box": "cookies_1",
         "the wooden cabinet": "wooden_cabinet_1",
         "stove": "flat_stove_1",
         "top of the cabinet": "wooden_cabinet_1_top_side",
@@ -54,6 +55,7 @@ INSTRUCTION_QUERIES = {
         "the front of the stove": "main_table_stove_front_region",
         "the top of the drawer": "wooden_cabinet_1_top_side",
         "stove burner": "flat_stove_1/burner",
+        "top of the rack": "wine_rack_1_top_region",
     },
 }
 

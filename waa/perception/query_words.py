@@ -81,7 +81,7 @@ _REWRITES: list[tuple[re.Pattern[str], str]] = [
         r" \1 drawer ",
     ),
     (re.compile(r"\b(?:in\s+)?(?:the\s+)?front\s+of\s+(?:the\s+)?(?:flat\s+)?stove\b"), " stove front "),
-    (re.compile(r"\b(?:on\s+)?(?:the\s+)?top\s+of\b"), " on "),
+    (re.compile(r"\b(?:on\s+)?(?:the\s+)?top\s+of\b"), " on top "),
 ]
 
 _CAMEL = re.compile(r"(?<=[a-z])(?=[A-Z])")

@@ -142,7 +142,9 @@ def _parts(world: SimWorld, root_label: str, root_body: int) -> list[Entity]:
 
 
 def _sites(model: mujoco.MjModel, things: list[Entity]) -> list[Entity]:
-    known = set().union(*(e.words for e in things)) if things else set()
+    # a region matches only when the query says what sets it apart from the things it is
+    # on ("front", "top", "inside" …), so "stove" stays the stove and "rack" the rack
+    known = set().union(*(e.words for e in things if e.kind != "part")) if things else set()
     parts = [e for e in things if e.kind == "part" and not e.label.endswith("_handle")]
     out = []
     for s in range(model.nsite):
@@ -154,12 +156,13 @@ def _sites(model: mujoco.MjModel, things: list[Entity]) -> list[Entity]:
             words |= {"inside"}
         if "side" in words:
             words |= {"surface"}
+        words |= {"region", "area"}
+        keys = (words - known) | ({"region", "area", "inside"} & words)
         for p in parts:  # "wooden_cabinet_1_top_region" is the inside of the top drawer
             core = name.removesuffix("_region")
             if core.startswith(p.parent + "_") and (name_words(core) - name_words(p.parent)) <= p.words:
                 words |= p.words | {"inside"}
-        words |= {"region", "area"}
-        keys = (words - known) | {"region", "area", "inside"} & words
+                keys = {"inside", "region", "area"}
         parent = next((e.label for e in things if name.startswith(e.label + "_")), "table")
         out.append(Entity(name, "site", frozenset(words), frozenset(keys), frozenset(), parent, s))
     return out
