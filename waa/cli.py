@@ -55,6 +55,25 @@ def _snapshot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _canvas_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("task", help="registry name, e.g. libero_pro/spatial_swap/3")
+    p.add_argument("--init", type=int, default=0, help="init-state index (default 0)")
+    p.add_argument("--source", default="sim", help="point-cloud source: sim | rgbd")
+    p.add_argument("--out", default="canvas.png", help="output PNG (a .json with the calibration goes beside it)")
+    p.add_argument("--preview", action="store_true", help="draw a sample proposal's ghost")
+
+
+@command("canvas", _canvas_args)
+def _canvas(args: argparse.Namespace) -> int:
+    """Write the Canvas (NOW, Contact Front/Side, wrist) of a task's init state."""
+    from pathlib import Path
+
+    from waa.workspace.snapshot import write_canvas
+
+    print(write_canvas(args.task, args.init, args.source, Path(args.out), args.preview))
+    return 0
+
+
 def _run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("task", help="registry name, e.g. robosuite/lift or libero_pro/spatial_swap/3")
     p.add_argument("--init", type=int, default=0, help="init-state index (default 0)")

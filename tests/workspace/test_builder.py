@@ -9,7 +9,7 @@ from waa.workspace.contact_terms import horizontal_angle_deg
 from waa.workspace.errors import DragNotInContactViewError
 from waa.workspace.ghost import GHOST_COLOR
 from waa.workspace.overlays import Anchor
-from waa.workspace.snapshot import sample_ghost_configuration
+from waa.workspace.snapshot import sample_proposal_ghost
 from waa.world import make_world
 
 TASK = "libero_pro/goal_swap/1"
@@ -61,7 +61,8 @@ def test_ghost_is_drawn_and_the_world_is_untouched(world, workspace):
     """A ghost adds purple to every panel and leaves the simulator state as it was."""
     before = world.data.qpos.copy()
     plain = workspace.build_canvas(world)
-    ghost = sample_ghost_configuration(world.robot_state().joint_positions, world.joint_limits)
+    ghost, _ = sample_proposal_ghost(world)
+    assert ghost is not None
     with_ghost = workspace.build_canvas(world, overlays=Overlays(ghost=ghost, anchors=[Anchor("p1", (0.6, 0, 0))]))
     assert np.array_equal(world.data.qpos, before)
     for a, b in zip(plain.panels, with_ghost.panels, strict=True):

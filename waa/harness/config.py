@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from waa.motion.config import MotionConfig
@@ -49,7 +49,6 @@ class HarnessConfig:
             raise ValueError(f"grasp_approach_m must be in [0, 0.2] m, got {self.grasp_approach_m}")
         if self.max_grasp_seeds < 1:
             raise ValueError("max_grasp_seeds must be >= 1")
-        if self.workspace.profile != self.profile:
-            from dataclasses import replace
-
-            self.workspace = replace(self.workspace, profile=self.profile)
+        # one profile and one set of motion bounds for the Canvas, the drags and the motions
+        drag = replace(self.workspace.drag, bounds=self.motion.bounds)
+        self.workspace = replace(self.workspace, profile=self.profile, drag=drag)

@@ -12,19 +12,21 @@ allows:
 * ``diagonal``: the vertical plane through ``P0`` facing the camera (normal = the
   view's horizontal direction), so horizontal position and height both change.
 
-The displacement ``P1 - P0`` is then bounded (:func:`bound_drag_delta`).
+The displacement ``P1 - P0`` is then bounded by the motion room's
+:func:`~waa.motion.local.clamp_translation` (the one source of the bounds).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
+from waa.motion.config import MotionBounds
+from waa.motion.local import clamp_translation
 from waa.perception.labels import PointLabel
-from waa.workspace.bounds import DragBounds, bound_drag_delta
 from waa.workspace.canvas import Canvas, Panel
 from waa.workspace.errors import (
     CoordinateError,
@@ -50,7 +52,7 @@ class DragConfig:
     snap_px: int = 3
     occlusion_tol: float = 0.01
     min_ray_angle_deg: float = 8.0
-    bounds: DragBounds = DragBounds()
+    bounds: MotionBounds = field(default_factory=MotionBounds)
 
     def __post_init__(self) -> None:
         if self.snap_px < 0 or self.occlusion_tol <= 0 or not 0 < self.min_ray_angle_deg < 90:
@@ -236,5 +238,5 @@ def convert_drag(
     min_sin = float(np.sin(np.deg2rad(cfg.min_ray_angle_deg)))
     p1 = endpoint_for_axis(axis, p0, panel, uv_end, min_sin)
     requested = p1 - p0
-    delta, note = bound_drag_delta(requested, cfg.bounds)
+    delta, note = clamp_translation(requested, cfg.bounds)
     return DragResult(axis, panel.name, p0, p1, requested, delta, note, kind)

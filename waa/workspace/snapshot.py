@@ -1,10 +1,9 @@
 """``write_canvas``: the Canvas of a task's initial state as a PNG (what ``waa canvas`` runs).
 
-With ``preview=True`` a sample ghost is drawn. Until the motion room's proposal is
-wired in, the sample is :func:`sample_ghost_configuration`: the current arm
-configuration with a few joints turned by a few degrees (a goal a few centimetres
-away, gripper half closed), which exercises exactly the drawing path a real
-proposal's ``q_goal`` will take.
+With ``preview=True`` a sample proposal is rehearsed by the motion room (the TCP
+moved by :data:`SAMPLE_OFFSET_M` from where it is: IK + collision-checked plan) and
+its goal configuration is drawn as the purple ghost, with its feasibility in the
+calibration JSON.
 """
 
 from __future__ import annotations
@@ -12,20 +11,25 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
 
 from waa.perception.source import make_source
 from waa.workspace.builder import Overlays, VisualWorkspace, WorkspaceConfig
 from waa.workspace.ghost import GhostSpec
 
-#: Joint offsets (deg) of the sample ghost: shoulder/elbow/wrist turned slightly.
-SAMPLE_OFFSETS_DEG = (6.0, 5.0, 0.0, 6.0, 0.0, -4.0, 10.0)
+#: Where the sample proposal moves the TCP (base frame, m): forward and down.
+SAMPLE_OFFSET_M = (0.06, 0.0, -0.08)
 
 
-def sample_ghost_configuration(q: NDArray[np.float64], limits: NDArray[np.float64]) -> GhostSpec:
-    """A goal near ``q`` (within the joint ``limits``, (7, 2)) for a sample preview."""
-    q_goal = np.clip(np.asarray(q, dtype=np.float64) + np.deg2rad(SAMPLE_OFFSETS_DEG), limits[:, 0], limits[:, 1])
-    return GhostSpec(tuple(float(v) for v in q_goal), gripper_opening=0.04, label="sample (not a plan)")
+def sample_proposal_ghost(world) -> tuple[GhostSpec | None, dict]:
+    """Rehearse the sample proposal; its ghost (``None`` if IK failed) and feasibility."""
+    from waa.motion import MotionBackend
+
+    target = world.robot_state().tcp_position + np.asarray(SAMPLE_OFFSET_M)
+    p = MotionBackend(world).propose(target)
+    info = {"target": target.tolist(), "feasibility": p.feasibility.to_dict()}
+    if p.q_goal is None:
+        return None, info
+    return GhostSpec(tuple(float(v) for v in p.q_goal), label="sample proposal"), info
 
 
 def write_canvas(
@@ -55,13 +59,11 @@ def write_canvas(
     world = make_world(task, init_index)
     ws = VisualWorkspace(src, config)
     try:
-        ghost = None
-        if preview:
-            ghost = sample_ghost_configuration(world.robot_state().joint_positions, world.joint_limits)
+        ghost, info = sample_proposal_ghost(world) if preview else (None, {})
         canvas = ws.build_canvas(world, overlays=Overlays(ghost=ghost))
         canvas.meta.update({"task": task, "init_index": init_index, "instruction": world.instruction})
-        if ghost is not None:
-            canvas.meta["ghost"] = {"q_goal": list(ghost.q_goal), "note": ghost.label}
+        if preview:
+            canvas.meta["preview"] = {**info, "q_goal": None if ghost is None else list(ghost.q_goal)}
         return canvas.save(out)
     finally:
         ws.close()
