@@ -53,13 +53,16 @@ def _kill(proc: subprocess.Popen) -> None:
 
 
 def _log_tail(log: Path, n_chars: int = 300) -> str:
+    """The log's last line (for a Python crash: the exception), then up to two lines before it."""
     try:
         text = log.read_text(encoding="utf-8", errors="replace").strip()
     except OSError:
         return ""
-    lines = [ln for ln in text.splitlines() if ln.strip()]
-    tail = " | ".join(lines[-3:])
-    return tail[-n_chars:]
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    if not lines:
+        return ""
+    tail = lines[-1] + (f" (after: {' | '.join(lines[-3:-1])})" if len(lines) > 1 else "")
+    return tail[:n_chars]
 
 
 def _exit_text(rc: int) -> str:
