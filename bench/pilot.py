@@ -24,12 +24,12 @@ ROBOSUITE = ["robosuite/lift", "robosuite/stack", "robosuite/restack"]
 
 def _episode(job: tuple[str, int, str]) -> dict:
     task, init, out = job
-    import waa  # noqa: F401
-    from waa.agents.episode import run_episode
-    from waa.agents.pilot import make_pilot
-
     t = time.monotonic()
     try:
+        import waa  # noqa: F401
+        from waa.agents.episode import run_episode
+        from waa.agents.pilot import make_pilot
+
         r = run_episode(task, init, make_pilot("scripted"), out, on_turn=None, overwrite=True)
         res = {"success": r.success, "turns": r.turns, "ops": r.physical_ops, "reason": r.failure_reason or ""}
     except Exception as e:  # a crashed episode is a failed episode, with its reason
