@@ -12,6 +12,7 @@ from waa.agents.scripted.articulated import (
     handle_grasp_quat,
     pull_direction,
     sweep_sign,
+    tangent_step,
 )
 
 
@@ -77,6 +78,19 @@ def test_knob_sweep_sense_and_arc():
     np.testing.assert_allclose(pts[-1], c + [0, -0.03, 0], atol=1e-12)
     with pytest.raises(ValueError):
         arc_points(c, 0.0, 0.0, 1.0, 0.1)
+
+
+def test_tangent_step_turns_about_the_axis_and_keeps_the_radius():
+    """A counter-clockwise step from the -x side moves towards -y; a drifted TCP is pulled back."""
+    c = np.array([0.6, 0.13, 0.03])
+    d = tangent_step(c, c + [-0.035, 0.0, 0.0], 0.035, sweep_sign(True), 0.02)
+    np.testing.assert_allclose(d, [0.0, -0.02, 0.0], atol=1e-12)
+    d_off = tangent_step(c, c + [-0.035, 0.0, 0.0], 0.035, sweep_sign(False), 0.02)
+    np.testing.assert_allclose(d_off, [0.0, 0.02, 0.0], atol=1e-12)
+    d2 = tangent_step(c, c + [-0.05, 0.0, 0.0], 0.035, 1.0, 0.0)
+    np.testing.assert_allclose(d2, [0.015, 0.0, 0.0], atol=1e-12)
+    with pytest.raises(ValueError):
+        tangent_step(c, c, 0.035, 1.0, 0.02)
 
 
 @pytest.mark.slow

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
+from waa.agents.scripted.drags import drag_for
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move, tcp
 
 if TYPE_CHECKING:
@@ -223,13 +224,38 @@ def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05) -> Skill:
 
 
 # ---------------------------------------------------------------------- knob
-def turn_knob(
-    p: ScriptedPilot, query: str, turn_on: bool, radius: float = 0.03, height: float = 0.037, n_probe: int = 8
-) -> Skill:
-    """Sweep the closed fingertips around the knob's vertical axis in the turning sense.
+def tangent_step(centre: ArrayLike, tcp_pos: ArrayLike, radius: float, sign: float, length: float) -> NDArray:
+    """Horizontal displacement moving ``tcp_pos`` about ``centre`` in the sense ``sign`` (+1:
+    counter-clockwise from above) by ``length``, pulled back onto the circle of ``radius``."""
+    r = np.asarray(tcp_pos, float)[:2] - np.asarray(centre, float)[:2]
+    u = _unit(r, "TCP offset from the knob axis")
+    t = sign * np.array([-u[1], u[0]])
+    d = length * t + (radius - float(np.linalg.norm(r))) * u
+    return np.array([d[0], d[1], 0.0])
 
-    The start angle is one where a rehearsed pose at lever height is collision-free (the
-    lever is elsewhere); the sweep covers half a turn (to meet the lever) plus the turn.
+
+def _angle_about(centre: NDArray, point: NDArray) -> float:
+    r = np.asarray(point, float)[:2] - centre[:2]
+    return float(np.arctan2(r[1], r[0]))
+
+
+def turn_knob(
+    p: ScriptedPilot,
+    query: str,
+    turn_on: bool,
+    radius: float = 0.035,
+    height: float = 0.037,
+    n_probe: int = 8,
+    max_drags: int = 16,
+) -> Skill:
+    """Push the knob's lever round its vertical axis with the closed fingertips.
+
+    A start beside the lever is found by rehearsal: poses at lever height are probed
+    around the axis, stepping backwards (against the turning sense) from the robot's
+    side until one is collision-free, so the lever lies just ahead. The fingertips then
+    move tangentially; a drag the knob's resistance stops early is a push on the lever,
+    and pushing goes on until the fingertips have carried it ``turn`` rad (on: well past
+    the on threshold; off: into the stop below zero).
     """
     region = yield from detect(p, query)
     box = np.asarray(region["box"], float)
@@ -237,12 +263,12 @@ def turn_knob(
     yield from _allow_contact(p, region, query)
     point_id, anchor = yield from _locate(p, query)
     yield ("close_gripper", {}, "fingers together to push the lever")
-    action = None
-    # prefer starting on the robot's side of the knob (angles around -x first)
+    sign = sweep_sign(turn_on)
+    action, start = None, np.pi
     for k in range(n_probe):
-        start = np.pi + (k + 1) // 2 * (2 * np.pi / n_probe) * (1 if k % 2 else -1)
+        start = np.pi - sign * k * (2 * np.pi / n_probe)
         goal = centre + radius * np.array([np.cos(start), np.sin(start), 0.0])
-        action = yield from _preview(p, point_id, anchor, goal, _DOWN_QUAT, "rehearse a lever-free start")
+        action = yield from _preview(p, point_id, anchor, goal, _DOWN_QUAT, "rehearse a start beside the lever")
         if action is not None:
             break
     if action is None:
@@ -250,25 +276,47 @@ def turn_knob(
     fb = yield ("execute_action", {"action_id": action}, "fingertips beside the lever")
     if not fb.ok:
         raise SkillFailed(f"could not reach the {query}: {fb.message}")
-    sign = sweep_sign(turn_on)
-    sweep = sign * (np.pi + (1.2 if turn_on else 0.6))
-    for pt in arc_points(centre, radius, start, sweep, np.deg2rad(50)):
-        yield from move(p, pt - tcp(p), "horizontal", f"sweep the lever {'on' if turn_on else 'off'}")
+    turn = 1.0 if turn_on else 0.35
+    contact_at, carried = None, 0.0
+    for _ in range(max_drags):
+        before = _angle_about(centre, tcp(p))
+        d = tangent_step(centre, tcp(p), radius, sign, 0.025)
+        fb = yield ("move_tcp_delta", _drag_args(p, d), f"push the lever {'on' if turn_on else 'off'}")
+        ex = (fb.data or {}).get("execution") or {}
+        moved = sign * float(np.angle(np.exp(1j * (_angle_about(centre, tcp(p)) - before))))
+        if contact_at is None and (ex.get("stopped_early") or not fb.ok):
+            contact_at = before
+        if contact_at is not None:
+            carried += max(moved, 0.0)
+            if carried >= turn:
+                break
     yield from lift(p, 0.06)
     yield ("open_gripper", {}, "reopen")
-    return True
+    if contact_at is None:
+        raise SkillFailed(f"the fingertips never met the lever of '{query}'")
+    return carried
+
+
+def _drag_args(p: ScriptedPilot, delta) -> dict:
+    args = drag_for(p.view.canvas, p.view.profile, tcp(p), delta, "horizontal")
+    if args is None:
+        raise SkillFailed("no Contact view shows the lever push")
+    return args
 
 
 # ---------------------------------------------------------------------- push
-def push_to(p: ScriptedPilot, obj_query: str, target_query: str, height: float = 0.012, tol: float = 0.015) -> Skill:
+def push_to(
+    p: ScriptedPilot, obj_query: str, target_query: str, height: float = 0.025, tol: float = 0.015, rounds: int = 4
+) -> Skill:
     """Push ``obj_query`` horizontally until its centroid is within ``tol`` of ``target_query``'s
-    centre: fingertips behind it on the far side from the goal, then drags towards the goal,
-    re-aiming from a fresh detection after every few drags."""
+    centre: closed fingertips lowered behind it on the far side from the goal (``height``
+    above its lowest point: the fingertips reach 1.5 cm below the TCP), then drags towards
+    the goal, re-aiming from a fresh detection after each round."""
     region = yield from detect(p, obj_query)
     yield from _allow_contact(p, region, obj_query)
     target_id, goal = yield from _locate(p, target_query)
     yield ("close_gripper", {}, "fingers together to push")
-    for _ in range(4):
+    for _ in range(rounds):
         c = np.asarray(region["centroid"], float)
         box = np.asarray(region["box"], float)
         d = goal[:2] - c[:2]
@@ -276,18 +324,27 @@ def push_to(p: ScriptedPilot, obj_query: str, target_query: str, height: float =
         if dist < tol:
             return True
         u = np.array([*(d / dist), 0.0])
-        # the object's extent along the push, from its box, plus the fingers' half width
+        # the object's extent along the push, from its box, plus a finger's half width and a gap
         reach = 0.5 * float(np.abs(box[1, :2] - box[0, :2]) @ np.abs(u[:2])) + 0.02
         behind = np.array([*(c[:2] - reach * u[:2]), box[0, 2] + height])
-        action = yield from _preview(p, target_id, goal, behind + [0, 0, 0.06], _DOWN_QUAT, "rehearse above behind")
+        side = np.array([-u[1], u[0], 0.0])
+        action = None
+        for closing in (side, u):  # the hand's long side across the push first
+            q = frame_quat([0.0, 0.0, -1.0], closing)
+            action = yield from _preview(p, target_id, goal, behind + [0, 0, 0.06], q, "rehearse above behind it")
+            if action is not None:
+                break
         if action is None:
             raise SkillFailed(f"no feasible pose behind the {obj_query}")
         yield ("execute_action", {"action_id": action}, f"above the far side of the {obj_query}")
         for _ in range(3):
-            yield from move(p, [0, 0, behind[2] - tcp(p)[2]], "vertical", "lower the fingertips to push height")
             if abs(tcp(p)[2] - behind[2]) < 0.006:
                 break
-        yield from _drag_along(p, u, dist, f"push the {obj_query} towards the {target_query}")
+            ok = yield from move(p, [0, 0, behind[2] - tcp(p)[2]], "vertical", "lower the fingertips to push height")
+            if not ok:
+                break
+        step = min(0.03 / max(abs(u[0]), abs(u[1])), 0.042)  # the 3 cm bound holds per axis
+        yield from _drag_along(p, u, dist, f"push the {obj_query} towards the {target_query}", step)
         yield from lift(p, 0.05)
         region = yield from detect(p, obj_query)
     c = np.asarray(region["centroid"], float)
