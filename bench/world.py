@@ -59,8 +59,7 @@ def main() -> None:
         print(
             "| "
             + " | ".join(
-                r[k] if isinstance(r[k], str) else f"{r[k]:.1f}" if r[k] >= 10 else f"{r[k]:.2f}"
-                for k in keys
+                r[k] if isinstance(r[k], str) else f"{r[k]:.1f}" if r[k] >= 10 else f"{r[k]:.2f}" for k in keys
             )
             + " |"
         )
