@@ -95,14 +95,24 @@ def test_tangent_step_turns_about_the_axis_and_keeps_the_radius():
 
 @pytest.mark.slow
 def test_scripted_pilot_opens_the_top_drawer(tmp_path):
-    """Episode: 'open the top drawer of the cabinet' (libero_pro/goal_swap/3's first step) succeeds."""
+    """Episode: 'open the top layer of the drawer' in goal_swap/3's scene leaves the drawer open."""
+    import mujoco
+
     from waa.agents.episode import run_episode
     from waa.agents.scripted.pilot import ScriptedPilot
+    from waa.world import make_world
 
     class OpenOnly(ScriptedPilot):
         def reset(self, instruction: str) -> None:
             super().reset("open the top layer of the drawer")
 
     pilot = OpenOnly()
-    run_episode("libero_pro/goal_swap/3", 0, pilot, tmp_path / "ep", on_turn=None)
+    res = run_episode("libero_pro/goal_swap/3", 0, pilot, tmp_path / "ep", on_turn=None)
     assert pilot.outcome == "done", pilot.outcome
+    assert res.turns <= 25
+    # the simulator's own drawer joint in the last recorded state: LIBERO counts < -0.14 as open
+    w = make_world("libero_pro/goal_swap/3", 0)
+    j = mujoco.mj_name2id(w.model, mujoco.mjtObj.mjOBJ_JOINT, "wooden_cabinet_1_top_level")
+    last = sorted((res.folder / "states").glob("turn_*.npz"))[-1]
+    state = np.load(last)["mujoco"]
+    assert state[1 + w.model.jnt_qposadr[j]] < -0.14

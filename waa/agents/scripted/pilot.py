@@ -118,7 +118,12 @@ class ScriptedPilot(Pilot):
         elif step.action == "push":
             q, _ = yield from self._resolve(step.obj)
             target = yield from self._resolve_target(step)
-            yield from articulated.push_to(self, q, target)
+            try:
+                yield from articulated.push_to(self, q, target)
+            except SkillFailed:  # blocked on the way (crowded table): carry it there instead
+                yield ("open_gripper", {}, "pushing is blocked: open to pick it up instead")
+                held = yield from skills.grasp(self, q, n)
+                yield from skills.place(self, q, target, gap, held)
         else:
             raise SkillFailed(f"the scripted pilot has no skill for '{step.action}' yet")
 
