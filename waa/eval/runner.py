@@ -144,12 +144,17 @@ def run_eval(config: EvalConfig, bar: bool | None = None, echo: Callable[[str], 
     except KeyboardInterrupt:
         summary.interrupted = True
     finally:
-        progress.close()
-        if backend is not None:
-            backend.stop()
-        signal.signal(signal.SIGTERM, old_term)
-        if log.path.exists():
-            summary.reports = write_reports(run_dir)
+        # Clean-up is short and bounded; a second Ctrl-C must not cut it (and skip the reports).
+        old_int = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            progress.close()
+            if backend is not None:
+                backend.stop()
+            if log.path.exists():
+                summary.reports = write_reports(run_dir)
+        finally:
+            signal.signal(signal.SIGTERM, old_term)
+            signal.signal(signal.SIGINT, old_int)
     if summary.interrupted:
         left = summary.planned - summary.skipped - summary.ran
         echo(f"waa eval: interrupted; {left} episode(s) left; run the same command again to finish them")
