@@ -5,7 +5,7 @@ STAMP := $(VENV)/.installed
 TASK ?= libero_pro/spatial_swap/0
 INIT ?= 0
 
-.PHONY: setup run snapshot test test-all lint bench clean
+.PHONY: setup run snapshot test test-all lint bench eval clean
 
 setup: $(STAMP)
 
@@ -34,8 +34,13 @@ lint: setup
 	$(VENV)/bin/ruff check waa tests bench
 	$(VENV)/bin/ruff format --check waa tests bench
 
+## Every benchmark script, one after the other (long: the pilot bench runs 90 episodes).
 bench: setup
-	$(PY) bench/world.py
+	for b in world motion canvas tools_traces context eval pilot; do $(PY) bench/$$b.py || exit 1; done
+
+## A small scripted evaluation with its tables, index and chart in runs/eval/.
+eval: setup
+	$(VENV)/bin/waa eval --suite libero_pro/object_swap --episodes 1 --workers 2 --out runs/eval/object_swap
 
 clean:
 	rm -rf $(VENV) .waa runs
