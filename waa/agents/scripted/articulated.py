@@ -29,7 +29,8 @@ if TYPE_CHECKING:
 
 # Tool frame: +X is the finger closing axis, +Z the approach direction (see RobotState).
 _UP = np.array([0.0, 0.0, 1.0])
-_DOWN_QUAT = [1.0, 0.0, 0.0, 0.0]  # tool +Z pointing straight down, fingers closing along base y
+_DOWN_QUAT = [1.0, 0.0, 0.0, 0.0]  # tool +Z pointing straight down, fingers closing along base x
+_PANEL_BEHIND_FRONT = 0.034  # a drawer panel's inner side behind its handle's front face (m)
 
 
 def _unit(v: ArrayLike, what: str) -> NDArray[np.float64]:
@@ -182,9 +183,45 @@ def open_drawer(
     pulled = yield from _drag_along(p, pull, travel, f"pull the {part} drawer open")
     yield ("open_gripper", {}, "let go of the handle")
     yield from _retreat(p, point_id, anchor, pull, quat)
+    if pulled < travel - 0.025 and pulled > 0.05:
+        # the hand met something before the drawer was out: finish from inside the drawer
+        pulled += yield from _hook_pull(p, part, point_id, anchor, pull, travel - pulled)
     if pulled < travel - 0.025:
         raise SkillFailed(f"the {part} drawer came out only {pulled:.3f} m")
     return pulled
+
+
+def _hook_pull(p: ScriptedPilot, part: str, point_id: str, anchor: NDArray, pull: NDArray, rest: float) -> Skill:
+    """Pull a partly open drawer further with the closed fingertips hooked behind its front
+    panel, from above (the hand then stands clear of whatever stopped the handle grasp).
+
+    The panel's inner side is taken ``_PANEL_BEHIND_FRONT`` behind the handle's front face
+    (bar, standoffs and panel), from a fresh detection of the handle."""
+    handle = yield from detect(p, f"{part} drawer handle")
+    box = np.asarray(handle["box"], float)
+    corners = np.array([[x, y] for x in box[:, 0] for y in box[:, 1]])
+    along = float(np.max(corners @ pull[:2])) - _PANEL_BEHIND_FRONT - 0.024  # finger half width and a gap
+    hook = anchor + (along - float(anchor[:2] @ pull[:2])) * pull
+    hook[2] = float(handle["centroid"][2]) + 0.008  # hand above the drawer walls, fingertips above its floor
+    q = frame_quat([0.0, 0.0, -1.0], [-pull[1], pull[0], 0.0])  # fingers side by side along the panel
+    yield ("close_gripper", {}, "fingers together to hook the drawer")
+    action = yield from _preview(p, point_id, anchor, hook + [0, 0, 0.08], q, "rehearse above the open drawer")
+    if action is None:
+        return 0.0
+    fb = yield ("execute_action", {"action_id": action}, "above the inside of the open drawer")
+    if not fb.ok:
+        return 0.0
+    for _ in range(4):
+        if tcp(p)[2] - hook[2] < 0.006:
+            break
+        ok = yield from move(p, [0, 0, hook[2] - tcp(p)[2]], "vertical", "fingertips down inside the drawer")
+        if not ok:
+            return 0.0
+    slack = 0.024 - 0.01  # the fingers travel this far before they meet the panel
+    made = yield from _drag_along(p, pull, rest + slack + 0.01, "pull the drawer out by its front panel")
+    yield from lift(p, 0.08)
+    yield ("open_gripper", {}, "reopen")
+    return made - slack
 
 
 def _retreat(p: ScriptedPilot, point_id: str, anchor: NDArray, pull: NDArray, quat) -> Skill:
