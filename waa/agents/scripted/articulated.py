@@ -30,7 +30,7 @@ if TYPE_CHECKING:
 # Tool frame: +X is the finger closing axis, +Z the approach direction (see RobotState).
 _UP = np.array([0.0, 0.0, 1.0])
 _DOWN_QUAT = [1.0, 0.0, 0.0, 0.0]  # tool +Z pointing straight down, fingers closing along base x
-_PANEL_BEHIND_FRONT = 0.034  # a drawer panel's inner side behind its handle's front face (m)
+_PANEL_BEHIND_FRONT = 0.046  # a drawer panel's inner side behind its handle's front face (m)
 
 
 def _unit(v: ArrayLike, what: str) -> NDArray[np.float64]:
@@ -198,9 +198,10 @@ def _hook_pull(p: ScriptedPilot, part: str, point_id: str, anchor: NDArray, pull
     The panel's inner side is taken ``_PANEL_BEHIND_FRONT`` behind the handle's front face
     (bar, standoffs and panel), from a fresh detection of the handle."""
     handle = yield from detect(p, f"{part} drawer handle")
+    yield from _allow_contact(p, handle, f"{part} drawer")  # opening the gripper cleared it
     box = np.asarray(handle["box"], float)
     corners = np.array([[x, y] for x in box[:, 0] for y in box[:, 1]])
-    along = float(np.max(corners @ pull[:2])) - _PANEL_BEHIND_FRONT - 0.024  # finger half width and a gap
+    along = float(np.max(corners @ pull[:2])) - _PANEL_BEHIND_FRONT - 0.02  # finger half width and a gap
     hook = anchor + (along - float(anchor[:2] @ pull[:2])) * pull
     hook[2] = float(handle["centroid"][2]) + 0.008  # hand above the drawer walls, fingertips above its floor
     q = frame_quat([0.0, 0.0, -1.0], [-pull[1], pull[0], 0.0])  # fingers side by side along the panel
@@ -217,7 +218,7 @@ def _hook_pull(p: ScriptedPilot, part: str, point_id: str, anchor: NDArray, pull
         ok = yield from move(p, [0, 0, hook[2] - tcp(p)[2]], "vertical", "fingertips down inside the drawer")
         if not ok:
             return 0.0
-    slack = 0.024 - 0.01  # the fingers travel this far before they meet the panel
+    slack = 0.02 - 0.01  # the fingers travel this far before they meet the panel
     made = yield from _drag_along(p, pull, rest + slack + 0.01, "pull the drawer out by its front panel")
     yield from lift(p, 0.08)
     yield ("open_gripper", {}, "reopen")
