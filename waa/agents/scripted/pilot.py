@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
-from waa.agents.scripted import articulated, skills
+from waa.agents.scripted import articulated, push, skills
 from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Step, parse_instruction
 from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
@@ -119,7 +119,7 @@ class ScriptedPilot(Pilot):
             q, _ = yield from self._resolve(step.obj)
             target = yield from self._resolve_target(step)
             try:
-                yield from articulated.push_to(self, q, target)
+                yield from push.push_to(self, q, target)
             except SkillFailed:  # blocked on the way (crowded table): carry it there instead
                 yield ("open_gripper", {}, "pushing is blocked: open to pick it up instead")
                 held = yield from skills.grasp(self, q, n)
