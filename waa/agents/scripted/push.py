@@ -18,7 +18,7 @@ if TYPE_CHECKING:
 
 
 def push_to(
-    p: ScriptedPilot, obj_query: str, target_query: str, height: float = 0.014, tol: float = 0.015, rounds: int = 5
+    p: ScriptedPilot, obj_query: str, target_query: str, height: float = 0.021, tol: float = 0.015, rounds: int = 5
 ) -> Skill:
     """Push ``obj_query`` horizontally until its centroid is within ``tol`` of ``target_query``'s
     centre: closed fingertips lowered behind it on the far side from the goal (the TCP
