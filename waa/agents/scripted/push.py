@@ -59,12 +59,16 @@ def push_to(
             raise SkillFailed(f"no feasible pose behind the {obj_query}")
         last, leg = slant, dist * max(np.cos(a), 0.3)
         yield ("execute_action", {"action_id": action}, f"above the far side of the {obj_query}")
-        for _ in range(3):
+        frac = 1.0
+        for _ in range(4):
             if abs(tcp(p)[2] - behind[2]) < 0.006:
                 break
-            ok = yield from move(p, [0, 0, behind[2] - tcp(p)[2]], "vertical", "lower the fingertips to push height")
+            down = frac * (behind[2] - tcp(p)[2])
+            ok = yield from move(p, [0, 0, down], "vertical", "lower the fingertips to push height")
             if not ok:
-                break
+                frac *= 0.5  # the table is closer under the fingertips than estimated: stop a little higher
+                if frac < 0.25:
+                    break
         step = min(0.03 / max(abs(u[0]), abs(u[1])), 0.042)  # the 3 cm bound holds per axis
         yield from _drag_along(p, u, leg, f"push the {obj_query} towards the {target_query}", step)
         yield from lift(p, 0.05)
