@@ -11,9 +11,7 @@ from waa.world.pointcloud import read_ply
 
 
 def waa(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "waa.cli", *args], capture_output=True, text=True, timeout=300
-    )
+    return subprocess.run([sys.executable, "-m", "waa.cli", *args], capture_output=True, text=True, timeout=300)
 
 
 def test_tasks_lists_suite_with_instructions():

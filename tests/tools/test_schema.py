@@ -99,6 +99,4 @@ def test_tool_classes():
         "imagine_action",
         "discard_action",
     }
-    assert all(not d.moves_robot for d in imagination_registry()) and all(
-        not d.moves_robot for d in skill_registry()
-    )
+    assert all(not d.moves_robot for d in imagination_registry()) and all(not d.moves_robot for d in skill_registry())

@@ -25,12 +25,8 @@ def fake_state(i: int) -> dict:
 
 
 def turn_kwargs(i: int) -> dict:
-    call = ToolCall(
-        "rotate_tcp_delta", '{"angle_deg": 5}', arguments={"angle_deg": 5.0}, tool_class="execution"
-    )
-    fb = Feedback(
-        ok=True, message=f"rotated 5 deg (turn {i})", data={"yaw": np.float64(0.1 * i)}, moved_robot=True
-    )
+    call = ToolCall("rotate_tcp_delta", '{"angle_deg": 5}', arguments={"angle_deg": 5.0}, tool_class="execution")
+    fb = Feedback(ok=True, message=f"rotated 5 deg (turn {i})", data={"yaw": np.float64(0.1 * i)}, moved_robot=True)
     return {
         "prompt": f"TASK: lift the cube\nturn {i}",
         "call": call,

@@ -58,9 +58,7 @@ def test_turns_file_stays_readable_text(tmp_path, info):
     w.record_turn(**turn_kwargs(1))
     lines = (tmp_path / "turns.jsonl").read_text().splitlines()
     rec = json.loads(lines[0])
-    assert (
-        len(lines) == 1 and rec["state"] == "states/turn_0001.npz" and rec["canvas"] == "canvas/turn_0001.png"
-    )
+    assert len(lines) == 1 and rec["state"] == "states/turn_0001.npz" and rec["canvas"] == "canvas/turn_0001.png"
     assert "mujoco" not in lines[0]
 
 

@@ -56,11 +56,7 @@ def test_render_is_compact_and_complete():
     ctx.set_skill_guidance("keep the gripper closed while carrying")
     text = ctx.render()
     assert text.splitlines()[0] == "BUDGET: turn 6/50, physical ops 5/50, time 0:00/60:00"
-    assert (
-        "(2 earlier turns omitted)" in text
-        and "t1 " not in text
-        and "t5 rotate_tcp_delta(angle_deg=5)" in text
-    )
+    assert "(2 earlier turns omitted)" in text and "t1 " not in text and "t5 rotate_tcp_delta(angle_deg=5)" in text
     assert "PENDING ACTION: action_2 lift 5 cm (not executed)" in text
     assert "VALID REFERENCES: region_1 (black bowl); action_2 (lift 5 cm)" in text
     assert "SKILL GUIDANCE: keep the gripper closed" in text

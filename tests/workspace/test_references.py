@@ -29,15 +29,12 @@ def test_unknown_and_malformed_ids_list_valid_ones():
     refs = References()
     refs.add("region", None, "bowl")
     assert (
-        refs.refusal("region_7", "region", "propose_grasps")
-        == "region_7 does not exist. Valid region ids: region_1."
+        refs.refusal("region_7", "region", "propose_grasps") == "region_7 does not exist. Valid region ids: region_1."
     )
     msg = refs.refusal("the bowl", "region", "propose_grasps")
     assert msg.startswith("'the bowl' is not a reference id; propose_grasps needs a region id")
     assert "There is no valid" not in msg
-    assert "There is no valid action now; make one with preview_pose" in refs.refusal(
-        "x", "action", "execute_action"
-    )
+    assert "There is no valid action now; make one with preview_pose" in refs.refusal("x", "action", "execute_action")
 
 
 def test_action_expires_when_robot_moves_but_region_stays():

@@ -102,9 +102,7 @@ def run_tool(
         return call, Feedback.refused(call.error)
     call.args, call.arguments = args, definition.record(args)
     if references is not None:
-        reasons = [
-            r for _, ref, kind in definition.ref_args(args) if (r := references.refusal(ref, kind, name))
-        ]
+        reasons = [r for _, ref, kind in definition.ref_args(args) if (r := references.refusal(ref, kind, name))]
         if reasons:
             call.error = f"{name}: " + "; ".join(reasons)
             return call, Feedback.refused(call.error)

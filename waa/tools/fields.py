@@ -155,12 +155,8 @@ def arg_specs(args_type: type, overrides: dict[str, dict[str, Any]] | None = Non
         kind, choices, optional = _kind_of(hints[f.name], owner)
         has_default = f.default is not dataclasses.MISSING
         if optional != has_default:
-            raise ToolDefinitionError(
-                f"{owner}: an optional argument is typed `X | None` and defaults to None"
-            )
+            raise ToolDefinitionError(f"{owner}: an optional argument is typed `X | None` and defaults to None")
         specs.append(ArgSpec(name=f.name, kind=kind, required=not optional, choices=choices, **meta))
     if overrides:
-        raise ToolDefinitionError(
-            f"{args_type.__name__}: overrides for unknown arguments {sorted(overrides)}"
-        )
+        raise ToolDefinitionError(f"{args_type.__name__}: overrides for unknown arguments {sorted(overrides)}")
     return tuple(specs)

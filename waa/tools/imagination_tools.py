@@ -57,8 +57,7 @@ def imagination_definitions() -> list[ToolDefinition]:
         ToolDefinition(
             "shift_preview",
             p,
-            "Translate the virtual target by a small step and redraw the ghost for inspection. Never moves "
-            "the robot.",
+            "Translate the virtual target by a small step and redraw the ghost for inspection. Never moves the robot.",
             ShiftPreviewArgs,
             {"delta_xyz_m": [0.0, 0.01, 0.0], "frame": "base"},
         ),

@@ -218,8 +218,7 @@ def main_definitions(drag_coordinate_max: float | None = None) -> list[ToolDefin
         ToolDefinition(
             "execute_action",
             _E,
-            "Carry out a pending action's planned motion and refresh the views. Takes an action id, not a "
-            "grasp seed.",
+            "Carry out a pending action's planned motion and refresh the views. Takes an action id, not a grasp seed.",
             ActionIdArgs,
             {"action_id": "action_4"},
             moves_robot=True,

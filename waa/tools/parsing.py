@@ -47,9 +47,7 @@ def parse_arguments(raw: str | bytes | Mapping[str, Any] | None) -> dict[str, An
             'send a JSON object such as {"action_id": "action_4"}'
         ) from None
     if not isinstance(value, dict):
-        raise ToolCallParseError(
-            f"arguments must be a JSON object of named arguments, got {type(value).__name__}"
-        )
+        raise ToolCallParseError(f"arguments must be a JSON object of named arguments, got {type(value).__name__}")
     return value
 
 

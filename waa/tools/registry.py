@@ -131,9 +131,7 @@ class ToolRegistry:
 
 def _no_agent(tool: str, agent: str, alternative: str) -> ToolHandler:
     def handler(args: Any, /) -> Feedback:
-        return Feedback.refused(
-            f"{tool}: no {agent} is configured in this run, so nothing was done. {alternative}"
-        )
+        return Feedback.refused(f"{tool}: no {agent} is configured in this run, so nothing was done. {alternative}")
 
     return handler
 

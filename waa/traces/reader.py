@@ -41,9 +41,7 @@ def _read_turns(path: Path) -> tuple[list[TurnRecord], list[str]]:
             turns.append(TurnRecord.from_dict(d))
         except (ValueError, TypeError, UnicodeDecodeError) as e:
             if last and not ends_clean:
-                problems.append(
-                    f"skipped a partial last line of {path.name} ({len(line)} bytes): the writer stopped"
-                )
+                problems.append(f"skipped a partial last line of {path.name} ({len(line)} bytes): the writer stopped")
             else:
                 problems.append(f"skipped unreadable line {i} of {path.name}: {e}")
     return turns, problems

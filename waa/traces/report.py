@@ -96,8 +96,7 @@ def _turn(trace: EpisodeTrace, t: TurnRecord, embed: bool) -> str:
     moved = " · robot moved" if fb.get("moved_robot") else ""
     timing = ", ".join(f"{k} {v:.2f}" for k, v in t.timing.items())
     parts = [
-        f"<h2>Turn {t.turn} — {_e(t.call.get('name'))} <span class='tag'>({_e(t.call.get('class'))})</span>"
-        "</h2>",
+        f"<h2>Turn {t.turn} — {_e(t.call.get('name'))} <span class='tag'>({_e(t.call.get('class'))})</span></h2>",
         f"<p><code class='call'>{_e(call_text(t.call))}</code></p>",
         f"<p class='feedback'>{status}{moved}: {_e(fb.get('message', ''))}</p>",
     ]
@@ -121,9 +120,7 @@ def render_report(trace: EpisodeTrace, embed_images: bool = False) -> str:
     )
 
 
-def write_report(
-    trace: EpisodeTrace | str | Path, out: str | Path | None = None, embed_images: bool = False
-) -> Path:
+def write_report(trace: EpisodeTrace | str | Path, out: str | Path | None = None, embed_images: bool = False) -> Path:
     """Write ``report.html`` into the episode folder (or to ``out``; then images are embedded).
 
     Returns:

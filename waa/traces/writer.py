@@ -67,9 +67,7 @@ def _png_bytes(image: Any) -> bytes:
             raise ValueError(f"canvas array must be uint8 HxW or HxWxC, got {image.dtype} {image.shape}")
         image = Image.fromarray(image)
     if not isinstance(image, Image.Image):
-        raise ValueError(
-            f"canvas must be a PIL image, a uint8 array or PNG bytes, got {type(image).__name__}"
-        )
+        raise ValueError(f"canvas must be a PIL image, a uint8 array or PNG bytes, got {type(image).__name__}")
     buf = io.BytesIO()
     image.save(buf, format="PNG", compress_level=1)  # ~4x faster than the default level, ~15% larger
     return buf.getvalue()
@@ -95,9 +93,7 @@ class EpisodeWriter:
         self.folder = Path(folder)
         if (self.folder / EPISODE_FILE).exists() or (self.folder / TURNS_FILE).exists():
             if not overwrite:
-                raise TraceWriteError(
-                    f"{self.folder} already holds an episode; pass overwrite=True or a new folder"
-                )
+                raise TraceWriteError(f"{self.folder} already holds an episode; pass overwrite=True or a new folder")
             for name in (EPISODE_FILE, TURNS_FILE, "report.html"):
                 (self.folder / name).unlink(missing_ok=True)
             for sub in (CANVAS_DIR, STATES_DIR):  # no stale images/states from the old episode

@@ -122,9 +122,7 @@ class ControlContext:
     def elapsed_s(self) -> float:
         return self._clock() - self._t0
 
-    def record(
-        self, tool: str, arguments: Mapping[str, Any], ok: bool, message: str, moved_robot: bool
-    ) -> MemoryEntry:
+    def record(self, tool: str, arguments: Mapping[str, Any], ok: bool, message: str, moved_robot: bool) -> MemoryEntry:
         """Append one turn's call and feedback; a call that moved the robot starts a new epoch."""
         entry = MemoryEntry(self.turns + 1, tool, dict(arguments), bool(ok), message, bool(moved_robot))
         self.memory.append(entry)

@@ -172,16 +172,13 @@ class References:
         norm = ref_id.strip().lower() if isinstance(ref_id, str) else ""
         have = self._kind_of(norm)
         if have is None:
-            return (
-                f"{ref_id!r} is not a reference id; {tool} needs {_article(want)} {want} id like {kind}_4. "
-                + (self._valid_text(kind))
+            return f"{ref_id!r} is not a reference id; {tool} needs {_article(want)} {want} id like {kind}_4. " + (
+                self._valid_text(kind)
             )
         if have != kind:
             given = KIND_INFO[have][0]
             advice = _CONVERSIONS.get((have, kind), f"{want} ids come from {makers}")
-            return (
-                f"{norm} is {_article(given)} {given}, but {tool} needs {_article(want)} {want} id; {advice}."
-            )
+            return f"{norm} is {_article(given)} {given}, but {tool} needs {_article(want)} {want} id; {advice}."
         ref = self._refs.get(norm)
         if ref is None:
             return f"{norm} does not exist. " + self._valid_text(kind)
