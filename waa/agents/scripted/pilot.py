@@ -44,6 +44,8 @@ class ScriptedPilot(Pilot):
         self._gen: Generator | None = None
         self._started = False
         self.outcome: str = ""
+        #: Orientation (xyzw) of the hand holding an object, from its grasp's rehearsal.
+        self.hand_quat: list[float] | None = None
 
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "kind": "scripted expert", "config": vars(self.config)}
@@ -53,6 +55,7 @@ class ScriptedPilot(Pilot):
         self._gen = self._episode(instruction)
         self._started = False
         self.outcome = ""
+        self.hand_quat = None
 
     # ------------------------------------------------------------------ turn
     def act(self, view: PilotView) -> PilotAction:

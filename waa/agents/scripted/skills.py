@@ -12,6 +12,7 @@ from collections.abc import Generator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from waa.agents.scripted.drags import drag_for
 
@@ -81,6 +82,7 @@ def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None 
         fb = yield ("preview_grasp", {"seed_id": seed["seed_id"]}, f"rehearse {seed['seed_id']}")
         if not fb.ok or not fb.data.get("feasible"):
             continue
+        grasp_quat = fb.data.get("quaternion_xyzw")
         fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, "move to the grasp")
         if not fb.ok:
             yield ("open_gripper", {}, "reset after a failed approach")
@@ -92,12 +94,28 @@ def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None 
             yield from lift(p, 0.05)
             continue
         yield from lift(p, 0.08)
+        p.hand_quat = grasp_quat  # local motions keep it: the orientation the object is held in
         held = yield from detect(p, query)
         if held["box"][0][2] < region["box"][0][2] + 0.02:  # it stayed on the table
             yield ("open_gripper", {}, f"the {query} did not come up: release and retry")
             continue
         return held
     raise SkillFailed(f"no grasp candidate of '{query}' held")
+
+
+#: (extra height above the release point (m), hand yaw (deg)) tried in order: higher
+#: first, then a turned hand when something blocks the straight one.
+TRANSPORT_TRIES = ((0.05, 0.0), (0.09, 0.0), (0.13, 0.0), (0.05, 45.0), (0.05, -45.0), (0.09, 90.0), (0.09, -90.0))
+
+
+def _rot_z(deg: float) -> np.ndarray:
+    return Rotation.from_euler("z", deg, degrees=True).as_matrix()
+
+
+def _yawed(quat_xyzw, deg: float) -> list[float]:
+    """The hand orientation turned by ``deg`` about the base-frame vertical."""
+    q = (Rotation.from_euler("z", deg, degrees=True) * Rotation.from_quat(quat_xyzw)).as_quat()
+    return [round(float(v), 5) for v in q]
 
 
 def place(
@@ -116,12 +134,18 @@ def place(
     anchor = np.asarray(fb.data["position"], float)  # the top centre of the target
     point_id = fb.data["point_id"]
     top = anchor[2]
-    goal_xy = anchor[:2] - grip_off
     release_z = top + hang + release_gap
-    for extra in (0.05, 0.09, 0.13):
+    for extra, yaw in TRANSPORT_TRIES:
+        # a yawed hand swings the held object's offset from the TCP with it
+        goal_xy = anchor[:2] - _rot_z(yaw)[:2, :2] @ grip_off
         offset = [goal_xy[0] - anchor[0], goal_xy[1] - anchor[1], release_z + extra - anchor[2]]
         args = {"point_id": point_id, "offset_xyz_m": [round(float(v), 4) for v in offset]}
-        fb = yield ("preview_pose", args, f"rehearse carrying over the {target_query}")
+        if yaw:
+            if p.hand_quat is None:
+                continue
+            args["quaternion_xyzw"] = _yawed(p.hand_quat, yaw)
+        why = f"rehearse carrying over the {target_query}" + (f", hand turned {yaw:+.0f} deg" if yaw else "")
+        fb = yield ("preview_pose", args, why)
         if fb.ok and fb.data.get("feasible"):
             break
     else:
