@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 from waa.perception.errors import PerceptionError
 from waa.perception.grounding_types import Instance, Point, Region
+from waa.registry import Registry
 from waa.world.camera import Camera
 
 if TYPE_CHECKING:
@@ -105,36 +106,14 @@ class GroundingBackend(ABC):
         """Forget any cache (a new world or task)."""
 
 
-_BACKENDS: dict[str, type[GroundingBackend]] = {}
-
-
-def register_grounding(cls: type[GroundingBackend]) -> type[GroundingBackend]:
-    """Class decorator: make a backend available to :func:`make_grounding` by its name."""
-    if not cls.name:
-        raise ValueError(f"{cls.__name__} has no name")
-    _BACKENDS[cls.name] = cls
-    return cls
-
-
-def grounding_names() -> list[str]:
-    """Registered grounding backend names."""
-    _load_builtin()
-    return sorted(_BACKENDS)
-
-
-def make_grounding(name: str, config: Any | None = None) -> GroundingBackend:
-    """Build the backend registered as ``name`` (its default config unless one is given)."""
-    _load_builtin()
-    if name not in _BACKENDS:
-        raise UnknownGroundingError(f"unknown grounding backend {name!r}; backends are: {', '.join(sorted(_BACKENDS))}")
-    return _BACKENDS[name](config)
-
-
-def _load_builtin() -> None:
-    # The built-in backends register themselves on import; importing here keeps this
-    # module free of simulator dependencies for code that only needs the types.
-    import waa.perception.grounding_sim  # noqa: F401
-    import waa.perception.grounding_vlm  # noqa: F401
+# The built-in backends register themselves on import; importing them lazily keeps this
+# module free of simulator dependencies for code that only needs the types.
+BACKENDS: Registry[GroundingBackend] = Registry(
+    "grounding backend", UnknownGroundingError, ("waa.perception.grounding_sim", "waa.perception.grounding_vlm")
+)
+register_grounding = BACKENDS.register
+grounding_names = BACKENDS.names
+make_grounding = BACKENDS.make
 
 
 __all__ = [

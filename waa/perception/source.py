@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from waa.perception.errors import UnknownSourceError
 from waa.perception.labels import LABEL_NAMES, PointLabel, held_object_mask
 from waa.perception.robot_surface import RobotSurface, near_surface
+from waa.registry import Registry
 from waa.world.pointcloud import PointCloud
 from waa.world.types import CameraFrame, RobotState
 
@@ -144,35 +145,10 @@ def fast_voxel_indices(points: NDArray[np.float64], voxel: float) -> NDArray[np.
     return np.sort(idx)
 
 
-_SOURCES: dict[str, type[PointCloudSource]] = {}
-#: Built-in sources, imported (and so registered) on first use.
-_BUILTIN = {"sim": "waa.perception.sim_source", "rgbd": "waa.perception.rgbd_source"}
-
-
-def _load_builtin() -> None:
-    import importlib
-
-    for module in _BUILTIN.values():
-        importlib.import_module(module)
-
-
-def register_source(cls: type[PointCloudSource]) -> type[PointCloudSource]:
-    """Class decorator: make a source available to :func:`make_source` by its name."""
-    if not cls.name:
-        raise ValueError(f"{cls.__name__} has no name")
-    _SOURCES[cls.name] = cls
-    return cls
-
-
-def source_names() -> list[str]:
-    """Registered source names."""
-    _load_builtin()
-    return sorted(_SOURCES)
-
-
-def make_source(name: str, config: Any | None = None) -> PointCloudSource:
-    """Build the source registered as ``name`` (its default config unless one is given)."""
-    _load_builtin()
-    if name not in _SOURCES:
-        raise UnknownSourceError(f"unknown point-cloud source {name!r}; sources are: {', '.join(source_names())}")
-    return _SOURCES[name](config)
+#: Built-in sources are imported (and so registered) on first use.
+SOURCES: Registry[PointCloudSource] = Registry(
+    "point-cloud source", UnknownSourceError, ("waa.perception.sim_source", "waa.perception.rgbd_source")
+)
+register_source = SOURCES.register
+source_names = SOURCES.names
+make_source = SOURCES.make
