@@ -8,9 +8,27 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Sequence
-from typing import Any, Generic, TypeVar
+from typing import Any, ClassVar, Generic, TypeVar
 
 T = TypeVar("T")
+
+
+class Registered:
+    """Base of a registrable class: its registry ``name``, its typed ``config_class``
+    and whether it reads privileged simulator information (recorded in every trace).
+
+    The constructor takes an instance of ``config_class`` (its defaults when omitted)."""
+
+    name: ClassVar[str] = ""
+    config_class: ClassVar[type] = object
+    privileged: ClassVar[bool] = False
+
+    def __init__(self, config: Any | None = None) -> None:
+        if config is None:
+            config = self.config_class()
+        if not isinstance(config, self.config_class):
+            raise TypeError(f"{type(self).__name__} takes a {self.config_class.__name__}, got {type(config)}")
+        self.config = config
 
 
 class Registry(Generic[T]):

@@ -10,11 +10,11 @@ says whether it reads simulator-only information, so a trace can record it. Fail
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING
 
 from waa.perception.errors import PerceptionError
 from waa.perception.grounding_types import Instance, Point, Region
-from waa.registry import Registry
+from waa.registry import Registered, Registry
 from waa.world.camera import Camera
 
 if TYPE_CHECKING:
@@ -48,24 +48,12 @@ class UnknownGroundingError(GroundingError, KeyError):
         return str(self.args[0]) if self.args else ""
 
 
-class GroundingBackend(ABC):
+class GroundingBackend(Registered, ABC):
     """Resolves natural-language queries against a world's current state.
 
     Subclasses set :attr:`name`, :attr:`config_class` and :attr:`privileged` and implement
     :meth:`detect_region` and :meth:`locate_point`. Neither may change the world.
     """
-
-    name: ClassVar[str] = ""
-    config_class: ClassVar[type] = object
-    #: Whether the backend reads simulator-only information (recorded in every trace).
-    privileged: ClassVar[bool] = False
-
-    def __init__(self, config: Any | None = None) -> None:
-        if config is None:
-            config = self.config_class()
-        if not isinstance(config, self.config_class):
-            raise TypeError(f"{type(self).__name__} takes a {self.config_class.__name__}, got {type(config)}")
-        self.config = config
 
     @abstractmethod
     def detect_region(self, world: World, query: str, view: Camera, within: Region | None = None) -> Region:

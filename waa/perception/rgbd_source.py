@@ -26,11 +26,11 @@ from waa.perception.labels import PointLabel
 from waa.perception.source import (
     Capture,
     PointCloudSource,
-    fast_voxel_indices,
     labelled_cloud,
     register_source,
 )
 from waa.world.camera import Camera
+from waa.world.pointcloud import voxel_indices
 
 if TYPE_CHECKING:
     from waa.world.sim import SimWorld
@@ -93,10 +93,6 @@ class RGBDSource(PointCloudSource):
 
     def reset(self) -> None:
         super().reset()
-        r = getattr(self, "_renderer", None)
-        if r is not None:
-            r.close()
-        self._renderer: FastRGBDRenderer | None = None
         self._fixed: list[Camera] = []
         self._ray_cache: dict[str, np.ndarray] = {}
         self._last: tuple[bytes, Capture] | None = None
@@ -165,7 +161,7 @@ class RGBDSource(PointCloudSource):
         frames = [self._renderer.render_rgbd(world.data, c) for c in cams]
         t1 = time.perf_counter()
         pts, cols = self._lift(frames, n_fixed=len(self._fixed))
-        idx = fast_voxel_indices(pts, self.config.voxel)
+        idx = voxel_indices(pts, self.config.voxel)
         pts, cols = pts[idx], cols[idx]
         t2 = time.perf_counter()
         labels = self.label_points(world, pts, self.config.robot_radius)

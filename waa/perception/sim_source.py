@@ -23,12 +23,11 @@ from waa.perception.labels import PointLabel
 from waa.perception.source import (
     Capture,
     PointCloudSource,
-    fast_voxel_indices,
     labelled_cloud,
     register_source,
 )
 from waa.world.camera import Camera
-from waa.world.pointcloud import fuse_frames, ring_cameras
+from waa.world.pointcloud import fuse_frames, ring_cameras, voxel_indices
 
 if TYPE_CHECKING:
     from waa.world.sim import SimWorld
@@ -75,10 +74,6 @@ class SimSource(PointCloudSource):
 
     def reset(self) -> None:
         super().reset()
-        r = getattr(self, "_renderer", None)
-        if r is not None:
-            r.close()
-        self._renderer: FastRGBDRenderer | None = None
         self._cameras: list[Camera] = []
         self._static_key: bytes | None = None
         self._static: tuple[NDArray, NDArray] | None = None
@@ -123,7 +118,7 @@ class SimSource(PointCloudSource):
             frames = [self._renderer.render_rgbd(world.data, c) for c in self._cameras]
             t1 = time.perf_counter()
             cloud, _ = fuse_frames(frames, voxel=None, bounds=self._bounds)
-            idx = fast_voxel_indices(cloud.points, self.config.voxel)
+            idx = voxel_indices(cloud.points, self.config.voxel)
             self._static = (cloud.points[idx], cloud.colors[idx])
             self._static_key = key
             timings["render"] = t1 - t0

@@ -10,8 +10,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.perception.sim_entities import Entity, site_box
-from waa.perception.source import fast_voxel_indices
 from waa.world.camera import Camera
+from waa.world.pointcloud import voxel_indices
 
 if TYPE_CHECKING:
     from waa.world.privileged import SimOracle
@@ -108,7 +108,7 @@ def gather(
         own.append(p[keep(p)])
         rest.append(v.points[~sel & ~v.robot])
     pts = np.concatenate(own)
-    pts = pts[fast_voxel_indices(pts, voxel)]
+    pts = pts[voxel_indices(pts, voxel)]
     sel = main.entity_mask(entity)
     mask = np.zeros((main.camera.height, main.camera.width), bool)
     mask.reshape(-1)[main.pixels[sel][keep(main.points[sel])]] = True
@@ -116,7 +116,7 @@ def gather(
     if len(pts):
         lo, hi = pts.min(axis=0) - context_radius, pts.max(axis=0) + context_radius
         context = context[np.all((context >= lo) & (context <= hi), axis=1)]
-        context = context[fast_voxel_indices(context, voxel)]
+        context = context[voxel_indices(context, voxel)]
     return pts, context, mask
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,11 +18,12 @@ from numpy.typing import NDArray
 from waa.perception.errors import UnknownSourceError
 from waa.perception.labels import LABEL_NAMES, PointLabel, held_object_mask
 from waa.perception.robot_surface import RobotSurface, near_surface
-from waa.registry import Registry
+from waa.registry import Registered, Registry
 from waa.world.pointcloud import PointCloud
 from waa.world.types import CameraFrame, RobotState
 
 if TYPE_CHECKING:
+    from waa.perception.fast_render import FastRGBDRenderer
     from waa.world.sim import SimWorld
 
 
@@ -55,7 +56,7 @@ class Capture:
         return self.cloud.labels == int(label)
 
 
-class PointCloudSource(ABC):
+class PointCloudSource(Registered, ABC):
     """Produces a labelled base-frame point cloud of a world's current state.
 
     Subclasses set :attr:`name` and :attr:`config_class` and implement :meth:`capture`.
@@ -64,16 +65,9 @@ class PointCloudSource(ABC):
     is cached on the instance and dropped by :meth:`reset`.
     """
 
-    name: ClassVar[str] = ""
-    config_class: ClassVar[type] = object
-    privileged: ClassVar[bool] = False
-
     def __init__(self, config: Any | None = None) -> None:
-        if config is None:
-            config = self.config_class()
-        if not isinstance(config, self.config_class):
-            raise TypeError(f"{type(self).__name__} takes a {self.config_class.__name__}, got {type(config)}")
-        self.config = config
+        super().__init__(config)
+        self._renderer: FastRGBDRenderer | None = None
         self._world_key: tuple[int, str] | None = None
         self._surface: RobotSurface | None = None
 
@@ -82,7 +76,10 @@ class PointCloudSource(ABC):
         """Labelled point cloud of ``world``'s current state."""
 
     def reset(self) -> None:
-        """Forget every cache (a new world or task)."""
+        """Forget every cache (a new world or task) and release the render context."""
+        if self._renderer is not None:
+            self._renderer.close()
+        self._renderer = None
         self._world_key = None
         self._surface = None
 
@@ -129,20 +126,6 @@ def labelled_cloud(points: NDArray, colors: NDArray, labels: NDArray) -> PointCl
     return PointCloud(
         np.asarray(points, np.float64), np.asarray(colors, np.uint8), labels.astype(np.int32), LABEL_NAMES
     )
-
-
-def fast_voxel_indices(points: NDArray[np.float64], voxel: float) -> NDArray[np.intp]:
-    """One point per occupied voxel, like :func:`waa.world.pointcloud.voxel_indices`
-    but with the three voxel coordinates packed into one integer key (much faster
-    than a row-wise unique on a few hundred thousand points)."""
-    if len(points) == 0:
-        return np.zeros(0, np.intp)
-    k = np.floor(points / voxel).astype(np.int64)
-    k -= k.min(axis=0)
-    span = k.max(axis=0) + 1
-    key = (k[:, 0] * span[1] + k[:, 1]) * span[2] + k[:, 2]
-    _, idx = np.unique(key, return_index=True)
-    return np.sort(idx)
 
 
 #: Built-in sources are imported (and so registered) on first use.

@@ -9,9 +9,8 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from waa.perception.labels import PointLabel
-from waa.perception.source import fast_voxel_indices
 from waa.workspace.errors import ViewSelectionError
-from waa.world.pointcloud import PointCloud
+from waa.world.pointcloud import PointCloud, voxel_indices
 
 
 @dataclass
@@ -110,7 +109,7 @@ def interaction_region(
     # occluders only need voxel coverage: a regular subsample first keeps the voxel pass cheap
     stride = max(1, len(occ) // 30_000)
     occ = occ[::stride]
-    occ = occ[fast_voxel_indices(occ, occluder_voxel)]
+    occ = occ[voxel_indices(occ, occluder_voxel)]
     region_pts, gripper = _thin(region_pts, max_points), _thin(gripper, max_points)
     # the surface right around the region (the table under an object, the rest of the
     # object) is not an occluder: on a coarse z-buffer it would hide its own neighbours

@@ -59,9 +59,17 @@ def read_ply(path: str | Path) -> PointCloud:
 
 
 def voxel_indices(points: NDArray[np.float64], voxel: float) -> NDArray[np.intp]:
-    """Indices of one point per occupied voxel of edge ``voxel`` (the first seen)."""
-    keys = np.floor(points / voxel).astype(np.int64)
-    _, idx = np.unique(keys, axis=0, return_index=True)
+    """Indices of one point per occupied voxel of edge ``voxel`` (the first seen), sorted.
+
+    The three voxel coordinates are packed into one integer key, which is much faster
+    than a row-wise unique on a few hundred thousand points."""
+    if len(points) == 0:
+        return np.zeros(0, np.intp)
+    k = np.floor(points / voxel).astype(np.int64)
+    k -= k.min(axis=0)
+    span = k.max(axis=0) + 1
+    key = (k[:, 0] * span[1] + k[:, 1]) * span[2] + k[:, 2]
+    _, idx = np.unique(key, return_index=True)
     return np.sort(idx)
 
 
