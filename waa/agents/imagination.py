@@ -20,6 +20,7 @@ from waa.agents.model_config import ModelConfig
 from waa.agents.openai_backend import ChatBackend, UsageMeter
 from waa.agents.pilot import PilotError
 from waa.agents.prompts import load_prompt
+from waa.harness.text import fmt_vec
 from waa.motion.errors import MotionError
 from waa.tools import Feedback, imagination_registry, run_tool
 from waa.workspace.ghost import GhostSpec
@@ -27,10 +28,6 @@ from waa.workspace.ghost import GhostSpec
 if TYPE_CHECKING:
     from waa.harness.session import Harness
     from waa.motion.proposal import Proposal
-
-
-def _fmt(v: Any) -> str:
-    return "[" + ", ".join(f"{float(c):.3f}" for c in v) + "]"
 
 
 @dataclass
@@ -149,8 +146,9 @@ class ImaginationAgent:
         f = work.feasibility
         lines = [
             f"REQUEST FROM THE MAIN AGENT: {instruction}",
-            f"PROPOSAL (started from {s.start}): TCP target {_fmt(work.position)} m, quaternion_xyzw "
-            f"{_fmt(work.quat_xyzw)}; {'feasible' if f.ok else 'NOT feasible (' + f.reason.value + ')'}: {f.message}",
+            f"PROPOSAL (started from {s.start}): TCP target {fmt_vec(work.position)} m, quaternion_xyzw "
+            f"{fmt_vec(work.quat_xyzw)}; "
+            f"{'feasible' if f.ok else 'NOT feasible (' + f.reason.value + ')'}: {f.message}",
             f"TURN {s.turns}/{limit}. EDITS SO FAR: " + ("; ".join(s.edits) if s.edits else "none"),
         ]
         if note:
@@ -164,7 +162,7 @@ class ImaginationAgent:
         f = work.feasibility
         verdict = "feasible" if f.ok else f"NOT executable ({f.reason.value})"
         msg = (
-            f"{ref.id}: revised proposal after {s.turns} imagination turns, TCP target {_fmt(work.position)} m — "
+            f"{ref.id}: revised proposal after {s.turns} imagination turns, TCP target {fmt_vec(work.position)} m — "
             f"{verdict}: {f.message}. Nothing moved; the purple preview shows it."
         )
         return Feedback(True, msg, {"action_id": ref.id, "feasible": f.ok, **work.summary(), **data})
@@ -173,8 +171,8 @@ class ImaginationAgent:
 def _shift(work: Proposal, a: Any, s: ImaginationSession) -> Feedback:
     before = np.array(work.position)
     f = work.shift(a.delta_xyz_m, a.frame)
-    s.edits.append(f"shift {_fmt(work.position - before)} m -> {'feasible' if f.ok else f.reason.value}")
-    return Feedback(True, f"shifted to {_fmt(work.position)}: {f.message}")
+    s.edits.append(f"shift {fmt_vec(work.position - before)} m -> {'feasible' if f.ok else f.reason.value}")
+    return Feedback(True, f"shifted to {fmt_vec(work.position)}: {f.message}")
 
 
 def _rotate(work: Proposal, a: Any, s: ImaginationSession) -> Feedback:

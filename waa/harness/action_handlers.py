@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from waa.harness.text import fmt_vec
 from waa.motion.errors import MotionError
 from waa.tools import Feedback
 from waa.workspace.errors import DragError
@@ -22,15 +23,11 @@ if TYPE_CHECKING:
     from waa.motion.proposal import Proposal
 
 
-def _fmt(v) -> str:
-    return "[" + ", ".join(f"{float(c):.3f}" for c in v) + "]"
-
-
 def _register_proposal(h: Harness, p: Proposal, label: str, parent: str) -> Feedback:
     ref = h.references.add("action", p, label=label, parent=parent, turn=h.control.turns + 1)
     f = p.feasibility
     verdict = "feasible" if f.ok else f"NOT executable ({f.reason.value})"
-    msg = f"{ref.id}: TCP target {_fmt(p.position)} m — {verdict}: {f.message}. The purple preview shows it."
+    msg = f"{ref.id}: TCP target {fmt_vec(p.position)} m — {verdict}: {f.message}. The purple preview shows it."
     return Feedback(True, msg, {"action_id": ref.id, "feasible": f.ok, **p.summary()})
 
 
@@ -41,7 +38,7 @@ def preview_pose(h: Harness, args) -> Feedback:
         p = h.motion.propose(target, args.quaternion_xyzw)
     except MotionError as e:
         return Feedback.refused(str(e))
-    return _register_proposal(h, p, f"pose at {args.point_id}{_fmt(args.offset_xyz_m)}", args.point_id)
+    return _register_proposal(h, p, f"pose at {args.point_id}{fmt_vec(args.offset_xyz_m)}", args.point_id)
 
 
 def preview_grasp(h: Harness, args) -> Feedback:
@@ -101,7 +98,7 @@ def move_tcp_delta(h: Harness, args) -> Feedback:
     h.last_arrow = DragArrow(tuple(drag.start_xyz), tuple(drag.start_xyz + drag.delta), "drag")
     moved = rep.executed
     msg = (
-        f"drag in {drag.panel} ({args.axis}) -> TCP moved {_fmt(drag.delta)} m"
+        f"drag in {drag.panel} ({args.axis}) -> TCP moved {fmt_vec(drag.delta)} m"
         if moved
         else "drag converted but not executed"
     )

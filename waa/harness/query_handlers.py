@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from waa.harness.text import fmt_vec
 from waa.perception.errors import PerceptionError
 from waa.perception.grasps import propose_grasps as sample_grasps
 from waa.perception.grounding import GroundingError
@@ -16,10 +17,6 @@ from waa.tools import Feedback
 
 if TYPE_CHECKING:
     from waa.harness.session import Harness
-
-
-def _fmt(v) -> str:
-    return "[" + ", ".join(f"{float(c):.3f}" for c in v) + "]"
 
 
 def _view(h: Harness):
@@ -45,7 +42,7 @@ def detect_region(h: Harness, args) -> Feedback:
     others = [a.describe() for a in region.alternatives[1:]]
     msg = (
         f"{ref.id}: '{args.query}' is {region.label}, {len(region.points)} visible points, centroid "
-        f"{_fmt(region.centroid)} m, height {box[0, 2]:.3f}..{top_z:.3f} m"
+        f"{fmt_vec(region.centroid)} m, height {box[0, 2]:.3f}..{top_z:.3f} m"
     )
     if others:
         msg += f"; other matches: {'; '.join(others)}"
@@ -66,7 +63,7 @@ def locate_point(h: Harness, args) -> Feedback:
         return Feedback.refused(str(e))
     ref = h.references.add("point", point, label=args.query, turn=h.control.turns + 1)
     h.focus_point, h.focus_points = point.position, None
-    msg = f"{ref.id}: '{args.query}' at {_fmt(point.position)} m (on {point.on})"
+    msg = f"{ref.id}: '{args.query}' at {fmt_vec(point.position)} m (on {point.on})"
     return Feedback(True, msg, {"point_id": ref.id, **point.summary()})
 
 
