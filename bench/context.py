@@ -52,9 +52,9 @@ def measure(task: str, init: int, out: Path, enc: Any) -> dict[str, Any]:
     import waa  # noqa: F401
     from waa.agents.episode import run_episode
     from waa.agents.main_agent import build_messages
-    from waa.agents.model_config import ModelConfig
-    from waa.agents.openai_backend import image_part
     from waa.agents.pilot import Pilot, make_pilot
+    from waa.models.client import image_part
+    from waa.models.config import ModelConfig
 
     cfg = ModelConfig(model="bench")
     rows: list[dict[str, float]] = []

@@ -99,13 +99,14 @@ def _run(args: argparse.Namespace) -> int:
     from waa.agents.episode import run_episode
     from waa.agents.pilot import PilotError, make_pilot
     from waa.harness import HarnessConfig
+    from waa.models.errors import ModelError
     from waa.workspace.control import ControlConfig
 
     out = Path(args.out or Path("runs") / args.task.replace("/", "_") / f"init_{args.init}")
     try:
         models = model_setup(args)
         pilot = make_pilot(args.pilot, **models.pilot_options)
-    except PilotError as exc:
+    except (PilotError, ModelError) as exc:
         print(f"waa run: error: {exc}", file=sys.stderr)
         return 2
     config = HarnessConfig(

@@ -9,8 +9,8 @@ import pytest
 
 from tests.agents.openai_server import FakeOpenAI, completion, images_of, text_of
 from waa.agents.imagination import ImaginationAgent
-from waa.agents.model_config import ModelConfig
 from waa.harness import Harness, HarnessConfig
+from waa.models.config import ModelConfig
 from waa.world import make_world
 
 

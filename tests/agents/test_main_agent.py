@@ -12,9 +12,9 @@ import pytest
 from tests.agents.openai_server import Answer, FakeOpenAI, completion, error, images_of, text_of
 from waa.agents.episode import run_episode
 from waa.agents.main_agent import NO_CALL, SEVERAL_CALLS, OpenAIPilot
-from waa.agents.model_config import ModelConfig
-from waa.agents.openai_backend import ChatBackend
 from waa.agents.pilot import Pilot, PilotAction, PilotView, make_pilot
+from waa.models.client import ChatBackend
+from waa.models.config import ModelConfig
 from waa.traces import EpisodeTrace
 
 

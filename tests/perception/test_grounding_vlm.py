@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from tests.agents.openai_server import FakeOpenAI, completion, images_of, text_of
-from waa.agents.model_config import ModelConfig
+from waa.models.config import ModelConfig
+from waa.models.coordinates import get_profile
 from waa.perception.grounding import GroundingError, NotVisibleError, make_grounding
-from waa.perception.grounding_vlm import VLMGroundingConfig, view_canvas
-from waa.workspace.profiles import get_profile
+from waa.perception.grounding_vlm import VLMGroundingConfig, view_frame
 from waa.world import make_world
 
 
@@ -35,7 +35,7 @@ def vlm(url: str, profile: str):
 def test_point_lifts_to_within_1cm(scene, profile):
     """The model points at the cube's projected top centre (in the run's profile); the lift is < 1 cm off."""
     w, view, truth, _, rgb = scene
-    coords = get_profile(profile).from_pixel(truth.pixel, view_canvas(rgb, view)).tolist()
+    coords = get_profile(profile).from_pixel(truth.pixel, view_frame(rgb)).tolist()
     with FakeOpenAI(lambda req: completion("", [("point_at", json.dumps({"point": coords}))])) as srv:
         g = vlm(srv.base_url, profile)
         p = g.locate_point(w, "the red cube", view)

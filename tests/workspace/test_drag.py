@@ -5,6 +5,7 @@ import pytest
 
 from tests.workspace.canvas_fixture import make_canvas, robot_points
 from tests.workspace.synthetic import TCP
+from waa.models.coordinates import get_profile
 from waa.workspace.drag import DragConfig, convert_drag
 from waa.workspace.errors import (
     DragCrossPanelError,
@@ -15,7 +16,6 @@ from waa.workspace.errors import (
     DragOutOfCanvasError,
     DragStationaryStartError,
 )
-from waa.workspace.profiles import get_profile
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import argparse
 from dataclasses import dataclass
 from typing import Any
 
-from waa.agents.model_config import IMAGE_FORMATS, ModelConfig
+from waa.models.config import IMAGE_FORMATS, ModelConfig
 
 
 def add_model_args(p: argparse.ArgumentParser) -> None:

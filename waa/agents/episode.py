@@ -17,6 +17,7 @@ from typing import Any
 
 from waa.agents.pilot import Pilot, PilotError, PilotView
 from waa.harness import Harness, HarnessConfig
+from waa.models.errors import ModelError
 from waa.traces import EpisodeInfo, EpisodeWriter, write_report
 from waa.world import make_world
 from waa.world.errors import SimulatorError
@@ -103,7 +104,7 @@ def run_episode(
             t_pilot = time.monotonic()
             try:
                 action = pilot.act(view)
-            except PilotError as e:
+            except (PilotError, ModelError) as e:
                 terminated_by, failure = "pilot_error", str(e)
                 break
             t_tool = time.monotonic()

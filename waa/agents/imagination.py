@@ -16,11 +16,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from waa.agents.model_config import ModelConfig
-from waa.agents.openai_backend import ChatBackend, UsageMeter
-from waa.agents.pilot import PilotError
-from waa.agents.prompts import load_prompt
 from waa.harness.text import fmt_vec
+from waa.models.client import ChatBackend, UsageMeter
+from waa.models.config import ModelConfig
+from waa.models.errors import ModelError
+from waa.models.prompts import load_prompt
 from waa.motion.errors import MotionError
 from waa.tools import Feedback, imagination_registry, run_tool
 from waa.workspace.ghost import GhostSpec
@@ -118,7 +118,7 @@ class ImaginationAgent:
                 note = "" if fb.ok else f"your last call was refused: {fb.message}"
                 if not fb.ok:
                     session.edits.append(f"turn {session.turns}: {call.name} refused: {fb.message}")
-        except PilotError as e:
+        except ModelError as e:
             return Feedback.refused(f"imagine_action: the Imagination Agent's endpoint failed ({e}); nothing changed")
         data = {"imagination": session.to_record(), "usage_total": self.backend.meter.totals()}
         if session.status != "ready":

@@ -21,11 +21,11 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from waa.agents.model_config import ModelConfig
-from waa.agents.openai_backend import ChatBackend
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
-from waa.agents.prompts import load_prompt
-from waa.agents.tool_calls import ModelReply
+from waa.models.client import ChatBackend
+from waa.models.config import ModelConfig
+from waa.models.prompts import load_prompt
+from waa.models.tool_calls import ModelReply
 
 NO_CALL = "no_function_call"
 SEVERAL_CALLS = "several_function_calls"

@@ -10,9 +10,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from waa.models.coordinates import CoordinateProfile
 from waa.tools import Feedback
 from waa.workspace.canvas import Canvas
-from waa.workspace.profiles import CoordinateProfile
 
 
 class PilotError(Exception):

@@ -11,6 +11,7 @@ import numpy as np
 from waa.harness.action_handlers import ACTION_HANDLERS
 from waa.harness.config import HarnessConfig
 from waa.harness.query_handlers import QUERY_HANDLERS
+from waa.models.coordinates import get_profile
 from waa.motion import MotionBackend
 from waa.perception.grounding import make_grounding
 from waa.perception.source import make_source
@@ -20,7 +21,6 @@ from waa.workspace.canvas import Canvas
 from waa.workspace.control import ControlContext
 from waa.workspace.ghost import GhostSpec
 from waa.workspace.overlays import Anchor, DragArrow, RegionMark
-from waa.workspace.profiles import get_profile
 from waa.workspace.references import References
 
 # Outlines are drawn from a subsample: enough for a hull, cheap to project.

@@ -17,12 +17,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from waa.models.coordinates import ImageSize
 from waa.perception.grounding import GroundingBackend, GroundingError, NotVisibleError, register_grounding
 from waa.perception.grounding_types import Point, Region
 from waa.world.camera import Camera
 
 if TYPE_CHECKING:
-    from waa.agents.model_config import ModelConfig
+    from waa.models.config import ModelConfig
     from waa.world.base import World
 
 _TOOLS = [
@@ -53,7 +54,7 @@ class VLMGroundingConfig:
     context_radius: float = 0.12
 
     def __post_init__(self) -> None:
-        from waa.workspace.profiles import get_profile
+        from waa.models.coordinates import get_profile
 
         get_profile(self.profile)
         if self.depth_window < 0 or self.min_points < 1:
@@ -62,13 +63,10 @@ class VLMGroundingConfig:
             raise ValueError("surface_tolerance_m must be >= 0 and context_radius > 0")
 
 
-def view_canvas(rgb: NDArray[np.uint8], camera: Camera):
-    """The view image as a one-panel Canvas, so the coordinate profiles apply to it unchanged."""
-    from waa.workspace.canvas import Canvas, Panel
-
+def view_frame(rgb: NDArray[np.uint8]) -> ImageSize:
+    """The view image as a frame the coordinate profiles write on (its pixels are the Canvas pixels)."""
     h, w = rgb.shape[:2]
-    panel = Panel("view", camera.name, camera, rgb, np.zeros((h, w), np.float32), None, rect=(0, 0, w, h))
-    return Canvas(np.asarray(rgb), [panel])
+    return ImageSize(int(w), int(h))
 
 
 def lift_pixel(camera: Camera, depth: NDArray[np.floating], uv: NDArray[np.float64], window: int) -> NDArray:
@@ -113,8 +111,8 @@ class VLMGrounding(GroundingBackend):
         if self._backend is None:
             import os
 
-            from waa.agents.model_config import ModelConfig
-            from waa.agents.openai_backend import ChatBackend
+            from waa.models.client import ChatBackend
+            from waa.models.config import ModelConfig
 
             model = self.config.model or ModelConfig.from_env(os.environ.get("WAA_GROUNDING_MODEL"))
             self._backend = ChatBackend(model)
@@ -122,13 +120,13 @@ class VLMGrounding(GroundingBackend):
 
     def ask(self, kind: str, query: str, rgb: NDArray[np.uint8], camera: Camera) -> NDArray[np.float64]:
         """Canvas pixels the model answered: (2,) for ``point``, (2, 2) corners for ``box``."""
-        from waa.agents.prompts import load_prompt
-        from waa.tools.parsing import parse_arguments
-        from waa.workspace.profiles import get_profile
+        from waa.models.arguments import parse_arguments
+        from waa.models.coordinates import get_profile
+        from waa.models.prompts import load_prompt
 
         if not isinstance(query, str) or not query.strip():
             raise GroundingError(f"query must name something in the scene, got {query!r}")
-        canvas = view_canvas(rgb, camera)
+        canvas = view_frame(rgb)
         profile = get_profile(self.config.profile)
         coords = profile.describe(canvas).replace("Canvas image", "image").replace("Canvas", "image")
         b = self.backend()

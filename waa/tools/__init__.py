@@ -8,6 +8,7 @@ Typical use by the harness::
     call, fb = run_tool(reg, name, arguments_json, references)
 """
 
+from waa.models.arguments import parse_arguments, parse_tool_call
 from waa.tools.definition import ToolClass, ToolDefinition
 from waa.tools.dispatch import ReferenceChecker, ToolCall, dispatch, run_tool
 from waa.tools.errors import (
@@ -19,7 +20,6 @@ from waa.tools.errors import (
 )
 from waa.tools.feedback import Feedback
 from waa.tools.fields import ArgSpec, arg, arg_specs
-from waa.tools.parsing import parse_arguments, parse_tool_call
 from waa.tools.registry import (
     MainToolsConfig,
     SkillToolsConfig,

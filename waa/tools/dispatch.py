@@ -12,9 +12,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+from waa.models.arguments import parse_arguments
 from waa.tools.errors import ToolArgumentError, ToolCallParseError, ToolRefusal
 from waa.tools.feedback import Feedback
-from waa.tools.parsing import parse_arguments
 from waa.tools.registry import ToolRegistry
 
 log = logging.getLogger(__name__)

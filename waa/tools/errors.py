@@ -1,4 +1,6 @@
-"""Exceptions of the tools room."""
+"""Exceptions of the tools room (a malformed call is :class:`waa.models.errors.ToolCallParseError`)."""
+
+from waa.models.errors import ToolCallParseError  # noqa: F401  (part of the tools surface)
 
 
 class ToolError(Exception):
@@ -26,10 +28,6 @@ class ToolArgumentError(ToolError):
         if signature:
             text += f" Expected {signature}."
         super().__init__(text)
-
-
-class ToolCallParseError(ToolError):
-    """A model's tool call is not a JSON object of arguments (it is never executed as code)."""
 
 
 class ToolRefusal(ToolError):

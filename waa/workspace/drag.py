@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from waa.models.coordinates import CoordinateProfile, get_profile
 from waa.motion.config import MotionBounds
 from waa.motion.local import clamp_translation
 from waa.perception.labels import PointLabel
@@ -39,7 +40,6 @@ from waa.workspace.errors import (
     DragOutOfCanvasError,
     DragStationaryStartError,
 )
-from waa.workspace.profiles import CoordinateProfile, get_profile
 
 AXES = ("horizontal", "vertical", "diagonal")
 

@@ -4,13 +4,11 @@ Drag errors carry a stable ``reason`` code (for tool feedback and traces) and a
 message that tells the pilot what to do instead.
 """
 
+from waa.models.errors import CoordinateError  # noqa: F401  (the Canvas raises it too)
+
 
 class WorkspaceError(Exception):
     """Base class for errors raised by :mod:`waa.workspace`."""
-
-
-class CoordinateError(WorkspaceError, ValueError):
-    """Canvas coordinates that are malformed or fall outside every panel."""
 
 
 class ViewSelectionError(WorkspaceError):

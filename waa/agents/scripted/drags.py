@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from waa.models.coordinates import CoordinateProfile
 from waa.workspace.canvas import Canvas
-from waa.workspace.profiles import CoordinateProfile
 
 CONTACT_PANELS = ("contact_front", "contact_side")
 

@@ -10,12 +10,7 @@ import string
 from functools import cache
 from importlib import resources
 
-
-class PromptError(KeyError):
-    """A prompt that does not exist, or a placeholder without a value."""
-
-    def __str__(self) -> str:
-        return str(self.args[0]) if self.args else ""
+from waa.models.errors import PromptError
 
 
 @cache

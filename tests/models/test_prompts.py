@@ -2,7 +2,7 @@
 
 import pytest
 
-from waa.agents.prompts import PromptError, load_prompt, prompt_text
+from waa.models.prompts import PromptError, load_prompt, prompt_text
 
 
 def test_main_prompt_carries_the_coordinate_profile():

@@ -11,7 +11,7 @@ import json
 from collections.abc import Mapping
 from typing import Any
 
-from waa.tools.errors import ToolCallParseError
+from waa.models.errors import ToolCallParseError
 
 
 def _reject_constant(token: str) -> Any:

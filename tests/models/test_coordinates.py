@@ -5,8 +5,8 @@ import pytest
 
 from tests.workspace.canvas_fixture import make_canvas
 from tests.workspace.synthetic import TCP
+from waa.models.coordinates import PROFILES, get_profile
 from waa.workspace.errors import CoordinateError
-from waa.workspace.profiles import PROFILES, get_profile
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ Works with any OpenAI-compatible endpoint (OpenAI, Gemini's compatible endpoint,
 SGLang, Ollama, LM Studio). The SDK's own retries are off: this module retries 429, 5xx,
 timeouts and connection errors itself, honouring ``Retry-After`` (seconds or an HTTP date,
 also ``retry-after-ms``), so that every attempt is counted and a dead endpoint ends the
-episode with a clear :class:`~waa.agents.pilot.PilotError` instead of hanging.
+episode with a clear :class:`~waa.models.errors.EndpointError` instead of hanging.
 """
 
 from __future__ import annotations
@@ -21,16 +21,12 @@ import numpy as np
 from numpy.typing import NDArray
 from PIL import Image
 
-from waa.agents.model_config import ModelConfig
-from waa.agents.pilot import PilotError
-from waa.agents.tool_calls import ModelReply, parse_message
+from waa.models.config import ModelConfig
+from waa.models.errors import EndpointError
+from waa.models.tool_calls import ModelReply, parse_message
 
 _MIME = {"png": "image/png", "jpeg": "image/jpeg", "webp": "image/webp"}
 _RETRY_STATUS = {408, 409, 429}
-
-
-class EndpointError(PilotError):
-    """The model endpoint refused the request or stayed unavailable (the episode ends with this reason)."""
 
 
 def encode_image(image: NDArray[np.uint8], config: ModelConfig) -> str:

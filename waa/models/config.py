@@ -15,14 +15,10 @@ from dataclasses import dataclass, fields
 from typing import Any
 from urllib.parse import urlparse
 
-from waa.agents.pilot import PilotError
+from waa.models.errors import ModelConfigError
 
 GEMINI_HOST = "generativelanguage.googleapis.com"
 IMAGE_FORMATS = ("png", "jpeg", "webp")
-
-
-class ModelConfigError(PilotError, ValueError):
-    """A model setting is missing or invalid (the message names the flag / variable to set)."""
 
 
 @dataclass(frozen=True)

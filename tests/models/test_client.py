@@ -4,10 +4,9 @@ import numpy as np
 import pytest
 
 from tests.agents.openai_server import Answer, FakeOpenAI, closed_port_url, completion, error, images_of
-from waa.agents.model_config import ModelConfig, ModelConfigError
-from waa.agents.openai_backend import ChatBackend, EndpointError, retry_after_s
-from waa.agents.pilot import PilotError
-from waa.agents.tool_calls import text_calls
+from waa.models.client import ChatBackend, EndpointError, retry_after_s
+from waa.models.config import ModelConfig, ModelConfigError
+from waa.models.tool_calls import text_calls
 
 MSG = [{"role": "user", "content": "hi"}]
 
@@ -91,10 +90,10 @@ def test_stalled_response_times_out_and_is_retried():
 
 
 def test_endpoint_down_raises_pilot_error():
-    """Nothing listening: after the retries, a PilotError names the endpoint and the cause."""
+    """Nothing listening: after the retries, an EndpointError names the endpoint and the cause."""
     waits = []
     url = closed_port_url()
-    with pytest.raises(PilotError, match="stayed unavailable after 3 attempts") as e:
+    with pytest.raises(EndpointError, match="stayed unavailable after 3 attempts") as e:
         backend(url, waits, max_retries=2).complete(MSG)
     assert url in str(e.value) and len(waits) == 2
 

@@ -48,7 +48,7 @@ class ModelReply:
         text: The reply text with any ``<tool_call>`` blocks removed.
         calls: Every call found (native first, else those in the text).
         finish_reason: As reported by the endpoint.
-        usage: Numbers of this call (see :class:`~waa.agents.openai_backend.CallUsage`).
+        usage: Numbers of this call (see :class:`~waa.models.client.CallUsage`).
     """
 
     text: str

@@ -10,12 +10,36 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
-from waa.workspace.canvas import Canvas, Panel
-from waa.workspace.errors import CoordinateError
+from waa.models.errors import CoordinateError
+
+
+class Frame(Protocol):
+    """What a profile needs of an image: its size (a Canvas, or one camera view)."""
+
+    width: int
+    height: int
+
+
+class PanelFrame(Frame, Protocol):
+    """A composed image of panels (the Canvas): pixel <-> (panel, panel pixel)."""
+
+    def locate(self, x: float, y: float) -> tuple[Any, NDArray[np.float64]]: ...
+
+    def to_canvas(self, panel: str, uv: NDArray[np.float64]) -> NDArray[np.float64]: ...
+
+
+@dataclass(frozen=True)
+class ImageSize:
+    """A bare image size, e.g. one camera view a grounding model answers on."""
+
+    width: int
+    height: int
 
 
 def _pair(coords: Sequence[float]) -> NDArray[np.float64]:
@@ -34,23 +58,23 @@ class CoordinateProfile(ABC):
     name: str = ""
 
     @abstractmethod
-    def to_pixel(self, coords: Sequence[float], canvas: Canvas) -> NDArray[np.float64]:
+    def to_pixel(self, coords: Sequence[float], canvas: Frame) -> NDArray[np.float64]:
         """Profile coordinates -> canvas pixel ``[x, y]``."""
 
     @abstractmethod
-    def from_pixel(self, xy: Sequence[float], canvas: Canvas) -> NDArray[np.float64]:
+    def from_pixel(self, xy: Sequence[float], canvas: Frame) -> NDArray[np.float64]:
         """Canvas pixel ``[x, y]`` -> profile coordinates."""
 
     @abstractmethod
-    def describe(self, canvas: Canvas) -> str:
+    def describe(self, canvas: Frame) -> str:
         """The sentence telling a model how to write a point on this Canvas."""
 
-    def to_panel(self, coords: Sequence[float], canvas: Canvas) -> tuple[Panel, NDArray[np.float64]]:
+    def to_panel(self, coords: Sequence[float], canvas: PanelFrame) -> tuple[Any, NDArray[np.float64]]:
         """Profile coordinates -> (panel, panel pixel ``[u, v]``)."""
         x, y = self.to_pixel(coords, canvas)
         return canvas.locate(x, y)
 
-    def from_panel(self, panel: str, uv: Sequence[float], canvas: Canvas) -> NDArray[np.float64]:
+    def from_panel(self, panel: str, uv: Sequence[float], canvas: PanelFrame) -> NDArray[np.float64]:
         """(panel, panel pixel) -> profile coordinates."""
         return self.from_pixel(canvas.to_canvas(panel, np.asarray(uv, dtype=np.float64)), canvas)
 
