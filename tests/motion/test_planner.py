@@ -6,7 +6,7 @@ import pytest
 from waa.motion.collision import Contact, dense_points
 from waa.motion.config import PlannerConfig
 from waa.motion.feasibility import Reason
-from waa.motion.planner import JointPlanner
+from waa.motion.planner import JointPlanner, search_seed
 
 LIMITS = np.array([[-2.9, 2.9], [-1.76, 1.76], [-2.9, 2.9], [-3.07, -0.07], [-2.9, 2.9], [-0.02, 3.75], [-2.9, 2.9]])
 HOME = np.array([0.0, 0.2, 0.0, -2.6, 0.0, 2.9, 0.78])
@@ -97,3 +97,50 @@ def test_a_timed_out_search_is_retried_once(monkeypatch):
     monkeypatch.setattr(planner, "_rrt", lambda *a: runs.append(1) or real(*a))
     res = planner.plan(HOME + [-0.5, 0, 0, 0, 0, 0, 0], HOME + [0.5, 0, 0, 0, 0, 0, 0], Wall())
     assert not res.ok and len(runs) == 2
+
+
+def test_same_seed_plans_the_same_path():
+    """Re-seeding the planner reproduces its RRTConnect paths exactly, search after search."""
+    planner = JointPlanner(LIMITS, PlannerConfig())
+    a, b = HOME + [-0.6, 0, 0, 0, 0, 0, 0], HOME + [0.6, 0, 0, 0, 0, 0, 0]
+    runs = []
+    for _ in range(2):
+        planner.set_seed(7)
+        runs.append([planner.plan(a, b, BoxChecker()).waypoints for _ in range(3)])
+    for first, second in zip(*runs, strict=True):
+        assert first.shape == second.shape and np.array_equal(first, second)
+    assert planner.searches == 3
+
+
+def test_different_seeds_explore_differently():
+    """Distinct seeds give distinct search seeds, and not every seed finds the same path."""
+    planner = JointPlanner(LIMITS, PlannerConfig(simplify="none"))
+    a, b = HOME + [-0.6, 0, 0, 0, 0, 0, 0], HOME + [0.6, 0, 0, 0, 0, 0, 0]
+    paths = []
+    for seed in (1, 2, 3):
+        planner.set_seed(seed)
+        paths.append(planner.plan(a, b, BoxChecker()).waypoints)
+    assert len({search_seed(s, 0) for s in (1, 2, 3)}) == 3
+    assert any(p.shape != paths[0].shape or not np.array_equal(p, paths[0]) for p in paths[1:])
+
+
+def test_iteration_budget_bounds_a_hopeless_search():
+    """In iteration mode a walled-off search stops after max_iterations, and the verdict names no wall time."""
+
+    class Wall(BoxChecker):
+        def __call__(self, q) -> bool:
+            return not (-0.05 < np.asarray(q)[0] < 0.05)
+
+    cfg = PlannerConfig(max_iterations=50, attempts=1, timeout_retries=0)
+    res = JointPlanner(LIMITS, cfg).plan(HOME + [-0.5, 0, 0, 0, 0, 0, 0], HOME + [0.5, 0, 0, 0, 0, 0, 0], Wall())
+    assert not res.ok and res.reason is Reason.PLANNING_FAILED
+    assert f"{cfg.max_iterations} RRTConnect iterations" in res.message and " s of search" not in res.message
+
+
+def test_bad_seed_is_refused():
+    """A negative or non-integer seed is refused with the value given."""
+    planner = JointPlanner(LIMITS)
+    with pytest.raises(ValueError, match="non-negative int, got -1"):
+        planner.set_seed(-1)
+    with pytest.raises(ValueError, match="termination must be"):
+        PlannerConfig(termination="forever")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 from typing import Any
 
 from numpy.typing import ArrayLike
@@ -24,6 +25,25 @@ class MotionBackend:
 
     def __init__(self, world: Any, config: MotionConfig | None = None) -> None:
         self.rehearsal = Rehearsal(world, config)
+        #: Planner seed set by the latest :meth:`seed_turn` (the config's seed until then).
+        self.turn_seed: int = self.rehearsal.planner.seed
+
+    def seed_turn(self, task: str, init_index: int, turn: int) -> int:
+        """Seed this turn's motion planning from the task name, init index and turn number.
+
+        The seed is the first four bytes of ``sha256("task|init_index|turn")`` (so it is the
+        same in every process and run); the planner's searches in this turn are seeded from
+        it in order. Returns the seed, for the trace.
+        """
+        if not isinstance(task, str) or not task:
+            raise ValueError(f"seed_turn needs the task name, got {task!r}")
+        for name, v in (("init_index", init_index), ("turn", turn)):
+            if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+                raise ValueError(f"seed_turn needs a non-negative int {name}, got {v!r}")
+        digest = hashlib.sha256(f"{task}|{init_index}|{turn}".encode()).digest()
+        self.turn_seed = int.from_bytes(digest[:4], "big") % (2**31 - 1)
+        self.rehearsal.planner.set_seed(self.turn_seed)
+        return self.turn_seed
 
     @property
     def world(self) -> Any:

@@ -87,7 +87,14 @@ class PlannerConfig:
     """Joint-space planning settings.
 
     Attributes:
-        timeout: RRTConnect time budget (s).
+        termination: What ends an RRTConnect search: ``iterations`` (``max_iterations``
+            of them; repeatable at any machine load) or ``time`` (``timeout`` seconds).
+        max_iterations: RRTConnect iterations per search (``iterations`` mode); about
+            one second of search on an idle core of this project's machine.
+        time_cap: Wall-clock backstop of an ``iterations`` search (s); it only stops a
+            search whose iterations became pathologically slow.
+        seed: Seed of the first searches (re-set per turn by ``MotionBackend.seed_turn``).
+        timeout: RRTConnect time budget (s) in ``time`` mode.
         attempts: RRTConnect runs at most (a simplified path failing the dense re-check,
             or a search timing out, starts another).
         timeout_retries: Searches that time out which are retried (a fresh random tree
@@ -101,6 +108,10 @@ class PlannerConfig:
         joint_margin: Planned configurations keep this far from the joint limits (rad).
     """
 
+    termination: str = "iterations"
+    max_iterations: int = 400
+    time_cap: float = 30.0
+    seed: int = 20261213
     timeout: float = 1.0
     attempts: int = 3
     timeout_retries: int = 1
@@ -112,7 +123,14 @@ class PlannerConfig:
     joint_margin: float = 0.01
 
     def __post_init__(self) -> None:
+        if self.termination not in ("iterations", "time"):
+            raise ValueError(f"termination must be 'iterations' or 'time', got {self.termination!r}")
+        if not isinstance(self.max_iterations, int) or self.max_iterations < 1:
+            raise ValueError(f"max_iterations must be an int >= 1, got {self.max_iterations!r}")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed must be a non-negative int, got {self.seed!r}")
         _positive(
+            time_cap=self.time_cap,
             timeout=self.timeout,
             coarse_resolution=self.coarse_resolution,
             dense_resolution=self.dense_resolution,

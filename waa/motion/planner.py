@@ -10,6 +10,11 @@ Order of work, cheapest verdict first:
    re-check of the simplified polyline at ``dense_resolution``; a path that fails
    the re-check is discarded and planning is retried.
 
+Repeatability: every search re-seeds OMPL's seed generator from the planner's seed and a
+count of the searches made since it was set (:meth:`JointPlanner.set_seed`), and by default
+stops after a number of RRTConnect iterations rather than a wall-clock budget, so the same
+problems plan the same way at any machine load.
+
 Only a polyline that passed the dense re-check is returned as a plan.
 
 Why a finite resolution is enough: between two checked configurations ``dense_resolution``
@@ -21,6 +26,7 @@ step is shorter than ``2 * clearance``: 0.005 rad * 1.1 m = 5.5 mm < 2 * 3 mm.
 
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import dataclass, field
 
@@ -35,8 +41,40 @@ from waa.motion.config import PlannerConfig
 from waa.motion.feasibility import Reason
 
 ou.setLogLevel(ou.LogLevel.LOG_WARN)
-# One fixed seed for OMPL's process-wide RNG: the same problem sequence plans the same way.
-ou.RNG.setSeed(20261213)
+
+
+def search_seed(seed: int, search: int) -> int:
+    """OMPL seed of the ``search``-th RRTConnect run after :meth:`JointPlanner.set_seed` (stable, 1..2^31-1)."""
+    digest = hashlib.sha256(f"{seed}:{search}".encode()).digest()
+    return int.from_bytes(digest[:4], "big") % (2**31 - 1) + 1
+
+
+def _reseed_ompl(seed: int) -> None:
+    """Re-seed the generator every new OMPL sampler draws its seed from (OMPL logs an error
+    when that happens after sampling started; here it is the point, so it is silenced)."""
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    try:
+        ou.RNG.setSeed(seed)
+    finally:
+        ou.setLogLevel(ou.LogLevel.LOG_WARN)
+
+
+class _IterationBudget:
+    """OMPL termination condition: true after ``limit`` polls (RRTConnect polls once per iteration),
+    or once ``time_cap`` seconds have passed (a backstop that should never be what stops a search)."""
+
+    def __init__(self, limit: int, time_cap: float) -> None:
+        self.limit, self.polls, self.capped = limit, 0, False
+        self._deadline = time.monotonic() + time_cap
+
+    def __call__(self) -> bool:
+        self.polls += 1
+        if self.polls > self.limit:
+            return True
+        if self.polls % 64 == 0 and time.monotonic() > self._deadline:
+            self.capped = True
+            return True
+        return False
 
 
 @dataclass
@@ -70,6 +108,13 @@ class JointPlanner:
     def __init__(self, joint_limits: ArrayLike, config: PlannerConfig | None = None) -> None:
         self.config = config or PlannerConfig()
         self.limits = np.asarray(joint_limits, dtype=np.float64)
+        self.set_seed(self.config.seed)
+
+    def set_seed(self, seed: int) -> None:
+        """Seed the searches that follow: the k-th RRTConnect run from now uses ``search_seed(seed, k)``."""
+        if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+            raise ValueError(f"a planner seed must be a non-negative int, got {seed!r}")
+        self.seed, self.searches = seed, 0
 
     def plan(self, q_start: ArrayLike, q_goal: ArrayLike, checker: CollisionChecker) -> PlanResult:
         """Collision-free polyline from ``q_start`` to ``q_goal``."""
@@ -96,8 +141,9 @@ class JointPlanner:
         if hit is None:
             return PlanResult(True, np.stack([qs, qg]), "straight", timings=timings)
         last_contacts = hit[1]
-        timeouts = 0
+        timeouts = searches = 0
         for _ in range(c.attempts):
+            searches += 1
             path, t_solve, t_simp = self._rrt(qs, qg, checker)
             timings["solve"] = timings.get("solve", 0.0) + t_solve
             timings["simplify"] = timings.get("simplify", 0.0) + t_simp
@@ -113,8 +159,11 @@ class JointPlanner:
                 return PlanResult(True, path, "rrtconnect", timings=timings)
             last_contacts = hit[1]
         blocked = describe_contacts(last_contacts) if last_contacts else "joint limits"
-        spent = timings.get("solve", 0.0)
-        msg = f"no collision-free path found in {spent:.1f} s of search (the direct path is blocked: {blocked})"
+        if c.termination == "iterations":  # no wall time in the message: it must read the same at any load
+            spent = f"{searches} searches of up to {c.max_iterations} RRTConnect iterations"
+        else:
+            spent = f"{timings.get('solve', 0.0):.1f} s of search"
+        msg = f"no collision-free path found in {spent} (the direct path is blocked: {blocked})"
         return _fail(Reason.PLANNING_FAILED, msg, last_contacts, timings)
 
     def _rrt(
@@ -122,6 +171,8 @@ class JointPlanner:
     ) -> tuple[NDArray[np.float64] | None, float, float]:
         c = self.config
         n = len(qs)
+        _reseed_ompl(search_seed(self.seed, self.searches))  # before any sampler of this search exists
+        self.searches += 1
         space = ob.RealVectorStateSpace(n)
         bounds = ob.RealVectorBounds(n)
         lo = self.limits[:, 0] + c.joint_margin
@@ -144,7 +195,11 @@ class JointPlanner:
         planner.setRange(c.rrt_range)
         ss.setPlanner(planner)
         t0 = time.perf_counter()
-        ss.solve(c.timeout)
+        if c.termination == "iterations":
+            budget = _IterationBudget(c.max_iterations, c.time_cap)
+            ss.solve(ob.PlannerTerminationCondition(budget))
+        else:
+            ss.solve(c.timeout)
         t_solve = time.perf_counter() - t0
         if not ss.haveExactSolutionPath():
             return None, t_solve, 0.0
