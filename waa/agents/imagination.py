@@ -64,7 +64,7 @@ class ImaginationAgent:
             raise ValueError(f"max_turns must be >= 1, got {max_turns}")
         self.config = config
         self.max_turns = max_turns
-        self.backend = backend or ChatBackend(config)
+        self.backend = backend or ChatBackend(config, role="imagination")
         self._undrained = UsageMeter()
 
     def describe(self) -> dict[str, Any]:

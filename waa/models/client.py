@@ -12,6 +12,7 @@ from __future__ import annotations
 import base64
 import email.utils
 import io
+import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -24,6 +25,7 @@ from PIL import Image
 from waa.models.config import ModelConfig
 from waa.models.errors import EndpointError
 from waa.models.tool_calls import ModelReply, parse_message
+from waa.models.transcript import ModelCall, active
 
 _MIME = {"png": "image/png", "jpeg": "image/jpeg", "webp": "image/webp"}
 _RETRY_STATUS = {408, 409, 429}
@@ -107,19 +109,33 @@ class UsageMeter:
         return out
 
 
+class _Unusable(Exception):
+    """A 200 answer that is no chat completion (no choices, no message, not JSON): retried like a 5xx."""
+
+
 class ChatBackend:
     """One model endpoint (see the module docstring).
 
+    Every call is appended to the active :class:`~waa.models.transcript.Transcript` (if any)
+    as a :class:`~waa.models.transcript.ModelCall`: the request exactly as sent, the reply,
+    the usage or the error.
+
     Args:
         config: Endpoint, limits and image settings.
+        role: Who this backend speaks for in traces (``main``, ``imagination``, ``grounding`` ...).
         sleep: Waiting function between attempts (injectable for tests).
         client: A pre-built ``openai.OpenAI`` client (tests); built from ``config`` otherwise.
     """
 
     def __init__(
-        self, config: ModelConfig, sleep: Callable[[float], None] = time.sleep, client: Any | None = None
+        self,
+        config: ModelConfig,
+        role: str = "main",
+        sleep: Callable[[float], None] = time.sleep,
+        client: Any | None = None,
     ) -> None:
         self.config = config
+        self.role = role
         self._sleep = sleep
         self.meter = UsageMeter()
         if client is None:
@@ -138,13 +154,39 @@ class ChatBackend:
     def image_part(self, image: NDArray[np.uint8]) -> dict[str, Any]:
         return image_part(image, self.config)
 
-    def complete(self, messages: list[dict[str, Any]], tools: list[dict[str, Any]] | None = None) -> ModelReply:
-        """One completion, retried on transient failures.
+    def complete(
+        self, messages: list[dict[str, Any]], tools: list[dict[str, Any]] | None = None, role: str | None = None
+    ) -> ModelReply:
+        """One completion, retried on transient failures, recorded in the active transcript.
+
+        Args:
+            messages: The chat messages (images as ``data:`` URLs).
+            tools: Function schemas (OpenAI ``tools`` format).
+            role: Overrides the backend's ``role`` for this call's record.
 
         Raises:
             EndpointError: On a non-retryable HTTP error, or when every attempt failed.
         """
-        import openai
+        kw = self._request(messages, tools)
+        record = ModelCall.sent(role or self.role, self.config.model, self.config.base_url, kw)
+        try:
+            reply = self._complete(kw)
+        except EndpointError as e:
+            record.error = str(e)
+            raise
+        finally:
+            transcript = active()
+            if transcript is not None:
+                transcript.add(record)
+        record.reply = {
+            "text": reply.raw_text,
+            "calls": [c.to_record() for c in reply.calls],
+            "finish_reason": reply.finish_reason,
+        }
+        record.usage = dict(reply.usage)
+        return reply
+
+    def _request(self, messages: list[dict[str, Any]], tools: list[dict[str, Any]] | None) -> dict[str, Any]:
 
         c = self.config
         kw: dict[str, Any] = {"model": c.model, "messages": messages}
@@ -156,6 +198,12 @@ class ChatBackend:
             kw["temperature"] = c.temperature
         if c.max_tokens is not None:
             kw["max_tokens"] = c.max_tokens
+        return kw
+
+    def _complete(self, kw: dict[str, Any]) -> ModelReply:
+        import openai
+
+        c = self.config
         self.waits = []
         last = ""
         t0 = time.monotonic()
@@ -165,6 +213,10 @@ class ChatBackend:
             try:
                 resp = self.client.chat.completions.create(**kw)
                 return self._reply(resp, attempt + 1, time.monotonic() - t0)
+            except _Unusable as e:
+                last = str(e)
+            except (json.JSONDecodeError, openai.APIResponseValidationError) as e:
+                last = f"the answer is not a chat completion ({type(e).__name__}: {str(e)[:120]})"
             except openai.APITimeoutError:
                 last = f"no answer within {c.timeout_s:g} s"
             except openai.APIConnectionError as e:
@@ -192,9 +244,13 @@ class ChatBackend:
         )
 
     def _reply(self, resp: Any, attempts: int, latency: float) -> ModelReply:
+        if isinstance(resp, str | bytes):  # some SDK paths hand back an undecodable body as text
+            raise _Unusable(f"the answer is not JSON: {str(resp)[:80]!r}")
         if not getattr(resp, "choices", None):
-            raise EndpointError(f"model endpoint {self._where()} answered without choices")
+            raise _Unusable("the answer has no choices")
         choice = resp.choices[0]
+        if getattr(choice, "message", None) is None:
+            raise _Unusable("the answer's first choice has no message")
         text, calls = parse_message(choice.message)
         u = getattr(resp, "usage", None)
         usage: dict[str, float] = {
@@ -208,7 +264,8 @@ class ChatBackend:
         if cost is not None:
             usage["cost_usd"] = cost
         self.meter.add(usage)
-        return ModelReply(text, calls, getattr(choice, "finish_reason", None), usage)
+        raw = choice.message.content if isinstance(choice.message.content, str) else text
+        return ModelReply(text, calls, getattr(choice, "finish_reason", None), usage, raw_text=raw or "")
 
     def _where(self) -> str:
         return f"{self.config.base_url or 'OpenAI'} (model {self.config.model})"

@@ -48,13 +48,15 @@ class ModelReply:
         text: The reply text with any ``<tool_call>`` blocks removed.
         calls: Every call found (native first, else those in the text).
         finish_reason: As reported by the endpoint.
-        usage: Numbers of this call (see :class:`~waa.models.client.CallUsage`).
+        usage: Numbers of this call (tokens, attempts, latency, cost).
+        raw_text: The message content exactly as the endpoint returned it.
     """
 
     text: str
     calls: list[ParsedCall] = field(default_factory=list)
     finish_reason: str | None = None
     usage: dict[str, float] = field(default_factory=dict)
+    raw_text: str = ""
 
 
 def text_calls(text: str) -> tuple[str, list[ParsedCall]]:

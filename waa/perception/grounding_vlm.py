@@ -115,7 +115,7 @@ class VLMGrounding(GroundingBackend):
             from waa.models.config import ModelConfig
 
             model = self.config.model or ModelConfig.from_env(os.environ.get("WAA_GROUNDING_MODEL"))
-            self._backend = ChatBackend(model)
+            self._backend = ChatBackend(model, role="grounding")
         return self._backend
 
     def ask(self, kind: str, query: str, rgb: NDArray[np.uint8], camera: Camera) -> NDArray[np.float64]:
