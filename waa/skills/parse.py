@@ -1,0 +1,280 @@
+"""Reading and checking skill folders: every problem with its file and line, never a partial skill."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+from PIL import Image
+
+from waa.skills import format as F
+from waa.skills.errors import SkillValidationError
+from waa.skills.frontmatter import MarkedFile, read_marked
+from waa.skills.problems import Problem
+from waa.skills.wording import wording_problems
+
+ID_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_\-]*$")
+SKILL_FIELDS = ("name", "description", "when_to_use", "version", "provenance")
+STATE_FIELDS = ("id", "holds", "checks", "references")
+REFERENCE_FIELDS = ("id", "image", "polarity", "panel", "calibration", "caption", "source")
+_HEADING = re.compile(r"^(#{1,6})\s+(.*?)\s*$")
+
+
+class _Checker:
+    """Collects problems for one marked file."""
+
+    def __init__(self, mf: MarkedFile, problems: list[Problem]) -> None:
+        self.mf = mf
+        self.problems = problems
+
+    def add(self, line: int, message: str) -> None:
+        self.problems.append(Problem(self.mf.path, line, message))
+
+    def unknown_keys(self, data: dict[str, Any], allowed: tuple[str, ...], *prefix: str | int) -> None:
+        for k in data:
+            if k not in allowed:
+                self.add(self.mf.line(*prefix, k), f"unknown field {k!r}; the fields are: {', '.join(allowed)}")
+
+    def text(self, data: dict[str, Any], key: str, limit: int, *prefix: str | int, required: bool = True) -> str:
+        line = self.mf.line(*prefix, key)
+        if key not in data or data[key] is None:
+            if required:
+                where = ".".join(str(p) for p in (*prefix, key))
+                self.add(line if prefix else self.mf.line(), f"missing field {where!r}")
+            return ""
+        v = data[key]
+        if not isinstance(v, str) or not v.strip():
+            self.add(line, f"{key!r} must be a non-empty text")
+            return ""
+        v = " ".join(v.split())
+        if len(v) > limit:
+            self.add(line, f"{key!r} is {len(v)} characters; at most {limit} (shorten it)")
+        return v
+
+    def ident(self, data: dict[str, Any], key: str, *prefix: str | int) -> str:
+        v = data.get(key)
+        line = self.mf.line(*prefix, key)
+        if v is None:
+            self.add(line if prefix else self.mf.line(), f"missing field {key!r}")
+            return ""
+        if not isinstance(v, str) or not ID_PATTERN.match(v):
+            self.add(line, f"{key!r} must be lower-case letters, digits, '_' or '-' (got {v!r})")
+            return ""
+        return v
+
+
+def _image_problem(path: Path) -> str | None:
+    if not path.is_file():
+        return f"missing image {path.name}"
+    if path.stat().st_size > F.MAX_IMAGE_BYTES:
+        return f"image {path.name} is {path.stat().st_size} bytes; at most {F.MAX_IMAGE_BYTES}"
+    try:
+        with Image.open(path) as im:
+            im.verify()
+    except Exception as e:  # PIL raises many types for a damaged file
+        return f"unreadable image {path.name}: {e}"
+    return None
+
+
+def _calibration_problem(path: Path) -> str | None:
+    if not path.is_file():
+        return f"missing calibration {path.name}"
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as e:
+        return f"calibration {path.name} is not JSON: {e}"
+    missing = [k for k in ("panel", "rect", "camera") if not isinstance(data, dict) or k not in data]
+    return f"calibration {path.name} lacks {', '.join(missing)}" if missing else None
+
+
+def _inside(folder: Path, rel: Any) -> Path | None:
+    if not isinstance(rel, str) or not rel.strip() or Path(rel).is_absolute() or ".." in Path(rel).parts:
+        return None
+    return folder / rel
+
+
+def _reference(c: _Checker, folder: Path, i: int, raw: Any) -> F.Reference | None:
+    if not isinstance(raw, dict):
+        c.add(c.mf.line("references", i), "each reference must be a mapping (id, image, polarity, panel, ...)")
+        return None
+    p = ("references", i)
+    n0 = len(c.problems)
+    c.unknown_keys(raw, REFERENCE_FIELDS, *p)
+    rid = c.ident(raw, "id", *p)
+    files: dict[str, Path] = {}
+    for key, check in (("image", _image_problem), ("calibration", _calibration_problem)):
+        path = _inside(folder, raw.get(key))
+        if path is None:
+            c.add(c.mf.line(*p, key), f"{key!r} must be a path relative to {folder.name}/ (got {raw.get(key)!r})")
+            continue
+        why = check(path)
+        if why:
+            c.add(c.mf.line(*p, key), why)
+        files[key] = path
+    polarity = raw.get("polarity")
+    if polarity not in F.POLARITIES:
+        c.add(c.mf.line(*p, "polarity"), f"'polarity' must be one of {', '.join(F.POLARITIES)} (got {polarity!r})")
+    panel = c.text(raw, "panel", 40, *p)
+    caption = c.text(raw, "caption", F.MAX_CAPTION_CHARS, *p, required=False)
+    source = raw.get("source") or {}
+    if not isinstance(source, dict):
+        c.add(c.mf.line(*p, "source"), "'source' must be a mapping (run, turn)")
+        source = {}
+    if len(c.problems) > n0:
+        return None
+    return F.Reference(rid, files["image"], str(polarity), panel, files["calibration"], caption, dict(source))
+
+
+def parse_state(folder: Path, problems: list[Problem]) -> F.StateCard | None:
+    """One state card; ``None`` (with problems added) when it is broken."""
+    path = folder / F.STATE_FILE
+    if not path.is_file():
+        problems.append(Problem(folder, 0, f"a state folder needs a {F.STATE_FILE}"))
+        return None
+    mf = read_marked(path)
+    problems += mf.problems
+    if mf.problems:
+        return None
+    c, d, n0 = _Checker(mf, problems), mf.data, len(problems)
+    c.unknown_keys(d, STATE_FIELDS)
+    sid = c.ident(d, "id")
+    if sid and sid != folder.name:
+        c.add(mf.line("id"), f"id {sid!r} must equal the folder name {folder.name!r}")
+    holds = c.text(d, "holds", F.MAX_HOLDS_CHARS)
+    checks_raw = d.get("checks")
+    checks: list[str] = []
+    if not isinstance(checks_raw, list) or not checks_raw:
+        c.add(mf.line("checks"), "'checks' must be a list of 1-4 observable outcome checks")
+    else:
+        if len(checks_raw) > F.MAX_CHECKS:
+            c.add(mf.line("checks"), f"{len(checks_raw)} checks; at most {F.MAX_CHECKS}")
+        for i, chk in enumerate(checks_raw):
+            if not isinstance(chk, str) or not chk.strip():
+                c.add(mf.line("checks", i), "each check must be a non-empty text")
+            elif len(" ".join(chk.split())) > F.MAX_CHECK_CHARS:
+                c.add(mf.line("checks", i), f"check is {len(chk)} characters; at most {F.MAX_CHECK_CHARS}")
+            else:
+                checks.append(" ".join(chk.split()))
+    refs_raw = d.get("references") or []
+    refs: list[F.Reference] = []
+    if not isinstance(refs_raw, list):
+        c.add(mf.line("references"), "'references' must be a list")
+        refs_raw = []
+    if len(refs_raw) > F.MAX_REFERENCES_PER_STATE:
+        c.add(mf.line("references"), f"{len(refs_raw)} references; at most {F.MAX_REFERENCES_PER_STATE}")
+    for i, raw in enumerate(refs_raw):
+        r = _reference(c, folder, i, raw)
+        if r is not None:
+            refs.append(r)
+    for ln, msg in wording_problems(holds + "\n" + "\n".join(checks)):
+        c.add(mf.line("holds") if ln == 0 else mf.line("checks", ln - 1), msg)
+    if len(problems) > n0:
+        return None
+    return F.StateCard(sid, holds, tuple(checks), tuple(refs), mf.body.strip())
+
+
+def _sections(c: _Checker) -> dict[str, str]:
+    mf = c.mf
+    rows = mf.body.split("\n")
+    sections: dict[str, list[str]] = {}
+    heads: dict[str, int] = {}
+    current: str | None = None
+    for i, row in enumerate(rows):
+        line = mf.body_line + i
+        m = _HEADING.match(row)
+        if m and len(m.group(1)) == 2:
+            title = m.group(2).strip().title()
+            known = F.REQUIRED_SECTIONS + F.OPTIONAL_SECTIONS
+            if title not in known:
+                c.add(line, f"unknown section '## {m.group(2)}'; the sections are: {', '.join(known)}")
+                current = None
+                continue
+            if title in sections:
+                c.add(line, f"section '## {title}' appears twice (first at line {heads[title]})")
+            current, heads[title] = title, line
+            sections[title] = []
+        elif current is not None:
+            sections[current].append(row)
+        elif row.strip() and not (m and len(m.group(1)) == 1):
+            c.add(line, "text before the first '## ' section; only a '# Title' line may come first")
+    for title in F.REQUIRED_SECTIONS:
+        if title not in sections:
+            c.add(mf.body_line, f"missing section '## {title}'")
+    out = {}
+    for title, body in sections.items():
+        text = "\n".join(body).strip()
+        if not text:
+            c.add(heads[title], f"section '## {title}' is empty")
+        elif len(text) > F.MAX_SECTION_CHARS:
+            c.add(heads[title], f"section '## {title}' is {len(text)} characters; at most {F.MAX_SECTION_CHARS}")
+        for ln, msg in wording_problems("\n".join(body)):
+            c.add(heads[title] + 1 + ln, msg)
+        out[title] = text
+    if len(mf.body.strip()) > F.MAX_BODY_CHARS:
+        c.add(mf.body_line, f"the skill text is {len(mf.body.strip())} characters; at most {F.MAX_BODY_CHARS}")
+    return out
+
+
+def parse_skill(folder: Path, problems: list[Problem]) -> F.Skill | None:
+    """One skill folder; ``None`` (with problems added) when anything in it is broken."""
+    path = folder / F.SKILL_FILE
+    if not path.is_file():
+        problems.append(Problem(folder, 0, f"a skill folder needs a {F.SKILL_FILE}"))
+        return None
+    mf = read_marked(path)
+    problems += mf.problems
+    if mf.problems:
+        return None
+    c, d, n0 = _Checker(mf, problems), mf.data, len(problems)
+    c.unknown_keys(d, SKILL_FIELDS)
+    name = c.ident(d, "name")
+    if name and name != folder.name:
+        c.add(mf.line("name"), f"name {name!r} must equal the folder name {folder.name!r}")
+    description = c.text(d, "description", F.MAX_DESCRIPTION_CHARS)
+    when = c.text(d, "when_to_use", F.MAX_WHEN_CHARS)
+    version = d.get("version")
+    if not isinstance(version, int | float | str) or isinstance(version, bool) or not str(version).strip():
+        c.add(mf.line("version"), "missing or empty field 'version' (e.g. 1 or '1.2')")
+    provenance = d.get("provenance")
+    if not isinstance(provenance, dict) or provenance.get("source") not in F.PROVENANCE_SOURCES:
+        c.add(mf.line("provenance"), f"'provenance' needs 'source: ' one of {', '.join(F.PROVENANCE_SOURCES)}")
+        provenance = {}
+    for _ln, msg in wording_problems(when):
+        c.add(mf.line("when_to_use"), msg)
+    sections = _sections(c)
+    states: dict[str, F.StateCard] = {}
+    sdir = folder / F.STATES_DIR
+    if sdir.exists():
+        subs = sorted(p for p in sdir.iterdir() if p.is_dir())
+        if len(subs) > F.MAX_STATES:
+            problems.append(Problem(sdir, 0, f"{len(subs)} states; at most {F.MAX_STATES}"))
+        seen: dict[str, Path] = {}
+        for sub in subs:
+            card = parse_state(sub, problems)
+            if card is None:
+                continue
+            states[card.id] = card
+            for r in card.references:
+                if r.id in seen:
+                    problems.append(
+                        Problem(sub / F.STATE_FILE, 0, f"reference id {r.id!r} is also used in {seen[r.id]}")
+                    )
+                seen[r.id] = sub / F.STATE_FILE
+    if len(problems) > n0:
+        return None
+    return F.Skill(name, description, when, str(version), dict(provenance), sections, mf.body, states, folder)
+
+
+def load_skill(folder: str | Path) -> F.Skill:
+    """A skill folder, fully validated.
+
+    Raises:
+        SkillValidationError: With every problem found; nothing is returned half-checked.
+    """
+    problems: list[Problem] = []
+    skill = parse_skill(Path(folder), problems)
+    if problems or skill is None:
+        raise SkillValidationError(f"skill {folder}", problems)
+    return skill
