@@ -75,58 +75,17 @@ def _canvas(args: argparse.Namespace) -> int:
 
 
 def _run_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("task", help="registry name, e.g. robosuite/lift or libero_pro/spatial_swap/3")
-    p.add_argument("--init", type=int, default=0, help="init-state index (default 0)")
-    p.add_argument("--pilot", default="scripted", help="who pilots: scripted (default) | openai (a VLM endpoint)")
-    p.add_argument("--out", help="episode folder (default runs/<task>/init_<N>)")
-    p.add_argument("--source", default="sim", help="point-cloud source: sim | rgbd")
-    p.add_argument("--grounding", default="sim", help="grounding backend: sim (privileged) | vlm (the model points)")
-    p.add_argument("--profile", default="pixel_xy", help="Canvas coordinates: pixel_xy | norm_xy_1000 | norm_yx_1000")
-    p.add_argument("--max-turns", type=int, default=50, help="main-agent turn budget")
-    p.add_argument("--max-ops", type=int, default=50, help="physical-operation budget")
-    p.add_argument("--no-finish-task", action="store_true", help="remove finish_task from the tools")
-    from waa.agents.cli_options import add_model_args
+    from waa.episode.cli import add_run_args
 
-    add_model_args(p)
+    add_run_args(p)
 
 
 @command("run", _run_args)
 def _run(args: argparse.Namespace) -> int:
     """Run one episode: a line per turn, the trace, an HTML report and the benchmark's verdict."""
-    from pathlib import Path
+    from waa.episode.cli import run_command
 
-    from waa.agents.cli_options import model_setup
-    from waa.agents.episode import run_episode
-    from waa.agents.pilot import PilotError, make_pilot
-    from waa.harness import HarnessConfig
-    from waa.models.errors import ModelError
-    from waa.workspace.control import ControlConfig
-
-    out = Path(args.out or Path("runs") / args.task.replace("/", "_") / f"init_{args.init}")
-    try:
-        models = model_setup(args)
-        pilot = make_pilot(args.pilot, **models.pilot_options)
-    except (PilotError, ModelError) as exc:
-        print(f"waa run: error: {exc}", file=sys.stderr)
-        return 2
-    config = HarnessConfig(
-        source=args.source,
-        grounding=args.grounding,
-        profile=args.profile,
-        finish_task=not args.no_finish_task,
-        control=ControlConfig(max_turns=args.max_turns, max_physical_ops=args.max_ops),
-        grounding_config=models.grounding_config,
-        imagination=models.imagination,
-    )
-    print(f"waa run {args.task} --init {args.init} --pilot {args.pilot} -> {out}", flush=True)
-    try:
-        r = run_episode(args.task, args.init, pilot, out, config, overwrite=True)
-    finally:
-        models.close()
-    verdict = "SUCCESS" if r.success else f"FAILURE ({r.failure_reason})"
-    print(f"{verdict}: {r.turns} turns, {r.physical_ops} physical ops, {r.wall_s:.1f} s; ended by {r.terminated_by}")
-    print(f"trace: {out}/turns.jsonl   report: {out}/report.html")
-    return 0 if r.success else 1
+    return run_command(args)
 
 
 def _eval_args(p: argparse.ArgumentParser) -> None:
@@ -169,6 +128,9 @@ def _compare(args: argparse.Namespace) -> int:
     from waa.eval.command import compare_command
 
     return compare_command(args)
+
+
+import waa.skills.cli  # noqa: E402, F401  (registers `waa skills`)
 
 
 def build_parser() -> argparse.ArgumentParser:

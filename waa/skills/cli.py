@@ -1,0 +1,121 @@
+"""``waa skills list | show | validate | capture``: write, inspect and check skill libraries."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from waa.cli import command
+from waa.skills.errors import SkillError, SkillValidationError
+
+
+def _library_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--skills", default="seed", help="library: PATH or seed (default: the shipped seed skills)")
+
+
+def _skills_args(p: argparse.ArgumentParser) -> None:
+    sub = p.add_subparsers(dest="skills_command", required=True)
+    ls = sub.add_parser("list", help="the skills of a library with their descriptions")
+    _library_arg(ls)
+    show = sub.add_parser("show", help="one skill's full text and state cards")
+    show.add_argument("name", help="skill id (see `waa skills list`)")
+    _library_arg(show)
+    val = sub.add_parser("validate", help="check a library or one skill folder; every problem as FILE:LINE")
+    val.add_argument("dir", nargs="?", default="seed", help="library or skill folder, or seed (default)")
+    cap = sub.add_parser("capture", help="crop a Canvas panel of a recorded turn into a state card")
+    cap.add_argument("run_dir", help="episode folder (holds episode.json, turns.jsonl, canvas/)")
+    cap.add_argument("--turn", type=int, required=True, help="1-based turn number")
+    cap.add_argument("--panel", required=True, help="panel name: now | contact_front | contact_side | wrist")
+    cap.add_argument("--to", required=True, help="SKILL/STATE inside --library (the skill must exist)")
+    cap.add_argument("--library", default=".", help="library folder holding SKILL (default: current folder)")
+    cap.add_argument("--negative", action="store_true", help="a negative reference (a failure to tell apart)")
+    cap.add_argument("--id", help="reference id (default STATE_PANEL_tTURN)")
+    cap.add_argument("--caption", default="", help="what the crop shows")
+    cap.add_argument("--holds", help="what holds in the state (needed when the state card is new)")
+    cap.add_argument("--check", action="append", default=[], help="an observable outcome check (repeatable)")
+
+
+@command("skills", _skills_args)
+def _skills(args: argparse.Namespace) -> int:
+    """Skill libraries: list, show, validate, and capture reference images from traces."""
+    try:
+        return _COMMANDS[args.skills_command](args)
+    except SkillValidationError as e:
+        for p in e.problems:
+            print(p, file=sys.stderr)
+        print(f"waa skills {args.skills_command}: {len(e.problems)} problem(s)", file=sys.stderr)
+        return 1
+    except SkillError as e:
+        print(f"waa skills {args.skills_command}: error: {e}", file=sys.stderr)
+        return 2
+
+
+def _list(args: argparse.Namespace) -> int:
+    from waa.skills.library import SkillLibrary, resolve
+
+    lib = SkillLibrary.load(resolve(args.skills) or "none")
+    i = lib.info
+    print(f"library {i.name} version {i.version} {i.hash} ({i.skills} skills) at {i.path}")
+    width = max(len(n) for n in lib.names())
+    for s in lib.skills.values():
+        refs = len(s.references())
+        print(f"  {s.name:<{width}}  v{s.version}  {len(s.states)} states, {refs} images  {s.description}")
+    return 0
+
+
+def _show(args: argparse.Namespace) -> int:
+    from waa.skills.library import SkillLibrary, resolve
+
+    s = SkillLibrary.load(resolve(args.skills) or "none").get(args.name)
+    print(s.text)
+    print(f"\nprovenance: {s.provenance}\nfolder: {s.folder}\nSTATE CARDS")
+    for card in s.states.values():
+        print(f"- {card.id}: {card.holds}")
+        for c in card.checks:
+            print(f"    check: {c}")
+        for r in card.references:
+            print(f"    image {r.id} ({r.polarity}, {r.panel}): {r.caption}  [{r.image}]")
+    return 0
+
+
+def _validate(args: argparse.Namespace) -> int:
+    from waa.skills.library import check_library, content_hash, resolve
+
+    root = resolve(args.dir)
+    if root is None:
+        print("waa skills validate: 'none' is no library", file=sys.stderr)
+        return 2
+    manifest, skills, problems = check_library(root)
+    if problems:
+        raise SkillValidationError(str(root), problems)
+    print(
+        f"ok: {len(skills)} skill(s) valid in {root} (library {manifest.get('name')} "
+        f"version {manifest.get('version')}, {content_hash(root)})"
+    )
+    return 0
+
+
+def _capture(args: argparse.Namespace) -> int:
+    from waa.skills.capture import CaptureRequest, capture
+
+    to = Path(args.to)
+    parts = to.parts
+    state_dir = Path(args.library) / (to if "states" in parts else Path(*parts[:-1], "states", parts[-1]))
+    req = CaptureRequest(
+        run_dir=Path(args.run_dir),
+        turn=args.turn,
+        panel=args.panel,
+        state_dir=state_dir,
+        polarity="negative" if args.negative else "positive",
+        reference_id=args.id,
+        caption=args.caption,
+        holds=args.holds,
+        checks=tuple(args.check),
+    )
+    path = capture(req)
+    print(f"captured {args.panel} of turn {args.turn} -> {path} (state card {state_dir / 'STATE.md'})")
+    return 0
+
+
+_COMMANDS = {"list": _list, "show": _show, "validate": _validate, "capture": _capture}
