@@ -1,0 +1,88 @@
+"""Restoring recorded simulator states to read what the trace did not write down.
+
+A trace keeps ``World.get_state()`` for every turn. Restored with ``World.set_state`` it gives the
+robot's proprioception (TCP pose, finger opening: what a real robot also knows) and, through the
+world's privileged oracle, contacts, object positions and supports (what only a simulator knows:
+flagged as privileged wherever it is used).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from waa.skills.demos.types import PrivilegedObs
+
+#: Purpose recorded in the world's ``privileged_uses`` when the segmenter reads ground truth.
+PRIVILEGED_PURPOSE = "skill segmentation: contacts, object poses and supports of restored states"
+
+
+class StateProbe:
+    """Restores snapshots of one task into one world and reads each of them.
+
+    Args:
+        task: Registry task name of the snapshots.
+        init_index: Init state to build the world at (the snapshot replaces it).
+    """
+
+    def __init__(self, task: str, init_index: int = 0) -> None:
+        from waa.world import make_world
+
+        self.world = make_world(task, init_index)
+
+    def read(self, state: dict[str, Any]) -> tuple[dict[str, Any], PrivilegedObs]:
+        """Restore ``state``; returns the proprioception and the privileged observation."""
+        w = self.world
+        w.set_state(state)
+        robot = w.robot_state()
+        proprio = {
+            "ee_position": [round(float(v), 5) for v in robot.tcp_position],
+            "ee_quat_xyzw": [round(float(v), 5) for v in robot.tcp_quat_xyzw],
+            "gripper_opening": round(float(robot.gripper_opening), 5),
+        }
+        return proprio, self._privileged()
+
+    def _privileged(self) -> PrivilegedObs:
+        w = self.world
+        oracle = w.privileged(PRIVILEGED_PURPOSE)
+        d = w.data
+        labels = w.geom_labels
+        pads = [int(g) for g in w.pad_geom_ids]
+        objects = oracle.object_names()
+        centres = {o: oracle.object_pose(o)[0] for o in objects}
+        pairs: set[tuple[str, str]] = set()
+        fingers: list[set[str]] = [set(), set()]
+        supports: dict[str, set[str]] = {o: set() for o in objects}
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            a, b = labels[g1], labels[g2]
+            if a == b:
+                continue
+            pairs.add((min(a, b), max(a, b)))
+            for k, pad in enumerate(pads):
+                if pad in (g1, g2):
+                    other = b if g1 == pad else a
+                    if other != "robot":
+                        fingers[k].add(other)
+            z = float(w.to_base(c.pos)[2])
+            for obj, other in ((a, b), (b, a)):
+                # a support touches the object below its centre; the robot holds, it does not support
+                if obj in supports and other != "robot" and z < centres[obj][2] - 1e-3:
+                    supports[obj].add(other)
+        return PrivilegedObs(
+            contacts=sorted(pairs),
+            finger_contacts=[sorted(f) for f in fingers],
+            object_positions={o: [round(float(v), 5) for v in np.asarray(p)] for o, p in centres.items()},
+            supports={o: sorted(s) for o, s in supports.items()},
+        )
+
+    def close(self) -> None:
+        self.world.close()
+
+    def __enter__(self) -> StateProbe:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
