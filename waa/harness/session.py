@@ -70,6 +70,19 @@ class Harness:
             raise TypeError(f"an Imagination Agent needs an imagine(harness, args) method, got {type(agent).__name__}")
         self.registry.bind("imagine_action", partial(agent.imagine, self))
 
+    def enable_skills(self, agent: Any) -> None:
+        """Serve ``consult_mmskill`` with ``agent`` (anything with ``consult(harness, args) -> Feedback`` and
+        ``catalogue() -> str``, e.g. :class:`waa.agents.skill_agent.SkillAgent`) instead of the refusal."""
+        if not callable(getattr(agent, "consult", None)) or not callable(getattr(agent, "catalogue", None)):
+            raise TypeError(f"a Skill Agent needs consult(harness, args) and catalogue(), got {type(agent).__name__}")
+        self.registry.bind("consult_mmskill", partial(agent.consult, self))
+        self.skills = agent
+
+    def skill_catalogue(self) -> str:
+        """``- name: description`` per available skill, or ``""`` when no library is configured."""
+        skills = getattr(self, "skills", None)
+        return skills.catalogue() if skills is not None else ""
+
     # ------------------------------------------------------------------ backends
     def backends(self) -> list[tuple[str, str, bool]]:
         """``(role, name, privileged)`` of every backend that produces observations or feedback."""
