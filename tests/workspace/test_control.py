@@ -85,3 +85,31 @@ def test_config_validation():
         ControlConfig(max_turns=0)
     with pytest.raises(ValueError, match="max_wall_s must be positive"):
         ControlConfig(max_wall_s=0)
+
+
+def test_skill_guidance_expires_at_the_next_physical_operation():
+    """Guidance survives queries, expires when a call moves the robot and the context says why; the skill text stays."""
+    ctx = ControlContext()
+    ctx.record("detect_region", {"query": "bowl"}, True, "region_1", False)
+    ctx.set_skill_consultation("stack", "SKILL stack text", "applicable; rim hidden")
+    ctx.record("consult_mmskill", {"skill_id": "stack"}, True, "guidance", False)
+    ctx.record("locate_point", {"query": "plate"}, True, "point_1", False)
+    text = ctx.render()
+    assert "SKILL GUIDANCE (turn 2, valid until the next physical operation): applicable; rim hidden" in text
+    assert "SKILL stack text" in text
+    ctx.record("close_gripper", {}, True, "closed", True)
+    text = ctx.render()
+    assert ctx.skill_guidance is None and "applicable; rim hidden" not in text
+    assert "SKILL GUIDANCE: expired: the guidance for stack from turn 2 expired when turn 4 (close_gripper)" in text
+    assert "ACTIVE SKILL" in text and "SKILL stack text" in text
+    assert ctx.snapshot()["skill_guidance_expired"] == ctx.skill_guidance_expired
+
+
+def test_a_failed_consultation_keeps_the_text_without_guidance():
+    """A consultation without guidance shows the skill text and no guidance line; a new one clears the expiry note."""
+    ctx = ControlContext()
+    ctx.set_skill_consultation("stack", "old text", "fine")
+    ctx.record("open_gripper", {}, True, "opened", True)
+    ctx.set_skill_consultation("pick_place", "new text", None)
+    text = ctx.render()
+    assert "new text" in text and "old text" not in text and "SKILL GUIDANCE" not in text

@@ -112,6 +112,12 @@ class ControlContext:
         self.memory: list[MemoryEntry] = []
         self.physical_ops = 0
         self.skill_guidance: str | None = None
+        #: ``(skill id, full text)`` of the skill last consulted, shown verbatim until replaced.
+        self.active_skill: tuple[str, str] | None = None
+        #: Turn whose consultation produced ``skill_guidance`` (guidance expires at a physical operation).
+        self.skill_guidance_turn: int | None = None
+        #: Why the last guidance is gone (shown until the next consultation).
+        self.skill_guidance_expired: str | None = None
 
     @property
     def turns(self) -> int:
@@ -129,7 +135,19 @@ class ControlContext:
         if entry.moved_robot:
             self.physical_ops += 1
             self.references.advance()
+            self._expire_skill_guidance(entry)
         return entry
+
+    def _expire_skill_guidance(self, entry: MemoryEntry) -> None:
+        # guidance describes the scene it was given for; a physical operation changes that scene
+        if self.skill_guidance is None or self.skill_guidance_turn is None:
+            return
+        skill = self.active_skill[0] if self.active_skill else "the skill"
+        self.skill_guidance_expired = (
+            f"the guidance for {skill} from turn {self.skill_guidance_turn} expired when turn {entry.turn} "
+            f"({entry.tool}) moved the robot; call consult_mmskill again for advice on the new scene"
+        )
+        self.skill_guidance = self.skill_guidance_turn = None
 
     def record_feedback(self, tool: str, arguments: Mapping[str, Any], feedback: Any) -> MemoryEntry:
         """:meth:`record` from any object with ``ok``, ``message`` and ``moved_robot`` (a tools Feedback)."""
@@ -138,6 +156,15 @@ class ControlContext:
     def set_skill_guidance(self, text: str | None) -> None:
         """Skill text or guidance shown until replaced (``None`` clears it)."""
         self.skill_guidance = text
+
+    def set_skill_consultation(self, skill_id: str, text: str, guidance: str | None) -> None:
+        """A consultation's result: the skill text (kept until another skill is consulted) and the
+        scene-specific guidance (``None`` when the consultation failed), which expires at the next
+        physical operation."""
+        self.active_skill = (skill_id, text)
+        self.skill_guidance = guidance
+        self.skill_guidance_turn = self.turns + 1 if guidance is not None else None
+        self.skill_guidance_expired = None
 
     def budget_exhausted(self) -> str | None:
         """Why the episode must stop now, or ``None`` while every budget has room."""
@@ -177,8 +204,18 @@ class ControlContext:
         if self.memory:
             lines.append(f"LATEST FEEDBACK: {_short(self.memory[-1].message, 3 * c.feedback_chars)}")
         lines.append("VALID REFERENCES: " + self._refs_text())
-        if self.skill_guidance:
+        if self.active_skill is not None:
+            lines.append("ACTIVE SKILL (past experience, kept verbatim; check it against the latest Canvas):")
+            lines.append(self.active_skill[1])
+        if self.skill_guidance and self.skill_guidance_turn is not None:
+            lines.append(
+                f"SKILL GUIDANCE (turn {self.skill_guidance_turn}, valid until the next physical operation): "
+                f"{self.skill_guidance}"
+            )
+        elif self.skill_guidance:
             lines.append(f"SKILL GUIDANCE: {self.skill_guidance}")
+        elif self.skill_guidance_expired:
+            lines.append(f"SKILL GUIDANCE: expired: {self.skill_guidance_expired}")
         return "\n".join(lines)
 
     def _refs_text(self) -> str:
@@ -211,4 +248,7 @@ class ControlContext:
             "latest_feedback": self.memory[-1].message if self.memory else None,
             "references": self.references.snapshot(),
             "skill_guidance": self.skill_guidance,
+            "active_skill": self.active_skill[0] if self.active_skill else None,
+            "skill_guidance_turn": self.skill_guidance_turn,
+            "skill_guidance_expired": self.skill_guidance_expired,
         }
