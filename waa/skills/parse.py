@@ -181,6 +181,7 @@ def _sections(c: _Checker) -> dict[str, str]:
     sections: dict[str, list[str]] = {}
     heads: dict[str, int] = {}
     current: str | None = None
+    in_unknown = False  # the lines under an unknown heading were reported with it
     for i, row in enumerate(rows):
         line = mf.body_line + i
         m = _HEADING.match(row)
@@ -189,7 +190,7 @@ def _sections(c: _Checker) -> dict[str, str]:
             known = F.REQUIRED_SECTIONS + F.OPTIONAL_SECTIONS
             if title not in known:
                 c.add(line, f"unknown section '## {m.group(2)}'; the sections are: {', '.join(known)}")
-                current = None
+                current, in_unknown = None, True
                 continue
             if title in sections:
                 c.add(line, f"section '## {title}' appears twice (first at line {heads[title]})")
@@ -197,7 +198,7 @@ def _sections(c: _Checker) -> dict[str, str]:
             sections[title] = []
         elif current is not None:
             sections[current].append(row)
-        elif row.strip() and not (m and len(m.group(1)) == 1):
+        elif row.strip() and not in_unknown and not (m and len(m.group(1)) == 1):
             c.add(line, "text before the first '## ' section; only a '# Title' line may come first")
     for title in F.REQUIRED_SECTIONS:
         if title not in sections:
