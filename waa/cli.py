@@ -133,6 +133,20 @@ def _compare(args: argparse.Namespace) -> int:
 import waa.skills.cli  # noqa: E402, F401  (registers `waa skills`)
 
 
+def _gui_args(p: argparse.ArgumentParser) -> None:
+    from waa.gui.command import add_gui_args
+
+    add_gui_args(p)
+
+
+@command("gui", _gui_args)
+def _gui(args: argparse.Namespace) -> int:
+    """Serve the Canvas-GUI: a person pilots, branches recorded episodes or takes over an agent."""
+    from waa.gui.command import gui_command
+
+    return gui_command(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="waa", description="World Action Agent harness")
     sub = parser.add_subparsers(dest="command", required=True)

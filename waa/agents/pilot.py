@@ -107,3 +107,4 @@ def make_pilot(name: str, **options: Any) -> Pilot:
 def _load_builtin() -> None:
     import waa.agents.main_agent  # noqa: F401
     import waa.agents.scripted.pilot  # noqa: F401
+    import waa.agents.human  # noqa: F401

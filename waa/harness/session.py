@@ -102,6 +102,7 @@ class Harness:
         self.canvas = self.workspace.build_canvas(
             self.world, target=self.focus_point, target_points=self.focus_points, overlays=self._overlays()
         )
+        self.grounding.observe_canvas(self.canvas)  # the human backend lifts clicks on it
         return self.canvas
 
     def _overlays(self) -> Overlays:

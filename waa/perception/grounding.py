@@ -93,11 +93,16 @@ class GroundingBackend(Registered, ABC):
     def reset(self) -> None:
         """Forget any cache (a new world or task)."""
 
+    def observe_canvas(self, canvas: object) -> None:
+        """The Canvas the pilot is shown this turn (a backend that lifts clicks on it keeps it)."""
+
 
 # The built-in backends register themselves on import; importing them lazily keeps this
 # module free of simulator dependencies for code that only needs the types.
 BACKENDS: Registry[GroundingBackend] = Registry(
-    "grounding backend", UnknownGroundingError, ("waa.perception.grounding_sim", "waa.perception.grounding_vlm")
+    "grounding backend",
+    UnknownGroundingError,
+    ("waa.perception.grounding_sim", "waa.perception.grounding_vlm", "waa.perception.grounding_human"),
 )
 register_grounding = BACKENDS.register
 grounding_names = BACKENDS.names

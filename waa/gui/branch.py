@@ -1,0 +1,41 @@
+"""Continue a recorded episode from one of its turns, as a person or with an agent pilot.
+
+The continuation is a new trace (beside the GUI's other episodes) made by
+:func:`waa.episode.branch_episode`, which restores the parent's recorded state at that turn
+and names the parent and turn in the new ``episode.json``.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from waa.gui.errors import GuiError
+from waa.gui.recorded import resolve
+
+if TYPE_CHECKING:
+    from waa.gui.session import GuiSession
+
+
+def branch_from(session: GuiSession, path: str, turn: int, pilot: str = "human", **options: Any) -> Path:
+    """Start the continuation of recorded episode ``path`` (inside the runs folder) at ``turn``.
+
+    Raises:
+        GuiError: When the episode or turn does not exist, or branching is not available.
+    """
+    run_dir = resolve(session.config.runs_root, path)
+    try:
+        from waa.episode import branch_episode
+    except ImportError as e:
+        raise GuiError(f"branching needs waa.episode.branch_episode, which is not available here: {e}") from None
+    stamp = time.strftime("%Y%m%d-%H%M%S", time.gmtime())
+    out = Path(session.config.out_root) / "branches" / f"{run_dir.name}-turn{int(turn)}-{stamp}-{pilot}"
+    overrides: dict[str, Any] = {"out": str(out), "pilot.type": pilot, "pilot.options": dict(options)}
+    if pilot == "human":  # a person points by clicking: the parent's backend may have been privileged
+        overrides["harness.grounding"] = session.config.grounding
+
+    def runner(p: Any, on_turn: Any) -> Any:
+        return branch_episode(run_dir, int(turn), overrides, pilot=p, on_turn=on_turn)
+
+    return session.launch(pilot, options, out, runner, {"parent": str(run_dir), "turn": int(turn)})

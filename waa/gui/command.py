@@ -1,0 +1,50 @@
+"""``waa gui [TASK] [--init N] [--host 127.0.0.1] [--port P]``: serve the Canvas-GUI and print its URL."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from waa.gui.auth import new_token
+
+
+def add_gui_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "task", nargs="?", default="robosuite/lift", help="task of the live episode (default robosuite/lift)"
+    )
+    p.add_argument("--init", type=int, default=0, help="init-state index (default 0)")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
+    p.add_argument("--port", type=int, default=8765, help="port (default 8765; 0 picks a free one)")
+    p.add_argument("--pilot", default="human", help="who starts piloting: human (default) or an agent pilot to watch")
+    p.add_argument("--out", default="runs/gui", help="folder for the GUI's episode traces (default runs/gui)")
+    p.add_argument("--runs", default="runs", help="folder whose recorded episodes the page may open (default runs)")
+    p.add_argument("--max-turns", type=int, default=200, help="turn budget of a GUI episode (default 200)")
+
+
+def gui_command(args: argparse.Namespace) -> int:
+    try:
+        from waa.gui.server import GuiServer
+        from waa.gui.session import GuiConfig, GuiSession
+    except ImportError as e:
+        print(f"waa gui: error: the GUI needs its extra: pip install -e '.[gui]' ({e})", file=sys.stderr)
+        return 2
+    from waa.harness import HarnessConfig
+    from waa.workspace.control import ControlConfig
+
+    try:
+        config = GuiConfig(task=args.task, init=args.init, out_root=args.out, runs_root=args.runs)
+        harness = HarnessConfig(control=ControlConfig(max_turns=args.max_turns, max_physical_ops=args.max_turns))
+        server = GuiServer(GuiSession(config, harness), new_token(), args.host, args.port)
+    except (ValueError, OSError) as e:
+        print(f"waa gui: error: {e}", file=sys.stderr)
+        return 2
+    if args.host not in ("127.0.0.1", "localhost", "::1"):
+        print(f"waa gui: warning: listening on {args.host}: anyone who can reach it and has the token may pilot")
+    server.session.start(args.pilot)
+    print(f"waa gui {args.task} --init {args.init}: open {server.url}", flush=True)
+    print(f"traces go to {args.out}/; Ctrl-C stops the server", flush=True)
+    try:
+        server.run()
+    finally:
+        server.session.stop(timeout=5)
+    return 0

@@ -1,0 +1,183 @@
+"""The ``human`` grounding backend: a person clicks (or boxes) the spot on the Canvas.
+
+Not privileged: the clicked pixel is lifted with the depth rendered for that panel of the
+Canvas the person was shown (what the agent sees), through that panel's calibration. The
+person's gesture travels inside the query of the ordinary tools, so the trace holds a plain
+``locate_point`` / ``detect_region`` call:
+
+* ``locate_point(query="bowl rim @ [x, y]")``: the surface under Canvas pixel ``[x, y]``;
+* ``detect_region(query="red cube @ [x0, y0, x1, y1]")``: the points inside that box of one
+  panel, less the surface they stand on (points no higher than the box's border ring).
+
+Coordinates are always Canvas pixels (``pixel_xy``) whatever the run's profile: the GUI
+writes them. The words before ``@`` name the thing (they become the region label).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from waa.models.errors import CoordinateError
+from waa.perception.grounding import GroundingBackend, GroundingError, NotVisibleError, register_grounding
+from waa.perception.grounding_types import Point, Region
+from waa.perception.grounding_vlm import lift_pixel
+from waa.perception.labels import PointLabel
+from waa.world.camera import Camera
+
+if TYPE_CHECKING:
+    from waa.world.base import World
+
+_NUM = r"-?\d+(?:\.\d+)?"
+_GESTURE = re.compile(rf"^(?P<words>.*?)\s*@\s*\[(?P<nums>\s*{_NUM}(?:\s*,\s*{_NUM})*\s*)\]\s*$", re.S)
+
+
+@dataclass(frozen=True)
+class HumanGroundingConfig:
+    """Settings of the ``human`` backend.
+
+    Attributes:
+        depth_window: Half size (px) of the window searched for a valid depth around a click.
+        surface_tolerance_m: Height above the box border below which points count as the support.
+        min_points: Fewest region points kept after removing the support (else all box points).
+        context_radius: Scene points this far around the region become its collision context (m).
+    """
+
+    depth_window: int = 3
+    surface_tolerance_m: float = 0.006
+    min_points: int = 20
+    context_radius: float = 0.12
+
+    def __post_init__(self) -> None:
+        if self.depth_window < 0 or self.min_points < 1:
+            raise ValueError("depth_window must be >= 0 and min_points >= 1")
+        if self.surface_tolerance_m < 0 or self.context_radius <= 0:
+            raise ValueError("surface_tolerance_m must be >= 0 and context_radius > 0")
+
+
+def parse_gesture(query: Any, count: int) -> tuple[str, list[float]]:
+    """Split ``"words @ [n1, n2, ...]"`` into the words and ``count`` numbers.
+
+    Raises:
+        GroundingError: When the query does not end with ``@ [..]`` holding ``count`` numbers.
+    """
+    shape = "[x, y]" if count == 2 else "[x0, y0, x1, y1]"
+    m = _GESTURE.match(query) if isinstance(query, str) else None
+    if m is None:
+        raise GroundingError(
+            f"the human grounding backend reads a gesture on the Canvas: end the query with '@ {shape}' "
+            f"in Canvas pixels (e.g. 'red cube @ {shape}'); got {query!r}"
+        )
+    nums = [float(v) for v in m.group("nums").split(",")]
+    if len(nums) != count:
+        raise GroundingError(f"expected {count} numbers after '@' ({shape}), got {len(nums)} in {query!r}")
+    return m.group("words").strip(), nums
+
+
+@register_grounding
+class HumanGrounding(GroundingBackend):
+    """A person's clicks and boxes lifted with the clicked panel's depth (module docstring)."""
+
+    name = "human"
+    config_class = HumanGroundingConfig
+    privileged = False
+
+    def __init__(self, config: HumanGroundingConfig | None = None) -> None:
+        super().__init__(config)
+        self.canvas: Any | None = None
+
+    def observe_canvas(self, canvas: Any) -> None:
+        self.canvas = canvas
+
+    def _panel_at(self, x: float, y: float) -> tuple[Any, np.ndarray]:
+        if self.canvas is None:
+            raise GroundingError("no Canvas has been shown yet, so a click cannot be lifted")
+        try:
+            return self.canvas.locate(x, y)
+        except CoordinateError as e:
+            raise GroundingError(str(e)) from None
+
+    def locate_point(
+        self, world: World, query: str, view: Camera, within: Region | None = None, force_refresh: bool = False
+    ) -> Point:
+        words, (x, y) = parse_gesture(query, 2)
+        panel, uv = self._panel_at(x, y)
+        pos = lift_pixel(panel.camera, panel.depth, uv, self.config.depth_window)
+        if within is not None and not within.contains(pos, 0.02)[0]:
+            raise GroundingError(f"the clicked point lies outside region {within.label!r}")
+        return Point(
+            query=query,
+            position=np.asarray(pos, np.float64),
+            pixel=np.asarray(uv, np.float64),
+            view=panel.camera,
+            on=words or "clicked surface",
+            kind="surface",
+            description=f"clicked at pixel ({uv[0]:.0f}, {uv[1]:.0f}) of {panel.title}, lifted with its depth",
+            backend=self.name,
+            privileged=False,
+        )
+
+    def detect_region(self, world: World, query: str, view: Camera, within: Region | None = None) -> Region:
+        words, (x0, y0, x1, y1) = parse_gesture(query, 4)
+        xa, xb, ya, yb = min(x0, x1), max(x0, x1), min(y0, y1), max(y0, y1)
+        panel, uv0 = self._panel_at(xa, ya)
+        panel_b, _ = self._panel_at(xb - 1e-3, yb - 1e-3)
+        if panel_b.name != panel.name:
+            raise GroundingError(f"the box spans {panel.title} and {panel_b.title}: draw it inside one panel")
+        cam = panel.camera
+        u0, v0 = int(np.floor(uv0[0])), int(np.floor(uv0[1]))
+        u1, v1 = max(int(np.ceil(uv0[0] + xb - xa)), u0 + 1), max(int(np.ceil(uv0[1] + yb - ya)), v0 + 1)
+        pts, flat = cam.unproject_depth(panel.depth)
+        rows, cols = flat // cam.width, flat % cam.width
+        inside = (cols >= u0) & (cols < u1) & (rows >= v0) & (rows < v1)
+        if panel.label is not None:  # the robot's own body is known from its kinematics
+            inside &= panel.label.reshape(-1)[flat] != int(PointLabel.ROBOT)
+        if within is not None:
+            inside &= within.contains(pts, 0.01)
+        if not inside.any():
+            raise NotVisibleError(f"no depth inside the box drawn in {panel.title}: box a visible surface")
+        keep = inside & self._above_support(pts, rows, cols, inside, (u0, v0, u1, v1))
+        if keep.sum() < self.config.min_points:
+            keep = inside
+        region_pts = pts[keep]
+        mask = np.zeros((cam.height, cam.width), bool)
+        mask.reshape(-1)[flat[keep]] = True
+        r = self.config.context_radius
+        lo, hi = region_pts.min(axis=0) - r, region_pts.max(axis=0) + r
+        near = ~keep & np.all((pts >= lo) & (pts <= hi), axis=1)
+        label = "_".join(words.lower().split())[:60] or "boxed_region"
+        region = Region(
+            query=query,
+            label=label,
+            kind="object",
+            points=region_pts,
+            centroid=region_pts.mean(axis=0),
+            view=cam,
+            mask=mask,
+            bbox=(u0, v0, u1, v1),
+            context=pts[near],
+            backend=self.name,
+            privileged=False,
+            notes=[f"boxed by a person in {panel.title}; the far side is not observed"],
+        )
+        size = (region.box[1] - region.box[0]) * 100
+        region.description = (
+            f"{label}: {len(region_pts)} visible points in {panel.title}, "
+            f"centroid [{', '.join(f'{c:.3f}' for c in region.centroid)}] m, "
+            f"extent {size[0]:.1f} x {size[1]:.1f} x {size[2]:.1f} cm"
+        )
+        return region
+
+    def _above_support(self, pts, rows, cols, inside, box) -> np.ndarray:
+        """Points higher than the box's border ring (the surface the object stands on)."""
+        u0, v0, u1, v1 = box
+        ring_w = max(1, int(0.12 * min(u1 - u0, v1 - v0)))
+        inner = (cols >= u0 + ring_w) & (cols < u1 - ring_w) & (rows >= v0 + ring_w) & (rows < v1 - ring_w)
+        ring = inside & ~inner
+        if not ring.any():
+            return np.ones(len(pts), bool)
+        support = float(np.median(pts[ring, 2]))
+        return pts[:, 2] > support + self.config.surface_tolerance_m
