@@ -1,0 +1,163 @@
+"""The Skill Agent over real HTTP: two stages with their own context, bounds, corrections and failures."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from tests.agents.openai_server import FakeOpenAI, closed_port_url, completion, images_of, text_of
+from tests.skills.skill_folders import copy_library
+from waa.agents.skill_agent import EVIDENCE, GUIDANCE, SkillAgent, SkillAgentConfig
+from waa.harness import Harness
+from waa.models.config import ModelConfig
+from waa.skills import SkillLibrary
+from waa.skills.capture import CaptureRequest, capture
+from waa.tools.limits import MAX_SKILL_REASON_CHARS, MAX_SKILL_STATEMENT_CHARS
+from waa.traces import EpisodeInfo, EpisodeWriter
+from waa.workspace.control import ControlContext
+from waa.world import make_world
+
+GOOD_GUIDANCE = {
+    "applicability": "applicable",
+    "reference_differences": ["the cube is smaller than the bowl in the reference"],
+    "uncertainty": ["finger depth hidden in Contact Front"],
+}
+
+
+class Stages:
+    """A test model: answers each stage from its own list of replies (the last one repeats)."""
+
+    def __init__(self, evidence: list, guidance: list) -> None:
+        self.replies = {EVIDENCE: list(evidence), GUIDANCE: list(guidance)}
+        self.requests: dict[str, list[dict]] = {EVIDENCE: [], GUIDANCE: []}
+
+    def __call__(self, req: dict):
+        (stage,) = [t["function"]["name"] for t in req["tools"]]
+        self.requests[stage].append(req)
+        queue = self.replies[stage]
+        reply = queue.pop(0) if len(queue) > 1 else queue[0]
+        if isinstance(reply, str):
+            return completion(reply)
+        return completion("choosing", [(stage, json.dumps(reply))])
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    """robosuite/lift with its Canvas, and a library whose pick_place has three captured references."""
+    world = make_world("robosuite/lift", 0)
+    h = Harness(world)
+    canvas = h.build_canvas()
+    tmp = tmp_path_factory.mktemp("skills")
+    run = tmp / "run"
+    with EpisodeWriter(run, EpisodeInfo("robosuite/lift", 0, world.instruction, {"name": "t"})) as w:
+        call, fb = h.call("detect_region", {"query": "cube"})
+        extra = {"canvas_panels": canvas.calibration()}
+        w.record_turn(prompt="p", call=call, feedback=fb, canvas=canvas.image, extra=extra)
+        w.finish(False)
+    root = copy_library(tmp)
+    states = root / "pick_place" / "states"
+    capture(CaptureRequest(run, 1, "contact_side", states / "grasped", "positive", "g_side", "centred"))
+    capture(CaptureRequest(run, 1, "contact_front", states / "grasped", "negative", "g_front", "one-sided"))
+    capture(CaptureRequest(run, 1, "now", states / "pre_grasp", "positive", "pre_now", "open above"))
+    lib = SkillLibrary.load(root)
+    yield h, lib
+    h.close()
+    world.close()
+
+
+def consult(h, lib, script: Stages, url: str, args: dict, **config):
+    agent = SkillAgent(lib, ModelConfig(model="skill-test", base_url=url, max_retries=0), SkillAgentConfig(**config))
+    h.enable_skills(agent)
+    h.control = ControlContext(h.config.control, h.references)  # a clean slate per test
+    call, fb = h.call("consult_mmskill", args)
+    agent.close()
+    return fb
+
+
+def test_two_stages_see_the_right_images_and_the_main_agent_gets_text_and_guidance(scene):
+    """Stage 1: only the Canvas; stage 2: exactly the chosen references then the Canvas; the main agent: text only."""
+    h, lib = scene
+    ev = {"state_ids": ["grasped"], "reference_ids": ["g_side", "g_front"], "reason": "check the closing line"}
+    script = Stages([ev], [GOOD_GUIDANCE])
+    with FakeOpenAI(script) as srv:
+        fb = consult(h, lib, script, srv.base_url, {"skill_id": "pick_place", "question": "is it centred?"})
+    assert fb.ok, fb.message
+    (s1,) = script.requests[EVIDENCE]
+    (s2,) = script.requests[GUIDANCE]
+    imgs1, imgs2 = images_of(s1), images_of(s2)
+    assert len(imgs1) == 1 and np.array_equal(imgs1[0], h.canvas.image)
+    skill = lib.get("pick_place")
+    refs = skill.references()
+    expected = [np.asarray(Image.open(refs[r][1].image).convert("RGB")) for r in ("g_side", "g_front")]
+    assert len(imgs2) == 3
+    assert np.array_equal(imgs2[0], expected[0]) and np.array_equal(imgs2[1], expected[1])
+    assert np.array_equal(imgs2[2], h.canvas.image)  # the current Canvas comes last
+    t1, t2 = text_of(s1), text_of(s2)
+    assert "is it centred?" in t1 and skill.text in t1 and "reference g_side: positive, panel contact_side" in t1
+    assert "REFERENCE g_front (state grasped, negative, panel contact_front" in t2 and "pre_now" not in t2
+    ctx = h.context_text()
+    assert skill.text in ctx and "finger depth hidden in Contact Front" in ctx and "applicable" in ctx
+    assert "data:image" not in fb.message and skill.text in fb.message
+    assert fb.data["consultation"]["evidence"]["reference_ids"] == ["g_side", "g_front"]
+    assert not fb.moved_robot
+
+
+def test_bounds_are_corrected_inside_the_stage_with_actionable_messages(scene):
+    """Too many states, a too-long reason, a foreign reference and an over-long statement get one correction each."""
+    h, lib = scene
+    bad_ev = {
+        "state_ids": ["grasped", "pre_grasp", "released"],
+        "reference_ids": ["g_side"],
+        "reason": "r" * (MAX_SKILL_REASON_CHARS + 1),
+    }
+    foreign = {"state_ids": ["pre_grasp"], "reference_ids": ["g_side"], "reason": "ok"}
+    good_ev = {"state_ids": ["pre_grasp"], "reference_ids": [], "reason": "text suffices"}
+    long_g = {**GOOD_GUIDANCE, "uncertainty": ["u" * (MAX_SKILL_STATEMENT_CHARS + 1)]}
+    script = Stages([bad_ev, foreign, good_ev], [long_g, GOOD_GUIDANCE])
+    with FakeOpenAI(script) as srv:
+        fb = consult(h, lib, script, srv.base_url, {"skill_id": "pick_place"}, max_turns=3)
+    assert fb.ok, fb.message
+    second, third = (text_of(r) for r in script.requests[EVIDENCE][1:])
+    assert "'state_ids' may hold at most 2 items, got 3" in second
+    assert f"'reason' must be at most {MAX_SKILL_REASON_CHARS} characters" in second
+    assert "reference 'g_side' belongs to state 'grasped': add that state or drop it" in third
+    g2 = text_of(script.requests[GUIDANCE][1])
+    assert f"'uncertainty[0]' must be at most {MAX_SKILL_STATEMENT_CHARS} characters" in g2
+    assert len(images_of(script.requests[GUIDANCE][0])) == 1  # no reference chosen: only the Canvas
+    assert fb.data["consultation"]["turns"] == {"evidence": 3, "guidance": 2}
+
+
+def test_a_model_that_never_complies_gives_a_failed_consultation(scene):
+    """No call and no JSON, max_turns times: a failed consultation (not an exception), text kept, no guidance."""
+    h, lib = scene
+    script = Stages(["I think the skill applies."], [GOOD_GUIDANCE])
+    with FakeOpenAI(script) as srv:
+        fb = consult(h, lib, script, srv.base_url, {"skill_id": "stack"}, max_turns=2)
+    assert not fb.ok and "consultation failed: no valid select_skill_evidence call in 2 replies" in fb.message
+    assert len(script.requests[EVIDENCE]) == 2 and not script.requests[GUIDANCE]
+    assert h.control.active_skill[0] == "stack" and h.control.skill_guidance is None
+    assert "SKILL GUIDANCE" not in h.context_text()
+
+
+def test_json_reply_without_function_calls_is_accepted(scene):
+    """An endpoint without tool calls may answer with the arguments as a JSON object."""
+    h, lib = scene
+    ev = json.dumps({"state_ids": [], "reference_ids": [], "reason": "text is enough"})
+    script = Stages([f"Here: {ev}"], [json.dumps(GOOD_GUIDANCE)])
+    with FakeOpenAI(script) as srv:
+        fb = consult(h, lib, script, srv.base_url, {"skill_id": "stack"})
+    assert fb.ok and fb.data["consultation"]["guidance"] == GOOD_GUIDANCE
+
+
+def test_endpoint_down_and_unknown_skill_are_refusals(scene):
+    """A dead endpoint is a failed consultation; an unknown skill id is refused before any model call."""
+    h, lib = scene
+    script = Stages([{}], [{}])
+    fb = consult(h, lib, script, closed_port_url(), {"skill_id": "stack"})
+    assert not fb.ok and "the Skill Agent's endpoint failed" in fb.message
+    with FakeOpenAI(script) as srv:
+        fb = consult(h, lib, script, srv.base_url, {"skill_id": "stak"})
+    assert not fb.ok and "Did you mean 'stack'" in fb.message and not srv.requests
