@@ -24,6 +24,8 @@ B = MotionBounds()
         ([0.06, 0, 0.06], [0.03, 0, 0.03]),
         ([0.0, 0.0, 0.2], [0.0, 0.0, 0.08]),
         ([0.02, -0.01, 0.05], [0.02, -0.01, 0.05]),
+        ([0.03, 0.03, 0.0], [0.03 / np.sqrt(2), 0.03 / np.sqrt(2), 0.0]),
+        ([0.04, -0.03, 0.0], [0.024, -0.018, 0.0]),
     ],
 )
 def test_translation_is_shortened_along_its_direction(delta, expected):
@@ -35,7 +37,7 @@ def test_translation_is_shortened_along_its_direction(delta, expected):
 
 def test_total_length_is_bounded():
     """An upward diagonal is limited to 8 cm in total."""
-    applied, note = clamp_translation([0.03, 0.03, 0.08], B)
+    applied, note = clamp_translation([0.02, 0.02, 0.08], B)
     assert np.linalg.norm(applied) == pytest.approx(0.08) and "8 cm in total" in note
 
 

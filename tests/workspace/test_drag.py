@@ -3,10 +3,12 @@
 import numpy as np
 import pytest
 
-from tests.workspace.canvas_fixture import make_canvas, robot_points
-from tests.workspace.synthetic import TCP
+from tests.workspace.canvas_fixture import SIZE, make_canvas, robot_points
+from tests.workspace.synthetic import TCP, scene_cloud
 from waa.models.coordinates import get_profile
-from waa.workspace.drag import DragConfig, convert_drag
+from waa.motion.config import MotionBounds
+from waa.workspace.canvas import Panel, compose_canvas
+from waa.workspace.drag import DragConfig, convert_drag, panel_horizontal
 from waa.workspace.errors import (
     DragCrossPanelError,
     DragEmptyStartError,
@@ -16,6 +18,8 @@ from waa.workspace.errors import (
     DragOutOfCanvasError,
     DragStationaryStartError,
 )
+from waa.workspace.splat import render_points
+from waa.world.camera import Camera
 
 
 @pytest.fixture(scope="module")
@@ -25,14 +29,48 @@ def canvas():
 
 def _delta_for(axis, panel):
     """A displacement the axis mode can express in this panel's view."""
+    h = panel_horizontal(panel.camera)
     if axis == "horizontal":
-        return np.array([0.012, -0.018, 0.0])
+        return -0.021 * h
     if axis == "vertical":
         return np.array([0.0, 0.0, 0.022])
-    f = panel.camera.forward
-    h = np.cross([0, 0, 1.0], [f[0], f[1], 0.0])
-    h /= np.linalg.norm(h)
     return 0.02 * h + np.array([0.0, 0.0, -0.015])
+
+
+@pytest.mark.parametrize("panel_name", ["contact_front", "contact_side"])
+def test_diagonal_stroke_with_horizontal_axis_moves_along_the_view(canvas, panel_name):
+    """A horizontal drag drawn diagonally moves the TCP only along the panel's horizontal direction."""
+    panel = canvas.panel(panel_name)
+    h = panel_horizontal(panel.camera)
+    uv_tcp, _ = panel.camera.project(TCP)
+    uv_side, _ = panel.camera.project(TCP + 0.02 * h)
+    end = uv_side + [0.0, -25.0]  # the same column, dragged far up the image as well
+    res = convert_drag(canvas, "horizontal", canvas.to_canvas(panel_name, end))
+    assert abs(end[1] - uv_tcp[1]) > 20
+    assert np.linalg.norm(res.delta - 0.02 * h) < 0.002
+    assert abs(res.delta[2]) < 1e-9 and np.linalg.norm(np.cross(res.delta, h)) < 1e-9
+
+
+def _oblique_canvas():
+    """One Contact panel whose horizontal direction runs at 45 degrees to the base axes."""
+    cloud = scene_cloud()
+    cam = Camera.look_at("contact_front", TCP + [0.25, 0.25, 0.2], TCP, SIZE, SIZE, 45.0)
+    pr = render_points(cam, cloud.points, cloud.colors, cloud.labels)
+    canvas = compose_canvas([Panel("contact_front", "Contact Front", cam, pr.rgb, pr.depth, pr.label, True)])
+    canvas.tcp = TCP.copy()
+    return canvas
+
+
+def test_oversized_oblique_horizontal_drag_stops_at_three_cm():
+    """A 10 cm horizontal drag at 45 degrees to the base axes stops at 3 cm of length, not 3 cm per axis."""
+    canvas = _oblique_canvas()
+    cam = canvas.panel("contact_front").camera
+    h = panel_horizontal(cam)
+    assert abs(h[0]) > 0.6 and abs(h[1]) > 0.6
+    uv, _ = cam.project(TCP + 0.10 * h)
+    res = convert_drag(canvas, "horizontal", canvas.to_canvas("contact_front", uv))
+    assert res.shortened and np.linalg.norm(res.delta) == pytest.approx(MotionBounds().max_axis, abs=1e-6)
+    assert np.linalg.norm(np.cross(res.delta, h)) < 1e-6
 
 
 @pytest.mark.parametrize("panel_name", ["contact_front", "contact_side"])
@@ -66,13 +104,15 @@ def test_round_trip_from_a_visible_gripper_point(canvas, panel_name, axis):
     assert np.linalg.norm(res.delta - delta) < 0.002
 
 
-def test_oversized_drag_is_shortened_and_reported(canvas):
+@pytest.mark.parametrize("panel_name", ["contact_front", "contact_side"])
+def test_oversized_drag_is_shortened_and_reported(canvas, panel_name):
     """A 10 cm horizontal drag becomes 3 cm along the same direction, with a note."""
-    panel = canvas.panel("contact_front")
-    uv, _ = panel.camera.project(TCP + [0.0, 0.10, 0.0])
+    panel = canvas.panel(panel_name)
+    h = panel_horizontal(panel.camera)
+    uv, _ = panel.camera.project(TCP + 0.10 * h)
     res = convert_drag(canvas, "horizontal", canvas.to_canvas(panel.name, uv))
     assert res.shortened and "shortened" in res.note
-    assert np.allclose(res.delta, [0.0, 0.03, 0.0], atol=0.002)
+    assert np.allclose(res.delta, MotionBounds().max_axis * h, atol=0.002)
 
 
 def _px(canvas, name, uv):

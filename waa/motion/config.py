@@ -178,11 +178,12 @@ class TimingConfig:
 
 @dataclass
 class MotionBounds:
-    """Bounds of motions a pilot can request (paper: 3 cm per axis, 8 cm up,
-    8 cm in total; rotations within +-10 degrees).
+    """Bounds of motions a pilot can request (paper: 3 cm horizontally and 3 cm down,
+    8 cm up, 8 cm in total; rotations within +-10 degrees).
 
     Attributes:
-        max_axis: Largest displacement along any base axis (m), downward included.
+        max_axis: Largest horizontal displacement (length of its x-y part) and largest
+            downward displacement (m).
         max_up: Largest upward (+z, base frame) displacement (m).
         max_total: Largest total displacement length (m).
         max_rotation_deg: Largest rotation about tool +Z (degrees).

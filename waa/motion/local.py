@@ -1,7 +1,7 @@
 """Bounded local motions executed directly on the robot, and the gripper.
 
 Translations are shortened along their own direction to the bounds
-(:class:`~waa.motion.config.MotionBounds`: per axis, upward, total); rotations about
+(:class:`~waa.motion.config.MotionBounds`: horizontal length, downward, upward, total); rotations about
 tool +Z are clipped to +-max_rotation_deg. Each motion is a straight Cartesian TCP line
 (orientation kept for translations), solved by IK step by step, collision-checked with
 the held object attached and the same allowances as plans, timed, densely re-checked,
@@ -29,20 +29,24 @@ from waa.motion.validate import as_position
 def clamp_translation(delta: ArrayLike, bounds: MotionBounds) -> tuple[NDArray[np.float64], str]:
     """Shorten a base-frame displacement along its direction to fit the bounds.
 
+    The horizontal bound applies to the length of the displacement's horizontal part
+    (not to x and y separately, which would let a diagonal reach 4.2 cm); downward and
+    upward motion and the total length have their own bounds.
+
     Returns:
         The applied displacement and a note (empty when nothing was shortened).
     """
     d = np.asarray(delta, dtype=np.float64)
     if d.shape != (3,) or not np.all(np.isfinite(d)):
         raise InvalidTargetError(f"a displacement must be 3 finite numbers (metres), got {delta!r}")
-    limits = np.full(3, bounds.max_axis)
-    if d[2] > 0:
-        limits[2] = bounds.max_up
-    scale = 1.0
-    for i in range(3):
-        if abs(d[i]) > limits[i]:
-            scale = min(scale, limits[i] / abs(d[i]))
+    horizontal = float(np.hypot(d[0], d[1]))
+    vertical_limit = bounds.max_up if d[2] > 0 else bounds.max_axis
     norm = float(np.linalg.norm(d))
+    scale = 1.0
+    if horizontal > bounds.max_axis:
+        scale = bounds.max_axis / horizontal
+    if abs(d[2]) > vertical_limit:
+        scale = min(scale, vertical_limit / abs(d[2]))
     if norm * scale > bounds.max_total:
         scale = bounds.max_total / norm
     if scale >= 1.0:
@@ -51,7 +55,7 @@ def clamp_translation(delta: ArrayLike, bounds: MotionBounds) -> tuple[NDArray[n
     note = (
         f"shortened from {norm * 100:.1f} cm to {np.linalg.norm(applied) * 100:.1f} cm "
         "along the same direction "
-        f"(bounds: {bounds.max_axis * 100:.0f} cm per axis, {bounds.max_up * 100:.0f} cm up, "
+        f"(bounds: {bounds.max_axis * 100:.0f} cm horizontally or down, {bounds.max_up * 100:.0f} cm up, "
         f"{bounds.max_total * 100:.0f} cm in total)"
     )
     return applied, note

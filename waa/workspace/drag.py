@@ -2,18 +2,19 @@
 base-frame displacement of the gripper.
 
 The start ``P0`` is the finger-pad midpoint (default) or the visible surface point
-under the start pixel (gripper or held object, from the panel's depth). The end
-pixel's ray ``o + t d`` is intersected with the set of endpoints the axis mode
-allows:
+under the start pixel (gripper or held object, from the panel's depth). Each axis mode
+allows one family of end points (paper, ``move_tcp_delta``), so the two orthogonal
+Contact views give complementary corrections:
 
-* ``horizontal``: the horizontal plane ``z = P0_z`` (only x, y change);
-* ``vertical``: the vertical line through ``P0`` (only z changes; closest point of
-  the line to the ray);
-* ``diagonal``: the vertical plane through ``P0`` facing the camera (normal = the
-  view's horizontal direction), so horizontal position and height both change.
+* ``horizontal``: along the panel's horizontal image direction projected onto the table
+  plane (one degree of freedom per view); only the end pixel's column counts;
+* ``vertical``: straight up or down; only the end pixel's row counts;
+* ``diagonal``: in the vertical plane through ``P0`` spanned by those two directions
+  (the plane the view shows face-on): the end pixel's ray meets it.
 
 The displacement ``P1 - P0`` is then bounded by the motion room's
-:func:`~waa.motion.local.clamp_translation` (the one source of the bounds).
+:func:`~waa.motion.local.clamp_translation` (the one source of the bounds: 3 cm
+horizontally, 3 cm down, 8 cm up, 8 cm in total).
 """
 
 from __future__ import annotations
@@ -47,7 +48,7 @@ AXES = ("horizontal", "vertical", "diagonal")
 @dataclass(frozen=True)
 class DragConfig:
     """Start snapping radius (px), occlusion tolerance (m), the smallest angle (deg)
-    between the end ray and the constraint surface, and the bounds."""
+    between the view ray and the allowed motion direction or plane, and the bounds."""
 
     snap_px: int = 3
     occlusion_tol: float = 0.01
@@ -88,60 +89,76 @@ class DragResult:
         return bool(self.note)
 
 
-def horizontal_endpoint(p0: NDArray, origin: NDArray, direction: NDArray, min_sin: float) -> NDArray:
-    """Ray ∩ plane ``z = p0_z``."""
-    if abs(direction[2]) < min_sin:
+UP = np.array([0.0, 0.0, 1.0])
+
+
+def panel_horizontal(camera) -> NDArray[np.float64]:
+    """The panel's horizontal image direction (image right) projected onto the table plane, unit length."""
+    x = camera.T_base_cam[:3, 0]
+    h = np.array([x[0], x[1], 0.0])
+    n = float(np.linalg.norm(h))
+    if n < 1e-6:
+        raise DragDegenerateError("this view is rolled so far that its image rows run vertically: use the other view")
+    return h / n
+
+
+def _along_axis(p0: NDArray, axis_dir: NDArray, camera, coord: int, value: float, min_sin: float, what: str) -> NDArray:
+    """The point ``p0 + s axis_dir`` whose image coordinate ``coord`` (0 = u, 1 = v) equals ``value``.
+
+    Only that one image coordinate of the end pixel constrains the drag; the solution is
+    exact for a pinhole (``u`` or ``v`` is a ratio of two linear functions of ``s``).
+    """
+    R, t = camera.T_base_cam[:3, :3], camera.T_base_cam[:3, 3]
+    to_p0 = p0 - t
+    ray = to_p0 / np.linalg.norm(to_p0)
+    if np.linalg.norm(np.cross(ray, axis_dir)) < min_sin:
         raise DragDegenerateError(
-            "this view looks almost level, so a horizontal drag is ambiguous here: draw it in the other "
-            "Contact view or use axis='diagonal'"
+            f"this view looks almost along the {what} direction, so a {what} drag is ambiguous here: "
+            "draw it in the other Contact view"
         )
-    t = (p0[2] - origin[2]) / direction[2]
-    if t <= 0:
-        raise DragDegenerateError("the end point's ray meets the start height behind the camera")
-    return origin + t * direction
+    pc, ac = to_p0 @ R, axis_dir @ R  # camera-frame start and axis
+    k = (value - camera.K[coord, 2]) / camera.K[coord, coord]
+    denom = ac[coord] - k * ac[2]
+    if abs(denom) < 1e-9:
+        raise DragDegenerateError(f"the drag end cannot be reached by a {what} motion in this view")
+    s = (k * pc[2] - pc[coord]) / denom
+    if pc[2] + s * ac[2] <= 1e-3:
+        raise DragDegenerateError("the drag end lies behind the camera along the allowed direction")
+    return p0 + s * axis_dir
 
 
-def vertical_endpoint(p0: NDArray, origin: NDArray, direction: NDArray, min_sin: float) -> NDArray:
-    """Point of the vertical line through ``p0`` closest to the ray."""
-    up = np.array([0.0, 0.0, 1.0])
-    # closest points of two lines: p0 + s up and origin + t direction
-    w = p0 - origin
-    b = float(up @ direction)
-    denom = 1.0 - b * b
-    if denom < min_sin**2:
-        raise DragDegenerateError(
-            "this view looks almost straight down, so a vertical drag is ambiguous: use the other Contact view"
-        )
-    d, e = float(up @ w), float(direction @ w)
-    s = (b * e - d) / denom
-    return p0 + s * up
+def horizontal_endpoint(p0: NDArray, camera, uv_end: NDArray, min_sin: float) -> NDArray:
+    """Along the panel's horizontal direction, to the end pixel's column (its row is ignored)."""
+    return _along_axis(p0, panel_horizontal(camera), camera, 0, float(uv_end[0]), min_sin, "horizontal")
 
 
-def diagonal_endpoint(p0: NDArray, origin: NDArray, direction: NDArray, forward: NDArray, min_sin: float) -> NDArray:
-    """Ray ∩ the vertical plane through ``p0`` whose normal is the view's horizontal direction."""
-    n = np.array([forward[0], forward[1], 0.0])
-    nn = np.linalg.norm(n)
-    if nn < 1e-6:
-        raise DragDegenerateError("a view looking straight down cannot express a diagonal drag")
-    n /= nn
-    denom = float(n @ direction)
+def vertical_endpoint(p0: NDArray, camera, uv_end: NDArray, min_sin: float) -> NDArray:
+    """Straight up or down, to the end pixel's row (its column is ignored)."""
+    return _along_axis(p0, UP, camera, 1, float(uv_end[1]), min_sin, "vertical")
+
+
+def diagonal_endpoint(p0: NDArray, camera, uv_end: NDArray, min_sin: float) -> NDArray:
+    """The end pixel's ray met with the vertical plane through ``p0`` spanned by the
+    panel's horizontal direction and the vertical (what the panel shows face-on)."""
+    o, d = camera.rays(uv_end)
+    n = np.cross(panel_horizontal(camera), UP)
+    denom = float(n @ d)
     if abs(denom) < min_sin:
         raise DragDegenerateError("the end point's ray runs almost parallel to the drag plane")
-    t = float(n @ (p0 - origin)) / denom
+    t = float(n @ (p0 - o)) / denom
     if t <= 0:
         raise DragDegenerateError("the end point's ray meets the drag plane behind the camera")
-    return origin + t * direction
+    return o + t * d
 
 
 def endpoint_for_axis(axis: str, p0: NDArray, panel: Panel, uv_end: NDArray, min_sin: float) -> NDArray:
     """3-D end point of a drag ending at panel pixel ``uv_end``."""
-    o, d = panel.camera.rays(uv_end)
     if axis == "horizontal":
-        return horizontal_endpoint(p0, o, d, min_sin)
+        return horizontal_endpoint(p0, panel.camera, uv_end, min_sin)
     if axis == "vertical":
-        return vertical_endpoint(p0, o, d, min_sin)
+        return vertical_endpoint(p0, panel.camera, uv_end, min_sin)
     if axis == "diagonal":
-        return diagonal_endpoint(p0, o, d, panel.camera.forward, min_sin)
+        return diagonal_endpoint(p0, panel.camera, uv_end, min_sin)
     raise DragError(f"axis must be one of {', '.join(AXES)}, got {axis!r}")
 
 

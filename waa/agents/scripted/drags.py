@@ -1,8 +1,14 @@
 """Drags computed from the Canvas calibration, as any pilot would draw them.
 
 To move the TCP by a base-frame displacement ``d``, project the TCP and ``TCP + d``
-through a Contact panel's camera, and write both pixels in the active coordinate
+through a Contact panel's camera, and write the end pixel in the active coordinate
 profile. The harness turns the drawn drag back into 3-D with the same calibration.
+
+A horizontal drag moves only along its panel's horizontal direction (projected onto
+the table), and a diagonal one only in the vertical plane the panel faces, so a
+horizontal displacement in an arbitrary direction takes one drag per Contact view:
+:func:`drag_for` draws the part of ``d`` that the best-aligned view can express, and
+the caller drags again for what is left (the other view then expresses it).
 """
 
 from __future__ import annotations
@@ -12,6 +18,7 @@ from numpy.typing import ArrayLike
 
 from waa.models.coordinates import CoordinateProfile
 from waa.workspace.canvas import Canvas
+from waa.workspace.drag import panel_horizontal
 
 CONTACT_PANELS = ("contact_front", "contact_side")
 
@@ -19,6 +26,17 @@ CONTACT_PANELS = ("contact_front", "contact_side")
 def _in_panel(canvas: Canvas, name: str, uv: np.ndarray, margin: float = 2.0) -> bool:
     cam = canvas.panel(name).camera
     return bool(margin <= uv[0] < cam.width - margin and margin <= uv[1] < cam.height - margin)
+
+
+def expressible(camera, delta: np.ndarray, axis: str) -> np.ndarray:
+    """The part of ``delta`` a drag of mode ``axis`` in the view of ``camera`` can move."""
+    if axis == "vertical":
+        return np.array([0.0, 0.0, delta[2]])
+    h = panel_horizontal(camera)
+    part = float(delta @ h) * h
+    if axis == "diagonal":
+        part[2] = delta[2]
+    return part
 
 
 def drag_for(
@@ -29,28 +47,31 @@ def drag_for(
     axis: str,
     min_pixels: float = 6.0,
 ) -> dict | None:
-    """Arguments of ``move_tcp_delta`` that move the TCP by ``delta`` (base frame, m).
+    """Arguments of ``move_tcp_delta`` that move the TCP by what a view can express of ``delta``.
 
-    Picks the Contact panel where the drag is longest on screen (best resolved) and both
-    ends are inside the image. The start is left out: it defaults to the finger-pad
-    midpoint. Returns ``None`` when no Contact panel shows the motion usably.
+    Picks the Contact panel that can express the largest part of ``delta`` (ties: the
+    longer drag on screen), with both ends inside the image, and draws that part. The
+    start is left out: it defaults to the finger-pad midpoint. Returns ``None`` when
+    no Contact panel shows the motion usably.
     """
     tcp = np.asarray(tcp, float)
-    end3 = tcp + np.asarray(delta, float)
-    best, best_len = None, min_pixels
+    delta = np.asarray(delta, float)
+    best, best_key = None, (-1.0, min_pixels)
     for name in CONTACT_PANELS:
         try:
             cam = canvas.panel(name).camera
         except Exception:
             continue
-        (uv0, z0), (uv1, z1) = cam.project(tcp), cam.project(end3)
+        part = expressible(cam, delta, axis)
+        (uv0, z0), (uv1, z1) = cam.project(tcp), cam.project(tcp + part)
         if z0 <= 0 or z1 <= 0 or not (_in_panel(canvas, name, uv0) and _in_panel(canvas, name, uv1)):
             continue
         length = float(np.linalg.norm(uv1 - uv0))
-        if axis == "vertical":
-            length = abs(float(uv1[1] - uv0[1]))  # only the image-vertical part should carry the motion
-        if length > best_len:
-            best, best_len = (name, uv1), length
+        if length < min_pixels:
+            continue
+        key = (round(float(np.linalg.norm(part)), 3), length)  # mm resolution, then screen length
+        if key > best_key:
+            best, best_key = (name, uv1), key
     if best is None:
         return None
     name, uv1 = best

@@ -41,12 +41,21 @@ def detect(p: ScriptedPilot, query: str) -> Skill:
 
 
 def move(p: ScriptedPilot, delta, axis: str, why: str) -> Skill:
-    """One drag moving the TCP by ``delta`` (bounded by the harness)."""
-    args = drag_for(p.view.canvas, p.view.profile, tcp(p), delta, axis)
-    if args is None:
-        return False
-    fb = yield ("move_tcp_delta", args, why)
-    return fb.ok
+    """Drags moving the TCP by ``delta`` (bounded by the harness). A horizontal or diagonal
+    drag moves along one view's horizontal direction only, so what the first view could not
+    express is dragged in the other view."""
+    goal = tcp(p) + np.asarray(delta, float)
+    for k in range(1 if axis == "vertical" else 2):
+        rest = goal - tcp(p)
+        if k and np.linalg.norm(rest[:2]) < 0.002:
+            break
+        args = drag_for(p.view.canvas, p.view.profile, tcp(p), rest, axis)
+        if args is None:
+            return k > 0
+        fb = yield ("move_tcp_delta", args, why)
+        if not fb.ok:
+            return False
+    return True
 
 
 def move_to(p: ScriptedPilot, goal, axis: str, why: str, tol: float = 0.004, max_drags: int = 4) -> Skill:
