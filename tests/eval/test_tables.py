@@ -67,3 +67,27 @@ def test_compare_gives_per_split_differences_and_pairs():
     assert lift[:7] == ["50.0 (1/2)", "100.0 (3/3)", "+50.0", "2", "1", "0", "1"]
     assert _cells(text, "robosuite/stack")[:3] == ["100.0 (1/1)", "—", "—"]
     assert rates_by(a)["robosuite/stack"].successes == 1
+
+
+def test_skill_settings_table_orders_zero_shot_seed_evolved():
+    """Runs are labelled by the library their rows recorded and shown zero-shot, seed, evolved (table 1)."""
+    from waa.eval.tables import skill_setting, skill_settings_table
+
+    seed = {"name": "seed", "version": "1", "hash": "sha256:aaaaaaaaaaaaaaaa"}
+    evolved = {"name": "libero90", "version": "4", "hash": "sha256:bbbbbbbbbbbbbbbb"}
+    t = "libero_pro/goal_swap/1"
+    runs = [
+        ("run-e", [row(t, 0, True, skills=evolved), row(t, 1, True, skills=evolved)]),
+        ("run-z", [row(t, 0, False), row(t, 1, False)]),
+        ("run-s", [row(t, 0, True, skills=seed), row(t, 1, False, skills=seed)]),
+    ]
+    assert skill_setting(runs[1][1]) == "zero-shot"
+    assert skill_setting(runs[2][1]) == "seed skills (seed v1, sha256:aaaaaaaa)"
+    lines = skill_settings_table(runs).splitlines()[2:]
+    assert [ln.split(":")[0] for ln in lines] == [
+        "| zero-shot",
+        "| seed skills (seed v1, sha256",
+        "| evolved skills (libero90 v4, sha256",
+    ]
+    assert "0.0 (0/2)" in lines[0] and "50.0 (1/2)" in lines[1] and "100.0 (2/2)" in lines[2]
+    assert "By skill setting" in compare_rows(runs[1][1], runs[2][1])

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from waa.eval.report import run_label
 from waa.eval.results import EpisodeRow, read_rows
-from waa.eval.tables import DASH, Rate, cost_table, mean_of_rates, rates_by
+from waa.eval.tables import DASH, Rate, cost_table, mean_of_rates, rates_by, skill_settings_table
 
 
 def _delta(a: Rate, b: Rate) -> str:
@@ -47,6 +47,7 @@ def compare_rows(a: list[EpisodeRow], b: list[EpisodeRow], label_a: str = "A", l
     fb = DASH if avg_b is None else f"{avg_b:.1f}"
     lines.append(f"| Avg. of splits | {fa} | {fb} | {d} | | | | | |")
     lines += ["", cost_table([("A", a), ("B", b)])]
+    lines += ["", "By skill setting (the paper's table 1 layout):", "", skill_settings_table([("A", a), ("B", b)])]
     return "\n".join(lines)
 
 

@@ -45,6 +45,7 @@ class EpisodeRow:
         process_s: Whole process time seen by the runner, for the first episode of a process.
         finished_at: Unix time the row was written.
         host: Machine that ran it.
+        skills: The skill library consulted (``name``, ``version``, ``hash``), ``None`` for zero-shot.
         usage: Every numeric usage counter the pilot reported.
     """
 
@@ -71,6 +72,7 @@ class EpisodeRow:
     finished_at: float = 0.0
     host: str = ""
     usage: dict[str, Any] = field(default_factory=dict)
+    skills: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:

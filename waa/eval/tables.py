@@ -148,6 +148,43 @@ def per_task_table(rows: list[EpisodeRow]) -> str:
     return "\n".join(lines)
 
 
+#: Order and labels of the skill settings of the paper's table 1.
+SKILL_SETTINGS = ("zero-shot", "seed skills", "evolved skills")
+
+
+def skill_setting(rows: list[EpisodeRow]) -> str:
+    """``zero-shot`` (no library), ``seed skills`` (the shipped seed library) or ``evolved skills``,
+    from the library each row recorded (``name``/``version``/``hash``); several libraries are listed."""
+    libs = {_library_key(getattr(r, "skills", None)) for r in rows} or {None}
+    labels = sorted(_setting_label(k) for k in libs)
+    return " + ".join(labels)
+
+
+def _library_key(skills: dict | None) -> tuple[str, str, str] | None:
+    if not skills:
+        return None
+    return (str(skills.get("name", "")), str(skills.get("version", "")), str(skills.get("hash", ""))[:15])
+
+
+def _setting_label(key: tuple[str, str, str] | None) -> str:
+    if key is None:
+        return SKILL_SETTINGS[0]
+    name, version, digest = key
+    kind = SKILL_SETTINGS[1] if name == "seed" else SKILL_SETTINGS[2]
+    return f"{kind} ({name} v{version}, {digest})"
+
+
+def skill_settings_table(runs: list[tuple[str, list[EpisodeRow]]]) -> str:
+    """Table 1 with one row per run labelled by its skill setting, zero-shot first, then seed, then evolved."""
+
+    def order(item: tuple[str, list[EpisodeRow]]) -> int:
+        label = skill_setting(item[1])
+        return next((i for i, k in enumerate(SKILL_SETTINGS) if label.startswith(k)), len(SKILL_SETTINGS))
+
+    ranked = sorted(runs, key=order)
+    return libero_pro_table([(f"{skill_setting(rows)}: {label}", rows) for label, rows in ranked])
+
+
 def failures_list(rows: list[EpisodeRow]) -> str:
     """A bullet per failed episode with its reason."""
     fails = [r for r in rows if not r.success]
