@@ -1,0 +1,198 @@
+"""One learning run: demonstrations -> Learner -> Editor ⇄ Reviewer -> new library versions.
+
+Each demonstration is segmented and shown to the Learner; each of its candidates goes through
+the review loop against the library as it is at that moment; each accepted edit is committed
+as its own version with provenance. A failed agent attempt paired with a human correction
+branched from it becomes one teaching contrast instead of two demonstrations.
+"""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from waa.models.client import ChatBackend
+from waa.models.errors import EndpointError
+from waa.skills.demos import DemoError, Demonstration, read_demonstrations
+from waa.skills.errors import SkillValidationError
+from waa.skills.evolution.config import EvolutionConfig
+from waa.skills.evolution.errors import EvolutionError
+from waa.skills.evolution.learner import learn_candidates
+from waa.skills.evolution.review import EditOutcome, review_candidate
+from waa.skills.evolution.teaching import branch_turn, learn_from_teaching
+from waa.skills.history import commit, ensure_base, live_version, sync_live
+from waa.skills.library import SkillLibrary
+from waa.skills.segment import segment
+
+COUNTED = {"add": "added", "revise": "revised", "retire": "retired"}
+
+
+@dataclass
+class DemoReport:
+    """What one demonstration (or teaching pair) gave."""
+
+    name: str
+    kind: str = "demonstration"
+    frames: int = 0
+    segments: int = 0
+    candidates: int = 0
+    outcomes: list[EditOutcome] = field(default_factory=list)
+    versions: list[str] = field(default_factory=list)
+    note: str = ""
+
+    def counts(self) -> dict[str, int]:
+        out = {"added": 0, "revised": 0, "retired": 0, "deferred": 0}
+        for o in self.outcomes:
+            out[COUNTED.get(o.operation, "deferred") if o.status == "accepted" else "deferred"] += 1
+        return out
+
+    def line(self, i: int, n: int, before: str, after: str) -> str:
+        c = self.counts()
+        if self.note and not self.candidates:
+            return f"[{i}/{n}] {self.name}: {self.note}"
+        return (
+            f"[{i}/{n}] {self.name} ({self.kind}): {self.frames} frames, {self.segments} segments, "
+            f"{self.candidates} candidates -> added {c['added']}, revised {c['revised']}, retired {c['retired']}, "
+            f"deferred {c['deferred']} (library v{before} -> v{after})" + (f"; {self.note}" if self.note else "")
+        )
+
+
+@dataclass
+class LearnSummary:
+    """The whole run."""
+
+    library: Path
+    start_version: str
+    end_version: str = ""
+    reports: list[DemoReport] = field(default_factory=list)
+
+    def counts(self) -> dict[str, int]:
+        out = {"added": 0, "revised": 0, "retired": 0, "deferred": 0}
+        for r in self.reports:
+            for k, v in r.counts().items():
+                out[k] += v
+        return out
+
+    def line(self) -> str:
+        c = self.counts()
+        return (
+            f"{len(self.reports)} demonstrations: added {c['added']}, revised {c['revised']}, retired {c['retired']}, "
+            f"deferred {c['deferred']}; library {self.library} v{self.start_version} -> v{self.end_version}"
+        )
+
+
+def _models(learner: ChatBackend, editor: ChatBackend, reviewer: ChatBackend) -> dict[str, str]:
+    return {"learner": learner.config.model, "editor": editor.config.model, "reviewer": reviewer.config.model}
+
+
+def _edit_record(o: EditOutcome, cand: Any, demo: Demonstration, source: str, models: dict[str, str]) -> dict:
+    p = o.proposal
+    return {
+        "operation": o.operation,
+        "skill": p.skill if p else "",
+        "rationale": p.rationale if p else "",
+        "source": source,
+        "demonstration": demo.name,
+        "demonstration_path": str(demo.path),
+        "frames": p.evidence_frames if p else [],
+        "candidate": cand.to_dict(),
+        "rounds": [{k: r[k] for k in ("round", "verdict", "issues")} for r in o.rounds],
+        "verdict": o.rounds[-1]["verdict"] if o.rounds else None,
+        "models": models,
+    }
+
+
+def _plan(demos: list[Demonstration]) -> list[tuple[str, Demonstration, tuple[Demonstration, int] | None]]:
+    """(kind, demonstration, teaching attempt) in order; attempts used by a teaching pair are not repeated."""
+    pairs = {id(d): branch_turn(d, demos) for d in demos}
+    used = {id(p[0]) for p in pairs.values() if p}
+    out = []
+    for d in demos:
+        if pairs[id(d)]:
+            out.append(("teaching", d, pairs[id(d)]))
+        elif id(d) not in used:
+            out.append(("demonstration", d, None))
+    return out
+
+
+def learn(
+    demo_paths: list[str | Path],
+    library_root: str | Path,
+    learner: ChatBackend,
+    editor: ChatBackend,
+    reviewer: ChatBackend,
+    config: EvolutionConfig | None = None,
+    restore: bool = True,
+    on_demo: Callable[[str], None] | None = print,
+) -> LearnSummary:
+    """Grow the library at ``library_root`` from every demonstration under ``demo_paths``.
+
+    Raises:
+        EvolutionError: If the library cannot be loaded (nothing is written then).
+    """
+    cfg = config or EvolutionConfig()
+    root = Path(library_root)
+    try:
+        SkillLibrary.load(root)
+    except SkillValidationError as e:
+        raise EvolutionError(f"the library does not validate; fix it first ({e})") from e
+    sync_live(root)
+    ensure_base(root)
+    summary = LearnSummary(root, live_version(root))
+    demos: list[Demonstration] = []
+    failed_reads: list[DemoReport] = []
+    for p in demo_paths:
+        try:
+            demos += read_demonstrations(p, restore=restore)
+        except DemoError as e:
+            failed_reads.append(DemoReport(str(p), note=f"skipped: {e}"))
+    plan = _plan(demos)
+    n = len(plan) + len(failed_reads)
+    models = _models(learner, editor, reviewer)
+    for i, r in enumerate(failed_reads, start=1):
+        summary.reports.append(r)
+        if on_demo:
+            on_demo(r.line(i, n, "", ""))
+    for i, (kind, demo, pair) in enumerate(plan, start=len(failed_reads) + 1):
+        before = live_version(root)
+        report = DemoReport(demo.name, kind, frames=len(demo.frames))
+        summary.reports.append(report)
+        try:
+            if kind == "teaching":
+                attempt, turn = pair
+                result = learn_from_teaching(attempt, demo, turn, learner, cfg)
+                report.segments = len(segment(demo))
+            elif demo.success is False:
+                report.note = "skipped: a failed attempt without a correction branched from it teaches nothing alone"
+                result = None
+            else:
+                segs = segment(demo)
+                report.segments = len(segs)
+                result = learn_candidates(demo, segs, learner, cfg)
+        except EndpointError as e:
+            result, report.note = None, f"Learner failed: {e}"
+        if result is not None:
+            report.candidates = len(result.candidates)
+            if result.problems:
+                report.note = "the Learner's replies stayed malformed: " + "; ".join(result.problems)
+            source = "teaching" if kind == "teaching" else "demonstration"
+            for cand in result.candidates:
+                library = SkillLibrary.load(root)
+                prov = {"source": source, "demonstration": demo.name, "run": str(demo.path)}
+                outcome = review_candidate(cand, demo, library, editor, reviewer, cfg, prov)
+                report.outcomes.append(outcome)
+                if outcome.status == "accepted" and outcome.staged is not None:
+                    try:
+                        rec = commit(root, outcome.staged, _edit_record(outcome, cand, demo, source, models))
+                        report.versions.append(rec.version)
+                    except Exception as e:  # nothing of a failed commit reaches the live library
+                        outcome.status, outcome.reason = "deferred", f"could not write the version: {e}"
+                    finally:
+                        shutil.rmtree(outcome.staged.parent, ignore_errors=True)
+        if on_demo:
+            on_demo(report.line(i, n, before, live_version(root)))
+    summary.end_version = live_version(root)
+    return summary

@@ -1,0 +1,240 @@
+"""Library versions: every accepted edit is a new frozen version with its provenance.
+
+::
+
+    <library>/.history/versions.jsonl   one record per version: version, parent, hash, time, edit
+    <library>/.history/v<VERSION>/      the whole library at that version (read-only files)
+
+A snapshot is a complete library, so ``--skills <library>/.history/v3`` (or :func:`frozen`)
+evaluates exactly that version. Writes go snapshot first (written under a temporary name,
+then renamed), then the record, then the live folder; a run killed in between leaves the
+live library at the previous version or the new one, and :func:`sync_live` finishes the job.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import os
+import shutil
+import stat
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from waa.skills.errors import SkillError
+from waa.skills.frontmatter import read_yaml
+from waa.skills.library import MANIFEST, content_hash, skill_folders
+
+HISTORY_DIR = ".history"
+VERSIONS_FILE = "versions.jsonl"
+
+
+class HistoryError(SkillError):
+    """A version that does not exist, or a history that cannot be written."""
+
+
+@dataclass
+class VersionRecord:
+    """One library version.
+
+    Attributes:
+        version: The manifest's version.
+        parent: The version it was made from (``None`` for the first recorded one).
+        hash: Content hash of the snapshot.
+        created_at: Unix time.
+        edit: What changed and why: operation, skill, demonstration, frames, candidate, reviewer verdicts,
+            models (``None`` for the first recorded version).
+    """
+
+    version: str
+    parent: str | None
+    hash: str
+    created_at: float
+    edit: dict[str, Any] | None = field(default=None)
+
+    def line(self) -> str:
+        """One line for ``waa skills history``."""
+        when = time.strftime("%Y-%m-%d %H:%M", time.gmtime(self.created_at))
+        if not self.edit:
+            return f"v{self.version:<5} {when}  base library  {self.hash[:19]}"
+        e = self.edit
+        frames = ",".join(str(f) for f in e.get("frames", []))
+        rounds = len(e.get("rounds", []))
+        return (
+            f"v{self.version:<5} {when}  {e.get('operation', '?'):<7} {e.get('skill', '?'):<22} "
+            f"from {e.get('demonstration', '?')} frames {frames or '-'}; reviewed in {rounds} round(s)  "
+            f"{self.hash[:19]}"
+        )
+
+
+def _dir(root: Path) -> Path:
+    return Path(root) / HISTORY_DIR
+
+
+def snapshot_path(root: Path, version: str) -> Path:
+    return _dir(root) / f"v{version}"
+
+
+def versions(root: str | Path) -> list[VersionRecord]:
+    """Every recorded version, oldest first (empty for a library without history)."""
+    path = _dir(Path(root)) / VERSIONS_FILE
+    if not path.is_file():
+        return []
+    out = []
+    for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+        if line.strip():
+            try:
+                out.append(VersionRecord(**json.loads(line)))
+            except (ValueError, TypeError) as e:
+                raise HistoryError(f"{path}:{i}: unreadable version record: {e}") from e
+    return out
+
+
+def live_version(root: Path) -> str:
+    return str(read_yaml(Path(root) / MANIFEST).data.get("version", ""))
+
+
+def _write_records(root: Path, records: list[VersionRecord]) -> None:
+    path = _dir(root) / VERSIONS_FILE
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        for r in records:
+            f.write(json.dumps(asdict(r), ensure_ascii=False) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def _freeze(folder: Path) -> None:
+    for p in folder.rglob("*"):
+        if p.is_file():
+            p.chmod(p.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
+
+
+def _snapshot(src: Path, root: Path, version: str) -> Path:
+    final = snapshot_path(root, version)
+    if final.exists():
+        raise HistoryError(f"version {version} already exists in {_dir(root)}; the library's version was reused")
+    tmp = _dir(root) / f".tmp-v{version}-{os.getpid()}"
+    shutil.rmtree(tmp, ignore_errors=True)
+    shutil.copytree(src, tmp, ignore=lambda d, names: [n for n in names if n.startswith(".")])
+    _freeze(tmp)
+    os.rename(tmp, final)
+    return final
+
+
+def ensure_base(root: str | Path) -> list[VersionRecord]:
+    """Record the live library as the first version when it has no history yet."""
+    root = Path(root)
+    records = versions(root)
+    if records:
+        return records
+    _dir(root).mkdir(exist_ok=True)
+    v = live_version(root)
+    snap = snapshot_path(root, v)
+    if not snap.exists():
+        _snapshot(root, root, v)
+    records = [VersionRecord(v, None, content_hash(snap), time.time(), None)]
+    _write_records(root, records)
+    return records
+
+
+def _replace_entry(root: Path, name: str, source: Path | None) -> None:
+    """Swap one top-level entry of the live library for ``source``'s (removed when ``source`` is None)."""
+    target = root / name
+    old = root / f".old-{name}-{os.getpid()}"
+    if source is not None:
+        new = root / f".new-{name}-{os.getpid()}"
+        shutil.rmtree(new, ignore_errors=True)
+        if source.is_dir():
+            shutil.copytree(source, new)
+            for p in [new, *new.rglob("*")]:
+                p.chmod(p.stat().st_mode | stat.S_IWUSR)
+        else:
+            shutil.copyfile(source, new)
+    if target.exists():
+        os.rename(target, old)
+    if source is not None:
+        os.rename(new, target)
+    if old.is_dir():
+        shutil.rmtree(old)
+    elif old.exists():
+        old.unlink()
+
+
+def sync_live(root: str | Path) -> str | None:
+    """Bring the live library to the latest recorded version; returns it when something was changed."""
+    root = Path(root)
+    records = versions(root)
+    if not records:
+        return None
+    latest = records[-1]
+    snap = snapshot_path(root, latest.version)
+    if live_version(root) == latest.version and content_hash(root) == latest.hash:
+        return None
+    if not snap.is_dir():
+        raise HistoryError(f"the snapshot of version {latest.version} is missing ({snap})")
+    names = {p.name for p in skill_folders(snap)} | {p.name for p in skill_folders(root)}
+    for name in sorted(names):
+        _replace_entry(root, name, snap / name if (snap / name).exists() else None)
+    _replace_entry(root, MANIFEST, snap / MANIFEST)
+    return latest.version
+
+
+def commit(root: str | Path, staged: Path, edit: dict[str, Any]) -> VersionRecord:
+    """Make a staged library (see :func:`waa.skills.evolution.apply.stage_edit`) the next version.
+
+    Raises:
+        HistoryError: If the staged version already exists or the history cannot be written; the live
+            library then stays at its version.
+    """
+    root = Path(root)
+    records = ensure_base(root)
+    version = live_version(staged)
+    snap = _snapshot(staged, root, version)
+    record = VersionRecord(version, records[-1].version, content_hash(snap), time.time(), edit)
+    try:
+        _write_records(root, [*records, record])
+    except OSError as e:
+        shutil.rmtree(snap, ignore_errors=True)
+        raise HistoryError(f"cannot record version {version}: {e}") from e
+    sync_live(root)
+    return record
+
+
+def frozen(root: str | Path, version: str | None = None) -> Path:
+    """The read-only snapshot of ``version`` (default: the latest), a library folder for ``--skills``."""
+    records = versions(root)
+    if not records:
+        raise HistoryError(f"{root} has no version history yet (it is created by `waa skills learn`)")
+    wanted = str(version).lstrip("v") if version is not None else records[-1].version
+    known = [r.version for r in records]
+    if wanted not in known:
+        raise HistoryError(f"no version {wanted!r} in {root}; versions are: {', '.join(known)}")
+    return snapshot_path(Path(root), wanted)
+
+
+def _files(folder: Path) -> dict[str, Path]:
+    return {p.relative_to(folder).as_posix(): p for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def diff(root: str | Path, v1: str, v2: str) -> str:
+    """Unified diff of the text files of two versions; images and other binaries listed as added/removed/changed."""
+    a, b = frozen(root, v1), frozen(root, v2)
+    fa, fb = _files(a), _files(b)
+    out: list[str] = []
+    for rel in sorted(set(fa) | set(fb)):
+        pa, pb = fa.get(rel), fb.get(rel)
+        if rel.endswith((".md", ".yaml", ".json")):
+            ta = pa.read_text(encoding="utf-8").splitlines(keepends=True) if pa else []
+            tb = pb.read_text(encoding="utf-8").splitlines(keepends=True) if pb else []
+            out += difflib.unified_diff(ta, tb, f"v{a.name[1:]}/{rel}", f"v{b.name[1:]}/{rel}")
+        elif pa is None:
+            out.append(f"added {rel}\n")
+        elif pb is None:
+            out.append(f"removed {rel}\n")
+        elif pa.read_bytes() != pb.read_bytes():
+            out.append(f"changed {rel}\n")
+    return "".join(out)
