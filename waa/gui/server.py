@@ -71,8 +71,8 @@ def create_app(session: GuiSession, token: str) -> FastAPI:
         client = hub.join()
         writer = asyncio.create_task(_writer(websocket, client))
         hub.send(client, {"type": "hello", "role": hub.role(client), "client": client.id, "state": session.state()})
-        if hub.latest is not None:
-            hub.send(client, hub.latest[0])
+        if hub.latest is not None:  # a replay: not counted as a live frame's latency
+            hub.send(client, {**hub.latest[0], "replay": True})
             hub.send(client, hub.latest[1])
         try:
             while True:

@@ -77,7 +77,7 @@ function onFrame(buf) {
   const v = pendingView && pendingView.seq === seq ? pendingView : waa.view;
   img.onload = () => {
     URL.revokeObjectURL(url);
-    send({ type: "frame_ack", seq, t_client: Date.now() });
+    if (v && !v.replay) send({ type: "frame_ack", seq, t_client: Date.now() });
     waa.frames += 1;
     applyView(v);
   };
