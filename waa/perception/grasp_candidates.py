@@ -9,7 +9,11 @@ horizontal footprint (the axes of its smallest bounding rectangle in the x-y pla
 - **rim**: approach straight down on points of the object's upper rim, closing across the
   rim (radially): the pinch a bowl or a plate needs;
 - **side**: approach horizontally along a principal axis (or straight from the robot), with
-  the fingers closing horizontally (a bottle) or vertically (a horizontal handle bar).
+  the fingers closing horizontally (a bottle) or vertically (a horizontal handle bar);
+- **edge**: for a flat object wider than the hand opens (a plate), a straight-down pinch
+  across its outer edge with the fingertips just above the surface it rests on: the outer
+  finger stands beside the edge, the inner one on the object's floor, and closing slides the
+  inner one to the rim (no finger fits under a rim only ~1 cm high any other way).
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ class Candidate:
     """An unscored gripper frame.
 
     Attributes:
-        kind: ``top-down``, ``rim`` or ``side``.
+        kind: ``top-down``, ``rim``, ``side`` or ``edge``.
         R: Tool rotation (3, 3) in the base frame.
         position: TCP position (3,) before re-centring between the pads.
         depth: How far the TCP lies inside the object from where the fingers meet it (m).
@@ -162,6 +166,28 @@ def rim_candidates(
         R = top_down_frame(radial[i] / r[i])
         for d in depths:
             out.append(Candidate("rim", R, np.array([upper[i, 0], upper[i, 1], upper[i, 2] - d]), d))
+    return out
+
+
+def edge_candidates(
+    points: NDArray[np.float64], fp: Footprint, samples: int, heights: tuple[float, ...], inset: float
+) -> list[Candidate]:
+    """Low pinches across the outer edge of a flat object (see the module docstring): closing
+    radially, the pads' midpoint ``inset`` inside the outermost points, the TCP ``heights``
+    above the object's lowest point."""
+    xy = points[:, :2] - fp.centre
+    r = np.linalg.norm(xy, axis=1)
+    edge = points[r >= max(float(np.percentile(r, 85)), 0.01)]
+    if len(edge) == 0:
+        return []
+    edge = edge[np.lexsort((edge[:, 1], edge[:, 0]))]
+    out = []
+    for i in farthest_points(edge[:, :2], samples):
+        u = edge[i, :2] - fp.centre
+        u /= np.linalg.norm(u)
+        R = top_down_frame(u)
+        for h in heights:
+            out.append(Candidate("edge", R, np.array([*(edge[i, :2] - inset * u), fp.z_min + h]), 0.0))
     return out
 
 

@@ -34,6 +34,9 @@ class GraspConfig:
         side_heights: Side-grasp heights as fractions of the object's height.
         side_depths: Side-grasp TCP depths past the object's near face (m).
         robot_xy: Robot base position (x, y); side grasps come from its side.
+        flat_height: Objects lower than this (m) and wider than the opening get edge pinches.
+        edge_heights: TCP heights of edge pinches above the object's lowest point (m).
+        edge_inset: How far inside the object's outermost points an edge pinch is centred (m).
         min_points: Fewest region points accepted.
         max_seeds: Most seeds returned.
     """
@@ -50,6 +53,9 @@ class GraspConfig:
     side_heights: tuple[float, ...] = (0.35, 0.5, 0.65)
     side_depths: tuple[float, ...] = (0.0, 0.008, 0.015, 0.025)
     robot_xy: tuple[float, float] = (0.0, 0.0)
+    flat_height: float = 0.04
+    edge_heights: tuple[float, ...] = (0.011, 0.013, 0.016, 0.019)
+    edge_inset: float = 0.004
     min_points: int = 20
     max_seeds: int = 8
 
@@ -82,7 +88,7 @@ class GraspSeed:
         closing: Unit closing direction (3,) (tool +X).
         width: Width of the object between the pads (m).
         depth: How far the TCP lies inside the object from where the fingers meet it (m).
-        kind: ``top-down``, ``rim`` or ``side``.
+        kind: ``top-down``, ``rim``, ``side`` or ``edge``.
         yaw_deg: Angle of the closing direction in the base x-y plane (top-down and rim).
         clearance: Distance from the gripper boxes to the nearest other point (m).
         score: Higher is better.

@@ -23,6 +23,7 @@ from scipy.spatial.transform import Rotation
 from waa.perception.grasp_candidates import (
     Candidate,
     Footprint,
+    edge_candidates,
     footprint,
     rim_candidates,
     side_candidates,
@@ -72,11 +73,13 @@ def _evaluate(c: Candidate, frames: _Frames, fp: Footprint, cfg: GraspConfig) ->
         return f"wider than {cfg.max_width * 100:.1f} cm"
     if width < cfg.min_width:
         return "too thin a pinch"
-    pos = c.position + c.R[:, 0] * 0.5 * (lo + hi)
-    q = obj_r - pos @ c.R
     body = g.body_boxes(cfg.clearance, cfg.approach_distance, cfg.tip_clearance)
-    if any(in_box(q, b).any() for b in body):
-        return "fingers or palm inside the object"
+    if c.kind == "edge":  # placed as sampled: the inner finger stands on the object's floor by design
+        pos = c.position
+    else:
+        pos = c.position + c.R[:, 0] * 0.5 * (lo + hi)
+        if any(in_box(obj_r - pos @ c.R, b).any() for b in body):
+            return "fingers or palm inside the object"
     qc = ctx_r - pos @ c.R
     if len(qc) and (
         any(in_box(qc, b).any() for b in body) or in_box(qc, g.gap_box(cfg.clearance, cfg.approach_distance)).any()
@@ -94,8 +97,10 @@ def _score(c: Candidate, pos: NDArray, width: float, clear: float, fp: Footprint
     if c.kind == "side":  # for a side grasp "centred" means at the footprint's lateral centre
         lateral = (pos[:2] - fp.centre) - ((pos[:2] - fp.centre) @ c.R[:2, 2]) * c.R[:2, 2]
         off_centre = float(np.linalg.norm(lateral)) / size
-    kind_bonus = {"top-down": 0.4, "rim": 0.3, "side": 0.0}[c.kind]
+    kind_bonus = {"top-down": 0.4, "rim": 0.3, "side": 0.0, "edge": -0.1}[c.kind]
     depth_term = min(c.depth / 0.015, 1.0)
+    if c.kind == "edge":  # the lower the fingertips, the more of the edge they hold: lowest first
+        return kind_bonus - 0.6 * off_centre - 20.0 * (float(pos[2]) - fp.z_min)
     return (
         kind_bonus
         - 0.6 * off_centre
@@ -108,7 +113,7 @@ def _score(c: Candidate, pos: NDArray, width: float, clear: float, fp: Footprint
 def _describe(seed_kind: str, yaw: float, width: float, depth: float, approach: NDArray) -> str:
     if seed_kind == "side":
         a = ", ".join(f"{v:+.2f}" for v in approach)
-        head = f"side, approach [{a}]"
+        head = f"{seed_kind}, approach [{a}]"
     else:
         head = f"{seed_kind}, yaw {yaw:.0f}°"
     return f"{head}, width {width * 100:.1f} cm, depth {depth * 100:.1f} cm"
@@ -151,6 +156,8 @@ def propose_grasps(
     cands = top_down_candidates(fp, cfg.yaw_steps, depths)
     cands += rim_candidates(obj, fp, cfg.rim_samples, depths)
     cands += side_candidates(obj, fp, np.asarray(cfg.robot_xy, float), cfg.side_heights, cfg.side_depths)
+    if fp.z_max - fp.z_min < cfg.flat_height and float(fp.extent.min()) > cfg.gripper.max_opening:
+        cands += edge_candidates(obj, fp, cfg.rim_samples, cfg.edge_heights, cfg.edge_inset)
     reasons: Counter[str] = Counter()
     good: list[_Scored] = []
     frames = _Frames(obj, ctx)

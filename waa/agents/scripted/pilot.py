@@ -161,5 +161,7 @@ class ScriptedPilot(Pilot):
             return "top of the cabinet"
         if step.part in ("top", "middle", "bottom") and step.relation == "in":
             return f"{step.part} drawer"
+        if t.noun == "stove" and step.relation == "on":
+            return "stove burner"  # the goal region is the cook region round the burner, not the stove's middle
         q, _ = yield from self._resolve(t)
         return q

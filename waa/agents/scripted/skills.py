@@ -105,7 +105,8 @@ def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None 
         yield from lift(p, 0.08)
         p.hand_quat = grasp_quat  # local motions keep it: the orientation the object is held in
         held = yield from detect(p, query)
-        if held["box"][0][2] < region["box"][0][2] + 0.02:  # it stayed on the table
+        rose = max(held["box"][0][2] - region["box"][0][2], held["centroid"][2] - region["centroid"][2])
+        if rose < 0.02:  # it stayed on the table (an object held by its edge hangs tilted: its centre rises)
             yield ("open_gripper", {}, f"the {query} did not come up: release and retry")
             continue
         return held
@@ -169,10 +170,30 @@ def place(
         ok = yield from move(p, [err[0], err[1], 0.0], "horizontal", f"align the {held_query} over the target")
         if not ok:
             break
-    yield from move_to(p, [*tcp(p)[:2], release_z], "vertical", f"lower onto the {target_query}")
+    # how far the object hangs below the hand, seen now (an object held by its edge hangs tilted,
+    # and lifting it from the table may not have shown its lowest point)
+    release_z = max(release_z, top + tcp(p)[2] - held["box"][0][2] + release_gap)
+    yield from lower_to(p, release_z, f"lower onto the {target_query}")
     yield ("open_gripper", {}, f"release the {held_query}")
     yield from lift(p, 0.06)
     return True
+
+
+def lower_to(p: ScriptedPilot, z: float, why: str, tol: float = 0.004, max_drags: int = 6) -> Skill:
+    """Lower the TCP to height ``z``; a step refused (the held object would touch something)
+    is retried at half its length, down to 5 mm: the object then rests just above it."""
+    frac = 1.0
+    for _ in range(max_drags):
+        down = z - tcp(p)[2]
+        if down > -tol:
+            return True
+        step = frac * down
+        if abs(step) < 0.005:
+            return False
+        ok = yield from move(p, [0.0, 0.0, step], "vertical", why)
+        if not ok:
+            frac *= 0.5
+    return False
 
 
 def put_aside(p: ScriptedPilot, held_query: str, away_from: str, held: dict, release_gap: float = 0.015) -> Skill:
