@@ -131,6 +131,7 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 import waa.skills.cli  # noqa: E402, F401  (registers `waa skills`)
+import waa.train.cli  # noqa: E402, F401  (registers `waa sft` and `waa train`)
 
 
 def _gui_args(p: argparse.ArgumentParser) -> None:

@@ -11,7 +11,7 @@ CHAT_TEMPLATE = r"""{%- macro render(content) -%}
 {%- if content is string -%}{{ content }}
 {%- elif content is not none -%}
 {%- for part in content -%}
-{%- if part.type in ('image', 'image_url') or 'image' in part -%}<|vision_start|><|image_pad|><|vision_end|>
+{%- if part.type in ('image', 'image_url') -%}<|vision_start|><|image_pad|><|vision_end|>
 {%- elif part.type == 'video' -%}<|vision_start|><|video_pad|><|vision_end|>
 {%- elif part.type == 'text' -%}{{ part.text }}
 {%- endif -%}

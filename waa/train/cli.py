@@ -1,0 +1,131 @@
+"""``waa sft export``, ``waa sft tiny-model`` and ``waa train`` (registered into :mod:`waa.cli`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from waa.cli import command
+from waa.train.errors import TrainError
+
+_EXTRA = "the training stack is an optional extra: .venv/bin/pip install -c requirements.lock -e '.[train]'"
+
+
+def _fail(name: str, exc: Exception) -> int:
+    print(f"waa {name}: error: {exc}", file=sys.stderr)
+    return 2
+
+
+def _sft_args(p: argparse.ArgumentParser) -> None:
+    sub = p.add_subparsers(dest="sft_command", required=True)
+    e = sub.add_parser("export", help="successful episodes -> LLaMA-Factory ShareGPT + datasets copy + card")
+    e.add_argument("runs", nargs="+", help="episode folders, or folders holding them (e.g. a `waa eval` output)")
+    e.add_argument("--out", required=True, help="dataset folder")
+    e.add_argument("--in-domain", default="0-24", help="init ranges of the train split (default 0-24); others: ood")
+    e.add_argument("--recovery", action="store_true", help="keep recovery segments (listed in recovery.jsonl)")
+    e.add_argument("--keep-reasoning", action="store_true", help="keep the teacher's OBSERVED / INTENT text")
+    e.add_argument("--processor", help="model folder whose processor counts tokens per example for the card")
+    e.add_argument("--name", default="waa_pilot", help="dataset name (file prefix, dataset_info.json key)")
+    e.add_argument("--overwrite", action="store_true", help="replace a non-empty --out folder")
+    t = sub.add_parser("tiny-model", help="a tiny random-weight Qwen-VL with an offline tokenizer (tests, CI)")
+    t.add_argument("--family", default="qwen2_5_vl", help="qwen2_5_vl (default) | qwen3_vl")
+    t.add_argument("--out", required=True, help="model folder")
+    t.add_argument("--seed", type=int, default=0, help="weight seed")
+
+
+@command("sft", _sft_args)
+def _sft(args: argparse.Namespace) -> int:
+    """Supervised fine-tuning data: `waa sft export` (traces -> dataset), `waa sft tiny-model` (test model)."""
+    if args.sft_command == "export":
+        from waa.train.export import ExportConfig, export
+
+        try:
+            s = export(
+                ExportConfig(
+                    runs=args.runs,
+                    out=args.out,
+                    in_domain=args.in_domain,
+                    recovery=args.recovery,
+                    keep_reasoning=args.keep_reasoning,
+                    processor=args.processor,
+                    overwrite=args.overwrite,
+                    name=args.name,
+                )
+            )
+        except TrainError as exc:
+            return _fail("sft export", exc)
+        except ImportError as exc:
+            return _fail("sft export", f"{exc}; {_EXTRA}")
+        print(
+            f"{s.out}: train {s.examples['train']} / ood {s.examples['ood']} examples from {s.episodes_used} episodes "
+            f"({s.episodes_skipped} skipped, {s.recovery_examples} recovery examples); card: {s.out}/README.md"
+        )
+        return 0
+    from waa.train.tiny import TinyModelConfig, build_tiny_model
+
+    try:
+        out = build_tiny_model(args.out, TinyModelConfig(family=args.family, seed=args.seed))
+    except TrainError as exc:
+        return _fail("sft tiny-model", exc)
+    except ImportError as exc:
+        return _fail("sft tiny-model", f"{exc}; {_EXTRA}")
+    print(out)
+    return 0
+
+
+def _train_args(p: argparse.ArgumentParser) -> None:
+    from waa.train.config import TrainConfig
+
+    d = TrainConfig(dataset="", base_model="", out="")
+    p.add_argument("--dataset", required=True, help="a `waa sft export` folder")
+    p.add_argument("--base-model", required=True, help="local model folder (checkpoint or `waa sft tiny-model`)")
+    p.add_argument("--out", required=True, help="adapter folder (plus log, loss plot, summary)")
+    p.add_argument("--split", default=d.split, help=f"split to train on (default {d.split})")
+    p.add_argument("--epochs", type=float, default=d.epochs, help=f"default {d.epochs:g} (paper table 5)")
+    p.add_argument("--max-steps", type=int, default=d.max_steps, help="stop after N optimizer steps (smoke runs)")
+    p.add_argument("--lr", type=float, default=d.learning_rate, help=f"peak learning rate (default {d.learning_rate})")
+    p.add_argument("--batch-size", type=int, default=d.batch_size, help=f"per device (default {d.batch_size})")
+    p.add_argument("--grad-accum", type=int, default=d.grad_accumulation, help=f"default {d.grad_accumulation}")
+    p.add_argument("--max-length", type=int, default=d.max_length, help=f"tokens (default {d.max_length})")
+    p.add_argument("--lora-r", type=int, default=d.lora_r, help=f"default {d.lora_r}")
+    p.add_argument("--lora-alpha", type=int, default=d.lora_alpha, help=f"default {d.lora_alpha}")
+    p.add_argument("--merge", action="store_true", help="also write OUT/merged (base + adapter, a servable folder)")
+    p.add_argument("--seed", type=int, default=d.seed, help="LoRA init and data order seed")
+
+
+@command("train", _train_args)
+def _train(args: argparse.Namespace) -> int:
+    """LoRA SFT of a pilot on an exported dataset (paper table 5 defaults; loss on the target call only)."""
+    from waa.train.config import TrainConfig
+
+    try:
+        config = TrainConfig(
+            dataset=args.dataset,
+            base_model=args.base_model,
+            out=args.out,
+            split=args.split,
+            epochs=args.epochs,
+            max_steps=args.max_steps,
+            learning_rate=args.lr,
+            batch_size=args.batch_size,
+            grad_accumulation=args.grad_accum,
+            max_length=args.max_length,
+            lora_r=args.lora_r,
+            lora_alpha=args.lora_alpha,
+            merge=args.merge,
+            seed=args.seed,
+        )
+        config.check_paths()
+        from waa.train.trainer import train
+
+        s = train(config)
+    except TrainError as exc:
+        return _fail("train", exc)
+    except ImportError as exc:
+        return _fail("train", f"{exc}; {_EXTRA}")
+    print(
+        f"{s.out}: {s.steps} steps on {s.examples} examples ({s.skipped_too_long} too long), loss "
+        f"{s.first_loss:.4f} -> {s.last_loss:.4f}; {s.examples_per_s} examples/s, {s.tokens_per_s} tokens/s on "
+        f"{s.device}; loss plot {s.out}/loss.png"
+    )
+    return 0

@@ -1,0 +1,98 @@
+"""One dataset row -> model inputs with labels on the target tool call only, and the batch collator.
+
+The prompt is the model's own chat template applied to the recorded messages and tools with
+the generation prompt (thinking disabled); the target is the assistant's ``<tool_call>`` text
+plus the end-of-turn token. Every token before the target is labelled ``-100`` (paper app. F:
+earlier turns masked, the loss covers only the target call).
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from waa.train.errors import TrainError
+
+IGNORE = -100
+
+
+def end_of_turn(tokenizer: Any) -> str:
+    """The token that closes an assistant turn (``<|im_end|>`` for Qwen, else the tokenizer's EOS)."""
+    vocab = tokenizer.get_vocab()
+    if "<|im_end|>" in vocab:
+        return "<|im_end|>"
+    if tokenizer.eos_token:
+        return tokenizer.eos_token
+    raise TrainError("the tokenizer has neither <|im_end|> nor an EOS token to end the target with")
+
+
+def prompt_text(processor: Any, row: dict[str, Any], enable_thinking: bool = False) -> str:
+    """The rendered prompt of a row (system + user with image placeholders + generation prompt)."""
+    messages = json.loads(row["messages"])
+    tools = json.loads(row["tools"]) if row.get("tools") else None
+    return processor.apply_chat_template(
+        messages, tools=tools or None, add_generation_prompt=True, tokenize=False, enable_thinking=enable_thinking
+    )
+
+
+def _rgb(images: list[Any] | None) -> list[Any] | None:
+    return [im.convert("RGB") for im in images] if images else None
+
+
+def encode_row(processor: Any, row: dict[str, Any], enable_thinking: bool = False) -> dict[str, Any]:
+    """Tensors of one row: ``input_ids``, ``attention_mask``, ``labels`` and the image tensors.
+
+    Raises:
+        TrainError: If the target's tokens cannot be located at the end of the sequence.
+    """
+    tokenizer = processor.tokenizer
+    prompt = prompt_text(processor, row, enable_thinking)
+    target = row["target"] + end_of_turn(tokenizer)
+    images = _rgb(row.get("images"))
+    enc = processor(text=[prompt + target], images=images, return_tensors="pt")
+    ids = enc["input_ids"][0]
+    tail = tokenizer(target, add_special_tokens=False)["input_ids"]
+    if ids[-len(tail) :].tolist() == tail:
+        start = len(ids) - len(tail)
+    else:  # the target merged with the prompt's last token: measure the prompt alone
+        prompt_ids = processor(text=[prompt], images=images, return_tensors="pt")["input_ids"][0]
+        start = len(prompt_ids)
+        if ids[:start].tolist() != prompt_ids.tolist():
+            raise TrainError(f"example {row.get('id')}: the prompt's tokens change when the target follows")
+    labels = ids.clone()
+    labels[:start] = IGNORE
+    out = {k: v[0] if k in ("input_ids", "attention_mask", "mm_token_type_ids") else v for k, v in enc.items()}
+    out["labels"] = labels
+    return out
+
+
+class ToolCallCollator:
+    """Encodes rows on the fly (images stay compressed in the dataset) and pads a batch.
+
+    Args:
+        processor: The base model's processor.
+        enable_thinking: Passed to the chat template.
+    """
+
+    def __init__(self, processor: Any, enable_thinking: bool = False) -> None:
+        self.processor = processor
+        self.enable_thinking = enable_thinking
+        tok = processor.tokenizer
+        self.pad_id = tok.pad_token_id if tok.pad_token_id is not None else tok.convert_tokens_to_ids(end_of_turn(tok))
+
+    def __call__(self, rows: list[dict[str, Any]]) -> dict[str, Any]:
+        import torch
+
+        encoded = [encode_row(self.processor, r, self.enable_thinking) for r in rows]
+        width = max(len(e["input_ids"]) for e in encoded)
+        pads = {"input_ids": self.pad_id, "attention_mask": 0, "labels": IGNORE, "mm_token_type_ids": 0}
+        batch: dict[str, Any] = {}
+        for key, value in pads.items():
+            if key in encoded[0]:
+                batch[key] = torch.stack(
+                    [torch.nn.functional.pad(e[key], (0, width - len(e[key])), value=value) for e in encoded]
+                )
+        for key in ("pixel_values", "image_grid_thw"):
+            if key in encoded[0]:
+                batch[key] = torch.cat([e[key] for e in encoded])
+        return batch

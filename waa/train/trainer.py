@@ -1,0 +1,150 @@
+"""``waa train``: LoRA SFT of a Qwen-VL base model on a ``waa sft export`` dataset (TRL + peft).
+
+Writes into ``out``: the adapter (``adapter_model.safetensors``, ``adapter_config.json``), the
+base model's processor, ``train_config.json``, ``train_log.jsonl``, ``loss.png`` and
+``train_summary.json`` (steps, losses, examples/s, tokens/s); ``merged/`` with ``merge``.
+Examples longer than ``max_length`` are skipped and counted, never truncated.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from waa.train.config import TrainConfig
+from waa.train.encode import ToolCallCollator, encode_row
+from waa.train.errors import TrainConfigError
+from waa.train.lora import check_trainable, lora_config
+from waa.train.progress import plot_loss, read_log, training_log_callback
+
+
+@dataclass
+class TrainSummary:
+    """What a training run did (also ``train_summary.json``)."""
+
+    out: str
+    examples: int
+    skipped_too_long: int
+    steps: int
+    first_loss: float | None
+    last_loss: float | None
+    trainable_params: int
+    train_s: float
+    examples_per_s: float
+    tokens_per_s: float
+    mean_tokens: float
+    device: str
+
+
+class _CountingCollator(ToolCallCollator):
+    """Counts examples and tokens as they are fed (throughput figures)."""
+
+    examples = 0
+    tokens = 0
+
+    def __call__(self, rows):
+        batch = super().__call__(rows)
+        self.examples += len(rows)
+        self.tokens += int(batch["attention_mask"].sum())
+        return batch
+
+
+def load_split(config: TrainConfig) -> Any:
+    from datasets import load_from_disk
+
+    data = load_from_disk(str(Path(config.dataset) / "hf"))
+    if config.split not in data:
+        raise TrainConfigError(
+            f"split {config.split!r} of {config.dataset} is empty or unknown (non-empty splits: {', '.join(data)})"
+        )
+    return data[config.split]
+
+
+def token_lengths(processor: Any, rows: Any, enable_thinking: bool = False) -> list[int]:
+    """Tokens of every row, image tokens included."""
+    return [len(encode_row(processor, r, enable_thinking)["input_ids"]) for r in rows]
+
+
+def train(config: TrainConfig) -> TrainSummary:
+    """Run LoRA SFT as configured (see the module docstring for what is written)."""
+    config.check_paths()
+    import torch
+    from transformers import AutoModelForImageTextToText, AutoProcessor
+    from trl import SFTConfig, SFTTrainer
+
+    out = Path(config.out)
+    out.mkdir(parents=True, exist_ok=True)
+    config.save(out / "train_config.json")
+    gpu = torch.cuda.is_available()
+    processor = AutoProcessor.from_pretrained(config.base_model)
+    rows = load_split(config)
+    lengths = token_lengths(processor, rows, config.enable_thinking)
+    keep = [i for i, n in enumerate(lengths) if n <= config.max_length]
+    if not keep:
+        raise TrainConfigError(f"every example is longer than max_length={config.max_length} tokens")
+    rows = rows.select(keep)
+    dtype = torch.bfloat16 if (config.bf16 if config.bf16 is not None else gpu) else torch.float32
+    model = AutoModelForImageTextToText.from_pretrained(config.base_model, dtype=dtype)
+    peft_config = lora_config(model, config)
+    args = SFTConfig(
+        output_dir=str(out / "checkpoints"),
+        num_train_epochs=config.epochs,
+        max_steps=config.max_steps,
+        learning_rate=config.learning_rate,
+        lr_scheduler_type=config.scheduler,
+        warmup_steps=config.warmup_ratio,  # a float in [0, 1) is a share of the steps
+        per_device_train_batch_size=config.batch_size,
+        gradient_accumulation_steps=config.grad_accumulation,
+        bf16=dtype == torch.bfloat16,
+        gradient_checkpointing=config.gradient_checkpointing if config.gradient_checkpointing is not None else gpu,
+        logging_steps=config.logging_steps,
+        save_strategy="no",
+        report_to="none",
+        seed=config.seed,
+        remove_unused_columns=False,
+        dataset_kwargs={"skip_prepare_dataset": True},
+        max_length=None,
+        use_cpu=not gpu,
+        dataloader_num_workers=0,
+    )
+    collator = _CountingCollator(processor, config.enable_thinking)
+    trainer = SFTTrainer(
+        model=model,
+        args=args,
+        data_collator=collator,
+        train_dataset=rows,
+        processing_class=processor,
+        peft_config=peft_config,
+        callbacks=[training_log_callback(out)],
+    )
+    trainable = check_trainable(trainer.model)
+    metrics = trainer.train().metrics
+    trainer.model.save_pretrained(out)
+    processor.save_pretrained(out)
+    if config.merge:
+        merged = trainer.model.merge_and_unload()
+        merged.save_pretrained(out / "merged")
+        processor.save_pretrained(out / "merged")
+    if (out / "checkpoints").is_dir() and not any((out / "checkpoints").iterdir()):
+        (out / "checkpoints").rmdir()
+    plot_loss(out)
+    losses = [r["loss"] for r in read_log(out) if "loss" in r]
+    train_s = float(metrics.get("train_runtime", 0.0)) or 1e-9
+    summary = TrainSummary(
+        out=str(out),
+        examples=len(rows),
+        skipped_too_long=len(lengths) - len(keep),
+        steps=trainer.state.global_step,
+        first_loss=losses[0] if losses else None,
+        last_loss=losses[-1] if losses else None,
+        trainable_params=trainable,
+        train_s=round(train_s, 3),
+        examples_per_s=round(collator.examples / train_s, 4),
+        tokens_per_s=round(collator.tokens / train_s, 1),
+        mean_tokens=round(sum(lengths[i] for i in keep) / len(keep), 1),
+        device=torch.cuda.get_device_name() if gpu else "cpu",
+    )
+    (out / "train_summary.json").write_text(json.dumps(summary.__dict__, indent=2) + "\n", encoding="utf-8")
+    return summary
