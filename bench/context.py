@@ -50,9 +50,9 @@ def gemini_image_tokens(w: int, h: int) -> int:
 
 def measure(task: str, init: int, out: Path, enc: Any) -> dict[str, Any]:
     import waa  # noqa: F401
-    from waa.agents.episode import run_episode
     from waa.agents.main_agent import build_messages
     from waa.agents.pilot import Pilot, make_pilot
+    from waa.episode.loop import run_task
     from waa.models.client import image_part
     from waa.models.config import ModelConfig
 
@@ -93,7 +93,7 @@ def measure(task: str, init: int, out: Path, enc: Any) -> dict[str, Any]:
             self.intent = action.text.split("INTENT:", 1)[-1].strip()
             return action
 
-    r = run_episode(task, init, Measuring(), out, on_turn=None, overwrite=True)
+    r = run_task(task, init, Measuring(), out)
     harness = []
     for line in (out / "turns.jsonl").read_text().splitlines():
         t = json.loads(line)["timing"]

@@ -27,10 +27,10 @@ def _episode(job: tuple[str, int, str]) -> dict:
     t = time.monotonic()
     try:
         import waa  # noqa: F401
-        from waa.agents.episode import run_episode
         from waa.agents.pilot import make_pilot
+        from waa.episode.loop import run_task
 
-        r = run_episode(task, init, make_pilot("scripted"), out, on_turn=None, overwrite=True)
+        r = run_task(task, init, make_pilot("scripted"), out)
         res = {"success": r.success, "turns": r.turns, "ops": r.physical_ops, "reason": r.failure_reason or ""}
     except Exception as e:  # a crashed episode is a failed episode, with its reason
         res = {"success": False, "turns": 0, "ops": 0, "reason": f"crash: {type(e).__name__}: {e}"}

@@ -13,8 +13,8 @@ import argparse
 from collections import defaultdict
 from pathlib import Path
 
-from waa.agents.episode import run_episode
 from waa.agents.scripted.pilot import ScriptedPilot
+from waa.episode.loop import run_task
 
 TASKS = [f"libero_pro/goal_{s}/{i}" for s in ("swap", "task") for i in (0, 3, 5, 7)]
 
@@ -29,9 +29,7 @@ def main() -> None:
     for task in a.tasks:
         for init in a.inits:
             pilot = ScriptedPilot()
-            r = run_episode(
-                task, init, pilot, Path(a.out) / task.replace("/", "_") / f"init_{init}", on_turn=None, overwrite=True
-            )
+            r = run_task(task, init, pilot, Path(a.out) / task.replace("/", "_") / f"init_{init}")
             wins[task].append(int(r.success))
             print(
                 f"{task:28s} init {init}  {'OK  ' if r.success else 'FAIL'} turns {r.turns:2d} ops {r.physical_ops:2d} "

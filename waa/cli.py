@@ -55,11 +55,15 @@ def _snapshot(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Parts of the episode document ``waa canvas`` does not use (it composes one Canvas, no episode).
+_CANVAS_SKIP = ("out", "pilot", "models", "skills", "harness.grounding", "harness.finish_task", "harness.control")
+
+
 def _canvas_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("task", help="registry name, e.g. libero_pro/spatial_swap/3")
-    p.add_argument("--init", type=int, default=0, help="init-state index (default 0)")
-    p.add_argument("--source", default="sim", help="point-cloud source: sim | rgbd")
-    p.add_argument("--out", default="canvas.png", help="output PNG (a .json with the calibration goes beside it)")
+    from waa.episode.cli import add_episode_flags
+
+    add_episode_flags(p, skip=_CANVAS_SKIP)
+    p.add_argument("--out", dest="png", default="canvas.png", help="output PNG (a .json calibration goes beside it)")
     p.add_argument("--preview", action="store_true", help="draw a sample proposal's ghost")
 
 
@@ -68,9 +72,20 @@ def _canvas(args: argparse.Namespace) -> int:
     """Write the Canvas (NOW, Contact Front/Side, wrist) of a task's init state."""
     from pathlib import Path
 
+    from waa.config_codec import ConfigError
+    from waa.episode.cli import episode_document
+    from waa.episode.config import EpisodeConfig
     from waa.workspace.snapshot import write_canvas
 
-    print(write_canvas(args.task, args.init, args.source, Path(args.out), args.preview))
+    try:
+        cfg = EpisodeConfig.from_dict(episode_document(args))
+        if not cfg.task:
+            raise ConfigError("name a task, e.g. robosuite/lift (see `waa tasks`)")
+    except ConfigError as e:
+        print(f"waa canvas: error: {e}", file=sys.stderr)
+        return 2
+    h = cfg.harness
+    print(write_canvas(cfg.task, cfg.init, h.source, Path(args.png), args.preview, h.workspace))
     return 0
 
 

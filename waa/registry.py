@@ -63,9 +63,17 @@ class Registry(Generic[T]):
         self._load_builtin()
         return sorted(self._classes)
 
-    def make(self, name: str, config: Any | None = None) -> T:
-        """Build the class registered as ``name`` (its default config unless one is given)."""
+    def get(self, name: str) -> type[T]:
+        """The class registered as ``name``.
+
+        Raises:
+            The registry's ``error``: for an unknown name, listing the valid ones.
+        """
         self._load_builtin()
         if name not in self._classes:
             raise self.error(f"unknown {self.kind} {name!r}; {self.kind}s are: {', '.join(sorted(self._classes))}")
-        return self._classes[name](config)
+        return self._classes[name]
+
+    def make(self, name: str, config: Any | None = None) -> T:
+        """Build the class registered as ``name`` (its default config unless one is given)."""
+        return self.get(name)(config)

@@ -36,7 +36,8 @@ def world():
 
 def harness_with(world, url: str) -> tuple[Harness, ImaginationAgent]:
     agent = ImaginationAgent(ModelConfig(model="imagine-test", base_url=url))
-    h = Harness(world, HarnessConfig(imagination=agent))
+    h = Harness(world, HarnessConfig())
+    h.enable_imagination(agent)
     _, fb = h.call("locate_point", {"query": "cube"})
     assert fb.ok, fb.message
     _, fb = h.call("preview_pose", {"point_id": fb.data["point_id"], "offset_xyz_m": [0.0, 0.0, 0.12]})

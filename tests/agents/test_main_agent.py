@@ -10,14 +10,15 @@ import numpy as np
 import pytest
 
 from tests.agents.openai_server import Answer, FakeOpenAI, completion, error, images_of, text_of
-from waa.agents.episode import run_episode
 from waa.agents.main_agent import NO_CALL, SEVERAL_CALLS, OpenAIPilot
-from waa.agents.pilot import Pilot, PilotAction, PilotView, make_pilot
+from waa.agents.pilot import Pilot, PilotAction, PilotView, make_pilot, register_pilot
+from waa.episode.loop import run_task
 from waa.models.client import ChatBackend
 from waa.models.config import ModelConfig
 from waa.traces import EpisodeTrace
 
 
+@register_pilot("bridge")
 class Bridge(Pilot):
     """Test side: hands the server the PilotView the `openai` pilot is answering, and asks the scripted
     pilot for the real decision (fed the feedback of its own previous call, not of injected faults)."""
@@ -126,7 +127,7 @@ def test_lift_episode_through_the_openai_backend_with_faults(tmp_path):
     respond, reported = scripted_server(bridge, faults)
     with FakeOpenAI(respond) as srv:
         bridge.inner = openai_pilot(srv.base_url, waits)
-        r = run_episode("robosuite/lift", 4, bridge, tmp_path, on_turn=None, overwrite=True)
+        r = run_task("robosuite/lift", 4, bridge, tmp_path)
     assert srv.errors == []
     assert r.success, r.failure_reason
     trace = EpisodeTrace.open(tmp_path)
@@ -158,7 +159,7 @@ def test_endpoint_down_mid_episode_fails_with_reason_and_keeps_the_trace(tmp_pat
 
     with FakeOpenAI(dying) as srv:
         bridge.inner = openai_pilot(srv.base_url, max_retries=2)
-        r = run_episode("robosuite/lift", 1, bridge, tmp_path, on_turn=None, overwrite=True)
+        r = run_task("robosuite/lift", 1, bridge, tmp_path)
     assert not r.success and r.terminated_by == "pilot_error"
     assert "stayed unavailable after 3 attempts" in r.failure_reason and "overloaded" in r.failure_reason
     trace = EpisodeTrace.open(tmp_path)

@@ -2,8 +2,11 @@
 
 import pytest
 
+from waa.config_codec import ConfigError
+from waa.episode.config import EpisodeConfig, PilotConfig
 from waa.eval import EvalConfig, EvalConfigError, choose_inits, make_batches, parse_pilot_options, plan_episodes
 from waa.eval.plan import EpisodeJob, split_of
+from waa.harness import HarnessConfig
 from waa.world.registry import get_task
 
 
@@ -58,8 +61,8 @@ def test_unknown_suite_and_bad_settings_are_clear_errors():
         plan_episodes(EvalConfig(out="x", suites=("libero_prox",)))
     with pytest.raises(EvalConfigError, match="--suite"):
         EvalConfig(out="x")
-    with pytest.raises(EvalConfigError, match="max_turns"):
-        EvalConfig(out="x", tasks=("robosuite/lift",), max_turns=0)
+    with pytest.raises(EvalConfigError, match="episodes_per_process"):
+        EvalConfig(out="x", tasks=("robosuite/lift",), episodes_per_process=0)
     with pytest.raises(EvalConfigError, match="--inits gives 1"):
         EvalConfig(out="x", tasks=("robosuite/lift",), inits=(1,), episodes_per_task=2)
 
@@ -77,12 +80,21 @@ def test_split_names():
     assert split_of("robosuite/restack") == "robosuite/restack"
 
 
-def test_pilot_options_parse_and_secrets_stay_off_disk():
-    """key=value options read JSON values; secret-looking keys are redacted in the run record."""
+def test_pilot_options_parse_and_secrets_are_refused():
+    """key=value options read JSON values; a secret-looking option is refused (keys come from the environment)."""
     opts = parse_pilot_options(["model=gpt-x", "temperature=0.2", "api_key=sk-123", "stop=[1,2]"])
     assert opts == {"model": "gpt-x", "temperature": 0.2, "api_key": "sk-123", "stop": [1, 2]}
-    cfg = EvalConfig(out="x", tasks=("robosuite/lift",), pilot_options=opts)
-    record = str(cfg.to_record()) + str(cfg.identity())
-    assert "sk-123" not in record and "gpt-x" in record
+    with pytest.raises(ConfigError, match="api_key look like secrets"):
+        PilotConfig(type="scripted", options=opts)
     with pytest.raises(EvalConfigError, match="key=value"):
         parse_pilot_options(["model"])
+
+
+def test_eval_record_round_trips_with_the_episode_document():
+    """run.json holds the whole episode document, and a worker rebuilds the same config from it."""
+    episode = EpisodeConfig(harness=HarnessConfig(profile="norm_yx_1000"))
+    cfg = EvalConfig(out="x", tasks=("robosuite/lift",), inits=(3,), episodes_per_task=1, episode=episode)
+    again = EvalConfig.from_record(cfg.to_record())
+    assert again == cfg and again.identity()["episode"]["harness"]["profile"] == "norm_yx_1000"
+    one = cfg.episode_config("robosuite/lift", 3, "x/ep")
+    assert (one.task, one.init, one.out, one.harness.profile) == ("robosuite/lift", 3, "x/ep", "norm_yx_1000")

@@ -51,6 +51,8 @@ def test_valid_call_reaches_handler(setup):
         "raw_arguments": f'{{"action_id": "{action.id}"}}',
         "class": "execution",
         "error": None,
+        "status": "ok",
+        "traceback": None,
     }
 
 
@@ -116,8 +118,10 @@ def test_unbound_tool_is_refused():
     assert not fb.ok and "no handler is bound" in fb.message
 
 
-def test_handler_refusal_and_crash_become_feedback():
-    """A ToolRefusal and an unexpected exception both come back as feedback, not exceptions."""
+def test_handler_refusal_and_crash_become_feedback(monkeypatch):
+    """Outside strict mode a ToolRefusal and an unexpected exception come back as feedback; the crash is an
+    internal error with its traceback, never a refusal."""
+    monkeypatch.delenv("WAA_STRICT", raising=False)
     reg = main_registry()
 
     def refuse(args):
@@ -132,8 +136,13 @@ def test_handler_refusal_and_crash_become_feedback():
     assert not fb.ok and fb.message == "preview_grasp: the plan collides with the table"
     fb = dispatch(reg, "execute_action", {"action_id": "action_1"})
     assert not fb.ok and "RuntimeError: boom" in fb.message and fb.moved_robot  # may have moved part-way
-    with pytest.raises(RuntimeError):
+    call, _ = run_tool(reg, "execute_action", {"action_id": "action_1"})
+    assert call.status == "internal_error" and "RuntimeError: boom" in call.traceback
+    with pytest.raises(RuntimeError, match="boom"):
         run_tool(reg, "execute_action", {"action_id": "action_1"}, reraise=True)
+    monkeypatch.setenv("WAA_STRICT", "1")
+    with pytest.raises(RuntimeError, match="boom"):
+        run_tool(reg, "execute_action", {"action_id": "action_1"})
 
 
 def test_binding_unknown_tool_is_a_wiring_error():

@@ -21,44 +21,15 @@ from __future__ import annotations
 import json
 from typing import Any
 
+from waa.agents.main_prompt import build_messages
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
 from waa.models.client import ChatBackend
 from waa.models.config import ModelConfig
-from waa.models.prompts import load_prompt
 from waa.models.tool_calls import ModelReply
 
 NO_CALL = "no_function_call"
 SEVERAL_CALLS = "several_function_calls"
 _INTENT_CHARS = 240
-
-
-def system_prompt(view: PilotView) -> str:
-    """The main agent's system prompt with the active coordinate profile filled in."""
-    return load_prompt("main", profile_name=view.profile.name, coordinate_text=view.coordinate_text)
-
-
-def user_text(view: PilotView, note: str = "", last_intent: str = "") -> str:
-    """The text part of the turn's user message."""
-    parts = [f"TASK: {view.instruction}", view.context]
-    if last_intent:
-        parts.append(f"YOUR PREVIOUS INTENT: {last_intent}")
-    if note:
-        parts.append(f"FORMAT NOTE: {note}")
-    parts.append("The latest Canvas follows. Reply with OBSERVED / INTENT and exactly one function call.")
-    return "\n".join(parts)
-
-
-def build_messages(
-    view: PilotView, image_part: dict[str, Any], note: str = "", last_intent: str = ""
-) -> list[dict[str, Any]]:
-    """The whole request of one turn: system prompt + one user message (text + the latest Canvas)."""
-    return [
-        {"role": "system", "content": system_prompt(view)},
-        {
-            "role": "user",
-            "content": [{"type": "text", "text": user_text(view, note, last_intent)}, image_part],
-        },
-    ]
 
 
 def _intent(text: str) -> str:
@@ -92,8 +63,6 @@ class OpenAIPilot(Pilot):
         model: Model name (else ``WAA_MODEL``).
         base_url: Endpoint (else ``WAA_BASE_URL``; ``None`` = OpenAI).
         api_key_env: Variable holding the key.
-        imagination: An :class:`~waa.agents.imagination.ImaginationAgent` whose usage is
-            added to this pilot's (it is bound to the harness separately).
         backend: A pre-built :class:`ChatBackend` (tests).
     """
 
@@ -103,20 +72,16 @@ class OpenAIPilot(Pilot):
         model: str | None = None,
         base_url: str | None = None,
         api_key_env: str | None = None,
-        imagination: Any | None = None,
         backend: ChatBackend | None = None,
     ) -> None:
         self.config = config or ModelConfig.from_env(model, base_url, api_key_env)
         self.backend = backend or ChatBackend(self.config)
-        self.imagination = imagination
         self._note = ""
         self._last_intent = ""
         self.format_errors = 0
 
     def describe(self) -> dict[str, Any]:
         out = {"name": self.name, "kind": "vlm", **self.config.describe()}
-        if self.imagination is not None:
-            out["imagination"] = self.imagination.describe()
         return out
 
     def reset(self, instruction: str) -> None:
@@ -124,17 +89,12 @@ class OpenAIPilot(Pilot):
 
     def act(self, view: PilotView) -> PilotAction:
         messages = build_messages(view, self.backend.image_part(view.image), self._note, self._last_intent)
-        reply = self.backend.complete(messages, view.tools)
+        reply = self.backend.complete(messages, view.tools, role="main")
         action = self._interpret(reply)
         bad = _malformed(action, reply, view)
         self.format_errors += int(bad)
         self._last_intent = _intent(reply.text) or self._last_intent
-        usage = dict(reply.usage)
-        usage["format_errors"] = int(bad)
-        if self.imagination is not None:
-            for k, v in self.imagination.drain_usage().items():
-                usage[f"imagination_{k}"] = v
-        action.usage = usage
+        action.usage = {**reply.usage, "format_errors": int(bad)}
         return action
 
     def _interpret(self, reply: ModelReply) -> PilotAction:
@@ -144,20 +104,30 @@ class OpenAIPilot(Pilot):
                 "your previous reply contained no function call, so nothing was done. Write OBSERVED / INTENT, "
                 "then call exactly one of the listed functions."
             )
-            return PilotAction(NO_CALL, {"reply": text[:2000]}, text)
+            return PilotAction(NO_CALL, {}, text, format_error="your reply contained no function call; nothing was run")
         if len(reply.calls) > 1:
             names = ", ".join(c.name or "?" for c in reply.calls)
             self._note = (
                 f"your previous reply made {len(reply.calls)} function calls ({names}); none was run. "
                 "Make exactly one call per turn."
             )
-            return PilotAction(SEVERAL_CALLS, {"calls": [c.to_record() for c in reply.calls]}, text)
+            return PilotAction(
+                SEVERAL_CALLS,
+                {},
+                text,
+                format_error=f"your reply made {len(reply.calls)} function calls ({names}); none was run",
+                detail={"calls": [c.to_record() for c in reply.calls]},
+            )
         call = reply.calls[0]
         self._note = ""
         if call.error:  # a <tool_call> block whose JSON did not decode: the dispatcher reports it
             self._note = f"{call.error}; write the call as valid JSON."
             raw = call.arguments if isinstance(call.arguments, str) else json.dumps(call.arguments)
-            return PilotAction(call.name or NO_CALL, raw if call.name else {"reply": raw}, text)
+            if not call.name:
+                return PilotAction(
+                    NO_CALL, {}, text, format_error=f"{call.error}; nothing was run", detail={"raw": raw}
+                )
+            return PilotAction(call.name, raw, text)
         return PilotAction(call.name, call.arguments, text)
 
     def close(self) -> None:

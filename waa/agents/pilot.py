@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -11,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.models.coordinates import CoordinateProfile
+from waa.registry import Registry
 from waa.tools import Feedback
 from waa.workspace.canvas import Canvas
 
@@ -50,12 +50,24 @@ class PilotView:
 
 @dataclass
 class PilotAction:
-    """One tool call, with the pilot's own words (``OBSERVED: … INTENT: …``) and usage."""
+    """One tool call, with the pilot's own words (``OBSERVED: … INTENT: …``) and usage.
+
+    Attributes:
+        name: Tool name (``no_function_call`` / ``several_function_calls`` for a malformed reply).
+        arguments: JSON text or decoded object, as the model sent it.
+        text: The pilot's words beside the call.
+        usage: Model usage of the decision.
+        format_error: Set when the reply broke the one-call format: nothing is run, and this
+            message is the turn's feedback and control-memory entry.
+        detail: What the malformed reply held (the several calls, the undecodable block).
+    """
 
     name: str
     arguments: dict[str, Any] | str
     text: str = ""
     usage: dict[str, Any] = field(default_factory=dict)
+    format_error: str | None = None
+    detail: dict[str, Any] = field(default_factory=dict)
 
 
 class Pilot(ABC):
@@ -78,33 +90,33 @@ class Pilot(ABC):
         """Release connections."""
 
 
-_PILOTS: dict[str, Callable[..., Pilot]] = {}
+class UnknownPilotError(KeyError):
+    """No pilot is registered under that name (the message lists the registered ones)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
+#: Every pilot by name; the built-in ones register on first lookup.
+PILOTS: Registry[Pilot] = Registry(
+    "pilot", UnknownPilotError, ("waa.agents.main_agent", "waa.agents.scripted.pilot", "waa.agents.human")
+)
 
 
 def register_pilot(name: str):
-    """Class decorator: make a pilot available to :func:`make_pilot` by name."""
+    """Class decorator: make a pilot available to :func:`make_pilot` by ``name``."""
 
     def deco(cls):
         cls.name = name
-        _PILOTS[name] = cls
-        return cls
+        return PILOTS.register(cls)
 
     return deco
 
 
 def pilot_names() -> list[str]:
-    _load_builtin()
-    return sorted(_PILOTS)
+    return PILOTS.names()
 
 
 def make_pilot(name: str, **options: Any) -> Pilot:
-    _load_builtin()
-    if name not in _PILOTS:
-        raise KeyError(f"unknown pilot {name!r}; pilots are: {', '.join(sorted(_PILOTS))}")
-    return _PILOTS[name](**options)
-
-
-def _load_builtin() -> None:
-    import waa.agents.main_agent  # noqa: F401
-    import waa.agents.scripted.pilot  # noqa: F401
-    import waa.agents.human  # noqa: F401
+    """Build pilot ``name`` with its keyword options."""
+    return PILOTS.get(name)(**options)

@@ -8,6 +8,9 @@ from __future__ import annotations
 import argparse
 import sys
 
+#: Fields of the episode document each episode gets from the plan, not from flags.
+EVAL_SKIP = ("task", "init", "out")
+
 
 def add_eval_args(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("what to run")
@@ -24,25 +27,14 @@ def add_eval_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--inits", type=int, nargs="+", help="init indices used for every task (default: seeded draw)")
     g.add_argument("--seed", type=int, default=0, help="seed of the per-task init draw (default 0)")
     g.add_argument("--dry-run", action="store_true", help="list the planned episodes and exit")
-    g = p.add_argument_group("pilot and harness")
-    g.add_argument("--pilot", default="scripted", help="pilot registry name (default scripted)")
-    g.add_argument(
-        "--pilot-option",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="pilot keyword argument, repeatable; VALUE is read as JSON when it parses (model=..., base_url=...)",
-    )
+    from waa.episode.cli import add_episode_flags
+
+    g = p.add_argument_group("the episode document (as for `waa run`; every episode runs with it)")
+    g.add_argument("--config", metavar="FILE", help="episode config document (.json / .yaml); flags override it")
     g.add_argument(
         "--pilot-module", action="append", default=[], help="module to import in each worker (registers pilots)"
     )
-    g.add_argument("--source", default="sim", help="point-cloud source: sim | rgbd")
-    g.add_argument("--grounding", default="sim", help="grounding backend (sim is privileged)")
-    g.add_argument("--profile", default="pixel_xy", help="Canvas coordinates: pixel_xy | norm_xy_1000 | norm_yx_1000")
-    g.add_argument("--no-finish-task", action="store_true", help="remove finish_task from the tools")
-    g.add_argument("--max-turns", type=int, default=50, help="main-agent turns per episode (paper: 50)")
-    g.add_argument("--max-ops", type=int, default=50, help="physical operations per episode (paper: 50)")
-    g.add_argument("--max-wall-s", type=float, default=3600.0, help="episode wall-time budget, s (paper: 3600)")
+    add_episode_flags(g, skip=EVAL_SKIP)
     g = p.add_argument_group("execution")
     g.add_argument("--out", help="results folder (default runs/eval/<pilot>); re-run the same command to resume")
     g.add_argument(
@@ -65,28 +57,31 @@ def add_eval_args(p: argparse.ArgumentParser) -> None:
 
 
 def eval_command(args: argparse.Namespace) -> int:
-    from waa.eval.config import EvalConfig, parse_pilot_options
+    import importlib
+
+    from waa.config_codec import ConfigError, load_file
+    from waa.episode.cli import episode_document
+    from waa.episode.config import EpisodeConfig
+    from waa.eval.config import EvalConfig
     from waa.eval.errors import EvalError
     from waa.eval.runner import pending_jobs, run_eval
 
     try:
+        for mod in args.pilot_module:  # third-party pilots register before the document is checked
+            importlib.import_module(mod)
+        base = load_file(args.config) if args.config else {}
+        episode = EpisodeConfig.from_dict(episode_document(args, base))
+        if episode.task:
+            raise ConfigError("an eval's tasks come from --suite / --tasks; remove task from the config file")
         config = EvalConfig(
-            out=args.out or f"runs/eval/{args.pilot}",
+            out=args.out or f"runs/eval/{episode.pilot.type}",
             suites=tuple(args.suite),
             tasks=tuple(args.tasks),
             episodes_per_task=args.episodes,
             inits=tuple(args.inits) if args.inits else None,
             seed=args.seed,
-            pilot=args.pilot,
-            pilot_options=parse_pilot_options(args.pilot_option),
+            episode=episode,
             pilot_modules=tuple(args.pilot_module),
-            source=args.source,
-            grounding=args.grounding,
-            profile=args.profile,
-            finish_task=not args.no_finish_task,
-            max_turns=args.max_turns,
-            max_ops=args.max_ops,
-            max_wall_s=args.max_wall_s,
             watchdog_s=args.watchdog_s,
             workers=args.workers,
             episodes_per_process=args.episodes_per_process,
@@ -102,7 +97,7 @@ def eval_command(args: argparse.Namespace) -> int:
             print(f"{len(jobs)} episodes, {len(todo)} to run", file=sys.stderr)
             return 0
         s = run_eval(config, bar=False if args.no_bar else None)
-    except EvalError as e:
+    except (EvalError, ConfigError, ImportError) as e:
         print(f"waa eval: error: {e}", file=sys.stderr)
         return 2
     for p in s.reports:

@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from waa.config_codec import ConfigError, from_dict, to_dict
+from waa.episode.config import EpisodeConfig
 from waa.eval.errors import EvalConfigError
-
-#: Pilot-option keys whose values never reach ``run.json`` or the results (API keys, tokens).
-SECRET_WORDS = ("key", "token", "secret", "password")
 
 
 @dataclass(frozen=True)
@@ -26,11 +24,9 @@ class EvalConfig:
         inits: Explicit init indices used for every task (overrides ``seed``; length must
             cover ``episodes_per_task``).
         seed: Picks distinct init indices per task deterministically (see :func:`~waa.eval.plan.choose_inits`).
-        pilot: Pilot registry name (``waa.agents.pilot.make_pilot``).
-        pilot_options: Keyword arguments of the pilot (e.g. ``model``, ``base_url``).
+        episode: The episode document every episode runs with (pilot, harness, models, skills);
+            each worker fills in task, init and folder and rebuilds the episode from it.
         pilot_modules: Modules imported in each worker before the pilot is made (third-party pilots).
-        source, grounding, profile, finish_task: Harness settings (see ``HarnessConfig``).
-        max_turns, max_ops, max_wall_s: Per-episode budgets (the paper: 50, 50, 3600 s).
         watchdog_s: Wall-clock limit of one episode's process; past it the process is killed and
             the episode recorded as ``timeout`` (default: ``max_wall_s`` + 300 s for start-up
             and the scene build).
@@ -49,16 +45,8 @@ class EvalConfig:
     episodes_per_task: int = 6
     inits: tuple[int, ...] | None = None
     seed: int = 0
-    pilot: str = "scripted"
-    pilot_options: dict[str, Any] = field(default_factory=dict)
+    episode: EpisodeConfig = field(default_factory=EpisodeConfig)
     pilot_modules: tuple[str, ...] = ()
-    source: str = "sim"
-    grounding: str = "sim"
-    profile: str = "pixel_xy"
-    finish_task: bool = True
-    max_turns: int = 50
-    max_ops: int = 50
-    max_wall_s: float = 3600.0
     watchdog_s: float | None = None
     workers: int | None = None
     episodes_per_process: int = 1
@@ -71,11 +59,9 @@ class EvalConfig:
             raise EvalConfigError("choose what to evaluate: --suite (e.g. libero_pro, robosuite) or --tasks")
         if self.workers is not None and self.workers < 1:
             raise EvalConfigError(f"workers must be >= 1, got {self.workers}")
-        for name in ("episodes_per_task", "max_turns", "max_ops", "episodes_per_process"):
+        for name in ("episodes_per_task", "episodes_per_process"):
             if getattr(self, name) < 1:
                 raise EvalConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
-        if not self.max_wall_s > 0:
-            raise EvalConfigError(f"max_wall_s must be positive, got {self.max_wall_s}")
         if self.watchdog_s is not None and not self.watchdog_s > 0:
             raise EvalConfigError(f"watchdog_s must be positive, got {self.watchdog_s}")
         if self.inits is not None:
@@ -89,6 +75,30 @@ class EvalConfig:
             raise EvalConfigError(f"ray_cpus must be positive, got {self.ray_cpus}")
 
     @property
+    def pilot(self) -> str:
+        return self.episode.pilot.type
+
+    @property
+    def pilot_options(self) -> dict[str, Any]:
+        return dict(self.episode.pilot.options)
+
+    @property
+    def max_wall_s(self) -> float:
+        return self.episode.harness.control.max_wall_s
+
+    def episode_config(self, task: str, init_index: int, folder: str) -> EpisodeConfig:
+        """The document of one episode: the template with its task, init and folder."""
+        return from_dict(EpisodeConfig, {**self.episode.to_dict(), "task": task, "init": init_index, "out": folder})
+
+    @classmethod
+    def from_record(cls, record: dict[str, Any]) -> EvalConfig:
+        """Rebuild from :meth:`to_record` (``run.json``)."""
+        try:
+            return from_dict(cls, record)
+        except ConfigError as e:
+            raise EvalConfigError(str(e)) from None
+
+    @property
     def watchdog_limit_s(self) -> float:
         return self.watchdog_s if self.watchdog_s is not None else self.max_wall_s + 300.0
 
@@ -96,49 +106,18 @@ class EvalConfig:
     def run_dir(self) -> Path:
         return Path(self.out)
 
-    def harness_settings(self) -> dict[str, Any]:
-        """What a worker needs to build ``HarnessConfig`` (JSON-able)."""
-        return {
-            "source": self.source,
-            "grounding": self.grounding,
-            "profile": self.profile,
-            "finish_task": self.finish_task,
-            "max_turns": self.max_turns,
-            "max_ops": self.max_ops,
-            "max_wall_s": self.max_wall_s,
-        }
-
-    def public_pilot_options(self) -> dict[str, Any]:
-        """Pilot options with secret values replaced by a short hash (safe to write to disk)."""
-        return {k: (_redact(v) if _is_secret(k) else v) for k, v in self.pilot_options.items()}
-
     def identity(self) -> dict[str, Any]:
         """Settings that make two runs comparable; a resumed run must match them exactly."""
+        episode = {k: v for k, v in self.episode.to_dict().items() if k not in ("task", "init", "out")}
         return {
-            "pilot": self.pilot,
-            "pilot_options": self.public_pilot_options(),
+            "episode": episode,
             "pilot_modules": list(self.pilot_modules),
-            **self.harness_settings(),
             "episodes_per_process": self.episodes_per_process,
         }
 
     def to_record(self) -> dict[str, Any]:
-        """``run.json`` content: everything except secrets."""
-        d = asdict(self)
-        d["pilot_options"] = self.public_pilot_options()
-        for k in ("suites", "tasks", "pilot_modules"):
-            d[k] = list(d[k])
-        d["inits"] = list(self.inits) if self.inits is not None else None
-        return d
-
-
-def _is_secret(key: str) -> bool:
-    return any(w in key.lower() for w in SECRET_WORDS)
-
-
-def _redact(value: Any) -> str:
-    digest = hashlib.sha256(json.dumps(value, sort_keys=True, default=str).encode()).hexdigest()[:8]
-    return f"<redacted sha256:{digest}>"
+        """``run.json`` content (the episode document holds no secrets: keys come from the environment)."""
+        return to_dict(self)
 
 
 def parse_pilot_options(items: list[str] | None) -> dict[str, Any]:

@@ -28,13 +28,11 @@ KILL_GRACE_S = 5.0
 
 
 def worker_message(config: EvalConfig, jobs: list[tuple[EpisodeJob, Path]]) -> dict[str, Any]:
-    """What ``waa.eval.worker`` reads on stdin (pilot options included: it never goes to disk)."""
+    """What ``waa.eval.worker`` reads on stdin: the jobs and the episode document they share."""
     return {
         "jobs": [{**j.to_record(), "folder": str(folder)} for j, folder in jobs],
-        "pilot": config.pilot,
-        "pilot_options": config.pilot_options,
+        "episode": config.episode.to_dict(),
         "pilot_modules": list(config.pilot_modules),
-        "harness": config.harness_settings(),
         "spawned_at": time.time(),
     }
 

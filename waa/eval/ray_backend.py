@@ -42,7 +42,7 @@ def run_batch_remote(batch: list[dict[str, Any]], config_record: dict[str, Any])
     from waa.eval.config import EvalConfig
     from waa.eval.launch import run_process
 
-    config = EvalConfig(**config_record)
+    config = EvalConfig.from_record(config_record)
     jobs = [EpisodeJob(**j) for j in batch]
     scratch = Path(tempfile.mkdtemp(prefix="waa-eval-"))
     try:
@@ -109,7 +109,6 @@ class RayBackend:
         self._init()
         remote = ray.remote(num_cpus=self.config.ray_cpus, max_retries=0)(run_batch_remote)
         record = self.config.to_record()
-        record["pilot_options"] = self.config.pilot_options  # the workers need the real values
         todo = list(batches)
         inflight = self._inflight
         slots = self.slots()

@@ -36,9 +36,11 @@ def run_label(run_dir: Path) -> str:
         cfg = json.loads((run_dir / "run.json").read_text())["config"]
     except (OSError, ValueError, KeyError):
         return run_dir.name
-    model = cfg.get("pilot_options", {}).get("model")
-    pilot = f"{cfg['pilot']} ({model})" if model else cfg["pilot"]
-    return f"WAA / {pilot}, {cfg.get('source', 'sim')}"
+    episode = cfg.get("episode", {})
+    model = (episode.get("models") or {}).get("model") if episode.get("pilot", {}).get("type") != "scripted" else None
+    name = (episode.get("pilot") or {}).get("type", "?")
+    pilot = f"{name} ({model})" if model else name
+    return f"WAA / {pilot}, {(episode.get('harness') or {}).get('source', 'sim')}"
 
 
 def summary_record(rows: list[EpisodeRow]) -> dict:

@@ -46,7 +46,8 @@ class EpisodeRow:
         finished_at: Unix time the row was written.
         host: Machine that ran it.
         skills: The skill library consulted (``name``, ``version``, ``hash``), ``None`` for zero-shot.
-        usage: Every numeric usage counter the pilot reported.
+        usage: Every numeric usage counter, summed over every model call of the episode.
+        usage_by_role: The same per role (``main``, ``imagination``, ``grounding``, ``skill_*``).
     """
 
     task: str
@@ -73,6 +74,7 @@ class EpisodeRow:
     host: str = ""
     usage: dict[str, Any] = field(default_factory=dict)
     skills: dict[str, Any] | None = None
+    usage_by_role: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:

@@ -21,19 +21,6 @@ from typing import Any
 RESULT_FILE = "eval_result.json"
 
 
-def _harness_config(h: dict[str, Any]):
-    from waa.harness import HarnessConfig
-    from waa.workspace.control import ControlConfig
-
-    return HarnessConfig(
-        source=h["source"],
-        grounding=h["grounding"],
-        profile=h["profile"],
-        finish_task=h["finish_task"],
-        control=ControlConfig(max_turns=h["max_turns"], max_physical_ops=h["max_ops"], max_wall_s=h["max_wall_s"]),
-    )
-
-
 def _build_s(folder: Path, t_before: float) -> float | None:
     try:
         started = json.loads((folder / "episode.json").read_text())["timings"]["started_at"]
@@ -44,8 +31,8 @@ def _build_s(folder: Path, t_before: float) -> float | None:
 
 def run_job(job: dict[str, Any], msg: dict[str, Any]) -> dict[str, Any]:
     """Run one episode and return its row (as a dict); never raises for an episode failure."""
-    from waa.agents.episode import run_episode
-    from waa.agents.pilot import make_pilot
+    from waa.episode.config import EpisodeConfig
+    from waa.episode.loop import run_episode
     from waa.eval.results import usage_fields
 
     folder = Path(job["folder"])
@@ -54,14 +41,16 @@ def run_job(job: dict[str, Any], msg: dict[str, Any]) -> dict[str, Any]:
         "split": job["split"],
         "init_index": job["init_index"],
         "episode": job["episode"],
-        "pilot": msg["pilot"],
+        "pilot": msg["episode"]["pilot"]["type"],
         "host": socket.gethostname(),
     }
     t_before = time.time()
     print(f"episode {job['task']} init {job['init_index']} -> {folder}", flush=True)
     try:
-        pilot = make_pilot(msg["pilot"], **msg.get("pilot_options", {}))
-        r = run_episode(job["task"], job["init_index"], pilot, folder, _harness_config(msg["harness"]), overwrite=True)
+        config = EpisodeConfig.from_dict(
+            {**msg["episode"], "task": job["task"], "init": job["init_index"], "out": str(folder)}
+        )
+        r = run_episode(config, overwrite=True)
     except Exception as e:  # the episode failed, the worker did not: record why and go on
         traceback.print_exc()
         sys.stdout.flush()
@@ -85,6 +74,7 @@ def run_job(job: dict[str, Any], msg: dict[str, Any]) -> dict[str, Any]:
         "terminated_by": r.terminated_by,
         "build_s": _build_s(folder, t_before),
         "usage": usage,
+        "usage_by_role": r.usage_by_role,
         **usage_fields(usage),
     }
 
@@ -112,7 +102,7 @@ def main() -> int:
     import importlib
 
     import waa  # noqa: F401  (rendering / threading environment before mujoco loads)
-    import waa.agents.episode  # noqa: F401  (the heavy imports, timed as start-up)
+    import waa.episode.loop  # noqa: F401  (the heavy imports, timed as start-up)
     from waa.traces.writer import write_json_atomic
 
     for mod in msg.get("pilot_modules", []):

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
 
+from waa.config_flags import flag
 from waa.motion.config import MotionConfig
 from waa.workspace.builder import WorkspaceConfig
 from waa.workspace.control import ControlConfig
@@ -26,25 +26,39 @@ class HarnessConfig:
         control: Budgets and context rendering.
         workspace: Canvas, Contact views and drags.
         motion: IK, planning and motion bounds.
-        grounding_config: Settings object of the grounding backend (its default when ``None``),
-            e.g. :class:`waa.perception.grounding_vlm.VLMGroundingConfig` for ``vlm``.
-        imagination: An Imagination Agent serving ``imagine_action`` (``None``: the tool answers
-            that none is configured); see :meth:`waa.harness.Harness.enable_imagination`.
+
+    Pure data: the sub-agents (Imagination, Skill Agent) and the grounding model are built
+    from the episode config's ``models`` section by :mod:`waa.episode.build`.
     """
 
-    source: str = "sim"
-    grounding: str = "sim"
-    profile: str = "pixel_xy"
-    finish_task: bool = True
+    source: str = field(default="sim", metadata=flag("--source", "point-cloud source: sim | rgbd"))
+    grounding: str = field(
+        default="sim", metadata=flag("--grounding", "grounding backend: sim (privileged) | vlm | human")
+    )
+    profile: str = field(
+        default="pixel_xy", metadata=flag("--profile", "Canvas coordinates: pixel_xy | norm_xy_1000 | norm_yx_1000")
+    )
+    finish_task: bool = field(
+        default=True, metadata=flag("--no-finish-task", "remove finish_task from the tools", invert=True)
+    )
     grasp_approach_m: float = 0.06
     max_grasp_seeds: int = 5
     control: ControlConfig = field(default_factory=ControlConfig)
     workspace: WorkspaceConfig = field(default_factory=WorkspaceConfig)
     motion: MotionConfig = field(default_factory=MotionConfig)
-    grounding_config: Any | None = None
-    imagination: Any | None = None
 
     def __post_init__(self) -> None:
+        from waa.models.coordinates import get_profile
+        from waa.perception.grounding import BACKENDS as GROUNDING
+        from waa.perception.source import SOURCES
+
+        get_profile(self.profile)
+        if self.source not in SOURCES.names():
+            raise ValueError(f"unknown point-cloud source {self.source!r}; sources are: {', '.join(SOURCES.names())}")
+        if self.grounding not in GROUNDING.names():
+            raise ValueError(
+                f"unknown grounding backend {self.grounding!r}; backends are: {', '.join(GROUNDING.names())}"
+            )
         if not 0.0 <= self.grasp_approach_m <= 0.2:
             raise ValueError(f"grasp_approach_m must be in [0, 0.2] m, got {self.grasp_approach_m}")
         if self.max_grasp_seeds < 1:

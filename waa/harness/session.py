@@ -33,16 +33,18 @@ class Harness:
     Args:
         world: A simulated world, already reset to its task.
         config: Backends, budgets and bounds.
+        grounding_config: Settings of the grounding backend (its default when ``None``), e.g.
+            :class:`waa.perception.grounding_vlm.VLMGroundingConfig` with the model for ``vlm``.
     """
 
-    def __init__(self, world: Any, config: HarnessConfig | None = None) -> None:
+    def __init__(self, world: Any, config: HarnessConfig | None = None, grounding_config: Any | None = None) -> None:
         self.world = world
         self.config = config or HarnessConfig()
         c = self.config
         self.motion = MotionBackend(world, c.motion)
         self.source = make_source(c.source)
         self.workspace = VisualWorkspace(self.source, c.workspace)
-        self.grounding = make_grounding(c.grounding, c.grounding_config)
+        self.grounding = make_grounding(c.grounding, grounding_config)
         self.references = References()
         self.control = ControlContext(c.control, self.references)
         self.profile = get_profile(c.profile)
@@ -59,8 +61,6 @@ class Harness:
         self.agent_verdict: bool | None = None
         self.last_arrow: DragArrow | None = None
         self.canvas: Canvas | None = None
-        if c.imagination is not None:
-            self.enable_imagination(c.imagination)
 
     # ------------------------------------------------------------------ sub-agents
     def enable_imagination(self, agent: Any) -> None:
@@ -139,6 +139,13 @@ class Harness:
         self.control.record_feedback(call.name, call.arguments or {}, fb)
         if fb.moved_robot:
             self.grounding.reset()  # cached estimates describe the old scene
+        return call, fb
+
+    def refuse_format(self, name: str, message: str, detail: dict[str, Any] | None = None) -> tuple[ToolCall, Feedback]:
+        """A reply that broke the one-call format: nothing runs; the message is the feedback and memory entry."""
+        call = ToolCall(name=name, raw_arguments=detail or None, arguments={}, error=message, status="format_error")
+        fb = Feedback.refused(message)
+        self.control.record_feedback(name, {}, fb)
         return call, fb
 
     @property

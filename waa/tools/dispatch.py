@@ -8,6 +8,8 @@ with a message the pilot can act on, and none of them reaches a handler that mov
 from __future__ import annotations
 
 import logging
+import os
+import traceback
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -18,6 +20,12 @@ from waa.tools.feedback import Feedback
 from waa.tools.registry import ToolRegistry
 
 log = logging.getLogger(__name__)
+
+
+def _strict() -> bool:
+    """Under ``WAA_STRICT=1`` (set by the tests) a handler's exception is re-raised, not reported."""
+    return os.environ.get("WAA_STRICT", "") not in ("", "0")
+
 
 #: Longest raw-arguments text kept in a call record.
 _RAW_LIMIT = 4000
@@ -42,6 +50,10 @@ class ToolCall:
         arguments: Stable JSON form of the validated arguments (``{}`` if refused early).
         tool_class: ``query``/``proposal``/``execution``, or ``None`` for an unknown tool.
         error: Why the call was refused before reaching the handler, else ``None``.
+        status: ``ok`` / ``refused`` as the feedback says, ``format_error`` for a malformed reply
+            (nothing was run), ``internal_error`` when the handler raised (a harness bug, never a
+            refusal: ``traceback`` holds the cause).
+        traceback: The handler's traceback for an ``internal_error``.
     """
 
     name: str
@@ -50,6 +62,8 @@ class ToolCall:
     arguments: dict[str, Any] | None = None
     tool_class: str | None = None
     error: str | None = None
+    status: str | None = None
+    traceback: str | None = None
 
     def to_record(self) -> dict[str, Any]:
         raw = self.raw_arguments
@@ -63,6 +77,8 @@ class ToolCall:
             "raw_arguments": raw,
             "class": self.tool_class,
             "error": self.error,
+            "status": self.status,
+            "traceback": self.traceback,
         }
 
 
@@ -71,7 +87,7 @@ def run_tool(
     name: str,
     raw_args: str | Mapping[str, Any] | None,
     references: ReferenceChecker | None = None,
-    reraise: bool = False,
+    reraise: bool | None = None,
 ) -> tuple[ToolCall, Feedback]:
     """Validate and carry out one call.
 
@@ -81,11 +97,24 @@ def run_tool(
         raw_args: Arguments from the model: a JSON text or a decoded object.
         references: If given, every reference argument (``*_id`` of kind region/point/seed/action)
             is checked before the handler runs.
-        reraise: Re-raise unexpected handler exceptions (tests, debugging) instead of reporting them.
+        reraise: Re-raise unexpected handler exceptions instead of reporting them (``None``: only under
+            ``WAA_STRICT=1``, which the tests set, so a crash can never pass as a refusal).
 
     Returns:
-        The call record and the feedback.
+        The call record (its ``status`` set) and the feedback.
     """
+    call, fb = _run(registry, name, raw_args, references, reraise)
+    call.status = call.status or ("ok" if fb.ok else "refused")
+    return call, fb
+
+
+def _run(
+    registry: ToolRegistry,
+    name: str,
+    raw_args: str | Mapping[str, Any] | None,
+    references: ReferenceChecker | None,
+    reraise: bool | None,
+) -> tuple[ToolCall, Feedback]:
     call = ToolCall(name=str(name), raw_arguments=raw_args)
     if name not in registry:
         call.error = registry.unknown_tool_message(str(name))
@@ -115,10 +144,11 @@ def run_tool(
     except ToolRefusal as e:
         return call, Feedback.refused(f"{name}: {e}")
     except Exception as e:  # a handler bug must not end the episode; the trace keeps the cause
-        if reraise:
+        if reraise or (reraise is None and _strict()):
             raise
         log.exception("handler of %s failed", name)
         cause = f"{type(e).__name__}: {e}"
+        call.status, call.traceback = "internal_error", traceback.format_exc()
         # An execution tool may have moved part of the way: say so, so that proposals expire.
         return call, Feedback(
             ok=False,

@@ -14,6 +14,7 @@ from typing import Any
 
 from PIL import Image
 
+from waa.models.transcript import rebuild_messages
 from waa.traces.errors import TraceFormatError
 from waa.traces.records import EPISODE_FILE, TURNS_FILE, TurnRecord
 from waa.traces.states import load_state
@@ -128,3 +129,35 @@ class EpisodeTrace:
     def load_state(self, turn: TurnRecord) -> dict[str, Any] | None:
         """The simulator snapshot of a turn, for ``World.set_state`` (``None`` if not recorded)."""
         return load_state(self.folder / turn.state) if turn.state else None
+
+    def resolve_messages(self, messages: list[dict[str, Any]], images: bool = True) -> list[dict[str, Any]]:
+        """Recorded messages as they were sent: system prompts from ``prompts``, images as ``data:`` URLs.
+
+        Args:
+            messages: A turn's ``input["messages"]`` or a model call's ``messages``.
+            images: Also replace ``waa-image:`` references by the exact bytes (else keep the references).
+        """
+        prompts = self.episode.get("prompts") or {}
+        out = []
+        for m in messages:
+            content = m.get("content")
+            if isinstance(content, dict) and "$ref" in content:
+                if content["$ref"] not in prompts:
+                    raise TraceFormatError(f"{self.folder}: prompt {content['$ref']} is not in episode.json")
+                m = {**m, "content": prompts[content["$ref"]]}
+            out.append(m)
+        return rebuild_messages(out, self.folder) if images else out
+
+    def tools(self, ref: str | None) -> list[dict[str, Any]] | None:
+        """The ``tools`` list stored under ``ref`` in ``episode.json``."""
+        return None if ref is None else (self.episode.get("tool_sets") or {}).get(ref)
+
+    def turn_messages(self, turn: TurnRecord, images: bool = True) -> list[dict[str, Any]]:
+        """The main-agent request of ``turn`` (exactly as sent, or as rendered for a non-model pilot).
+
+        Raises:
+            TraceFormatError: For a trace written before inputs were recorded.
+        """
+        if not turn.input:
+            raise TraceFormatError(f"{self.folder}: turn {turn.turn} has no recorded input (trace format < 2)")
+        return self.resolve_messages(turn.input["messages"], images)

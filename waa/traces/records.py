@@ -6,6 +6,8 @@ Folder layout (all paths inside records are relative to the folder, so it can be
     turns.jsonl           one TurnRecord per line, appended and fsynced every turn
     canvas/turn_0001.png  the Canvas the pilot saw on that turn
     states/turn_0001.npz  World.get_state() at the start of that turn
+    states/turn_0001.session.pkl  the harness's references and view memory then (for branching)
+    images/<sha>.png      every image sent to a model, byte for byte, by content
     report.html           written by waa.traces.report
 """
 
@@ -15,12 +17,14 @@ from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 #: Version of the trace format; bump when a reader would misread older folders.
-TRACE_FORMAT = 1
+#: 2: exact model inputs (``input``, ``model_calls``), ``prompts`` / ``tool_sets`` / ``parent`` in episode.json.
+TRACE_FORMAT = 2
 
 EPISODE_FILE = "episode.json"
 TURNS_FILE = "turns.jsonl"
 CANVAS_DIR = "canvas"
 STATES_DIR = "states"
+IMAGES_DIR = "images"
 
 
 @dataclass
@@ -53,6 +57,7 @@ class EpisodeInfo:
         config: The harness configuration (JSON-able).
         system_prompt: System prompt of the main agent (constant over the episode), if any.
         tools: The ``tools`` list offered to the pilot (OpenAI format), for SFT export.
+        parent: For a branch: ``{"run_dir": ..., "turn": N}`` it continues from.
     """
 
     task: str
@@ -63,6 +68,7 @@ class EpisodeInfo:
     config: dict[str, Any] = field(default_factory=dict)
     system_prompt: str | None = None
     tools: list[dict[str, Any]] = field(default_factory=list)
+    parent: dict[str, Any] | None = None
 
 
 @dataclass
@@ -72,7 +78,13 @@ class TurnRecord:
     Attributes:
         turn: 1-based turn number.
         started_at: Unix time at the start of the turn.
-        prompt: The text the pilot received this turn (task, context, DRAG COORDINATES, ...).
+        prompt: The exact user text of the main-agent request this turn (task, context, notes).
+        input: The main-agent request: ``{"messages", "tools_ref", "rendered"}`` — exactly what was
+            sent to a model pilot; for other pilots (``rendered: true``) what a model would have been
+            sent in the same state. System prompts are ``{"$ref": ...}`` into episode.json ``prompts``,
+            images ``waa-image:<path>`` references.
+        model_calls: Every model call made during the turn (main first, then sub-agents such as
+            Imagination, grounding, Skill Agent), each with its own messages, reply and usage.
         canvas: Relative path of the Canvas PNG, or ``None``.
         context: Control-context snapshot (``ControlContext.snapshot()``).
         skill_guidance: Skill text or guidance shown this turn, if any.
@@ -82,6 +94,7 @@ class TurnRecord:
         timing: Seconds per phase, e.g. ``observe_s``, ``canvas_s``, ``pilot_s``, ``tool_s``, ``total_s``.
         usage: Model usage of this turn (token counts, calls).
         state: Relative path of the simulator snapshot ``.npz``, or ``None``.
+        session: Relative path of the harness session snapshot (references, view memory), or ``None``.
         extra: Anything else worth keeping (JSON-able).
     """
 
@@ -98,6 +111,9 @@ class TurnRecord:
     usage: dict[str, Any] = field(default_factory=dict)
     state: str | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    input: dict[str, Any] | None = None
+    model_calls: list[dict[str, Any]] = field(default_factory=list)
+    session: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

@@ -20,11 +20,13 @@ from typing import Any
 import numpy as np
 from PIL import Image
 
+from waa.models.transcript import ModelCall, content_ref
 from waa.traces.errors import TraceWriteError
 from waa.traces.jsonable import to_jsonable
 from waa.traces.records import (
     CANVAS_DIR,
     EPISODE_FILE,
+    IMAGES_DIR,
     STATES_DIR,
     TRACE_FORMAT,
     TURNS_FILE,
@@ -96,20 +98,26 @@ class EpisodeWriter:
                 raise TraceWriteError(f"{self.folder} already holds an episode; pass overwrite=True or a new folder")
             for name in (EPISODE_FILE, TURNS_FILE, "report.html"):
                 (self.folder / name).unlink(missing_ok=True)
-            for sub in (CANVAS_DIR, STATES_DIR):  # no stale images/states from the old episode
+            for sub in (CANVAS_DIR, STATES_DIR, IMAGES_DIR):  # no stale images/states from the old episode
                 shutil.rmtree(self.folder / sub, ignore_errors=True)
         (self.folder / CANVAS_DIR).mkdir(parents=True, exist_ok=True)
         (self.folder / STATES_DIR).mkdir(parents=True, exist_ok=True)
+        (self.folder / IMAGES_DIR).mkdir(parents=True, exist_ok=True)
         self.info = info
         self._clock = clock
         self._started = clock()
         self._turns = 0
         self._usage: dict[str, float] = {}
+        self._usage_by_role: dict[str, dict[str, float]] = {}
+        self._prompts: dict[str, str] = {}
+        self._failed_calls: list[dict[str, Any]] = []
+        self._tool_sets: dict[str, list[dict[str, Any]]] = {}
         self._phase_s: dict[str, float] = {}
         self._status = "running"
         self._outcome: dict[str, Any] = {"success": None, "agent_success": None, "terminated_by": None}
         self._failure_reason: str | None = None
         self._finished_at: float | None = None
+        self._dirty = False
         self._turns_file = open(self.folder / TURNS_FILE, "ab")
         self._write_episode()
 
@@ -134,6 +142,9 @@ class EpisodeWriter:
             "config": self.info.config,
             "system_prompt": self.info.system_prompt,
             "tools": self.info.tools,
+            "parent": self.info.parent,
+            "prompts": self._prompts,
+            "tool_sets": self._tool_sets,
             "outcome": self._outcome,
             "failure_reason": self._failure_reason,
             "n_turns": self._turns,
@@ -144,10 +155,13 @@ class EpisodeWriter:
                 "phase_totals_s": {k: round(v, 4) for k, v in self._phase_s.items()},
             },
             "usage": self._usage,
+            "usage_by_role": self._usage_by_role,
+            "failed_calls": self._failed_calls,
         }
 
     def _write_episode(self) -> None:
         write_json_atomic(self.folder / EPISODE_FILE, self.header())
+        self._dirty = False
 
     def note_backend(self, role: str, name: str, privileged: bool = False, **detail: Any) -> None:
         """Record a backend the first time it is used (e.g. grounding ``sim``, privileged)."""
@@ -155,6 +169,59 @@ class EpisodeWriter:
             if b.role == role and b.name == name:
                 return
         self.info.backends.append(BackendUse(role, name, privileged, dict(detail)))
+        self._write_episode()
+
+    def canvas_rel(self, turn: int | None = None) -> str:
+        """Relative path the Canvas of ``turn`` (default: the next one) is written to."""
+        return f"{CANVAS_DIR}/turn_{(turn or self._turns + 1):04d}.png"
+
+    def tools_ref(self, tools: list[dict[str, Any]]) -> str:
+        """Reference of a ``tools`` list, stored once in ``episode.json`` ``tool_sets``."""
+        ref = content_ref(tools)
+        if ref not in self._tool_sets:
+            self._tool_sets[ref] = tools
+            self._dirty = True
+        return ref
+
+    def _ref_messages(self, messages: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        """System prompts replaced by ``{"$ref": ...}`` into ``prompts`` (stored once per episode)."""
+        out = []
+        for m in messages:
+            if m.get("role") == "system" and isinstance(m.get("content"), str):
+                ref = content_ref(m["content"])
+                if ref not in self._prompts:
+                    self._prompts[ref] = m["content"]
+                    self._dirty = True
+                m = {**m, "content": {"$ref": ref}}
+            out.append(m)
+        return out
+
+    def _write_images(self, images: dict[str, bytes]) -> None:
+        for rel, data in images.items():
+            path = self.folder / rel
+            if path.exists():
+                continue
+            tmp = path.with_name(path.name + ".tmp")
+            with open(tmp, "wb") as f:
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, path)
+
+    def _call_record(self, call: ModelCall) -> dict[str, Any]:
+        self._write_images(call.images)
+        rec = call.to_record(self.tools_ref)
+        rec["messages"] = self._ref_messages(rec["messages"])
+        acc = self._usage_by_role.setdefault(call.role, {})
+        for k, v in {"calls": 1, **call.usage}.items():
+            if isinstance(v, int | float) and not isinstance(v, bool):
+                acc[k] = acc.get(k, 0) + v
+        self._dirty = True
+        return rec
+
+    def note_failed_calls(self, calls: list[ModelCall]) -> None:
+        """Keep the model calls of a turn that ended without a decision (its endpoint failed)."""
+        self._failed_calls.extend(self._call_record(c) for c in calls)
         self._write_episode()
 
     def record_turn(
@@ -172,6 +239,9 @@ class EpisodeWriter:
         usage: dict[str, Any] | None = None,
         started_at: float | None = None,
         extra: dict[str, Any] | None = None,
+        input: dict[str, Any] | None = None,
+        model_calls: list[ModelCall] | None = None,
+        session: bytes | None = None,
     ) -> TurnRecord:
         """Append one turn and make it durable before returning.
 
@@ -184,6 +254,9 @@ class EpisodeWriter:
             context: ``ControlContext.snapshot()``.
             skill_guidance, pilot_output, timing, usage, extra: See :class:`TurnRecord`.
             started_at: Unix time the turn began (default: now).
+            input: The main-agent request (``messages`` with image references, ``tools``, ``rendered``).
+            model_calls: Every model call of the turn; their images are written under ``images/``.
+            session: Pickled harness session (references, view memory) at the start of the turn.
         """
         if self._status != "running":
             raise TraceWriteError(f"episode in {self.folder} is {self._status}; no more turns can be added")
@@ -199,6 +272,16 @@ class EpisodeWriter:
         if state is not None:
             state_rel = f"{STATES_DIR}/turn_{n:04d}.npz"
             save_state(state, self.folder / state_rel)
+        session_rel = None
+        if session is not None:
+            session_rel = f"{STATES_DIR}/turn_{n:04d}.session.pkl"
+            self._write_images({session_rel: session})
+        calls = [self._call_record(c) for c in model_calls or []]
+        if input is not None:
+            input = dict(input)
+            if "tools" in input:
+                input["tools_ref"] = self.tools_ref(input.pop("tools"))
+            input["messages"] = self._ref_messages(input["messages"])
         record = TurnRecord(
             turn=n,
             started_at=self._clock() if started_at is None else started_at,
@@ -213,6 +296,9 @@ class EpisodeWriter:
             usage=to_jsonable(usage or {}),
             state=state_rel,
             extra=to_jsonable(extra or {}),
+            input=to_jsonable(input) if input is not None else None,
+            model_calls=to_jsonable(calls),
+            session=session_rel,
         )
         line = json.dumps(record.to_dict(), ensure_ascii=False, allow_nan=False) + "\n"
         self._turns_file.write(line.encode("utf-8"))
@@ -224,6 +310,8 @@ class EpisodeWriter:
         for k, v in record.usage.items():
             if isinstance(v, int | float) and not isinstance(v, bool):
                 self._usage[k] = self._usage.get(k, 0) + v
+        if self._dirty:  # a new prompt, tool set or role usage: episode.json follows
+            self._write_episode()
         return record
 
     def finish(

@@ -11,9 +11,10 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
+from waa.config_flags import flag
 from waa.workspace.references import KIND_INFO, References
 
 
@@ -31,9 +32,9 @@ class ControlConfig:
         refs_shown: Most ids listed per reference kind.
     """
 
-    max_turns: int = 50
-    max_physical_ops: int = 50
-    max_wall_s: float = 3600.0
+    max_turns: int = field(default=50, metadata=flag("--max-turns", "main-agent turn budget"))
+    max_physical_ops: int = field(default=50, metadata=flag("--max-ops", "physical-operation budget"))
+    max_wall_s: float = field(default=3600.0, metadata=flag("--max-wall-s", "episode wall-time budget, s"))
     max_imagination_turns: int = 6
     memory_shown: int = 10
     feedback_chars: int = 100

@@ -98,7 +98,7 @@ def test_scripted_pilot_opens_the_top_drawer(tmp_path):
     """Episode: 'open the top layer of the drawer' in goal_swap/3's scene leaves the drawer open."""
     import mujoco
 
-    from waa.agents.episode import run_episode
+    from waa.episode.loop import run_task
     from waa.agents.scripted.pilot import ScriptedPilot
     from waa.world import make_world
 
@@ -107,7 +107,7 @@ def test_scripted_pilot_opens_the_top_drawer(tmp_path):
             super().reset("open the top layer of the drawer")
 
     pilot = OpenOnly()
-    res = run_episode("libero_pro/goal_swap/3", 0, pilot, tmp_path / "ep", on_turn=None)
+    res = run_task("libero_pro/goal_swap/3", 0, pilot, tmp_path / "ep")
     assert pilot.outcome == "done", pilot.outcome
     assert res.turns <= 25
     # the simulator's own drawer joint in the last recorded state: LIBERO counts < -0.14 as open

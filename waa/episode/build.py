@@ -1,0 +1,74 @@
+"""Live objects from the episode config: the pilot, the harness and its sub-agents.
+
+The config is pure data; this is the one place that turns it into a pilot, a harness bound
+to a world, the Imagination Agent (the main model unless another is named) and the grounding
+model — so ``waa run``, ``waa eval`` workers, branches and the GUI build episodes the same way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from waa.agents.pilot import Pilot, make_pilot
+from waa.config_codec import ConfigError
+from waa.episode.config import EpisodeConfig
+from waa.harness import Harness
+
+
+@dataclass
+class SubAgents:
+    """Sub-agents of one episode's harness, closed with it."""
+
+    agents: list[Any] = field(default_factory=list)
+
+    def describe(self) -> dict[str, Any]:
+        return {type(a).__name__: a.describe() for a in self.agents if hasattr(a, "describe")}
+
+    def close(self) -> None:
+        for a in self.agents:
+            close = getattr(a, "close", None)
+            if callable(close):
+                close()
+
+
+def build_pilot(config: EpisodeConfig) -> Pilot:
+    """The pilot the config names, with its options (a model pilot gets its endpoint config).
+
+    Raises:
+        ConfigError: For options the pilot does not take.
+    """
+    options = dict(config.pilot.options)
+    if config.pilot.type == "openai":
+        options.setdefault("config", config.models.for_role("main"))
+    try:
+        return make_pilot(config.pilot.type, **options)
+    except TypeError as e:
+        raise ConfigError(f"pilot.options: {e}") from None
+
+
+def build_harness(config: EpisodeConfig, world: Any) -> tuple[Harness, SubAgents]:
+    """The harness for ``world`` with the sub-agents the config asks for."""
+    grounding_config = None
+    if config.harness.grounding == "vlm":
+        from waa.perception.grounding_vlm import VLMGroundingConfig
+
+        grounding_config = VLMGroundingConfig(model=config.models.for_role("grounding"), profile=config.harness.profile)
+    harness = Harness(world, config.harness, grounding_config=grounding_config)
+    subs = SubAgents()
+    imagination = _imagination_model(config)
+    if imagination is not None:
+        from waa.agents.imagination import ImaginationAgent
+
+        agent = ImaginationAgent(imagination)
+        harness.enable_imagination(agent)
+        subs.agents.append(agent)
+    return harness, subs
+
+
+def _imagination_model(config: EpisodeConfig):
+    """The Imagination Agent's endpoint: named explicitly, or the main model when a model pilots."""
+    m = config.models
+    if m.imagination_model is not None or config.pilot.type == "openai":
+        return m.for_role("imagination")
+    return None

@@ -1,0 +1,98 @@
+"""``waa run``: its flags are generated from :class:`~waa.episode.config.EpisodeConfig`.
+
+``waa run TASK [flags]``, ``waa run --config FILE [flags]`` (flags override the file) and
+``waa run --branch RUN_DIR --turn N [flags]`` (flags override the parent's config) all end in
+the same document, validated by the config classes; any invalid value is one
+``waa run: error: ...`` line and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+from typing import Any
+
+from waa.config_codec import ConfigError, load_file, set_path, to_dict
+from waa.config_flags import add_flags, flag_overrides
+
+
+def add_episode_flags(p: argparse.ArgumentParser, skip: tuple[str, ...] = ()) -> None:
+    """Every flag of the episode document (``skip``: dotted paths a command does not use)."""
+    from waa.episode.config import EpisodeConfig
+
+    add_flags(p, EpisodeConfig, skip=skip)
+
+
+def episode_overrides(args: argparse.Namespace) -> dict[str, Any]:
+    """The episode flags the user gave, as dotted paths (``--pilot-option k=v`` as a mapping)."""
+    from waa.eval.config import parse_pilot_options
+
+    out = flag_overrides(args)
+    if "pilot.options" in out:
+        out["pilot.options"] = parse_pilot_options(out["pilot.options"])
+    return out
+
+
+def add_run_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", metavar="FILE", help="episode config document (.json / .yaml); flags override it")
+    p.add_argument("--branch", metavar="RUN_DIR", help="continue a recorded episode (with --turn N)")
+    p.add_argument("--turn", type=int, help="with --branch: the recorded turn to continue from (its state is restored)")
+    p.add_argument("--save-config", metavar="FILE", help="write the resolved config document here and exit")
+    add_episode_flags(p)
+
+
+def episode_document(args: argparse.Namespace, base: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The config document: ``base`` (a file or a parent's config), the flags over it, env filled."""
+    from waa.episode.config import EpisodeConfig
+
+    data = dict(base or {})
+    for path, value in episode_overrides(args).items():
+        set_path(data, path, value)
+    cfg = EpisodeConfig.from_dict(data)
+    return to_dict(replace(cfg, models=cfg.models.with_env()))
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Body of ``waa run``."""
+    import sys
+
+    from waa.config_codec import dump_file
+    from waa.episode.config import EpisodeConfig
+
+    try:
+        if args.branch:
+            return _branch(args)
+        if args.turn is not None:
+            raise ConfigError("--turn needs --branch RUN_DIR")
+        base = load_file(args.config) if args.config else {}
+        config = EpisodeConfig.from_dict(episode_document(args, base))
+        if args.save_config:
+            print(dump_file(config, args.save_config))
+            return 0
+        config.check_runnable()
+    except ConfigError as e:
+        print(f"waa run: error: {e}", file=sys.stderr)
+        return 2
+    from waa.episode.loop import run_episode
+
+    print(f"waa run {config.task} --init {config.init} --pilot {config.pilot.type} -> {config.folder}", flush=True)
+    return _report(run_episode(config, overwrite=True))
+
+
+def _branch(args: argparse.Namespace) -> int:
+    from waa.episode.branch import branch_episode
+
+    if args.turn is None:
+        raise ConfigError("--branch needs --turn N")
+    if args.config:
+        raise ConfigError("--branch takes the parent's config; give changes as flags, not --config")
+    overrides = episode_overrides(args)
+    print(f"waa run --branch {args.branch} --turn {args.turn} -> continuing", flush=True)
+    return _report(branch_episode(args.branch, args.turn, overrides))
+
+
+def _report(r: Any) -> int:
+    verdict = "SUCCESS" if r.success else f"FAILURE ({r.failure_reason})"
+    print(f"{verdict}: {r.turns} turns, {r.physical_ops} physical ops, {r.wall_s:.1f} s; ended by {r.terminated_by}")
+    print(f"trace: {r.folder}/turns.jsonl   report: {r.folder}/report.html")
+    return 0 if r.success else 1

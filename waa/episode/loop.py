@@ -1,0 +1,323 @@
+"""One episode: world + harness + pilot, turn by turn, into a trace.
+
+Each turn the harness composes the Canvas, the pilot picks one call, the harness runs it,
+and the turn is appended to the trace before the next one starts: what the pilot was given
+(the main-agent request exactly as sent, or as a model would have been sent it), every model
+call made within the turn (main and sub-agents), the call, the feedback, and the simulator
+and session state it started from (so any turn can be branched). The benchmark's own check
+decides success. Whatever ends the episode — success, ``finish_task``, a budget, a pilot or
+endpoint failure, a crashed simulator, a bug — is recorded as ``terminated_by`` with the
+reason; nothing escapes as a traceback (except under ``WAA_STRICT=1``, which tests set, where
+an internal error is re-raised after the trace is closed).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from waa.agents.main_prompt import build_messages
+from waa.agents.pilot import Pilot, PilotError, PilotView
+from waa.episode.build import build_harness, build_pilot
+from waa.episode.config import EpisodeConfig
+from waa.harness.snapshot import restore_session, save_session
+from waa.models.errors import ModelError
+from waa.models.transcript import IMAGE_SCHEME, Transcript
+from waa.tools import Feedback
+from waa.traces import EpisodeInfo, EpisodeWriter, write_report
+from waa.world import make_world
+from waa.world.errors import SimulatorError
+
+
+@dataclass
+class EpisodeResult:
+    """Outcome of one episode (success is the benchmark's check)."""
+
+    task: str
+    init_index: int
+    success: bool
+    turns: int
+    physical_ops: int
+    wall_s: float
+    terminated_by: str
+    failure_reason: str | None
+    folder: Path
+    agent_verdict: bool | None = None
+    usage: dict[str, Any] = field(default_factory=dict)
+    usage_by_role: dict[str, dict[str, float]] = field(default_factory=dict)
+
+
+@dataclass
+class Restart:
+    """Where a branch starts: the parent's state at the start of turn ``turn``.
+
+    Attributes:
+        run_dir: The parent episode folder.
+        turn: The parent turn the branch replaces (its state is restored, its call is not replayed).
+        state: ``World.get_state()`` recorded at the start of that turn.
+        session: The harness session snapshot of that turn (``None`` for traces without one).
+        memory: ``(tool, arguments, feedback)`` of every parent turn before ``turn``, replayed
+            into the control context.
+    """
+
+    run_dir: str
+    turn: int
+    state: dict[str, Any]
+    session: bytes | None
+    memory: list[tuple[str, dict[str, Any], Feedback]]
+
+
+TurnCallback = Callable[[int, str, str, bool], None]
+
+
+class _Stop(Exception):
+    def __init__(self, terminated_by: str, reason: str, detail: str | None = None) -> None:
+        super().__init__(reason)
+        self.terminated_by, self.reason, self.detail = terminated_by, reason, detail
+
+
+def _short(text: str, n: int = 90) -> str:
+    text = " ".join(text.split())
+    return text if len(text) <= n else text[: n - 1] + "…"
+
+
+def print_turn(turn: int, tool: str, message: str, ok: bool) -> None:
+    print(f"  turn {turn:2d}  {tool:<16} {'ok ' if ok else 'ERR'} {_short(message)}", flush=True)
+
+
+def _strict() -> bool:
+    return os.environ.get("WAA_STRICT", "") not in ("", "0")
+
+
+def _usage_totals(by_role: dict[str, dict[str, float]]) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for role in by_role.values():
+        for k in ("model_calls", "attempts", "input_tokens", "output_tokens", "latency_s", "cost_usd"):
+            if k in role:
+                out[k] = out.get(k, 0) + role[k]
+    return out
+
+
+def run_episode(
+    config: EpisodeConfig,
+    pilot: Pilot | None = None,
+    on_turn: TurnCallback | None = print_turn,
+    overwrite: bool = False,
+    restart: Restart | None = None,
+) -> EpisodeResult:
+    """Run one episode into ``config.folder`` (trace + HTML report).
+
+    Args:
+        config: The whole episode; written into ``episode.json``.
+        pilot: A pre-built pilot (the GUI's person, a test's bridge); built from ``config`` when ``None``.
+        on_turn: Called after every turn with (turn, tool, feedback message, ok).
+        overwrite: Replace an episode already in the folder.
+        restart: Continue from a recorded turn instead of the task's init state (see :mod:`waa.episode.branch`).
+
+    Raises:
+        ConfigError: When the config cannot run (checked before anything is built).
+    """
+    config.check_runnable()
+    t0 = time.monotonic()
+    pilot = pilot or build_pilot(config)
+    out = Path(config.folder)
+    world = make_world(config.task, config.init)
+    harness, subs = None, None
+    writer = None
+    terminated_by, failure, crash = "budget", None, None
+    by_role: dict[str, dict[str, float]] = {}
+    try:
+        harness, subs = build_harness(config, world)
+        info = EpisodeInfo(
+            task=config.task,
+            init_index=config.init,
+            instruction=world.instruction,
+            pilot={**pilot.describe(), "sub_agents": subs.describe()},
+            config=config.to_dict(),
+            tools=harness.registry.openai_tools(),
+            parent={"run_dir": restart.run_dir, "turn": restart.turn} if restart else None,
+        )
+        writer = EpisodeWriter(out, info, overwrite=overwrite)
+        for role, name, privileged in harness.backends():
+            writer.note_backend(role, name, privileged=privileged)
+        if restart is not None:
+            _restore(world, harness, restart)
+        pilot.reset(world.instruction)
+        feedback = None
+        while True:
+            reason = harness.control.budget_exhausted()
+            if reason:
+                failure = reason
+                break
+            feedback = _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn)
+            if world.success():
+                terminated_by, failure = "success", None
+                break
+            if harness.finished:
+                terminated_by = "finish_task"
+                failure = None if world.success() else "the pilot ended the episode before the goal was reached"
+                break
+    except _Stop as e:
+        terminated_by, failure, crash = e.terminated_by, e.reason, e.detail
+    except SimulatorError as e:
+        terminated_by, failure = "simulator_error", str(e)
+    except Exception as e:  # a bug: the episode failed, the trace says why
+        terminated_by, failure, crash = "internal_error", f"{type(e).__name__}: {e}", traceback.format_exc()
+    finally:
+        success = False
+        try:
+            success = bool(world.success())
+        except Exception:  # a crashed simulator has no verdict: the episode failed
+            pass
+        if not success and failure is None:
+            failure = "goal not reached"
+        privileged_uses = sorted(world.privileged_uses)
+        if writer is not None:
+            writer.finish(
+                success=success,
+                failure_reason=None if success else failure,
+                agent_success=harness.agent_verdict if harness else None,
+                terminated_by=terminated_by,
+                privileged_uses=privileged_uses,
+                traceback=crash,
+            )
+            writer.close()
+            write_report(out)
+        for closable in (subs, harness, world, pilot):
+            if closable is not None:
+                closable.close()
+    if terminated_by == "internal_error" and _strict():
+        raise RuntimeError(f"internal error in the episode (WAA_STRICT): {failure}\n{crash}")
+    return EpisodeResult(
+        task=config.task,
+        init_index=config.init,
+        success=success,
+        turns=harness.control.turns if harness else 0,
+        physical_ops=harness.control.physical_ops if harness else 0,
+        wall_s=time.monotonic() - t0,
+        terminated_by=terminated_by,
+        failure_reason=None if success else failure,
+        folder=out,
+        agent_verdict=harness.agent_verdict if harness else None,
+        usage={**_usage_totals(by_role), "privileged_uses": privileged_uses},
+        usage_by_role=by_role,
+    )
+
+
+def _restore(world: Any, harness: Any, restart: Restart) -> None:
+    world.set_state(restart.state)
+    for tool, arguments, fb in restart.memory:
+        harness.control.record_feedback(tool, arguments, fb)
+    if restart.session is not None:
+        restore_session(harness, restart.session)
+
+
+def _rendered_input(view: PilotView, canvas_rel: str) -> dict[str, Any]:
+    image = {"type": "image_url", "image_url": {"url": IMAGE_SCHEME + canvas_rel}}
+    return {"messages": build_messages(view, image), "tools": view.tools, "rendered": True}
+
+
+def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn) -> Feedback:
+    """One turn; raises :class:`_Stop` when the pilot cannot go on."""
+    sw: dict[str, float] = {}
+    t = time.monotonic()
+    turn = harness.control.turns + 1
+    seed = harness.motion.seed_turn(config.task, config.init, turn)
+    state = world.get_state()
+    session = save_session(harness)
+    canvas = harness.build_canvas()
+    view = PilotView(
+        turn=turn,
+        instruction=world.instruction,
+        context=harness.context_text(),
+        canvas=canvas,
+        profile=harness.profile,
+        coordinate_text=harness.coordinate_text(),
+        tools=harness.registry.openai_tools(),
+        feedback=feedback,
+    )
+    seen_context = harness.control.snapshot()
+    sw["observe_s"], t = time.monotonic() - t, time.monotonic()
+    transcript = Transcript()
+    with transcript.recording():
+        try:
+            action = pilot.act(view)
+        except (PilotError, ModelError) as e:
+            _record_failed_turn(writer, transcript)
+            raise _Stop("pilot_error", str(e)) from None
+        except Exception as e:
+            _record_failed_turn(writer, transcript)
+            raise _Stop("pilot_crash", f"the pilot crashed: {type(e).__name__}: {e}", traceback.format_exc()) from None
+        sw["pilot_s"], t = time.monotonic() - t, time.monotonic()
+        if action.format_error:
+            call, feedback = harness.refuse_format(action.name, action.format_error, action.detail)
+        else:
+            call, feedback = harness.call(action.name, action.arguments)
+        sw["tool_s"] = time.monotonic() - t
+    main = next((c for c in transcript.calls if c.role == "main"), None)
+    if main is not None:
+        request = {"messages": main.messages, "tools": main.tools or [], "rendered": False}
+        prompt = _user_text(main.messages)
+    else:
+        request = _rendered_input(view, writer.canvas_rel())
+        prompt = _user_text(request["messages"])
+    turn_usage = transcript.usage_by_role()
+    for role, u in turn_usage.items():
+        acc = by_role.setdefault(role, {})
+        for k, v in u.items():
+            acc[k] = acc.get(k, 0) + v
+    writer.record_turn(
+        prompt=prompt,
+        call=call,
+        feedback=feedback,
+        canvas=canvas.image,
+        state=state,
+        context=seen_context,
+        skill_guidance=harness.control.skill_guidance,
+        pilot_output=action.text,
+        timing={**sw, **{f"canvas_{k}_s": v for k, v in harness.workspace.timings.items()}},
+        usage={**_usage_totals(turn_usage), "format_errors": int(action.usage.get("format_errors", 0))},
+        input=request,
+        model_calls=transcript.calls,
+        session=session,
+        extra={"planner_seed": seed, "canvas_calibration": canvas.calibration()},
+    )
+    if on_turn is not None:
+        on_turn(turn, call.name, feedback.message, feedback.ok)
+    return feedback
+
+
+def _user_text(messages: list[dict[str, Any]]) -> str:
+    for m in messages:
+        if m.get("role") == "user":
+            content = m["content"]
+            if isinstance(content, str):
+                return content
+            return "\n".join(p.get("text", "") for p in content if p.get("type") == "text")
+    return ""
+
+
+def _record_failed_turn(writer: EpisodeWriter, transcript: Transcript) -> None:
+    """Keep the model calls of a turn that produced no decision (the endpoint failed)."""
+    if transcript.calls:
+        writer.note_failed_calls(transcript.calls)
+
+
+def run_task(
+    task: str,
+    init: int,
+    pilot: Pilot,
+    out: str | Path,
+    config: EpisodeConfig | None = None,
+    on_turn: TurnCallback | None = None,
+) -> EpisodeResult:
+    """Shortcut: ``pilot`` on ``task`` at ``init`` into ``out`` (the rest of the document from ``config``)."""
+    base = (config or EpisodeConfig()).to_dict()
+    base.update(task=task, init=init, out=str(out))
+    base["pilot"] = {"type": pilot.name or "scripted", "options": {}}
+    return run_episode(EpisodeConfig.from_dict(base), pilot, on_turn, overwrite=True)
