@@ -65,7 +65,7 @@ def test_learner_never_sees_existing_skill_text(stack_trace, tmp_path):
     )
     with FakeOpenAI(script) as srv:
         b = backends(srv)
-        learn([stack_trace], lib, b["learner"], b["editor"], b["reviewer"], on_demo=None)
+        learn([stack_trace], lib, b["learner"], b["editor"], b["reviewer"], restore=False, on_demo=None)
     skills = SkillLibrary.load(lib).skills.values()
     snippets = [s.description for s in skills] + [sec for s in skills for sec in s.sections.values()]
     learner_text = "\n".join(text_of(r) for r in script.requests["learner"])
@@ -89,7 +89,7 @@ def test_deferred_candidate_does_not_enter(stack_trace, tmp_path):
     with FakeOpenAI(script) as srv:
         b = backends(srv)
         summary = learn(
-            [stack_trace], lib, b["learner"], b["editor"], b["reviewer"], EvolutionConfig(max_rounds=k), on_demo=None
+            [stack_trace], lib, b["learner"], b["editor"], b["reviewer"], EvolutionConfig(max_rounds=k), False, None
         )
     assert summary.counts()["deferred"] == 1 and summary.end_version == "1"
     assert len(script.requests["reviewer"]) == k

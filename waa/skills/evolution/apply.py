@@ -48,9 +48,9 @@ def _save_frame(image: np.ndarray, path: Path) -> tuple[int, int]:
     if max(img.size) > _IMAGE_MAX_SIDE:
         s = _IMAGE_MAX_SIDE / max(img.size)
         img = img.resize((max(1, round(img.width * s)), max(1, round(img.height * s))), Image.LANCZOS)
-    img.save(path, "PNG", optimize=True)
+    img.save(path, "PNG", compress_level=6)
     if path.stat().st_size > MAX_IMAGE_BYTES:
-        img.convert("RGB").quantize(128).save(path, "PNG", optimize=True)
+        img.convert("RGB").quantize(128).save(path, "PNG")
     return img.width, img.height
 
 
