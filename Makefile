@@ -2,16 +2,24 @@
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+TRAIN_STAMP := $(VENV)/.installed-train
 TASK ?= libero_pro/spatial_swap/0
 INIT ?= 0
 
-.PHONY: setup run snapshot test test-all lint bench eval clean
+.PHONY: setup setup-train run snapshot test test-all lint bench eval clean
 
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml requirements.lock scripts/setup.sh
 	bash scripts/setup.sh
 	touch $(STAMP)
+
+## The main set-up plus the training extra (torch, transformers, trl, peft, datasets): what `make test` needs.
+setup-train: $(TRAIN_STAMP)
+
+$(TRAIN_STAMP): $(STAMP)
+	WAA_EXTRAS="$${WAA_EXTRAS:-dev,gui},train" bash scripts/setup.sh
+	touch $(TRAIN_STAMP)
 
 ## The main job: one LIBERO-Pro episode, scripted pilot, simulator backends (no API key).
 ## Prints a line per turn; the trace and report.html go to runs/<task>/init_<N>/.
@@ -23,11 +31,11 @@ snapshot: setup
 	$(VENV)/bin/waa snapshot $(TASK) --init $(INIT) --out runs/snapshot
 
 ## Default test suite (what CI runs).
-test: setup
+test: setup-train
 	$(PY) -m pytest -q
 
 ## Every test, including the slow ones (every task's scene is built).
-test-all: setup
+test-all: setup-train
 	$(PY) -m pytest -q -m ""
 
 lint: setup
