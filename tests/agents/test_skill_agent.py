@@ -54,7 +54,7 @@ def scene(tmp_path_factory):
     run = tmp / "run"
     with EpisodeWriter(run, EpisodeInfo("robosuite/lift", 0, world.instruction, {"name": "t"})) as w:
         call, fb = h.call("detect_region", {"query": "cube"})
-        extra = {"canvas_panels": canvas.calibration()}
+        extra = {"canvas_calibration": canvas.calibration()}
         w.record_turn(prompt="p", call=call, feedback=fb, canvas=canvas.image, extra=extra)
         w.finish(False)
     root = copy_library(tmp)

@@ -28,7 +28,11 @@ def recorded(tmp_path_factory):
         with EpisodeWriter(run, EpisodeInfo("robosuite/lift", 0, world.instruction, {"name": "test"})) as w:
             call, fb = h.call("detect_region", {"query": "cube"})
             w.record_turn(
-                prompt="p", call=call, feedback=fb, canvas=canvas.image, extra={"canvas_panels": canvas.calibration()}
+                prompt="p",
+                call=call,
+                feedback=fb,
+                canvas=canvas.image,
+                extra={"canvas_calibration": canvas.calibration()},
             )
             w.finish(False)
     finally:

@@ -2,7 +2,7 @@
 
 The turn's Canvas PNG is cropped to the panel's rectangle; the crop's calibration (panel
 name, rectangle, camera) is written beside it, read from the turn record's
-``extra["canvas_panels"]`` (``Canvas.calibration()``, written by the episode loop) or from a
+``extra["canvas_calibration"]`` (``Canvas.calibration()``, written by the episode loop) or from a
 ``canvas/turn_NNNN.json`` beside the PNG. The state card is updated, then the whole skill is
 validated again.
 """
@@ -62,7 +62,7 @@ def turn_calibration(run_dir: Path, record: Any) -> dict[str, Any]:
         CaptureError: If the trace did not record it.
     """
     extra = getattr(record, "extra", None) or {}
-    cal = extra.get("canvas_panels") or getattr(record, "canvas_panels", None)
+    cal = extra.get("canvas_calibration") or extra.get("canvas_panels") or getattr(record, "canvas_calibration", None)
     if cal:
         return cal
     if record.canvas:
@@ -70,7 +70,7 @@ def turn_calibration(run_dir: Path, record: Any) -> dict[str, Any]:
         if side.is_file():
             return json.loads(side.read_text(encoding="utf-8"))
     raise CaptureError(
-        f"turn {record.turn} of {run_dir} has no Canvas calibration (neither extra.canvas_panels in turns.jsonl "
+        f"turn {record.turn} of {run_dir} has no Canvas calibration (neither extra.canvas_calibration in turns.jsonl "
         f"nor {record.canvas and Path(record.canvas).with_suffix('.json')}); it was recorded by an older writer"
     )
 
