@@ -34,6 +34,9 @@ def _skills_args(p: argparse.ArgumentParser) -> None:
     cap.add_argument("--caption", default="", help="what the crop shows")
     cap.add_argument("--holds", help="what holds in the state (needed when the state card is new)")
     cap.add_argument("--check", action="append", default=[], help="an observable outcome check (repeatable)")
+    from waa.skills.evolution.cli import add_parsers
+
+    add_parsers(sub)  # segment | learn | history | diff (issue 12)
 
 
 @command("skills", _skills_args)
@@ -51,10 +54,18 @@ def _skills(args: argparse.Namespace) -> int:
         return 2
 
 
-def _list(args: argparse.Namespace) -> int:
+def _load(spec: str):
+    from waa.skills.errors import SkillError
     from waa.skills.library import SkillLibrary, resolve
 
-    lib = SkillLibrary.load(resolve(args.skills) or "none")
+    root = resolve(spec)
+    if root is None:
+        raise SkillError("--skills none names no library; pass a folder or seed")
+    return SkillLibrary.load(root)
+
+
+def _list(args: argparse.Namespace) -> int:
+    lib = _load(args.skills)
     i = lib.info
     print(f"library {i.name} version {i.version} {i.hash} ({i.skills} skills) at {i.path}")
     width = max(len(n) for n in lib.names())
@@ -65,9 +76,7 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _show(args: argparse.Namespace) -> int:
-    from waa.skills.library import SkillLibrary, resolve
-
-    s = SkillLibrary.load(resolve(args.skills) or "none").get(args.name)
+    s = _load(args.skills).get(args.name)
     print(s.text)
     print(f"\nprovenance: {s.provenance}\nfolder: {s.folder}\nSTATE CARDS")
     for card in s.states.values():
@@ -119,3 +128,7 @@ def _capture(args: argparse.Namespace) -> int:
 
 
 _COMMANDS = {"list": _list, "show": _show, "validate": _validate, "capture": _capture}
+
+from waa.skills.evolution.cli import COMMANDS as _EVOLUTION_COMMANDS  # noqa: E402
+
+_COMMANDS.update(_EVOLUTION_COMMANDS)
