@@ -22,3 +22,11 @@ def stack_trace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     )
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     return out
+
+
+@pytest.fixture(scope="session")
+def stack_demo(stack_trace: Path):
+    """The stack episode read as a demonstration with its states restored (one world build per session)."""
+    from waa.skills.demos import read_trace
+
+    return read_trace(stack_trace)

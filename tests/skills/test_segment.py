@@ -14,13 +14,13 @@ def _red_cube_label(turns):
     return next(t["feedback"]["data"]["label"] for t in turns if t["call"]["arguments"].get("query") == "red cube")
 
 
-def test_grasp_and_release_of_the_cube_at_the_right_frames(stack_trace):
+def test_grasp_and_release_of_the_cube_at_the_right_frames(stack_trace, stack_demo):
     """The grasp is the close_gripper turn, the release the open_gripper turn, both on the red cube."""
     turns = _turns(stack_trace)
     cube = _red_cube_label(turns)
     close_turn = next(t["turn"] for t in turns if t["call"]["name"] == "close_gripper")
     open_turn = next(t["turn"] for t in turns if t["call"]["name"] == "open_gripper")
-    events = detect_events(read_trace(stack_trace))
+    events = detect_events(stack_demo)
     grasps = [e for e in events if e.kind == "gripper_close"]
     releases = [e for e in events if e.kind == "gripper_open"]
     assert [(g.frame, g.objects) for g in grasps] == [(close_turn, [cube])]
@@ -28,13 +28,13 @@ def test_grasp_and_release_of_the_cube_at_the_right_frames(stack_trace):
     assert grasps[0].privileged and grasps[0].after == close_turn + 1
 
 
-def test_lift_is_a_support_change_and_held_motion(stack_trace):
+def test_lift_is_a_support_change_and_held_motion(stack_trace, stack_demo):
     """The first motion after the grasp lifts the cube off the table and starts its held motion."""
     turns = _turns(stack_trace)
     cube = _red_cube_label(turns)
     close_turn = next(t["turn"] for t in turns if t["call"]["name"] == "close_gripper")
     lift_turn = next(t["turn"] for t in turns if t["turn"] > close_turn and t["feedback"]["moved_robot"])
-    events = detect_events(read_trace(stack_trace))
+    events = detect_events(stack_demo)
     start = next(e for e in events if e.kind == "held_motion_start")
     support = next(e for e in events if e.kind == "support_change" and e.objects[0] == cube)
     assert start.frame == lift_turn and start.objects == [cube]
@@ -43,9 +43,9 @@ def test_lift_is_a_support_change_and_held_motion(stack_trace):
     assert stops and stops[-1].frame >= lift_turn
 
 
-def test_segments_cite_frames_and_poses(stack_trace):
+def test_segments_cite_frames_and_poses(stack_demo):
     """Segments tile the frames; each cites its frames with the end-effector pose at every observed one."""
-    demo = read_trace(stack_trace)
+    demo = stack_demo
     segs = segment(demo)
     assert segs[0].start == demo.frames[0].index
     for a, b in zip(segs, segs[1:], strict=False):

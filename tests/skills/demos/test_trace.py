@@ -7,9 +7,9 @@ import pytest
 from waa.skills.demos import DemoError, read_trace
 
 
-def test_restored_frames_have_poses_and_privileged_contacts(stack_trace):
+def test_restored_frames_have_poses_and_privileged_contacts(stack_trace, stack_demo):
     """Every recorded turn becomes a frame with a TCP pose; restored contacts show what the fingers pinch."""
-    demo = read_trace(stack_trace)
+    demo = stack_demo
     turns = [json.loads(line) for line in (stack_trace / "turns.jsonl").read_text().splitlines()]
     observed = [f for f in demo.frames if not f.partial]
     assert [f.index for f in observed] == [t["turn"] for t in turns]

@@ -14,15 +14,16 @@ FRAMES = [CLOSE_AT - 1, CLOSE_AT]
 def test_segment_prints_a_line_per_segment_and_writes_json(stack_trace, tmp_path, capsys):
     """One printed line per segment (frame range, events, objects) and the same segments in the JSON."""
     out = tmp_path / "segments.json"
-    assert main(["skills", "segment", str(stack_trace), "--out", str(out)]) == 0
+    assert main(["skills", "segment", str(stack_trace), "--out", str(out), "--no-restore"]) == 0
     lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.strip().startswith("segment ")]
     record = json.loads(out.read_text())
-    assert len(lines) == len(record["segments"]) >= 3
+    assert len(lines) == len(record["segments"]) >= 2
     for ln, seg in zip(lines, record["segments"], strict=True):
         span = f"{seg['start']}-{seg['end']}" if seg["start"] != seg["end"] else str(seg["start"])
         assert f"frames {span}" in ln and seg["label"] in ln
     grasp = next(s for s in record["segments"] if "gripper_close" in s["label"])
-    assert grasp["privileged"] and grasp["objects"] and str(grasp["end"]) in grasp["ee_poses"]
+    assert not grasp["privileged"] and "close_gripper" in grasp["actions"]
+    assert record["demonstration"]["name"] == stack_trace.name
 
 
 def test_learn_history_and_diff(tmp_path, capsys):

@@ -29,7 +29,7 @@ def test_rejected_once_then_accepted_enters_as_new_version(stack_trace, tmp_path
     with FakeOpenAI(script) as srv:
         b = backends(srv)
         lines = []
-        summary = learn([stack_trace], lib, b["learner"], b["editor"], b["reviewer"], on_demo=lines.append)
+        summary = learn([stack_trace], lib, b["learner"], b["editor"], b["reviewer"], None, False, lines.append)
     assert srv.errors == []
     assert summary.counts() == {"added": 1, "revised": 0, "retired": 0, "deferred": 0}
     assert summary.start_version == "1" and summary.end_version == "2"
