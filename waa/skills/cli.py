@@ -41,7 +41,9 @@ def _skills_args(p: argparse.ArgumentParser) -> None:
 
 @command("skills", _skills_args)
 def _skills(args: argparse.Namespace) -> int:
-    """Skill libraries: list, show, validate, and capture reference images from traces."""
+    """Skill libraries: list, show, validate, capture references from traces; segment, learn, history, diff."""
+    from waa.models.errors import ModelError
+
     try:
         return _COMMANDS[args.skills_command](args)
     except SkillValidationError as e:
@@ -49,7 +51,7 @@ def _skills(args: argparse.Namespace) -> int:
             print(p, file=sys.stderr)
         print(f"waa skills {args.skills_command}: {len(e.problems)} problem(s)", file=sys.stderr)
         return 1
-    except SkillError as e:
+    except (SkillError, ModelError) as e:
         print(f"waa skills {args.skills_command}: error: {e}", file=sys.stderr)
         return 2
 
