@@ -69,7 +69,10 @@ def card_markdown(name: str, stats: dict[str, Any]) -> str:
     ]
     for split, s in stats["splits"].items():
         tok = s["tokens"]
-        tok_txt = f"{tok['min']} / {tok['mean']} / {tok['max']}" if tok else "n/a (export without --processor)"
+        if tok:
+            tok_txt = f"{tok['min']} / {tok['mean']} / {tok['max']}"
+        else:
+            tok_txt = "n/a (export without --processor)" if s["examples"] else "-"
         chars = s["user_chars"].get("mean", 0)
         lines.append(
             f"| {split} | {s['examples']} | {s['episodes']} | {s['recovery_examples']} | {tok_txt} | {chars} |"

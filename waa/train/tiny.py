@@ -10,11 +10,13 @@ serving and the ``openai`` pilot run end to end without weights. Its answers are
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from waa.tools.main_tools import main_definitions
 from waa.train.chat_template import CHAT_TEMPLATE
 from waa.train.errors import TinyModelError
 
@@ -56,7 +58,7 @@ class TinyModelConfig:
     """
 
     family: str = "qwen2_5_vl"
-    vocab_size: int = 2048
+    vocab_size: int = 4096
     hidden_size: int = 64
     layers: int = 2
     heads: int = 4
@@ -76,10 +78,11 @@ class TinyModelConfig:
 
 
 def _corpus() -> list[str]:
-    """Text to learn merges from: the harness's prompts and the shapes of calls and feedback."""
+    """Text to learn merges from: the harness's prompts, tool schemas and the shapes of calls and feedback."""
     prompts = resources.files("waa.models.prompts")
     texts = [p.read_text(encoding="utf-8") for p in prompts.iterdir() if p.name.endswith(".md")]
     texts.append(CHAT_TEMPLATE)
+    texts += [json.dumps(d.openai_schema()) for d in main_definitions()]
     texts.append(
         '{"name": "detect_region", "arguments": {"query": "the red cube"}} region_1 seed_2 action_7 '
         "BUDGET: turn 1/50, physical ops 0/50 CONTROL MEMORY PENDING ACTION VALID REFERENCES LATEST FEEDBACK "
