@@ -7,15 +7,27 @@ trace is SFT data as it stands, and a branch can hand any turn to a model.
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from waa.agents.pilot import PilotView
 from waa.models.prompts import load_prompt
 
 
+def skills_section(catalogue: str) -> str:
+    """The skill catalogue and skill-mode rules for the system prompt (``""`` without a library)."""
+    return load_prompt("skill_mode", catalogue=catalogue.strip()) + "\n" if catalogue.strip() else ""
+
+
 def system_prompt(view: PilotView) -> str:
-    """The main agent's system prompt with the active coordinate profile filled in."""
-    return load_prompt("main", profile_name=view.profile.name, coordinate_text=view.coordinate_text)
+    """The main agent's system prompt with the active coordinate profile (and skill catalogue) filled in."""
+    text = load_prompt(
+        "main",
+        profile_name=view.profile.name,
+        coordinate_text=view.coordinate_text,
+        skills_section=skills_section(getattr(view, "skills", "")),
+    )
+    return re.sub(r"\n{3,}", "\n\n", text)  # no gap where the skills section is empty
 
 
 def user_text(view: PilotView, note: str = "", last_intent: str = "") -> str:

@@ -32,6 +32,7 @@ class PilotView:
         coordinate_text: The sentence describing ``profile`` to a model.
         tools: The function schemas (OpenAI ``tools`` format).
         feedback: Answer to the previous call (``None`` on the first turn).
+        skills: The skill catalogue (``- name: description`` lines), ``""`` without a skill library.
     """
 
     turn: int
@@ -42,6 +43,7 @@ class PilotView:
     coordinate_text: str
     tools: list[dict[str, Any]]
     feedback: Feedback | None = None
+    skills: str = ""
 
     @property
     def image(self) -> NDArray[np.uint8]:

@@ -63,7 +63,41 @@ def build_harness(config: EpisodeConfig, world: Any) -> tuple[Harness, SubAgents
         agent = ImaginationAgent(imagination)
         harness.enable_imagination(agent)
         subs.agents.append(agent)
+    skills = build_skill_agent(config)
+    if skills is not None:
+        harness.enable_skills(skills)
+        subs.agents.append(skills)
     return harness, subs
+
+
+def build_skill_agent(config: EpisodeConfig):
+    """The Skill Agent over the library ``config.skills`` names (``None`` without one).
+
+    Raises:
+        ConfigError: A broken library (every problem listed), one other than the pinned
+            version / hash, or no model to serve the Skill Agent.
+    """
+    s = config.skills
+    if s.path is None:
+        return None
+    from waa.agents.skill_agent import SkillAgent, SkillAgentConfig
+    from waa.skills import SkillError, SkillLibrary, resolve
+
+    try:
+        library = SkillLibrary.load(resolve(s.path))
+    except SkillError as e:
+        raise ConfigError(f"skills.path {s.path!r}: {e}") from None
+    info = library.info
+    for key, want, have in (("version", s.version, info.version), ("hash", s.hash, info.hash)):
+        if want is not None and str(want) != have:
+            raise ConfigError(
+                f"skills.{key}: the document pins {want}, but {info.path} has {have}; "
+                f"drop skills.{key} or restore the library"
+            )
+    model = config.models.for_role("skill")
+    if model is None:
+        raise ConfigError("--skills needs a model for the Skill Agent: pass --skill-model NAME or --model NAME")
+    return SkillAgent(library, model, SkillAgentConfig(s.max_reference_images, s.max_turns))
 
 
 def _imagination_model(config: EpisodeConfig):

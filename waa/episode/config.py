@@ -140,9 +140,33 @@ class SkillsConfig:
 
     Attributes:
         path: Library folder, ``seed`` for the shipped seed skills, or ``None`` / ``none`` for no skills.
+        name: The library's name (filled in from its manifest when the episode starts).
+        version: The library's version; when given, a library with another version is refused.
+        hash: The library's content hash; when given, a library with other content is refused.
+        max_reference_images: Most reference images one Skill Agent evidence selection may ask for.
+        max_turns: Replies per Skill Agent stage (first + corrections) before a consultation fails.
     """
 
     path: str | None = field(default=None, metadata=flag("--skills", "skill library: PATH | seed | none"))
+    name: str | None = None
+    version: str | None = None
+    hash: str | None = None
+    max_reference_images: int = field(default=4, metadata=flag("--skill-max-images", "reference images per consult"))
+    max_turns: int = field(default=2, metadata=flag("--skill-max-turns", "Skill Agent replies per stage"))
+
+    def __post_init__(self) -> None:
+        if self.path is not None and (not isinstance(self.path, str) or not self.path.strip()):
+            raise ConfigError(f"skills.path: a folder, seed or none, got {self.path!r}")
+        if self.path is not None and self.path.strip().lower() == OFF:
+            object.__setattr__(self, "path", None)
+        if self.path is None and (self.version or self.hash):
+            raise ConfigError("skills.version / skills.hash pin a library, but skills.path is none")
+        if self.hash is not None and not str(self.hash).startswith("sha256:"):
+            raise ConfigError(f"skills.hash must look like sha256:<hex>, got {self.hash!r}")
+        if self.max_reference_images < 0:
+            raise ConfigError(f"skills.max_reference_images must be >= 0, got {self.max_reference_images}")
+        if self.max_turns < 1:
+            raise ConfigError(f"skills.max_turns must be >= 1, got {self.max_turns}")
 
 
 @dataclass(frozen=True)

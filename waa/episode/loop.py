@@ -17,7 +17,7 @@ import os
 import time
 import traceback
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -50,6 +50,7 @@ class EpisodeResult:
     agent_verdict: bool | None = None
     usage: dict[str, Any] = field(default_factory=dict)
     usage_by_role: dict[str, dict[str, float]] = field(default_factory=dict)
+    skills: dict[str, Any] | None = None
 
 
 @dataclass
@@ -133,6 +134,7 @@ def run_episode(
     by_role: dict[str, dict[str, float]] = {}
     try:
         harness, subs = build_harness(config, world)
+        config = _pin_skills(config, harness)
         info = EpisodeInfo(
             task=config.task,
             init_index=config.init,
@@ -206,7 +208,22 @@ def run_episode(
         agent_verdict=harness.agent_verdict if harness else None,
         usage={**_usage_totals(by_role), "privileged_uses": privileged_uses},
         usage_by_role=by_role,
+        skills=_skills_record(harness),
     )
+
+
+def _skills_record(harness: Any) -> dict[str, Any] | None:
+    agent = getattr(harness, "skills", None) if harness is not None else None
+    return agent.library.info.to_record() if agent is not None else None
+
+
+def _pin_skills(config: EpisodeConfig, harness: Any) -> EpisodeConfig:
+    """The document with the library's name, version and hash filled in: the trace names exactly the skills used."""
+    rec = _skills_record(harness)
+    if rec is None:
+        return config
+    pinned = replace(config.skills, name=rec["name"], version=rec["version"], hash=rec["hash"])
+    return replace(config, skills=pinned)
 
 
 def _restore(world: Any, harness: Any, restart: Restart) -> None:
@@ -240,6 +257,7 @@ def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn) -> 
         coordinate_text=harness.coordinate_text(),
         tools=harness.registry.openai_tools(),
         feedback=feedback,
+        skills=harness.skill_catalogue(),
     )
     seen_context = harness.control.snapshot()
     sw["observe_s"], t = time.monotonic() - t, time.monotonic()
@@ -278,7 +296,7 @@ def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn) -> 
         canvas=canvas.image,
         state=state,
         context=seen_context,
-        skill_guidance=harness.control.skill_guidance,
+        skill_guidance=seen_context.get("skill_guidance"),  # what the pilot was shown
         pilot_output=action.text,
         timing={**sw, **{f"canvas_{k}_s": v for k, v in harness.workspace.timings.items()}},
         usage={**_usage_totals(turn_usage), "format_errors": int(action.usage.get("format_errors", 0))},
