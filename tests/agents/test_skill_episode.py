@@ -137,3 +137,21 @@ def test_a_broken_library_stops_before_the_episode(library, tmp_path):
     )
     with pytest.raises(ConfigError, match="skills.hash: the document pins sha256:0"):
         build_skill_agent(pinned)
+
+
+def test_pinning_validates_the_library_before_anything_runs(library, tmp_path, capsys):
+    """pin_skills fills name/version/hash, needs a Skill Agent model, and `waa eval` stops on a broken library."""
+    from waa.cli import main
+    from waa.config_codec import ConfigError
+    from waa.episode.build import pin_skills
+
+    lib = SkillLibrary.load(library)
+    pinned = pin_skills(config("robosuite/lift", tmp_path / "o", models={"model": "m"}, skills={"path": str(library)}))
+    assert (pinned.skills.name, pinned.skills.version, pinned.skills.hash) == ("test-lib", "3", lib.info.hash)
+    with pytest.raises(ConfigError, match="--skills needs a model for the Skill Agent"):
+        pin_skills(config("robosuite/lift", tmp_path / "o", skills={"path": str(library)}))
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    argv = ["eval", "--suite", "robosuite", "--skills", str(bad), "--model", "m", "--pilot", "openai", "--dry-run"]
+    assert main([*argv, "--out", str(tmp_path / "ev")]) == 2
+    assert "missing library.yaml" in capsys.readouterr().err

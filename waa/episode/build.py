@@ -7,7 +7,7 @@ model — so ``waa run``, ``waa eval`` workers, branches and the GUI build episo
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from waa.agents.pilot import Pilot, make_pilot
@@ -68,6 +68,30 @@ def build_harness(config: EpisodeConfig, world: Any) -> tuple[Harness, SubAgents
         harness.enable_skills(skills)
         subs.agents.append(skills)
     return harness, subs
+
+
+def pin_skills(config: EpisodeConfig) -> EpisodeConfig:
+    """The document with its skill library validated and its name, version and hash filled in
+    (every episode of an eval then runs, and is recorded, with exactly that library).
+
+    Raises:
+        ConfigError: As :func:`build_skill_agent`, before any episode starts.
+    """
+    s = config.skills
+    if s.path is None:
+        return config
+    from waa.skills import SkillError, SkillLibrary, resolve
+
+    try:
+        info = SkillLibrary.load(resolve(s.path)).info
+    except SkillError as e:
+        raise ConfigError(f"skills.path {s.path!r}: {e}") from None
+    for key, want, have in (("version", s.version, info.version), ("hash", s.hash, info.hash)):
+        if want is not None and str(want) != have:
+            raise ConfigError(f"skills.{key}: the document pins {want}, but {info.path} has {have}")
+    if config.models.for_role("skill") is None:
+        raise ConfigError("--skills needs a model for the Skill Agent: pass --skill-model NAME or --model NAME")
+    return replace(config, skills=replace(s, name=info.name, version=info.version, hash=info.hash))
 
 
 def build_skill_agent(config: EpisodeConfig):

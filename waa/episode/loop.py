@@ -17,13 +17,13 @@ import os
 import time
 import traceback
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from waa.agents.main_prompt import build_messages
 from waa.agents.pilot import Pilot, PilotError, PilotView
-from waa.episode.build import build_harness, build_pilot
+from waa.episode.build import build_harness, build_pilot, pin_skills
 from waa.episode.config import EpisodeConfig
 from waa.harness.snapshot import restore_session, save_session
 from waa.models.errors import ModelError
@@ -124,6 +124,7 @@ def run_episode(
         ConfigError: When the config cannot run (checked before anything is built).
     """
     config.check_runnable()
+    config = pin_skills(config)  # a broken or changed library stops here; episode.json names the one used
     t0 = time.monotonic()
     pilot = pilot or build_pilot(config)
     out = Path(config.folder)
@@ -134,7 +135,6 @@ def run_episode(
     by_role: dict[str, dict[str, float]] = {}
     try:
         harness, subs = build_harness(config, world)
-        config = _pin_skills(config, harness)
         info = EpisodeInfo(
             task=config.task,
             init_index=config.init,
@@ -215,15 +215,6 @@ def run_episode(
 def _skills_record(harness: Any) -> dict[str, Any] | None:
     agent = getattr(harness, "skills", None) if harness is not None else None
     return agent.library.info.to_record() if agent is not None else None
-
-
-def _pin_skills(config: EpisodeConfig, harness: Any) -> EpisodeConfig:
-    """The document with the library's name, version and hash filled in: the trace names exactly the skills used."""
-    rec = _skills_record(harness)
-    if rec is None:
-        return config
-    pinned = replace(config.skills, name=rec["name"], version=rec["version"], hash=rec["hash"])
-    return replace(config, skills=pinned)
 
 
 def _restore(world: Any, harness: Any, restart: Restart) -> None:

@@ -60,6 +60,7 @@ def eval_command(args: argparse.Namespace) -> int:
     import importlib
 
     from waa.config_codec import ConfigError, load_file
+    from waa.episode.build import pin_skills
     from waa.episode.cli import episode_document
     from waa.episode.config import EpisodeConfig
     from waa.eval.config import EvalConfig
@@ -71,6 +72,7 @@ def eval_command(args: argparse.Namespace) -> int:
             importlib.import_module(mod)
         base = load_file(args.config) if args.config else {}
         episode = EpisodeConfig.from_dict(episode_document(args, base))
+        episode = pin_skills(episode)  # a broken library stops here; every row records the same one
         if episode.task:
             raise ConfigError("an eval's tasks come from --suite / --tasks; remove task from the config file")
         config = EvalConfig(

@@ -29,6 +29,12 @@ def _build_s(folder: Path, t_before: float) -> float | None:
     return round(started - t_before, 3)
 
 
+def _library(episode: dict[str, Any]) -> dict[str, Any] | None:
+    """Name, version and hash of the episode document's (pinned) skill library; ``None`` for zero-shot."""
+    s = episode.get("skills") or {}
+    return {k: s.get(k) for k in ("name", "version", "hash")} if s.get("path") else None
+
+
 def run_job(job: dict[str, Any], msg: dict[str, Any]) -> dict[str, Any]:
     """Run one episode and return its row (as a dict); never raises for an episode failure."""
     from waa.episode.config import EpisodeConfig
@@ -43,6 +49,7 @@ def run_job(job: dict[str, Any], msg: dict[str, Any]) -> dict[str, Any]:
         "episode": job["episode"],
         "pilot": msg["episode"]["pilot"]["type"],
         "host": socket.gethostname(),
+        "skills": _library(msg["episode"]),
     }
     t_before = time.time()
     print(f"episode {job['task']} init {job['init_index']} -> {folder}", flush=True)
