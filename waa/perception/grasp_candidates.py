@@ -10,6 +10,9 @@ horizontal footprint (the axes of its smallest bounding rectangle in the x-y pla
   rim (radially): the pinch a bowl or a plate needs;
 - **side**: approach horizontally along a principal axis (or straight from the robot), with
   the fingers closing horizontally (a bottle) or vertically (a horizontal handle bar);
+- **tilted rim**: the same pinch with the hand leaning out over the rim by a few tens of
+  degrees (closing still across the rim, the approach tilted towards the object's centre):
+  the wrist then stays clear of what stands above the object (a bowl inside a drawer);
 - **edge**: for a flat object wider than the hand opens (a plate), a straight-down pinch
   across its outer edge with the fingertips just above the surface it rests on: the outer
   finger stands beside the edge, the inner one on the object's floor, and closing slides the
@@ -32,7 +35,7 @@ class Candidate:
     """An unscored gripper frame.
 
     Attributes:
-        kind: ``top-down``, ``rim``, ``side`` or ``edge``.
+        kind: ``top-down``, ``rim``, ``tilted-rim``, ``side`` or ``edge``.
         R: Tool rotation (3, 3) in the base frame.
         position: TCP position (3,) before re-centring between the pads.
         depth: How far the TCP lies inside the object from where the fingers meet it (m).
@@ -147,9 +150,15 @@ def top_down_candidates(fp: Footprint, yaw_steps: int, depths: tuple[float, ...]
 
 
 def rim_candidates(
-    points: NDArray[np.float64], fp: Footprint, samples: int, depths: tuple[float, ...], band: float = 0.01
+    points: NDArray[np.float64],
+    fp: Footprint,
+    samples: int,
+    depths: tuple[float, ...],
+    band: float = 0.01,
+    tilts: tuple[float, ...] = (),
 ) -> list[Candidate]:
-    """Straight-down pinches across the upper rim (see the module docstring)."""
+    """Pinches across the upper rim, straight down and leaning by each of ``tilts`` (degrees;
+    see the module docstring)."""
     upper = points[points[:, 2] >= fp.z_max - band]
     radial = upper[:, :2] - fp.centre
     r = np.linalg.norm(radial, axis=1)
@@ -161,12 +170,36 @@ def rim_candidates(
     upper, radial, r = upper[outer], radial[outer], r[outer]
     order = np.lexsort((upper[:, 1], upper[:, 0]))  # deterministic start for the sampling
     upper, radial, r = upper[order], radial[order], r[order]
+    if tilts and not _hollow(points, fp):
+        tilts = ()  # a leaning pinch needs a real rim: a solid top would be pinched at its corner
     out = []
     for i in farthest_points(upper[:, :2], samples):
-        R = top_down_frame(radial[i] / r[i])
-        for d in depths:
-            out.append(Candidate("rim", R, np.array([upper[i, 0], upper[i, 1], upper[i, 2] - d]), d))
+        frames = [("rim", top_down_frame(radial[i] / r[i]))]
+        frames += [("tilted-rim", tilted_frame(radial[i] / r[i], t)) for t in tilts]
+        for kind, R in frames:
+            for d in depths:
+                out.append(Candidate(kind, R, np.array([upper[i, 0], upper[i, 1], upper[i, 2] - d]), d))
     return out
+
+
+def _hollow(points: NDArray[np.float64], fp: Footprint, depth: float = 0.01) -> bool:
+    """The object's middle lies at least ``depth`` below its top (a bowl, a plate), seen from above."""
+    r = np.linalg.norm(points[:, :2] - fp.centre, axis=1)
+    middle = points[r < 0.4 * max(float(r.max()), 1e-6), 2]
+    return bool(len(middle)) and float(np.median(middle)) < fp.z_max - depth
+
+
+def tilted_frame(radial_xy: NDArray[np.float64], tilt_deg: float) -> NDArray[np.float64]:
+    """Tool rotation closing along the outward ``radial_xy`` tilted ``tilt_deg`` below the
+    horizontal (the outer finger lower); the approach, perpendicular to it in the same vertical
+    plane, points down and leans towards the object's centre (the hand stands outside the rim)."""
+    if not 0.0 < tilt_deg < 90.0:
+        raise ValueError(f"tilt_deg must lie in (0, 90), got {tilt_deg}")
+    u = np.array([radial_xy[0], radial_xy[1], 0.0]) / np.linalg.norm(radial_xy)
+    t = np.deg2rad(tilt_deg)
+    x = np.cos(t) * u - np.sin(t) * UP
+    z = -np.sin(t) * u - np.cos(t) * UP
+    return np.column_stack([x, np.cross(z, x), z])
 
 
 def edge_candidates(

@@ -31,6 +31,7 @@ class GraspConfig:
         yaw_steps: Top-down closing directions over 180 degrees (plus the principal axes).
         depths: Top-down and rim depths of the TCP below the object's top (m).
         rim_samples: Rim points tried.
+        rim_tilts_deg: Leans of the tilted rim pinches (degrees; empty: straight ones only).
         side_heights: Side-grasp heights as fractions of the object's height.
         side_depths: Side-grasp TCP depths past the object's near face (m).
         robot_xy: Robot base position (x, y); side grasps come from its side.
@@ -50,6 +51,7 @@ class GraspConfig:
     yaw_steps: int = 6
     depths: tuple[float, ...] = (0.0, 0.005, 0.01, 0.015, 0.02)
     rim_samples: int = 12
+    rim_tilts_deg: tuple[float, ...] = (30.0,)
     side_heights: tuple[float, ...] = (0.35, 0.5, 0.65)
     side_depths: tuple[float, ...] = (0.0, 0.008, 0.015, 0.025)
     robot_xy: tuple[float, float] = (0.0, 0.0)
@@ -88,7 +90,7 @@ class GraspSeed:
         closing: Unit closing direction (3,) (tool +X).
         width: Width of the object between the pads (m).
         depth: How far the TCP lies inside the object from where the fingers meet it (m).
-        kind: ``top-down``, ``rim``, ``side`` or ``edge``.
+        kind: ``top-down``, ``rim``, ``tilted-rim``, ``side`` or ``edge``.
         yaw_deg: Angle of the closing direction in the base x-y plane (top-down and rim).
         clearance: Distance from the gripper boxes to the nearest other point (m).
         score: Higher is better.

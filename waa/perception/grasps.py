@@ -97,7 +97,7 @@ def _score(c: Candidate, pos: NDArray, width: float, clear: float, fp: Footprint
     if c.kind == "side":  # for a side grasp "centred" means at the footprint's lateral centre
         lateral = (pos[:2] - fp.centre) - ((pos[:2] - fp.centre) @ c.R[:2, 2]) * c.R[:2, 2]
         off_centre = float(np.linalg.norm(lateral)) / size
-    kind_bonus = {"top-down": 0.4, "rim": 0.3, "side": 0.0, "edge": -0.1}[c.kind]
+    kind_bonus = {"top-down": 0.4, "rim": 0.3, "side": 0.0, "tilted-rim": 0.15, "edge": -0.1}[c.kind]
     depth_term = min(c.depth / 0.015, 1.0)
     if c.kind == "edge":  # the lower the fingertips, the more of the edge they hold: lowest first
         return kind_bonus - 0.6 * off_centre - 20.0 * (float(pos[2]) - fp.z_min)
@@ -154,7 +154,7 @@ def propose_grasps(
     deepest = fp.z_max - fp.z_min - cfg.gripper.finger_tip - cfg.tip_clearance
     depths = tuple(sorted(set(cfg.depths) | ({round(deepest, 4)} if 0 < deepest < max(cfg.depths) else set())))
     cands = top_down_candidates(fp, cfg.yaw_steps, depths)
-    cands += rim_candidates(obj, fp, cfg.rim_samples, depths)
+    cands += rim_candidates(obj, fp, cfg.rim_samples, depths, tilts=cfg.rim_tilts_deg)
     cands += side_candidates(obj, fp, np.asarray(cfg.robot_xy, float), cfg.side_heights, cfg.side_depths)
     if fp.z_max - fp.z_min < cfg.flat_height and float(fp.extent.min()) > cfg.gripper.max_opening:
         cands += edge_candidates(obj, fp, cfg.rim_samples, cfg.edge_heights, cfg.edge_inset)

@@ -153,12 +153,18 @@ def _grip_point(handle: dict, anchor: NDArray, pull: NDArray, depth: float) -> N
 
 
 def open_drawer(
-    p: ScriptedPilot, part: str, travel: float = 0.155, depths: tuple[float, ...] = (0.006, 0.0, -0.005)
+    p: ScriptedPilot,
+    part: str,
+    travel: float = 0.155,
+    depths: tuple[float, ...] = (0.006, 0.0, -0.005),
+    min_travel: float | None = None,
 ) -> Skill:
     """Grasp the ``part`` drawer's handle bar horizontally and pull it out by ``travel`` (m).
 
     ``depths``: how far inside the handle's front face the pads close, tried in order (the
-    fingertips must clear the drawer faces above and below)."""
+    fingertips must clear the drawer faces above and below). The pull counts when it made
+    ``min_travel`` (default: ``travel`` less 2.5 cm)."""
+    need = travel - 0.025 if min_travel is None else min_travel
     handle, pull = yield from _handle_geometry(p, part)
     yield from _allow_contact(p, handle, f"{part} drawer handle")
     point_id, anchor = yield from _locate(p, f"{part} drawer handle")
@@ -183,12 +189,48 @@ def open_drawer(
     pulled = yield from _drag_along(p, pull, travel, f"pull the {part} drawer open")
     yield ("open_gripper", {}, "let go of the handle")
     yield from _retreat(p, point_id, anchor, pull, quat)
-    if pulled < travel - 0.025 and pulled > 0.05:
+    if pulled < need and pulled > 0.05:
         # the hand met something before the drawer was out: finish from inside the drawer
         pulled += yield from _hook_pull(p, part, point_id, anchor, pull, travel - pulled)
-    if pulled < travel - 0.025:
+    if pulled < need:
         raise SkillFailed(f"the {part} drawer came out only {pulled:.3f} m")
     return pulled
+
+
+def hook_open(p: ScriptedPilot, part: str, travel: float = 0.155) -> Skill:
+    """Open the ``part`` drawer when its handle cannot be gripped from the front: take the
+    handle's own grasp candidates (from above or the side), pull along the drawer's axis, and
+    finish a pull stopped short with the fingertips hooked behind the front panel."""
+    handle, pull = yield from _handle_geometry(p, part)
+    fb = yield ("propose_grasps", {"region_id": handle["region_id"]}, f"grasp candidates for the {part} drawer handle")
+    if not fb.ok:
+        raise SkillFailed(f"no grasp candidate of the {part} drawer handle: {fb.message}")
+    point_id, anchor = yield from _locate(p, f"{part} drawer handle")
+    tried = 0
+    for seed in fb.data["seeds"]:
+        fb = yield ("preview_grasp", {"seed_id": seed["seed_id"]}, f"rehearse {seed['seed_id']} on the handle")
+        if not fb.ok or not fb.data.get("feasible"):
+            continue
+        tried += 1
+        fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, f"fingers round the {part} drawer handle")
+        if not fb.ok:
+            yield ("open_gripper", {}, "reset after a failed approach")
+            yield from lift(p, 0.05)
+            continue
+        fb = yield ("close_gripper", {}, f"grip the {part} drawer handle")
+        if fb.data.get("empty"):
+            yield ("open_gripper", {}, "missed: reopen")
+            yield from lift(p, 0.05)
+            continue
+        pulled = yield from _drag_along(p, pull, travel, f"pull the {part} drawer open")
+        yield ("open_gripper", {}, "let go of the handle")
+        yield from lift(p, 0.06)
+        if travel - 0.025 > pulled > 0.05:
+            pulled += yield from _hook_pull(p, part, point_id, anchor, pull, travel - pulled)
+        if pulled >= travel - 0.025:
+            return pulled
+        raise SkillFailed(f"the {part} drawer came out only {pulled:.3f} m")
+    raise SkillFailed(f"none of the {len(fb.data.get('seeds', []))} handle grasps was feasible ({tried} reached)")
 
 
 def _hook_pull(p: ScriptedPilot, part: str, point_id: str, anchor: NDArray, pull: NDArray, rest: float) -> Skill:

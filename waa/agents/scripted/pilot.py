@@ -20,6 +20,7 @@ from waa.agents.scripted import articulated, push, skills
 from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Step, parse_instruction
 from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
+from waa.agents.scripted.strategies import attempt
 
 
 @dataclass
@@ -46,6 +47,8 @@ class ScriptedPilot(Pilot):
         self.outcome: str = ""
         #: Orientation (xyzw) of the hand holding an object, from its grasp's rehearsal.
         self.hand_quat: list[float] | None = None
+        #: Every strategy refused so far, with its reason (listed when the episode is given up).
+        self.refused: list[str] = []
 
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "kind": "scripted expert", "config": vars(self.config)}
@@ -56,6 +59,7 @@ class ScriptedPilot(Pilot):
         self._started = False
         self.outcome = ""
         self.hand_quat = None
+        self.refused = []
 
     # ------------------------------------------------------------------ turn
     def act(self, view: PilotView) -> PilotAction:
@@ -92,15 +96,44 @@ class ScriptedPilot(Pilot):
 
     def _step(self, step: Step) -> Skill:
         n, gap = self.config.max_grasp_seeds, self.config.release_gap_m
+        what = step.action.replace("_", " ")
         if step.action == "lift":
             q, region = yield from self._resolve(step.obj)
-            yield from skills.grasp(self, q, n, region)
-            yield from skills.lift(self, 0.05)
+
+            def pick(region=region, closer=False) -> Skill:
+                if closer:
+                    yield from push.pull_closer(self, q)
+                    region = None
+                yield from skills.grasp(self, q, n, region)
+                return (yield from skills.lift(self, 0.05))
+
+            yield from attempt(
+                self,
+                f"lift the {q}",
+                [("grasp and lift", pick), ("pull it closer, then grasp", lambda: pick(None, True))],
+            )
         elif step.action == "pick_place":
             q, region = yield from self._resolve(step.obj)
             target = yield from self._resolve_target(step)
-            held = yield from skills.grasp(self, q, n, region)
-            yield from skills.place(self, q, target, gap, held)
+
+            def carry(region=region, closer=False) -> Skill:
+                if closer:
+                    yield from push.pull_closer(self, q)
+                    region = None
+                held = yield from skills.grasp(self, q, n, region)
+                return (yield from skills.place(self, q, target, gap, held))
+
+            def from_drawer(part: str) -> Skill:
+                yield from articulated.open_drawer(self, part, travel=0.1, min_travel=0.03)
+                return (yield from carry(None))
+
+            tries = [("grasp, carry and place", carry)]
+            sel = step.obj.selector if step.obj else None
+            if sel is not None and sel.relation == "in" and sel.part in ("top", "middle", "bottom"):
+                # an object in a drawer: pulling the drawer further out brings it nearer and clear of the cabinet
+                tries.append((f"pull the {sel.part} drawer further out, then grasp", lambda: from_drawer(sel.part)))
+            tries.append(("pull it closer, then grasp", lambda: carry(None, True)))
+            yield from attempt(self, f"put the {q} on the {target}", tries)
         elif step.action == "restack":
             top, region = yield from self._resolve(step.target)  # currently on top: move it aside first
             bottom, _ = yield from self._resolve(step.obj)
@@ -111,22 +144,41 @@ class ScriptedPilot(Pilot):
         elif step.action in ("open", "close"):
             part = step.part or "top"
             if step.action == "open":
-                yield from articulated.open_drawer(self, part)
+                yield from attempt(
+                    self,
+                    f"open the {part} drawer",
+                    [
+                        ("grip the handle and pull", lambda: articulated.open_drawer(self, part)),
+                        ("hook the handle from above and pull", lambda: articulated.hook_open(self, part)),
+                    ],
+                )
                 self._opened = part  # "... and put the bowl inside": inside this drawer
             else:
                 yield from articulated.close_drawer(self, part)
         elif step.action in ("turn_on", "turn_off"):
             noun = step.obj.noun if step.obj else "stove"
-            yield from articulated.turn_knob(self, f"{noun} knob", step.action == "turn_on")
+            on, knob = step.action == "turn_on", f"{noun} knob"
+            yield from attempt(
+                self,
+                f"{what} the {noun}",
+                [
+                    ("sweep the lever round", lambda: articulated.turn_knob(self, knob, on)),
+                    ("sweep it on a wider circle", lambda: articulated.turn_knob(self, knob, on, radius=0.045)),
+                ],
+            )
         elif step.action == "push":
             q, _ = yield from self._resolve(step.obj)
             target = yield from self._resolve_target(step)
-            try:
-                yield from push.push_to(self, q, target)
-            except SkillFailed:  # blocked on the way (crowded table): carry it there instead
-                yield ("open_gripper", {}, "pushing is blocked: open to pick it up instead")
+
+            def carry() -> Skill:
                 held = yield from skills.grasp(self, q, n)
-                yield from skills.place(self, q, target, gap, held)
+                return (yield from skills.place(self, q, target, gap, held))
+
+            yield from attempt(
+                self,
+                f"push the {q} to the {target}",
+                [("push it with the fingertips", lambda: push.push_to(self, q, target)), ("carry it there", carry)],
+            )
         else:
             raise SkillFailed(f"the scripted pilot has no skill for '{step.action}' yet")
 

@@ -18,16 +18,32 @@ if TYPE_CHECKING:
 
 
 def push_to(
-    p: ScriptedPilot, obj_query: str, target_query: str, height: float = 0.021, tol: float = 0.015, rounds: int = 5
+    p: ScriptedPilot,
+    obj_query: str,
+    target_query: str | None,
+    height: float = 0.021,
+    tol: float = 0.015,
+    rounds: int = 5,
+    shift: tuple[float, float] | None = None,
 ) -> Skill:
     """Push ``obj_query`` horizontally until its centroid is within ``tol`` of ``target_query``'s
-    centre: closed fingertips lowered behind it on the far side from the goal (the TCP
-    ``height`` above its lowest visible point, so the fingertips meet a low rim and still
-    clear the table), then drags towards the goal, re-aiming from a fresh detection after
-    each round. A slant that found a free side is tried first in the next round."""
+    centre (or, with ``target_query`` ``None``, of where ``shift`` (x, y, m) moves it): closed
+    fingertips lowered behind it on the far side from the goal (the TCP ``height`` above its
+    lowest visible point, so the fingertips meet a low rim and still clear the table), then
+    drags towards the goal, re-aiming from a fresh detection after each round. A slant that
+    found a free side is tried first in the next round."""
     region = yield from detect(p, obj_query)
     yield from _allow_contact(p, region, obj_query)
-    target_id, goal = yield from _locate(p, target_query)
+    if target_query is None:
+        if shift is None:
+            raise ValueError("push_to needs a target query or a shift")
+        target_id, anchor = yield from _locate(p, obj_query)
+        goal = anchor.copy()
+        goal[:2] = np.asarray(region["centroid"], float)[:2] + np.asarray(shift, float)
+        target_query = "spot closer to the robot"
+    else:
+        target_id, anchor = yield from _locate(p, target_query)
+        goal = anchor
     yield ("close_gripper", {}, "fingers together to push")
     last, stuck = 0.0, 0
     for _ in range(rounds):
@@ -52,7 +68,7 @@ def push_to(
             reach = 0.5 * float(np.abs(box[1, :2] - box[0, :2]) @ np.abs(u[:2])) + 0.02
             behind = np.array([*(c[:2] - reach * u[:2]), box[0, 2] + height])
             q = frame_quat([0.0, 0.0, -1.0], [-u[1], u[0], 0.0])  # the hand's long side across the push
-            action = yield from _preview(p, target_id, goal, behind + [0, 0, 0.06], q, "rehearse above behind it")
+            action = yield from _preview(p, target_id, anchor, behind + [0, 0, 0.06], q, "rehearse above behind it")
             if action is not None:
                 break
         if action is None:
@@ -80,3 +96,53 @@ def push_to(
     if np.linalg.norm(goal[:2] - c[:2]) >= 2 * tol:
         raise SkillFailed(f"the {obj_query} stopped {np.linalg.norm(goal[:2] - c[:2]):.3f} m from the goal")
     return True
+
+
+def pull_closer(p: ScriptedPilot, obj_query: str, distance: float = 0.12) -> Skill:
+    """Bring an object lying far out ``distance`` towards the robot before grasping it.
+
+    First by pushing it from its far side; when no pose behind it is feasible (it lies at the
+    edge of the reach), by dragging it from inside with the closed fingertips, the hand leaning
+    forward (a bowl's near wall then moves with the fingers)."""
+    region = yield from detect(p, obj_query)
+    c = np.asarray(region["centroid"], float)
+    toward = -c[:2] / max(float(np.linalg.norm(c[:2])), 1e-6)  # the robot base is the frame's origin
+    try:
+        return (yield from push_to(p, obj_query, None, shift=(*(toward * distance),), tol=0.03, rounds=3))
+    except SkillFailed as e:
+        behind = str(e)
+    yield from lift(p, 0.05)
+    region = yield from detect(p, obj_query)
+    yield from _allow_contact(p, region, obj_query)
+    point_id, anchor = yield from _locate(p, obj_query)
+    c = np.asarray(region["centroid"], float)
+    floor = float(region["box"][0][2])
+    away = -toward
+    yield ("close_gripper", {}, "fingers together to drag it from inside")
+    action, inside = None, None
+    for lean in (45.0, 30.0, 60.0):
+        a = np.radians(lean)
+        q = frame_quat([away[0] * np.sin(a), away[1] * np.sin(a), -np.cos(a)], [-away[1], away[0], 0.0])
+        inside = np.array([*(c[:2] + 0.01 * away), floor + 0.028])
+        action = yield from _preview(p, point_id, anchor, inside + [0, 0, 0.07], q, "rehearse above its inside")
+        if action is not None:
+            break
+    if action is None:
+        raise SkillFailed(f"cannot bring the {obj_query} closer: {behind}; no pose above its inside is feasible either")
+    fb = yield ("execute_action", {"action_id": action}, f"above the inside of the {obj_query}")
+    if not fb.ok:
+        raise SkillFailed(f"could not reach above the {obj_query}: {fb.message}")
+    for _ in range(4):
+        if tcp(p)[2] - inside[2] < 0.006:
+            break
+        ok = yield from move(p, [0, 0, inside[2] - tcp(p)[2]], "vertical", f"fingertips down into the {obj_query}")
+        if not ok:
+            break
+    yield from _drag_along(p, np.array([*toward, 0.0]), distance, f"drag the {obj_query} towards the robot")
+    yield from lift(p, 0.06)
+    yield ("open_gripper", {}, "reopen")
+    moved = yield from detect(p, obj_query)
+    made = float((np.asarray(moved["centroid"], float)[:2] - c[:2]) @ toward)
+    if made < 0.03:
+        raise SkillFailed(f"cannot bring the {obj_query} closer: {behind}; dragged from inside it moved {made:.3f} m")
+    return made

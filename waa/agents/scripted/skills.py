@@ -79,37 +79,50 @@ def lift(p: ScriptedPilot, height: float = 0.08) -> Skill:
     return (yield from move(p, [0.0, 0.0, height], "vertical", f"lift {height * 100:.0f} cm"))
 
 
-def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None = None) -> Skill:
+def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None = None, rounds: int = 3) -> Skill:
     """Try the grasp candidates of ``query`` (detected now unless ``region`` is its fresh
-    detection) until one holds, and lift it. Returns the held object's region data."""
+    detection) until one holds, and lift it. Returns the held object's region data.
+
+    A grasp that closes on nothing is followed by a fresh detection: when the object has
+    moved (the approach bumped it, or it was settling), the candidates are proposed anew
+    from where it lies now, up to ``rounds`` times."""
     if region is None:
         region = yield from detect(p, query)
-    fb = yield ("propose_grasps", {"region_id": region["region_id"]}, f"grasp candidates for the {query}")
-    if not fb.ok:
-        raise SkillFailed(f"no grasp for '{query}': {fb.message}")
-    for seed in fb.data["seeds"][:max_seeds]:
-        fb = yield ("preview_grasp", {"seed_id": seed["seed_id"]}, f"rehearse {seed['seed_id']}")
-        if not fb.ok or not fb.data.get("feasible"):
-            continue
-        grasp_quat = fb.data.get("quaternion_xyzw")
-        fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, "move to the grasp")
+    for _ in range(rounds):
+        fb = yield ("propose_grasps", {"region_id": region["region_id"]}, f"grasp candidates for the {query}")
         if not fb.ok:
-            yield ("open_gripper", {}, "reset after a failed approach")
-            yield from lift(p, 0.05)
-            continue
-        fb = yield ("close_gripper", {}, f"close on the {query}")
-        if fb.data.get("empty"):
-            yield ("open_gripper", {}, "empty grasp: reopen")
-            yield from lift(p, 0.05)
-            continue
-        yield from lift(p, 0.08)
-        p.hand_quat = grasp_quat  # local motions keep it: the orientation the object is held in
-        held = yield from detect(p, query)
-        rose = max(held["box"][0][2] - region["box"][0][2], held["centroid"][2] - region["centroid"][2])
-        if rose < 0.02:  # it stayed on the table (an object held by its edge hangs tilted: its centre rises)
-            yield ("open_gripper", {}, f"the {query} did not come up: release and retry")
-            continue
-        return held
+            raise SkillFailed(f"no grasp for '{query}': {fb.message}")
+        moved = None
+        for seed in fb.data["seeds"][:max_seeds]:
+            fb = yield ("preview_grasp", {"seed_id": seed["seed_id"]}, f"rehearse {seed['seed_id']}")
+            if not fb.ok or not fb.data.get("feasible"):
+                continue
+            grasp_quat = fb.data.get("quaternion_xyzw")
+            fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, "move to the grasp")
+            if not fb.ok:
+                yield ("open_gripper", {}, "reset after a failed approach")
+                yield from lift(p, 0.05)
+                continue
+            fb = yield ("close_gripper", {}, f"close on the {query}")
+            if fb.data.get("empty"):
+                yield ("open_gripper", {}, "empty grasp: reopen")
+                yield from lift(p, 0.05)
+                now = yield from detect(p, query)
+                if np.linalg.norm(np.subtract(now["centroid"], region["centroid"])) > 0.01:
+                    moved = now  # it is elsewhere now: propose from where it lies
+                    break
+                continue
+            yield from lift(p, 0.08)
+            p.hand_quat = grasp_quat  # local motions keep it: the orientation the object is held in
+            held = yield from detect(p, query)
+            rose = max(held["box"][0][2] - region["box"][0][2], held["centroid"][2] - region["centroid"][2])
+            if rose < 0.02:  # it stayed on the table (an object held by its edge hangs tilted: its centre rises)
+                yield ("open_gripper", {}, f"the {query} did not come up: release and retry")
+                continue
+            return held
+        if moved is None:
+            break
+        region = moved
     raise SkillFailed(f"no grasp candidate of '{query}' held")
 
 

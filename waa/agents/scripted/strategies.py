@@ -1,0 +1,48 @@
+"""Trying one strategy after another: a step is given up only when every strategy was refused.
+
+A strategy is a named skill factory. When one raises :class:`SkillFailed`, the robot is
+brought back to a neutral state (fingers open, hand raised) and the next is tried; when the
+last one fails too, the step fails with every strategy and its reason listed, which the
+pilot's final ``finish_task(false)`` intent then carries into the trace.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+from waa.agents.scripted.skills import Skill, SkillFailed, lift
+
+if TYPE_CHECKING:
+    from waa.agents.scripted.pilot import ScriptedPilot
+
+Strategy = tuple[str, Callable[[], Skill]]
+
+
+def recover(p: ScriptedPilot, why: str) -> Skill:
+    """Open the fingers (dropping anything held) and raise the hand, ready for another try."""
+    yield ("open_gripper", {}, f"{why}: open the fingers before the next strategy")
+    yield from lift(p, 0.06)
+    p.hand_quat = None
+
+
+def attempt(p: ScriptedPilot, what: str, strategies: list[Strategy]) -> Skill:
+    """Run ``strategies`` in order until one succeeds; returns its result.
+
+    Raises:
+        SkillFailed: Every strategy failed; the message lists each one with its reason.
+    """
+    if not strategies:
+        raise ValueError(f"no strategy given for {what}")
+    refused: list[str] = []
+    for k, (name, make) in enumerate(strategies):
+        try:
+            result = yield from make()
+        except SkillFailed as e:
+            refused.append(f"{k + 1}. {name}: {e}")
+            p.refused.append(f"{what} — {name}: {e}")
+            if k + 1 < len(strategies):
+                yield from recover(p, f"'{name}' was refused")
+            continue
+        return result
+    raise SkillFailed(f"every strategy to {what} was refused: " + "; ".join(refused))
