@@ -46,6 +46,10 @@ def test_rejected_once_then_accepted_enters_as_new_version(stack_trace, tmp_path
     assert [r["verdict"] for r in e["rounds"]] == ["revise", "accept"] and e["rounds"][0]["issues"] == [issue]
     assert e["models"] == {"learner": "test-learner", "editor": "test-learner", "reviewer": "test-reviewer"}
     assert e["candidate"]["source_frames"] == frames
+    calls = [json.loads(line) for line in (lib / e["calls"]).read_text().splitlines()]
+    assert [c["role"] for c in calls] == ["learner", "editor", "reviewer", "editor", "reviewer"]
+    image_refs = [p["image_url"]["url"] for p in calls[0]["messages"][1]["content"] if p["type"] == "image_url"]
+    assert image_refs and all((lib / e["calls"]).parent.joinpath(u.split(":", 1)[1]).is_file() for u in image_refs)
     # the Reviewer's issues reached the Editor, in the Editor's own context
     assert issue in text_of(script.requests["editor"][1])
     assert issue not in text_of(script.requests["reviewer"][0])

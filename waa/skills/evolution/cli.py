@@ -113,6 +113,8 @@ def _history(args: argparse.Namespace) -> int:
         print(r.line())
         if args.verbose and r.edit:
             print(f"        why: {r.edit.get('rationale', '')}")
+            if r.edit.get("calls"):
+                print(f"        model calls: {Path(args.library) / r.edit['calls']}")
             for rnd in r.edit.get("rounds", []):
                 print(f"        round {rnd['round']}: {rnd['verdict']} {'; '.join(rnd.get('issues', []))}")
     print(f"live: v{live_version(Path(args.library))}")

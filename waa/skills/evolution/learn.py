@@ -16,8 +16,10 @@ from typing import Any
 
 from waa.models.client import ChatBackend
 from waa.models.errors import EndpointError
+from waa.models.transcript import Transcript
 from waa.skills.demos import DemoError, Demonstration, read_demonstrations
 from waa.skills.errors import SkillValidationError
+from waa.skills.evolution.calls import demo_folder, run_folder, write_calls
 from waa.skills.evolution.config import EvolutionConfig
 from waa.skills.evolution.errors import EvolutionError
 from waa.skills.evolution.learner import learn_candidates
@@ -42,6 +44,7 @@ class DemoReport:
     outcomes: list[EditOutcome] = field(default_factory=list)
     versions: list[str] = field(default_factory=list)
     note: str = ""
+    calls: Path | None = None
 
     def counts(self) -> dict[str, int]:
         out = {"added": 0, "revised": 0, "retired": 0, "deferred": 0}
@@ -150,6 +153,7 @@ def learn(
         except DemoError as e:
             failed_reads.append(DemoReport(str(p), note=f"skipped: {e}"))
     plan = _plan(demos)
+    run = run_folder(root)
     n = len(plan) + len(failed_reads)
     models = _models(learner, editor, reviewer)
     for i, r in enumerate(failed_reads, start=1):
@@ -160,39 +164,64 @@ def learn(
         before = live_version(root)
         report = DemoReport(demo.name, kind, frames=len(demo.frames))
         summary.reports.append(report)
-        try:
-            if kind == "teaching":
-                attempt, turn = pair
-                result = learn_from_teaching(attempt, demo, turn, learner, cfg)
-                report.segments = len(segment(demo))
-            elif demo.success is False:
-                report.note = "skipped: a failed attempt without a correction branched from it teaches nothing alone"
-                result = None
-            else:
-                segs = segment(demo)
-                report.segments = len(segs)
-                result = learn_candidates(demo, segs, learner, cfg)
-        except EndpointError as e:
-            result, report.note = None, f"Learner failed: {e}"
-        if result is not None:
-            report.candidates = len(result.candidates)
-            if result.problems:
-                report.note = "the Learner's replies stayed malformed: " + "; ".join(result.problems)
-            source = "teaching" if kind == "teaching" else "demonstration"
-            for cand in result.candidates:
-                library = SkillLibrary.load(root)
-                prov = {"source": source, "demonstration": demo.name, "run": str(demo.path)}
-                outcome = review_candidate(cand, demo, library, editor, reviewer, cfg, prov)
-                report.outcomes.append(outcome)
-                if outcome.status == "accepted" and outcome.staged is not None:
-                    try:
-                        rec = commit(root, outcome.staged, _edit_record(outcome, cand, demo, source, models))
-                        report.versions.append(rec.version)
-                    except Exception as e:  # nothing of a failed commit reaches the live library
-                        outcome.status, outcome.reason = "deferred", f"could not write the version: {e}"
-                    finally:
-                        shutil.rmtree(outcome.staged.parent, ignore_errors=True)
+        transcript = Transcript()
+        calls_dir = demo_folder(run, i, demo.name)
+        with transcript.recording():
+            _process(kind, demo, pair, report, root, learner, editor, reviewer, cfg, models, transcript, calls_dir)
+        if transcript.calls:
+            report.calls = write_calls(calls_dir, transcript)
         if on_demo:
             on_demo(report.line(i, n, before, live_version(root)))
     summary.end_version = live_version(root)
     return summary
+
+
+def _process(
+    kind: str,
+    demo: Demonstration,
+    pair: tuple[Demonstration, int] | None,
+    report: DemoReport,
+    root: Path,
+    learner: ChatBackend,
+    editor: ChatBackend,
+    reviewer: ChatBackend,
+    cfg: EvolutionConfig,
+    models: dict[str, str],
+    transcript: Transcript,
+    calls_dir: Path,
+) -> None:
+    """Learner, then the review loop and a commit per accepted candidate, for one plan entry."""
+    try:
+        if kind == "teaching":
+            attempt, turn = pair
+            result = learn_from_teaching(attempt, demo, turn, learner, cfg)
+            report.segments = len(segment(demo))
+        elif demo.success is False:
+            report.note = "skipped: a failed attempt without a correction branched from it teaches nothing alone"
+            result = None
+        else:
+            segs = segment(demo)
+            report.segments = len(segs)
+            result = learn_candidates(demo, segs, learner, cfg)
+    except EndpointError as e:
+        result, report.note = None, f"Learner failed: {e}"
+    if result is not None:
+        report.candidates = len(result.candidates)
+        if result.problems:
+            report.note = "the Learner's replies stayed malformed: " + "; ".join(result.problems)
+        source = "teaching" if kind == "teaching" else "demonstration"
+        for cand in result.candidates:
+            library = SkillLibrary.load(root)
+            prov = {"source": source, "demonstration": demo.name, "run": str(demo.path)}
+            outcome = review_candidate(cand, demo, library, editor, reviewer, cfg, prov)
+            report.outcomes.append(outcome)
+            if outcome.status == "accepted" and outcome.staged is not None:
+                try:
+                    edit = _edit_record(outcome, cand, demo, source, models)
+                    edit["calls"] = write_calls(calls_dir, transcript).relative_to(root).as_posix()
+                    rec = commit(root, outcome.staged, edit)
+                    report.versions.append(rec.version)
+                except Exception as e:  # nothing of a failed commit reaches the live library
+                    outcome.status, outcome.reason = "deferred", f"could not write the version: {e}"
+                finally:
+                    shutil.rmtree(outcome.staged.parent, ignore_errors=True)
