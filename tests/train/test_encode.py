@@ -1,0 +1,44 @@
+"""Encoding: labels are -100 on every token outside the target tool call."""
+
+import pytest
+
+from waa.train.encode import IGNORE, ToolCallCollator, encode_row, end_of_turn
+
+
+@pytest.fixture(scope="module")
+def processor(tiny_model):
+    from transformers import AutoProcessor
+
+    return AutoProcessor.from_pretrained(tiny_model)
+
+
+@pytest.fixture(scope="module")
+def data(dataset):
+    from datasets import load_from_disk
+
+    return load_from_disk(str(dataset / "hf"))["train"]
+
+
+def test_only_the_target_is_labelled(processor, data):
+    """The labelled tokens decode to exactly the target call and the end-of-turn token; the rest is -100."""
+    for row in data:
+        enc = encode_row(processor, row)
+        labels, ids = enc["labels"], enc["input_ids"]
+        mask = labels != IGNORE
+        first = int(mask.nonzero()[0])
+        assert bool(mask[first:].all()) and not bool(mask[:first].any())  # one block, at the end
+        assert (labels[mask] == ids[mask]).all()
+        text = processor.tokenizer.decode(ids[mask], skip_special_tokens=False)
+        assert text == row["target"] + end_of_turn(processor.tokenizer)
+        image_id = processor.tokenizer.convert_tokens_to_ids("<|image_pad|>")
+        assert not bool((ids[mask] == image_id).any())
+
+
+def test_collator_pads_labels_with_ignore(processor, data):
+    """A batch of two rows of different lengths pads ids with the pad token and labels with -100."""
+    batch = ToolCallCollator(processor)([data[0], data[1]])
+    lengths = batch["attention_mask"].sum(dim=1)
+    short = int(lengths.argmin())
+    assert lengths[0] != lengths[1]
+    assert bool((batch["labels"][short, int(lengths[short]) :] == IGNORE).all())
+    assert batch["pixel_values"].shape[0] == int(batch["image_grid_thw"].prod(dim=1).sum())
