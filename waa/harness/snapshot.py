@@ -35,6 +35,10 @@ _NUMPY_FUNCS = {
 }
 
 
+#: Control-context fields of a skill consultation kept across a branch.
+_SKILL_STATE = ("active_skill", "skill_guidance", "skill_guidance_turn", "skill_guidance_expired")
+
+
 class SessionSnapshotError(ValueError):
     """A session snapshot that cannot be read (corrupt, or holding something other than harness data)."""
 
@@ -78,6 +82,8 @@ def save_session(h: Any) -> bytes:
         "focus_points": h.focus_points,
         "grasp_target": h.grasp_target,
         "previous_views": h.workspace.previous_views,
+        # the skill text and guidance the pilot was shown (guidance still expires at the next physical operation)
+        "skill": {k: getattr(h.control, k, None) for k in _SKILL_STATE},
     }
     return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
 
@@ -104,3 +110,6 @@ def restore_session(h: Any, data: bytes) -> None:
     h.focus_point, h.focus_points = state["focus_point"], state["focus_points"]
     h.grasp_target = state["grasp_target"]
     h.workspace.previous_views = state["previous_views"]
+    for k, v in state.get("skill", {}).items():  # older snapshots have none
+        if k in _SKILL_STATE:
+            setattr(h.control, k, v)
