@@ -22,6 +22,7 @@ from waa.eval.tables import (
     per_task_table,
     rates_by,
     robosuite_table,
+    skill_setting,
 )
 
 TABLES_FILE = "tables.md"
@@ -59,11 +60,12 @@ def summary_record(rows: list[EpisodeRow]) -> dict:
         "robosuite_avg": mean_of_rates(robo),
         "per_episode": vars(cost_summary(rows)),
         "statuses": {s: sum(r.status == s for r in rows) for s in ("finished", "crashed", "timeout")},
+        "skills": skill_setting(rows),
     }
 
 
 def markdown_report(rows: list[EpisodeRow], label: str) -> str:
-    runs = [(label, rows)]
+    runs = [(f"{label}, {skill_setting(rows)}", rows)]  # zero-shot / seed / evolved, as in table 1
     parts = [f"# {label}", "", f"{len(rows)} episodes, {sum(r.success for r in rows)} successes.", ""]
     if any(r.split.startswith("libero_pro/") for r in rows):
         parts += ["## LIBERO-Pro success (%)", "", libero_pro_table(runs), ""]
