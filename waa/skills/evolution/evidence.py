@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from typing import Any
 
+import numpy as np
+
 from waa.models.client import ChatBackend
 from waa.skills.demos.types import Demonstration
 from waa.skills.segment import Segment
@@ -18,14 +20,32 @@ def vocabulary() -> str:
 
 
 def _vec(v: list[float] | None) -> str:
-    return "unknown" if v is None else "[" + ", ".join(f"{x:.3f}" for x in v) + "]"
+    return "unknown" if v is None else "[" + ", ".join(f"{round(float(x), 3) + 0.0:.3f}" for x in v) + "]"
+
+
+def relative_rotation(a: dict[str, Any] | None, b: dict[str, Any] | None) -> str | None:
+    """How the hand turned from pose ``a`` to ``b``, in its own frame (reveals a turning direction)."""
+    if not a or not b or a.get("quat_xyzw") is None or b.get("quat_xyzw") is None:
+        return None
+    from scipy.spatial.transform import Rotation
+
+    rel = Rotation.from_quat(a["quat_xyzw"]).inv() * Rotation.from_quat(b["quat_xyzw"])
+    v = rel.as_rotvec()
+    angle = float(np.degrees(np.linalg.norm(v)))
+    if angle < 1.0:
+        return None
+    axis = v / np.linalg.norm(v)
+    return f"turned {angle:.0f} deg about the tool-frame axis {_vec(list(axis))} (+z = approach direction)"
 
 
 def segment_text(segments: list[Segment]) -> str:
-    """Segments with their events, objects, privileged flags and end-effector poses."""
+    """Segments with their events, objects, privileged flags, end-effector poses and hand rotation."""
     rows = []
     for s in segments:
         rows.append(f"segment {s.index}: frames {s.start}-{s.end}; actions: {', '.join(s.actions) or '-'}")
+        turn = relative_rotation(s.ee_poses.get(s.start), s.ee_poses.get(s.end))
+        if turn:
+            rows.append(f"  from frame {s.start} to {s.end} the end effector {turn}")
         for e in s.events:
             flag = f" [privileged: {e.evidence}]" if e.privileged else f" (from {e.evidence})"
             rows.append(f"  {e.kind} between frames {e.frame} and {e.after}: {e.detail}{flag}")
