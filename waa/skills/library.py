@@ -37,11 +37,17 @@ def seed_path() -> Path:
 
 
 def resolve(spec: str | Path | None) -> Path | None:
-    """``--skills`` value -> library folder: ``none`` (or ``None``) -> ``None``, ``seed`` -> the shipped one."""
+    """``--skills`` value -> library folder: ``none`` (or ``None``) -> ``None``, ``seed`` -> the shipped one,
+    ``PATH@VERSION`` -> that version's frozen snapshot (see :mod:`waa.skills.history`)."""
     if spec is None or str(spec).strip().lower() == NO_SKILLS:
         return None
     if str(spec) in BUILTIN:
         return seed_path() if BUILTIN[str(spec)] == "seed" else Path(BUILTIN[str(spec)])
+    base, at, version = str(spec).rpartition("@")
+    if at and base and not Path(spec).expanduser().exists():  # PATH@VERSION: a frozen version (issue 12)
+        from waa.skills.history import frozen
+
+        return frozen(Path(base).expanduser(), version)
     return Path(spec).expanduser()
 
 

@@ -6,7 +6,7 @@ from tests.skills.evolution.scripted import seed_copy
 from waa.skills import history
 from waa.skills.evolution.apply import copy_library, next_version
 from waa.skills.history import HistoryError, commit, diff, ensure_base, frozen, live_version, sync_live, versions
-from waa.skills.library import SkillLibrary, content_hash
+from waa.skills.library import SkillLibrary, content_hash, load_library, resolve
 
 
 def _staged_edit(lib, tmp_path):
@@ -36,6 +36,8 @@ def test_commit_diff_and_frozen(tmp_path):
     with pytest.raises(HistoryError, match="versions are: 1, 2"):
         frozen(lib, "7")
     assert [r.line().split()[0] for r in versions(lib)] == ["v1", "v2"]
+    assert resolve(f"{lib}@1") == frozen(lib, "1") and SkillLibrary.load(resolve(f"{lib}@v1")).info.version == "1"
+    assert load_library(f"{lib}@2").info.hash == rec.hash
 
 
 def test_interrupted_commit_is_finished_by_sync(tmp_path, monkeypatch):
