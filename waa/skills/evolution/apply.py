@@ -13,12 +13,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 from PIL import Image
 
 from waa.skills.demos.types import Demonstration
 from waa.skills.evolution.edits import EditProposal, StateProposal
 from waa.skills.format import MAX_IMAGE_BYTES, REQUIRED_SECTIONS, SKILL_FILE, STATE_FILE, STATES_DIR, Skill
-from waa.skills.frontmatter import write_marked
+from waa.skills.frontmatter import read_marked, read_yaml, write_marked
 from waa.skills.library import MANIFEST, check_library
 from waa.skills.problems import Problem
 
@@ -93,8 +94,6 @@ def _write_state(folder: Path, sp: StateProposal, demo: Demonstration, used: set
 
 
 def _used_ids(skill_dir: Path, replaced: set[str]) -> set[str]:
-    from waa.skills.frontmatter import read_marked
-
     out: set[str] = set()
     for card in (skill_dir / STATES_DIR).glob(f"*/{STATE_FILE}"):
         if card.parent.name in replaced:
@@ -124,13 +123,9 @@ def stage_edit(
         existing: The skill being revised or retired.
     """
     copy_library(live, staged)
-    from waa.skills.frontmatter import read_yaml
-
     manifest = read_yaml(live / MANIFEST).data
     version = next_version(str(manifest.get("version", "0")))
     manifest["version"] = version
-    import yaml
-
     (staged / MANIFEST).write_text(yaml.safe_dump(manifest, sort_keys=False, allow_unicode=True), encoding="utf-8")
     folder = staged / proposal.skill
     extra: list[Problem] = []

@@ -7,7 +7,3 @@ from waa.skills.errors import SkillError
 
 class EvolutionError(SkillError):
     """Learning could not run (bad library path, unreadable demonstrations, bad settings)."""
-
-
-class LibraryWriteError(EvolutionError):
-    """A library version could not be written; the library is left as it was."""

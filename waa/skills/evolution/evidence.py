@@ -6,6 +6,7 @@ import json
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from waa.models.client import ChatBackend
 from waa.skills.demos.types import Demonstration
@@ -27,8 +28,6 @@ def relative_rotation(a: dict[str, Any] | None, b: dict[str, Any] | None) -> str
     """How the hand turned from pose ``a`` to ``b``, in its own frame (reveals a turning direction)."""
     if not a or not b or a.get("quat_xyzw") is None or b.get("quat_xyzw") is None:
         return None
-    from scipy.spatial.transform import Rotation
-
     rel = Rotation.from_quat(a["quat_xyzw"]).inv() * Rotation.from_quat(b["quat_xyzw"])
     v = rel.as_rotvec()
     angle = float(np.degrees(np.linalg.norm(v)))

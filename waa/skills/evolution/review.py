@@ -18,6 +18,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+from PIL import Image
+
 from waa.models.client import ChatBackend
 from waa.models.errors import EndpointError
 from waa.models.prompts import load_prompt
@@ -98,9 +101,6 @@ def related_references(library: SkillLibrary, cand: KnowledgeCandidate, limit: i
 
 
 def _editor_content(cand, demo, library, backend, cfg) -> list[dict[str, Any]]:
-    import numpy as np
-    from PIL import Image
-
     texts = "\n\n".join(skill_text(s) for s in library.skills.values()) or "(the library is empty)"
     head = (
         f"KNOWLEDGE CANDIDATE from demonstration {demo.name} (task: {demo.instruction}):\n"
