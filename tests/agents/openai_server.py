@@ -26,6 +26,7 @@ class Answer:
     body: dict[str, Any] = field(default_factory=dict)
     headers: dict[str, str] = field(default_factory=dict)
     delay_s: float = 0.0
+    raw: bytes | None = None  # a body that is not JSON (a proxy's HTML error page), sent as text/html
 
 
 def completion(
@@ -114,10 +115,10 @@ class FakeOpenAI:
                     ans = error(400, f"responder failed: {e}")
                 if ans.delay_s:
                     time.sleep(ans.delay_s)
-                payload = json.dumps(ans.body).encode()
+                payload = ans.raw if ans.raw is not None else json.dumps(ans.body).encode()
                 try:
                     self.send_response(ans.status)
-                    self.send_header("content-type", "application/json")
+                    self.send_header("content-type", "text/html" if ans.raw is not None else "application/json")
                     self.send_header("content-length", str(len(payload)))
                     for k, v in ans.headers.items():
                         self.send_header(k, v)

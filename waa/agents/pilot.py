@@ -84,6 +84,20 @@ class Pilot(ABC):
     def act(self, view: PilotView) -> PilotAction:
         """The next call (raise :class:`PilotError` when none can be produced)."""
 
+    def resume(self, history: list[tuple[str, dict[str, Any], Feedback]], view: PilotView) -> bool:
+        """Catch up with a branched episode before its first turn.
+
+        Args:
+            history: ``(tool, arguments, feedback)`` of every turn before the branch point.
+            view: The first view of the branch (the restored state).
+
+        Returns:
+            Whether the pilot now continues where the recorded one left off; ``False`` (the
+            default) means it starts afresh from the restored state, as a model does (its
+            control context already holds the history).
+        """
+        return False
+
     def describe(self) -> dict[str, Any]:
         """Identity for traces (name, model, endpoint …)."""
         return {"name": self.name}

@@ -46,7 +46,11 @@ def restart_point(run_dir: str | Path, turn: int) -> tuple[EpisodeConfig, Restar
     for t in trace.turns[: turn - 1]:
         fb = t.feedback
         memory.append(
-            (t.call["name"], t.call.get("arguments") or {}, Feedback(fb["ok"], fb["message"], {}, fb["moved_robot"]))
+            (
+                t.call["name"],
+                t.call.get("arguments") or {},
+                Feedback(fb["ok"], fb["message"], fb.get("data") or {}, fb["moved_robot"]),
+            )
         )
     config = EpisodeConfig.from_dict(trace.episode["config"])
     return config, Restart(str(Path(run_dir)), turn, state, session, memory)

@@ -58,6 +58,7 @@ class EndpointConfig:
         api_key_env: Variable holding the API key (default: ``WAA_API_KEY``, then ``GEMINI_``/``OPENAI_API_KEY``).
         timeout_s: Per-call timeout, seconds.
         max_retries: Retries on 429 / 5xx / timeouts / unusable answers.
+        backoff_s: First retry delay (doubled per retry) when the server names none.
         image_format: Canvas encoding sent to models.
         image_max_side: Downscale the Canvas to this longer side (px); ``None`` keeps it.
         temperature: Sampling temperature (``None``: the endpoint's default).
@@ -70,6 +71,7 @@ class EndpointConfig:
     api_key_env: str | None = field(default=None, metadata=flag("--api-key-env", "variable holding the API key"))
     timeout_s: float = field(default=120.0, metadata=flag("--timeout", "per-call timeout, s"))
     max_retries: int = field(default=4, metadata=flag("--max-retries", "retries on 429/5xx/timeouts"))
+    backoff_s: float = 1.0
     image_format: str = field(default="png", metadata=flag("--image-format", "Canvas encoding", choices=IMAGE_FORMATS))
     image_max_side: int | None = field(default=None, metadata=flag("--image-max-side", "downscale the Canvas (px)"))
     temperature: float | None = field(default=None, metadata=flag("--temperature", "sampling temperature"))
@@ -125,6 +127,7 @@ class ModelsConfig:
             api_key_env=ep.api_key_env,
             timeout_s=ep.timeout_s,
             max_retries=ep.max_retries,
+            backoff_s=ep.backoff_s,
             image_format=ep.image_format,
             image_max_side=ep.image_max_side,
             temperature=ep.temperature,

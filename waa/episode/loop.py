@@ -144,19 +144,21 @@ def run_episode(
             tools=harness.registry.openai_tools(),
             parent={"run_dir": restart.run_dir, "turn": restart.turn} if restart else None,
         )
-        writer = EpisodeWriter(out, info, overwrite=overwrite)
+        writer = EpisodeWriter(out, info, overwrite=overwrite, first_turn=restart.turn if restart else 1)
         for role, name, privileged in harness.backends():
             writer.note_backend(role, name, privileged=privileged)
         if restart is not None:
             _restore(world, harness, restart)
         pilot.reset(world.instruction)
-        feedback = None
+        feedback = restart.memory[-1][2] if restart and restart.memory else None
+        resume = restart.memory if restart else None
         while True:
             reason = harness.control.budget_exhausted()
             if reason:
                 failure = reason
                 break
-            feedback = _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn)
+            feedback = _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn, resume)
+            resume = None
             if world.success():
                 terminated_by, failure = "success", None
                 break
@@ -230,7 +232,7 @@ def _rendered_input(view: PilotView, canvas_rel: str) -> dict[str, Any]:
     return {"messages": build_messages(view, image), "tools": view.tools, "rendered": True}
 
 
-def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn) -> Feedback:
+def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn, resume=None) -> Feedback:
     """One turn; raises :class:`_Stop` when the pilot cannot go on."""
     sw: dict[str, float] = {}
     t = time.monotonic()
@@ -255,6 +257,8 @@ def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn) -> 
     transcript = Transcript()
     with transcript.recording():
         try:
+            if resume:
+                writer.note_resumed(pilot.resume(resume, view))
             action = pilot.act(view)
         except (PilotError, ModelError) as e:
             _record_failed_turn(writer, transcript)

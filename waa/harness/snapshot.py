@@ -3,8 +3,8 @@
 The simulator state (``World.get_state``) restores the physical scene; this restores what the
 pilot could refer to and what shapes the next Canvas: the references registry (regions, points,
 grasp seeds — and the pending action as a recipe, re-planned on restore because a plan belongs
-to a live planner), the Contact-view memory (the stability term of eq. 2), and the focus the
-views centre on. Pickled, and read back with an unpickler that only builds numpy arrays and
+to a live planner), the Contact-view memory (the stability term of eq. 2), the focus the views
+centre on and the last drag's arrow. Pickled, and read back with an unpickler that only builds numpy arrays and
 ``waa`` classes — a trace folder from elsewhere cannot run code through it.
 """
 
@@ -23,6 +23,8 @@ _NUMPY_FUNCS = {
     ("numpy._core.multiarray", "_reconstruct"),
     ("numpy.core.multiarray", "scalar"),
     ("numpy._core.multiarray", "scalar"),
+    ("numpy.core.numeric", "_frombuffer"),
+    ("numpy._core.numeric", "_frombuffer"),
     ("numpy", "dtype"),
     ("numpy", "ndarray"),
     ("copyreg", "_reconstructor"),
@@ -110,6 +112,7 @@ def restore_session(h: Any, data: bytes) -> None:
     h.focus_point, h.focus_points = state["focus_point"], state["focus_points"]
     h.grasp_target = state["grasp_target"]
     h.workspace.previous_views = state["previous_views"]
+    h.last_arrow = state.get("last_arrow")
     for k, v in state.get("skill", {}).items():  # older snapshots have none
         if k in _SKILL_STATE:
             setattr(h.control, k, v)

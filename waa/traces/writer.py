@@ -83,6 +83,7 @@ class EpisodeWriter:
         info: The episode header.
         overwrite: Replace an existing episode in ``folder``.
         clock: Wall clock (Unix seconds).
+        first_turn: Number of the first turn written (a branch continues its parent's numbering).
     """
 
     def __init__(
@@ -91,6 +92,7 @@ class EpisodeWriter:
         info: EpisodeInfo,
         overwrite: bool = False,
         clock: Callable[[], float] = time.time,
+        first_turn: int = 1,
     ) -> None:
         self.folder = Path(folder)
         if (self.folder / EPISODE_FILE).exists() or (self.folder / TURNS_FILE).exists():
@@ -107,6 +109,7 @@ class EpisodeWriter:
         self._clock = clock
         self._started = clock()
         self._turns = 0
+        self._first = first_turn
         self._usage: dict[str, float] = {}
         self._usage_by_role: dict[str, dict[str, float]] = {}
         self._prompts: dict[str, str] = {}
@@ -173,7 +176,7 @@ class EpisodeWriter:
 
     def canvas_rel(self, turn: int | None = None) -> str:
         """Relative path the Canvas of ``turn`` (default: the next one) is written to."""
-        return f"{CANVAS_DIR}/turn_{(turn or self._turns + 1):04d}.png"
+        return f"{CANVAS_DIR}/turn_{(turn or self._first + self._turns):04d}.png"
 
     def tools_ref(self, tools: list[dict[str, Any]]) -> str:
         """Reference of a ``tools`` list, stored once in ``episode.json`` ``tool_sets``."""
@@ -219,6 +222,11 @@ class EpisodeWriter:
         self._dirty = True
         return rec
 
+    def note_resumed(self, resumed: bool) -> None:
+        """For a branch: whether the pilot caught up with the parent (else it started afresh)."""
+        self.info.parent = {**(self.info.parent or {}), "pilot_resumed": bool(resumed)}
+        self._write_episode()
+
     def note_failed_calls(self, calls: list[ModelCall]) -> None:
         """Keep the model calls of a turn that ended without a decision (its endpoint failed)."""
         self._failed_calls.extend(self._call_record(c) for c in calls)
@@ -260,7 +268,7 @@ class EpisodeWriter:
         """
         if self._status != "running":
             raise TraceWriteError(f"episode in {self.folder} is {self._status}; no more turns can be added")
-        n = self._turns + 1
+        n = self._first + self._turns
         canvas_rel = state_rel = None
         if canvas is not None:
             canvas_rel = f"{CANVAS_DIR}/turn_{n:04d}.png"
@@ -281,6 +289,10 @@ class EpisodeWriter:
             input = dict(input)
             if "tools" in input:
                 input["tools_ref"] = self.tools_ref(input.pop("tools"))
+            if self.info.system_prompt is None:  # the main agent's, kept whole for readers of the header
+                system = [m["content"] for m in input["messages"] if m.get("role") == "system"]
+                if system and isinstance(system[0], str):
+                    self.info.system_prompt, self._dirty = system[0], True
             input["messages"] = self._ref_messages(input["messages"])
         record = TurnRecord(
             turn=n,
@@ -304,7 +316,7 @@ class EpisodeWriter:
         self._turns_file.write(line.encode("utf-8"))
         self._turns_file.flush()
         os.fsync(self._turns_file.fileno())
-        self._turns = n
+        self._turns += 1
         for k, v in record.timing.items():
             self._phase_s[k] = self._phase_s.get(k, 0.0) + v
         for k, v in record.usage.items():

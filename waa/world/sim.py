@@ -367,6 +367,9 @@ class SimWorld(World):
         return bool(self._check_success())
 
     # ------------------------------------------------------------------ snapshots
+    def _gripper_model(self) -> Any:
+        return self.env.robots[0].gripper
+
     def get_state(self) -> dict[str, Any]:
         return {
             "task": self.task.name,
@@ -374,6 +377,9 @@ class SimWorld(World):
             "mujoco": self.sim.get_state().flatten().tolist(),
             "q_hold": self._q_hold.tolist(),
             "gripper_closed": self._gripper_closed,
+            # robosuite ramps the finger command towards the target step by step: without it a
+            # restored grasp starts from a weak command and the held object slips out
+            "gripper_action": self._gripper_model().current_action.tolist(),
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
@@ -383,4 +389,6 @@ class SimWorld(World):
         self.sim.forward()
         self._q_hold = np.asarray(state["q_hold"], dtype=np.float64)
         self._gripper_closed = bool(state["gripper_closed"])
+        if "gripper_action" in state:
+            self._gripper_model().current_action = np.asarray(state["gripper_action"], dtype=np.float64)
         self._init_index = int(state.get("init_index", self._init_index))

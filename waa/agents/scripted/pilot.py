@@ -73,6 +73,28 @@ class ScriptedPilot(Pilot):
         text = f"OBSERVED: turn {view.turn}. INTENT: {intent}."
         return PilotAction(tool, args, text)
 
+    def resume(self, history: list[tuple[str, dict[str, Any], Any]], view: PilotView) -> bool:
+        """Replay the recorded feedback into a fresh plan, so a branch continues the recorded expert.
+
+        The plan is deterministic given the feedback, so feeding it the parent's answers brings it
+        to the same point; drags it computes meanwhile are discarded (the recorded calls stand).
+        If the plan asks for a different tool than the one recorded (someone else piloted those
+        turns), it starts afresh from the restored state instead.
+        """
+        self.view = view
+        try:
+            previous = None
+            for tool, _, fb in history:
+                call = next(self._gen) if previous is None else self._gen.send(previous)
+                previous = fb
+                if call[0] != tool:
+                    raise LookupError(call[0])
+        except (StopIteration, LookupError):
+            self.reset(self.instruction)
+            return False
+        self._started = bool(history)
+        return True
+
     def _final_call(self) -> tuple[str, dict, str]:
         names = {t["function"]["name"] for t in self.view.tools}
         ok = self.outcome == "done"

@@ -1,0 +1,62 @@
+"""Branching: a recorded scripted episode continued from a middle turn by a fresh scripted pilot."""
+
+import json
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from waa.agents.pilot import make_pilot
+from waa.episode.branch import branch_episode
+from waa.episode.loop import run_task
+from waa.traces import EpisodeTrace
+from waa.world import make_world
+
+TASK, INIT = "robosuite/stack", 1
+
+
+@pytest.fixture(scope="module")
+def parent(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("stack") / "parent"
+    r = run_task(TASK, INIT, make_pilot("scripted"), folder)
+    assert r.success, r.failure_reason
+    return folder
+
+
+def poses(world, state) -> np.ndarray:
+    """TCP position and both cubes' positions for ``state``."""
+    world.set_state(state)
+    cubes = [world.data.xpos[world.model.body(b).id] for b in ("cubeA_main", "cubeB_main")]
+    return np.stack([world.robot_state().tcp_position, *cubes])
+
+
+def test_branch_at_a_middle_turn_restores_the_state_and_finishes(parent, tmp_path):
+    """The branch starts where the parent was at turn N (poses within 1 mm, same Canvas), names its parent,
+    and the scripted pilot finishes it with success."""
+    trace = EpisodeTrace.open(parent)
+    turn = len(trace) // 2
+    r = branch_episode(parent, turn, {"out": str(tmp_path / "branch")}, on_turn=None)
+    assert r.success, r.failure_reason
+    branch = EpisodeTrace.open(tmp_path / "branch")
+    header = json.loads((tmp_path / "branch" / "episode.json").read_text())
+    assert header["parent"] == {"run_dir": str(parent), "turn": turn, "pilot_resumed": True}
+    assert branch[0].turn == turn and branch[0].call["name"] == trace.turn(turn).call["name"]
+    world = make_world(TASK, INIT)
+    try:
+        gap = np.abs(poses(world, trace.load_state(trace.turn(turn))) - poses(world, branch.load_state(branch[0])))
+    finally:
+        world.close()
+    assert gap.max() < 1e-3
+    a = np.asarray(Image.open(parent / trace.turn(turn).canvas), dtype=int)
+    b = np.asarray(Image.open(tmp_path / "branch" / branch[0].canvas), dtype=int)
+    assert (np.abs(a - b).max(axis=2) > 40).mean() < 0.01  # same Contact views, overlays and arrow
+    assert branch[0].prompt.split("BUDGET")[0] == trace.turn(turn).prompt.split("BUDGET")[0]
+    assert branch[0].context["memory"] == trace.turn(turn).context["memory"]
+
+
+def test_branch_refuses_a_turn_out_of_range(parent):
+    """A turn the parent does not have is a clear error naming the valid range."""
+    from waa.config_codec import ConfigError
+
+    with pytest.raises(ConfigError, match=r"out of range: .* has turns 1\.\."):
+        branch_episode(parent, 999, on_turn=None)
