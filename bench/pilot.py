@@ -2,9 +2,11 @@
 
 Each episode runs in a fresh process (the paper's protocol). Defaults: one episode per
 task of each of the six LIBERO-Pro splits (task ``i`` at init ``(7 * i + 3) % 50``, so
-layouts vary) and ten episodes each of lift / stack / restack (inits 0..9).
+layouts vary) and ten episodes each of lift / stack / restack (inits 0..9). ``--init-base B``
+puts task ``i`` at init ``(B + i) % 50`` instead (the issue-16 measurement sets: B = 40 and
+B = 25), ``--robosuite-first F`` starts the robosuite inits at F.
 
-Run: ``.venv/bin/python bench/pilot.py [--suites ...] [--per-task N] [--out runs/bench_pilot]``.
+Run: ``.venv/bin/python bench/pilot.py [--suites ...] [--per-task N] [--init-base B] [--out runs/bench_pilot]``.
 Prints a line per episode, then a Markdown table; writes ``results.csv`` and ``table.md``.
 """
 
@@ -48,18 +50,27 @@ def _episode(job: tuple[str, int, str]) -> dict:
     return {"task": task, "init": init, **res}
 
 
-def jobs(suites: list[str], per_task: int, robosuite_n: int, out: Path) -> list[tuple[str, int, str]]:
+def jobs(
+    suites: list[str],
+    per_task: int,
+    robosuite_n: int,
+    out: Path,
+    init_base: int | None = None,
+    robosuite_first: int = 0,
+) -> list[tuple[str, int, str]]:
     from waa.world import all_tasks
 
     js = []
     for s in suites:
         if s == "robosuite":
             for t in ROBOSUITE:
-                js += [(t, i, str(out / t.replace("/", "_") / f"init_{i}")) for i in range(robosuite_n)]
+                inits = range(robosuite_first, robosuite_first + robosuite_n)
+                js += [(t, i, str(out / t.replace("/", "_") / f"init_{i}")) for i in inits]
             continue
         for spec in all_tasks(s):
             for k in range(per_task):
-                init = (7 * spec.index + 3 + 11 * k) % spec.num_init_states
+                first = 7 * spec.index + 3 if init_base is None else init_base + spec.index
+                init = (first + 11 * k) % spec.num_init_states
                 js.append((spec.name, init, str(out / spec.name.replace("/", "_") / f"init_{init}")))
     return js
 
@@ -91,12 +102,14 @@ def main() -> None:
     ap.add_argument("--suites", nargs="*", default=[*SPLITS, "robosuite"])
     ap.add_argument("--per-task", type=int, default=1, help="episodes per LIBERO task")
     ap.add_argument("--robosuite-episodes", type=int, default=10)
+    ap.add_argument("--init-base", type=int, default=None, help="task i at init (B + i) %% 50")
+    ap.add_argument("--robosuite-first", type=int, default=0, help="first robosuite init")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", default="runs/bench_pilot")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    todo = jobs(args.suites, args.per_task, args.robosuite_episodes, out)
+    todo = jobs(args.suites, args.per_task, args.robosuite_episodes, out, args.init_base, args.robosuite_first)
     print(f"{len(todo)} episodes, {args.workers} worker(s), traces under {out}", flush=True)
     rows = []
     ctx = mp.get_context("spawn")

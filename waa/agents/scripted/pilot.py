@@ -140,6 +140,7 @@ class ScriptedPilot(Pilot):
 
             def carry(region=region, closer=False) -> Skill:
                 if closer:
+                    self._require_ungrasped(q)
                     yield from push.pull_closer(self, q)
                     region = None
                 held = yield from skills.grasp(self, q, n, region)
@@ -203,6 +204,12 @@ class ScriptedPilot(Pilot):
             )
         else:
             raise SkillFailed(f"the scripted pilot has no skill for '{step.action}' yet")
+
+    def _require_ungrasped(self, q: str) -> None:
+        """Bringing an object closer helps only when grasping it failed, not when it was held
+        and its destination was out of reach."""
+        if self.refused and "transport" in self.refused[-1]:
+            raise SkillFailed(f"not tried: the {q} was held, it is the way to its target that is out of reach")
 
     def _resolve(self, phrase: ObjectPhrase | None) -> Skill:
         """``(query, detection)``: a query naming exactly one object — the phrase itself, or

@@ -158,6 +158,7 @@ def place(
     point_id = fb.data["point_id"]
     top = anchor[2]
     release_z = top + hang + release_gap
+    first_refusal = ""
     for extra, yaw in TRANSPORT_TRIES:
         # a yawed hand swings the held object's offset from the TCP with it
         goal_xy = anchor[:2] - _rot_z(yaw)[:2, :2] @ grip_off
@@ -171,8 +172,9 @@ def place(
         fb = yield ("preview_pose", args, why)
         if fb.ok and fb.data.get("feasible"):
             break
+        first_refusal = first_refusal or fb.message.split(" — ", 1)[-1].split(". The purple")[0]
     else:
-        raise SkillFailed(f"no feasible transport over '{target_query}'")
+        raise SkillFailed(f"no feasible transport over '{target_query}' (the first try: {first_refusal})")
     fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, f"carry over the {target_query}")
     # correct the residual in the Contact views: where is the object now?
     for _ in range(3):
