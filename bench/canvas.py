@@ -1,16 +1,27 @@
-"""Benchmark of the visual action workspace: Contact-view selection, each panel, the whole Canvas.
+"""Benchmark of the visual action workspace: time per Canvas and how readable the Contact views are.
 
-Run: ``.venv/bin/python bench/canvas.py [--repeats N] [--tasks ...]``. For every task and
-point-cloud source it builds the world, runs one untimed warm-up turn (one-time setup:
-EGL contexts, robot surface sampling, fixed camera lists, the sim source's static
-scene), then times ``--repeats`` turns in which the arm has moved a little (so nothing
-is reused that a real turn could not reuse), and prints medians in milliseconds.
+Run: ``.venv/bin/python bench/canvas.py [--repeats N] [--tasks ...] [--panel-size PX] [--save DIR]``.
 
-Rows: ``sim`` (static scene cached: only the robot moved), ``sim*`` (the static scene
-invalidated each turn, as after an object moved), ``rgbd`` (every rig camera
-rendered every turn). Every turn draws a ghost at a nearby configuration. ``CPU ms``
-is the process CPU time of the whole Canvas (all threads, the renderer's included):
-on a shared machine it is the figure least distorted by other work.
+Timing. For every task and point-cloud source it builds the world, runs one untimed
+warm-up turn (one-time setup: EGL contexts, robot surface sampling, the sim source's
+static scene), then times ``--repeats`` turns in which the arm has moved a little, each
+with a ghost preview, and prints medians in milliseconds. Rows: ``sim`` (only the robot
+moved), ``sim*`` (an object moved 1 cm as well each turn: the Canvas right after objects
+moved), ``rgbd`` (every rig camera rendered every turn).
+
+Readability, per Contact panel (without overlays), against the simulator's own render
+of the same camera (depth + geom segmentation, used here only to measure):
+
+* holes: the share of pixels inside the robot's and the objects' true silhouettes
+  (eroded by 2 px, so anti-aliased rims do not count) where the panel shows nothing, or
+  a surface more than 1.5 cm behind the true one (seen through a gap);
+* contrast: mean luminance difference (0-255) between the robot's rim inside its
+  silhouette and the scene surface in the 3 px band just outside it (how well the robot
+  stands out from what lies behind it, e.g. a white table).
+
+The arm is first lowered (kinematically, to a planned IK goal) so that the fingertips
+are a few centimetres above the table: the Contact views then show the gripper against
+the table, the situation a pilot has to read before a grasp.
 """
 
 from __future__ import annotations
@@ -19,16 +30,18 @@ import argparse
 import os
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 
 import waa  # noqa: F401  (environment first)
 from waa.perception.source import make_source
-from waa.workspace.builder import Overlays, VisualWorkspace
-from waa.workspace.snapshot import sample_ghost_configuration
+from waa.workspace.builder import Overlays, VisualWorkspace, WorkspaceConfig
+from waa.workspace.ghost import GhostSpec
 from waa.world import make_world
+from waa.world.privileged import SimOracle
 
-TASKS = ["libero_pro/spatial_swap/0", "libero_pro/goal_task/3", "libero_pro/object_swap/2"]
+TASKS = ["robosuite/stack", "libero_pro/spatial_swap/0", "libero_pro/goal_task/3"]
 COLUMNS = [
     ("capture", "capture"),
     ("region", "region"),
@@ -40,6 +53,15 @@ COLUMNS = [
     ("overlay_compose", "ovl+comp"),
     ("total", "CANVAS"),
 ]
+CONTACT = ("contact_front", "contact_side")
+
+
+def nudge_object(world, k: int) -> None:
+    """Move the first movable object 1 cm sideways (privileged: the bench's own change of scene)."""
+    oracle = SimOracle(world)
+    name = oracle.object_names()[0]
+    pos, quat = oracle.object_pose(name)
+    oracle.set_object_pose(name, pos + [0.0, 0.01 if k % 2 else -0.01, 0.0], quat)
 
 
 def nudge_arm(world, rng: np.random.Generator, q0: np.ndarray) -> None:
@@ -50,32 +72,87 @@ def nudge_arm(world, rng: np.random.Generator, q0: np.ndarray) -> None:
     mujoco.mj_forward(world.model, world.data)
 
 
-def bench_task(task: str, repeats: int) -> list[dict]:
+def _luma(rgb: np.ndarray) -> np.ndarray:
+    return rgb[..., :3].astype(np.float64) @ [0.299, 0.587, 0.114]
+
+
+def readability(world, canvas) -> dict[str, tuple[int, int, list[float]]]:
+    """Hole pixels / silhouette pixels for robot and objects, and the robot's rim contrast, per Contact panel."""
+    from scipy.ndimage import binary_dilation, binary_erosion
+
+    oracle = SimOracle(world)
+    objects = set(oracle.object_names())
+    is_object = np.array([lab in objects for lab in world.geom_labels])
+    robot_geom = np.asarray(world.robot_geom, bool)
+    out: dict[str, tuple[int, int, list[float]]] = {"robot": (0, 0, []), "object": (0, 0, [])}
+    for name in CONTACT:
+        p = canvas.panel(name)
+        true_depth, geoms = oracle.depth_and_geoms(p.camera)
+        hit = geoms >= 0
+        shown = np.isfinite(p.depth) & (p.depth < true_depth + 0.015)
+        for kind, mask in (("robot", robot_geom), ("object", is_object)):
+            sil = binary_erosion(hit & mask[np.where(hit, geoms, 0)], iterations=2)
+            holes, total, contrast = out[kind]
+            out[kind] = (holes + int((sil & ~shown).sum()), total + int(sil.sum()), contrast)
+        robot = p.label == 1
+        inner = robot & ~binary_erosion(robot, iterations=2)
+        outer = binary_dilation(robot, iterations=3) & ~robot & np.isfinite(p.depth)  # scene behind, not void
+        if inner.sum() > 20 and outer.sum() > 20:
+            lum = _luma(p.rgb)
+            out["robot"][2].append(abs(float(lum[inner].mean() - lum[outer].mean())))
+    return out
+
+
+def lower_arm(world, height: float = 0.05) -> np.ndarray:
+    """Put the arm (kinematics only) where the TCP is ``height`` above the table; returns the arm angles."""
+    import mujoco
+
+    from waa.motion import MotionBackend
+
+    tcp = world.robot_state().tcp_position
+    target = np.array([tcp[0], tcp[1], world.workspace_center()[2] + height])
+    p = MotionBackend(world).propose(target)
+    if p.q_goal is not None:
+        world.data.qpos[world.arm_qpos_adr] = p.q_goal
+        mujoco.mj_forward(world.model, world.data)
+    return world.data.qpos[world.arm_qpos_adr].copy()
+
+
+def bench_task(task: str, repeats: int, config: WorkspaceConfig, save: Path | None) -> list[dict]:
     world = make_world(task, 0)
     rows = []
     try:
-        q0 = world.data.qpos[world.arm_qpos_adr].copy()
-        ghost = sample_ghost_configuration(q0, world.joint_limits)
-        for label, source, invalidate in (("sim", "sim", False), ("sim*", "sim", True), ("rgbd", "rgbd", False)):
-            ws = VisualWorkspace(make_source(source))
+        q0 = lower_arm(world)
+        ghost = GhostSpec(tuple(float(v) for v in q0 + [0.25, 0.3, 0.0, -0.3, 0.0, 0.2, 0.3]), label="bench")
+        for label, source, moved in (("sim", "sim", False), ("sim*", "sim", True), ("rgbd", "rgbd", False)):
+            ws = VisualWorkspace(make_source(source), config)
             rng = np.random.default_rng(0)
             t = time.perf_counter()
             ws.build_canvas(world, overlays=Overlays(ghost=ghost))
             setup = time.perf_counter() - t
             samples: dict[str, list[float]] = {k: [] for k, _ in COLUMNS}
             samples["cpu"] = []
-            for _ in range(repeats):
+            for k in range(repeats):
                 nudge_arm(world, rng, q0)
-                if invalidate:
-                    ws.source.invalidate()
+                if moved:
+                    nudge_object(world, k)
                 c0 = time.process_time()
                 ws.build_canvas(world, overlays=Overlays(ghost=ghost))
                 samples["cpu"].append(time.process_time() - c0)
                 for k, _ in COLUMNS:
                     samples[k].append(ws.timings.get(k, 0.0))
-            ws.close()
             row = {"task": task, "source": label, "first turn": setup}
             row.update({k: statistics.median(v) for k, v in samples.items()})
+            if not moved:
+                plain = ws.build_canvas(world)
+                row["read"] = readability(world, plain)
+                if save is not None:
+                    stem = f"{task.replace('/', '_')}_{source}"
+                    plain.save(save / f"{stem}.png", with_calibration=False)
+                    ws.build_canvas(world, overlays=Overlays(ghost=ghost)).save(
+                        save / f"{stem}_ghost.png", with_calibration=False
+                    )
+            ws.close()
             rows.append(row)
         nudge_arm(world, np.random.default_rng(0), q0)
     finally:
@@ -83,27 +160,57 @@ def bench_task(task: str, repeats: int) -> list[dict]:
     return rows
 
 
+def _pct(holes: int, total: int) -> str:
+    return f"{100.0 * holes / total:.1f}" if total else "-"
+
+
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--repeats", type=int, default=7)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--tasks", nargs="*", default=TASKS)
+    ap.add_argument("--panel-size", type=int, default=None, help="panel edge (px); default: WorkspaceConfig's")
+    ap.add_argument("--save", help="write each task's Canvas (plain and with a ghost) into this folder")
     args = ap.parse_args()
-    rows = [r for task in args.tasks for r in bench_task(task, args.repeats)]
-    head = ["task", "source", "first turn"] + [h for _, h in COLUMNS] + ["CPU ms"]
-    print(f"median ms over {args.repeats} turns (first turn = one-time setup + first capture, ms)")
+    config = WorkspaceConfig() if args.panel_size is None else WorkspaceConfig(panel_size=args.panel_size)
+    save = Path(args.save) if args.save else None
+    if save is not None:
+        save.mkdir(parents=True, exist_ok=True)
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (wall times grow with load)")
+    rows = [r for task in args.tasks for r in bench_task(task, args.repeats, config, save)]
+    head = ["task", "source", "first turn"] + [h for _, h in COLUMNS] + ["CPU ms"]
+    print(f"median ms over {args.repeats} turns, panels {config.panel_size} px (first turn = setup + first capture)")
     print(" | ".join(f"{h:>10}" if i > 1 else f"{h:<26}"[: 26 if i == 0 else 6] for i, h in enumerate(head)))
     for r in rows:
         cells = [f"{r['task']:<26}", f"{r['source']:<6}", f"{r['first turn'] * 1e3:>10.0f}"]
         cells += [f"{r[k] * 1e3:>10.1f}" for k, _ in COLUMNS] + [f"{r['cpu'] * 1e3:>10.0f}"]
         print(" | ".join(cells))
+    print("\nContact views: hole % inside silhouettes (robot, objects) and robot rim contrast (luminance, 0-255)")
+    agg: dict[str, list[int]] = {}
+    for r in rows:
+        if "read" not in r:
+            continue
+        rd = r["read"]
+        con = rd["robot"][2]
+        print(
+            f"{r['task']:<26} {r['source']:<5} holes robot {_pct(*rd['robot'][:2])} %, objects "
+            f"{_pct(*rd['object'][:2])} %, contrast {statistics.mean(con) if con else float('nan'):.0f}"
+        )
+        for k in ("robot", "object"):
+            a = agg.setdefault(f"{r['source']}_{k}", [0, 0])
+            a[0] += rd[k][0]
+            a[1] += rd[k][1]
+        agg.setdefault(f"{r['source']}_contrast", []).extend(int(round(c)) for c in con)
     for src in ("sim", "sim*", "rgbd"):
         tot = [r["total"] for r in rows if r["source"] == src]
-        sel = [r["select"] for r in rows if r["source"] == src]
-        print(
-            f"{src:<5} over tasks: Canvas median {statistics.median(tot) * 1e3:.0f} ms, "
-            f"Contact-view selection median {statistics.median(sel) * 1e3:.1f} ms"
-        )
+        print(f"{src:<5} over tasks: Canvas median {statistics.median(tot) * 1e3:.0f} ms", end="")
+        if f"{src}_robot" in agg:
+            hr, ho, con = agg[f"{src}_robot"], agg[f"{src}_object"], agg[f"{src}_contrast"]
+            print(
+                f"; holes robot {_pct(*hr)} %, objects {_pct(*ho)} %; "
+                f"robot contrast {statistics.mean(con) if con else float('nan'):.0f}",
+                end="",
+            )
+        print()
 
 
 if __name__ == "__main__":

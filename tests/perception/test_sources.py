@@ -75,8 +75,8 @@ def test_sim_cloud_matches_the_simulator_depth(world, sources):
     assert np.median(np.abs(pr.depth[both] - truth[both])) < 0.01
 
 
-def test_sim_caches_the_static_scene_until_an_object_moves(world, sources):
-    """A second sim capture re-renders nothing; moving an object makes it render again."""
+def test_sim_moves_objects_without_rendering(world, sources):
+    """A second sim capture re-renders nothing; a moved object is posed by its body, still without rendering."""
     src = sources["sim"]
     src.capture(world)
     assert "render" not in src.capture(world).timings
@@ -84,9 +84,19 @@ def test_sim_caches_the_static_scene_until_an_object_moves(world, sources):
     name = oracle.object_names()[0]
     pos, quat = oracle.object_pose(name)
     state = world.get_state()
+    lift = np.array([0.0, 0.0, 0.05])
+
+    def top(cap):
+        """Highest scene point in a 2 cm column over the object."""
+        pts = cap.cloud.points[cap.cloud.labels != int(PointLabel.ROBOT)]
+        return pts[np.linalg.norm(pts[:, :2] - pos[:2], axis=1) < 0.02, 2].max()
+
     try:
-        oracle.set_object_pose(name, pos + [0.0, 0.0, 0.05], quat)
-        assert "render" in src.capture(world).timings
+        before = src.capture(world)
+        oracle.set_object_pose(name, pos + lift, quat)
+        after = src.capture(world)
+        assert "render" not in after.timings and "objects" not in after.timings
+        assert top(after) - top(before) == pytest.approx(lift[2], abs=0.005)
     finally:
         world.set_state(state)
 

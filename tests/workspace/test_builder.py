@@ -6,8 +6,9 @@ import pytest
 from waa.perception.source import make_source
 from waa.workspace.builder import Overlays, VisualWorkspace
 from waa.workspace.contact_terms import horizontal_angle_deg
+from waa.workspace.drag import panel_horizontal
 from waa.workspace.errors import DragNotInContactViewError
-from waa.workspace.ghost import GHOST_COLOR
+from waa.workspace.ghost import GHOST_COLOR, ghost_points
 from waa.workspace.overlays import Anchor
 from waa.workspace.snapshot import sample_proposal_ghost
 from waa.world import make_world
@@ -69,17 +70,36 @@ def test_ghost_is_drawn_and_the_world_is_untouched(world, workspace):
         assert _purple(b.rgb) > _purple(a.rgb) + 100, a.title
 
 
+def test_ghost_arm_and_hand_appear_wherever_they_project(world, workspace):
+    """In every panel, the pixels where the ghost's arm or hand projects are tinted by the ghost."""
+    ghost, _ = sample_proposal_ghost(world)
+    plain = workspace.build_canvas(world)
+    with_ghost = workspace.build_canvas(world, overlays=Overlays(ghost=ghost))
+    surface = workspace.source.surface
+    pts = ghost_points(world, surface, ghost)
+    checked = 0
+    for a, b in zip(plain.panels, with_ghost.panels, strict=True):
+        tinted = np.abs(b.rgb.astype(int) - a.rgb.astype(int)).sum(axis=2) > 20
+        for part, mask in (("hand", surface.is_hand), ("arm", ~surface.is_hand)):
+            uv, z = b.camera.project(pts[mask])
+            inside = (z > 0) & b.camera.in_image(uv)
+            if inside.sum() < 50:  # this part is out of view here
+                continue
+            cols, rows = uv[inside, 0].astype(int), uv[inside, 1].astype(int)
+            assert tinted[rows, cols].mean() > 0.5, (b.title, part)
+            checked += 1
+    assert checked >= 4  # the arm and the hand, in more than one panel
+
+
 @pytest.mark.parametrize("panel_name", ["contact_front", "contact_side"])
 def test_drag_round_trip_on_the_real_canvas(world, workspace, panel_name):
     """A known TCP displacement drawn in each Contact view converts back within 2 mm, per axis."""
     canvas = workspace.build_canvas(world)
     panel = canvas.panel(panel_name)
     tcp = world.robot_state().tcp_position
-    f = panel.camera.forward
-    h = np.cross([0, 0, 1.0], [f[0], f[1], 0.0])
-    h /= np.linalg.norm(h)
+    h = panel_horizontal(panel.camera)
     for axis, delta in [
-        ("horizontal", np.array([0.015, -0.01, 0.0])),
+        ("horizontal", -0.018 * h),
         ("vertical", np.array([0.0, 0.0, -0.02])),
         ("diagonal", 0.02 * h + [0.0, 0.0, 0.03]),
     ]:

@@ -1,6 +1,8 @@
 """Tests of z-buffered splat rendering and the fast projection."""
 
 import numpy as np
+from scipy.ndimage import binary_erosion
+from scipy.spatial import Delaunay
 
 from waa.perception.labels import PointLabel
 from waa.workspace.splat import SplatConfig, render_points, zbuffer_splat
@@ -38,3 +40,36 @@ def test_splats_grow_to_close_a_surface():
     closed = zbuffer_splat(cam, plane, SplatConfig(voxel=0.01, scale=1.2))[1]
     mid = (slice(20, 44), slice(20, 44))
     assert (sparse[mid] < 0).mean() > 0.5 and (closed[mid] >= 0).all()
+
+
+def test_flat_object_silhouette_has_no_empty_pixel():
+    """A flat box sampled sparser than its splats leaves no empty (or see-through) pixel inside its silhouette."""
+    xs, ys = np.meshgrid(np.arange(-0.05, 0.05 + 1e-9, 0.004), np.arange(-0.03, 0.03 + 1e-9, 0.004))
+    top = np.stack([xs.ravel(), ys.ravel(), np.full(xs.size, 0.02)], 1)
+    table_xy = np.meshgrid(np.arange(-0.3, 0.3, 0.004), np.arange(-0.3, 0.3, 0.004))
+    table = np.stack([table_xy[0].ravel(), table_xy[1].ravel(), np.zeros(table_xy[0].size)], 1)
+    cam = Camera.look_at("contact", [0.35, 0.12, 0.3], [0.0, 0.0, 0.0], 160, 160, 45.0)
+    depth, winner = zbuffer_splat(cam, np.concatenate([top, table]), SplatConfig(voxel=0.003))
+    corners = np.array([[x, y, 0.02] for x in (-0.05, 0.05) for y in (-0.03, 0.03)])
+    uv, _ = cam.project(corners)
+    rows, cols = np.mgrid[0:160, 0:160]
+    pix = np.stack([cols.ravel() + 0.5, rows.ravel() + 0.5], 1)
+    inside = Delaunay(uv).find_simplex(pix).reshape(160, 160) >= 0
+    inside = binary_erosion(inside, iterations=1)
+    assert inside.sum() > 500
+    assert (winner[inside] >= 0).all() and (winner[inside] < len(top)).all()
+
+
+def test_gap_filling_keeps_silhouette_edges():
+    """Gap filling closes holes inside a surface but does not grow it into the background."""
+    cfg = SplatConfig(voxel=0.0001, max_size=1, fill_passes=2)
+    xs, ys = np.meshgrid(np.arange(-0.05, 0.05, 0.0025), np.arange(-0.05, 0.05, 0.0025))  # ~1 per pixel
+    plane = np.stack([xs.ravel(), ys.ravel(), np.zeros(xs.size)], 1)
+    plane = plane[np.random.default_rng(0).random(len(plane)) > 0.2]  # a fifth of the samples missing
+    cam = Camera.look_at("top", [0.0, 0.001, 0.5], [0.0, 0.0, 0.0], 64, 64, 20.0)
+    filled = zbuffer_splat(cam, plane, cfg)[1] >= 0
+    raw = zbuffer_splat(cam, plane, SplatConfig(voxel=0.0001, max_size=1, fill_passes=0))[1] >= 0
+    uv, _ = cam.project(np.array([[x, y, 0.0] for x in (-0.05, 0.05) for y in (-0.05, 0.05)]))
+    lo, hi = np.floor(uv.min(axis=0)).astype(int) + 2, np.ceil(uv.max(axis=0)).astype(int) - 2
+    assert (~raw[lo[1] : hi[1], lo[0] : hi[0]]).any() and filled[lo[1] : hi[1], lo[0] : hi[0]].all()
+    assert not filled[: lo[1] - 3].any() and not filled[hi[1] + 3 :].any()

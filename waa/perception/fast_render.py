@@ -52,19 +52,21 @@ class FastRGBDRenderer(MujocoRenderer):
         finally:
             quality.offsamples = saved
 
-    def render_rgbd(self, data: mujoco.MjData, cam: Camera) -> CameraFrame:
-        """Colour (H, W, 3) and metric z-depth (H, W) (``inf`` = nothing hit) of ``cam``."""
+    def render_rgbd(self, data: mujoco.MjData, cam: Camera, hidden: frozenset[int] | None = None) -> CameraFrame:
+        """Colour (H, W, 3) and metric z-depth (H, W) (``inf`` = nothing hit) of ``cam``;
+        ``hidden`` replaces the renderer's own hidden geoms for this frame."""
         r = self._renderer(cam.width, cam.height)
         r.update_scene(data, camera=-1, scene_option=self._option)
         self._apply_camera(r, cam)
         scn = r.scene
         scn.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
         scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-        if self.hidden_geoms:
+        hidden = self.hidden_geoms if hidden is None else hidden
+        if hidden:
             geom_type = int(mujoco.mjtObj.mjOBJ_GEOM)
             for i in range(scn.ngeom):
                 g = scn.geoms[i]
-                if g.objtype == geom_type and g.objid in self.hidden_geoms:
+                if g.objtype == geom_type and g.objid in hidden:
                     g.rgba[3] = 0.0
                     g.pos[:] = (0.0, 0.0, -1e3)  # far below the floor, outside every frustum
         r._gl_context.make_current()

@@ -23,7 +23,7 @@ class RobotSurfaceConfig:
     """Sampling densities (points per square metre of mesh surface) and caps."""
 
     hand_density: float = 250_000.0  # ~2 mm spacing on the gripper
-    arm_density: float = 25_000.0  # ~6 mm spacing on the links
+    arm_density: float = 110_000.0  # ~3 mm spacing on the links: the Contact views' voxel, so no gaps
     max_points_per_geom: int = 6000
     seed: int = 0
 
@@ -103,18 +103,29 @@ class RobotSurface:
         self.geom_of = np.concatenate(geom_of)
         self.colors = np.ascontiguousarray(np.concatenate(colors))
         self.is_hand = np.concatenate(hand)
+        self._geoms = np.unique(self.geom_of)
+        self._last: tuple[tuple, NDArray[np.float64]] | None = None
         self._data = mujoco.MjData(model)
 
     def __len__(self) -> int:
         return len(self.local)
 
     def points(self, data: mujoco.MjData, hand_only: bool = False) -> NDArray[np.float64]:
-        """Base-frame samples at the (already computed) kinematics of ``data``."""
+        """Base-frame samples at the (already computed) kinematics of ``data``.
+
+        The last result is kept: a capture asks for the same pose more than once (labels,
+        the cloud), and the key is the robot geoms' poses themselves, so it is never stale.
+        """
+        key = (hand_only, data.geom_xpos[self._geoms].tobytes(), data.geom_xmat[self._geoms].tobytes())
+        if self._last is not None and self._last[0] == key:
+            return self._last[1].copy()
         sel = slice(None) if not hand_only else self.is_hand
         g = self.geom_of[sel]
         R = data.geom_xmat[g].reshape(-1, 3, 3)
         p_world = np.einsum("nij,nj->ni", R, self.local[sel]) + data.geom_xpos[g]
-        return p_world @ self.T_base_world[:3, :3].T + self.T_base_world[:3, 3]
+        out = p_world @ self.T_base_world[:3, :3].T + self.T_base_world[:3, 3]
+        self._last = (key, out)
+        return out.copy()
 
     def points_at(
         self,

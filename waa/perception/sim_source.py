@@ -1,11 +1,16 @@
 """``sim``: the scene as the simulator renders it, from virtual viewpoints around the table.
 
-Depth is perfect and the ring of viewpoints leaves few occlusion holes. The robot is
-hidden in those renders and added back as dense forward-kinematics surface samples,
-so the rendered part (table, fixtures, objects) only changes when an object moves:
-it is cached and re-rendered only when a non-robot body's pose changed. Reading body
-poses to validate that cache is simulator-only information, hence
-``privileged = True`` (no object identity ever reaches the labels).
+Depth is perfect and the ring of viewpoints leaves few occlusion holes. The cloud has
+three parts (:mod:`waa.perception.sim_objects`):
+
+* fixtures (table, cabinets, drawers), rendered from the ring with the robot and every
+  movable object hidden; cached and re-rendered only when a fixture moved (a drawer);
+* movable objects, each rendered once on its own and then posed by its body every
+  capture, so a Canvas right after objects moved renders nothing;
+* the robot, as dense forward-kinematics surface samples.
+
+Reading body poses is simulator-only information, hence ``privileged = True`` (no
+object identity ever reaches the labels).
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from numpy.typing import NDArray
 
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.labels import PointLabel
+from waa.perception.sim_objects import ObjectSurface, capture_object, free_bodies, posed_points
 from waa.perception.source import (
     Capture,
     PointCloudSource,
@@ -77,17 +83,24 @@ class SimSource(PointCloudSource):
         self._cameras: list[Camera] = []
         self._static_key: bytes | None = None
         self._static: tuple[NDArray, NDArray] | None = None
-        self._movable_bodies: NDArray[np.intp] | None = None
+        self._fixture_bodies: NDArray[np.intp] | None = None
+        self._object_geoms: dict[int, list[int]] = {}
+        self._objects: list[ObjectSurface] | None = None
 
     def invalidate(self) -> None:
-        """Drop the cached static scene: the next capture renders every viewpoint again."""
+        """Drop every cached part: the next capture renders fixtures and objects again."""
         self._static_key = None
         self._static = None
+        self._objects = None
 
     def _setup(self, world: SimWorld) -> None:
         cfg = self.config
         center = world.workspace_center()
-        self._renderer = FastRGBDRenderer(world.model, world.T_world_base, np.flatnonzero(world.robot_geom))
+        self._object_geoms = free_bodies(world.model, world.robot_geom)
+        hidden = set(np.flatnonzero(world.robot_geom).tolist())
+        for geoms in self._object_geoms.values():
+            hidden.update(geoms)
+        self._renderer = FastRGBDRenderer(world.model, world.T_world_base, sorted(hidden))
         self._cameras = ring_cameras(
             center, cfg.size, cfg.radius, cfg.elevation_deg, cfg.azimuths_deg, prefix="sim_ring"
         )
@@ -97,11 +110,14 @@ class SimSource(PointCloudSource):
         hi = center + [cfg.half_extent, cfg.half_extent, cfg.height]
         self._bounds = np.stack([lo, hi])
         labels = world.geom_labels_by_body
-        self._movable_bodies = np.array([b for b in range(1, world.model.nbody) if labels[b] != "robot"])
+        carried = {int(world.model.geom_bodyid[g]) for gs in self._object_geoms.values() for g in gs}
+        self._fixture_bodies = np.array(
+            [b for b in range(1, world.model.nbody) if labels[b] != "robot" and b not in carried], dtype=np.intp
+        )
 
     def _scene_key(self, world: SimWorld) -> bytes:
         d = world.data
-        b = self._movable_bodies
+        b = self._fixture_bodies
         pose = np.concatenate([d.xpos[b].ravel(), d.xquat[b].ravel()])
         return np.round(pose, 4).tobytes()  # 0.1 mm: settling jitter does not re-render
 
@@ -111,24 +127,37 @@ class SimSource(PointCloudSource):
             self._setup(world)
         uses = getattr(world, "privileged_uses", None)
         if uses is not None:  # the episode trace must say the cloud came from the simulator
-            uses.add("point cloud: sim source (virtual viewpoints; body poses validate its cache)")
+            uses.add("point cloud: sim source (virtual viewpoints; body poses validate its cache and pose objects)")
         timings: dict[str, float] = {}
+        cfg = self.config
         key = self._scene_key(world)
         if key != self._static_key or self._static is None:
             frames = [self._renderer.render_rgbd(world.data, c) for c in self._cameras]
             t1 = time.perf_counter()
             cloud, _ = fuse_frames(frames, voxel=None, bounds=self._bounds)
-            idx = voxel_indices(cloud.points, self.config.voxel)
+            idx = voxel_indices(cloud.points, cfg.voxel)
             self._static = (cloud.points[idx], cloud.colors[idx])
             self._static_key = key
             timings["render"] = t1 - t0
             timings["fuse"] = time.perf_counter() - t1
+        if self._objects is None:
+            t1 = time.perf_counter()
+            size = max(64, cfg.size // 2)
+            self._objects = [
+                capture_object(self._renderer, world, b, gs, size, cfg.voxel) for b, gs in self._object_geoms.items()
+            ]
+            timings["objects"] = time.perf_counter() - t1
         t2 = time.perf_counter()
         pts, cols = self._static
-        labels = self.label_points(world, pts, robot_radius=0.0)  # the robot was hidden
+        parts = [pts, *(posed_points(world, o) for o in self._objects)]
+        scene = np.concatenate(parts)
+        scene_cols = np.concatenate([cols, *(o.colors for o in self._objects)])
+        inside = np.all((scene >= self._bounds[0]) & (scene <= self._bounds[1]), axis=1)
+        scene, scene_cols = scene[inside], scene_cols[inside]
+        labels = self.label_points(world, scene, robot_radius=0.0)  # the robot was hidden
         robot_pts = self.surface.points(world.data)
-        points = np.concatenate([pts, robot_pts])
-        colors = np.concatenate([cols, self.surface.colors])
+        points = np.concatenate([scene, robot_pts])
+        colors = np.concatenate([scene_cols, self.surface.colors])
         labels = np.concatenate([labels, np.full(len(robot_pts), int(PointLabel.ROBOT), np.int32)])
         timings["label"] = time.perf_counter() - t2
         timings["total"] = time.perf_counter() - t0

@@ -7,9 +7,12 @@ views (for the stability term) and the last Canvas (for drags). Panels:
   otherwise the simulator's agentview image (a one-pass render);
 * ``contact_front`` / ``contact_side``: splat renders of the cloud through the
   selected Contact cameras (with depth and labels: drags are drawn here);
-* ``wrist``: the source's wrist image when it has one, else a splat render.
+* ``wrist``: the same for the wrist camera.
 
-Every panel gets the overlays: ghost, TCP marker, anchors, region outlines, arrows.
+Splat-rendered panels are shaded (:mod:`waa.workspace.shading`: eye-dome lighting,
+normals, held-object rim, interaction-region emphasis). Every panel gets the overlays:
+the whole ghost robot (arm and hand) where it projects, TCP marker, anchors, region
+outlines, arrows.
 """
 
 from __future__ import annotations
@@ -39,8 +42,9 @@ from waa.workspace.overlays import (
     draw_region,
     draw_tcp_marker,
 )
-from waa.workspace.region import interaction_region
-from waa.workspace.splat import PanelRender, SplatConfig, render_points
+from waa.workspace.region import InteractionRegion, interaction_region
+from waa.workspace.shading import ShadingConfig, shade_panel
+from waa.workspace.splat import PanelRender, SplatConfig, render_points, typical_splat_px
 from waa.world.camera import Camera
 from waa.world.types import CameraFrame
 
@@ -53,11 +57,13 @@ WRIST_CAMERA = "robot0_eye_in_hand"
 
 @dataclass(frozen=True)
 class WorkspaceConfig:
-    """Panel size, the Contact-view objective and splatting, the active profile."""
+    """Panel size (px, square; the paper's panels are about 1024 px wide), the Contact-view
+    objective, splatting and shading, the active profile."""
 
     panel_size: int = 320
     contact: ContactViewConfig = field(default_factory=ContactViewConfig)
     splat: SplatConfig = field(default_factory=SplatConfig)
+    shading: ShadingConfig = field(default_factory=ShadingConfig)
     drag: DragConfig = field(default_factory=DragConfig)
     profile: str = "pixel_xy"
     show_wrist: bool = True
@@ -112,24 +118,23 @@ class VisualWorkspace:
         self.previous_views = None
 
     # ------------------------------------------------------------------ panels
-    def _global_frame(self, world: SimWorld, capture: Capture) -> CameraFrame:
-        if GLOBAL_CAMERA in capture.frames:
-            return capture.frames[GLOBAL_CAMERA]
+    def _camera_frame(self, world: SimWorld, capture: Capture, name: str) -> CameraFrame:
+        """The source's own image of camera ``name`` when it has one, else the simulator's (one pass)."""
+        if name in capture.frames:
+            return capture.frames[name]
         if self._sim_renderer is None or self._sim_model != id(world.model):
             self._sim_renderer = FastRGBDRenderer(world.model, world.T_world_base)
             self._sim_model = id(world.model)
         s = self.config.panel_size
-        return self._sim_renderer.render_rgbd(world.data, world.camera(GLOBAL_CAMERA, s, s))
+        return self._sim_renderer.render_rgbd(world.data, world.camera(name, s, s))
 
-    def _wrist(self, world: SimWorld, capture: Capture) -> PanelRender:
-        s = self.config.panel_size
-        if WRIST_CAMERA in capture.frames:
-            return _frame_panel(capture.frames[WRIST_CAMERA], s)
-        return self._splat(world.camera(WRIST_CAMERA, s, s), capture)
-
-    def _splat(self, camera: Camera, capture: Capture) -> PanelRender:
+    def _splat(self, camera: Camera, capture: Capture, region: InteractionRegion) -> PanelRender:
         c = capture.cloud
-        return render_points(camera, c.points, c.colors, c.labels, self.config.splat)
+        cfg = self.config
+        pr = render_points(camera, c.points, c.colors, c.labels, cfg.splat)
+        splat_px = typical_splat_px(camera, pr.depth, cfg.splat)
+        pr.rgb = shade_panel(pr.rgb, pr.depth, pr.label, camera, cfg.shading, region.center, region.radius, splat_px)
+        return pr
 
     def _decorate(self, pr: PanelRender, capture: Capture, ghost_pts: NDArray | None, ov: Overlays) -> NDArray:
         rgb = pr.rgb
@@ -182,29 +187,25 @@ class VisualWorkspace:
             return out
 
         renders: list[tuple[str, str, PanelRender, bool]] = [
-            ("now", "NOW", timed("now", lambda: _frame_panel(self._global_frame(world, cap), s)), False),
-            ("contact_front", "Contact Front", timed("contact_front", lambda: self._splat(views.front, cap)), True),
-            ("contact_side", "Contact Side", timed("contact_side", lambda: self._splat(views.side, cap)), True),
+            ("now", "NOW", timed("now", lambda: _frame_panel(self._camera_frame(world, cap, GLOBAL_CAMERA), s)), False),
+            (
+                "contact_front",
+                "Contact Front",
+                timed("contact_front", lambda: self._splat(views.front, cap, region)),
+                True,
+            ),
+            ("contact_side", "Contact Side", timed("contact_side", lambda: self._splat(views.side, cap, region)), True),
         ]
         if self.config.show_wrist:
-            renders.append(("wrist", "Wrist", timed("wrist", lambda: self._wrist(world, cap)), False))
+            wrist = timed("wrist", lambda: _frame_panel(self._camera_frame(world, cap, WRIST_CAMERA), s))
+            renders.append(("wrist", "Wrist", wrist, False))
         t3 = time.perf_counter()
-        # the whole ghost robot in the global view; close-ups show only its hand, where
-        # the arm would hide the contact the view was chosen for
-        ghost_all = ghost_hand = None
-        if ov.ghost is not None:
-            ghost_all = ghost_points(world, self.source.surface, ov.ghost)
-            ghost_hand = ghost_all[self.source.surface.is_hand]
+        # the paper draws the target configuration, arm and hand, in every view
+        ghost = None
+        if ov.ghost is not None:  # every other surface sample: ~4 mm apart, as dense as the ghost's splats need
+            ghost = ghost_points(world, self.source.surface, ov.ghost)[::2]
         panels = [
-            Panel(
-                name,
-                title,
-                pr.camera,
-                self._decorate(pr, cap, ghost_all if name == "now" else ghost_hand, ov),
-                pr.depth,
-                pr.label,
-                contact,
-            )
+            Panel(name, title, pr.camera, self._decorate(pr, cap, ghost, ov), pr.depth, pr.label, contact)
             for name, title, pr, contact in renders
         ]
         canvas = compose_canvas(

@@ -67,7 +67,7 @@ def draw_ghost(
     silhouette's rim is drawn nearly opaque so the goal pose reads at a glance.
     """
     pts = np.asarray(points, dtype=np.float64)
-    gdepth, winner = zbuffer_splat(camera, pts, splat or SplatConfig(voxel=0.004))
+    gdepth, winner = zbuffer_splat(camera, pts, splat or SplatConfig(voxel=0.005, fill_passes=1, depth_adaptive=False))
     hit = winner >= 0
     out = rgb.astype(np.float32)
     front = hit & (gdepth <= depth + 0.005)

@@ -1,9 +1,11 @@
 """Z-buffered splat rendering of a labelled point cloud through any calibrated camera.
 
-Each point covers a square of ``s`` pixels, ``s = clip(ceil(k f v / z_med), s_min, s_max)``
-for focal length ``f``, voxel size ``v`` and the median depth ``z_med`` of the points
-in view, so the framed surfaces stay closed. The nearest fragment wins each pixel; the panel keeps that fragment's depth
-and label, which is what drags and overlays read back.
+Each point covers a square of ``s_i = clip(ceil(k f v / z_i), s_min, s_max)`` pixels for
+focal length ``f``, voxel size ``v`` and the point's own depth ``z_i``, so near and far
+surfaces both stay closed. The nearest fragment wins each pixel; the panel keeps that
+fragment's depth and label, which is what drags and overlays read back. A final pass
+fills the gaps that remain inside surfaces: an empty pixel, or one showing a surface far
+behind, that is mostly surrounded by nearer fragments takes the nearest of them.
 """
 
 from __future__ import annotations
@@ -35,20 +37,69 @@ class PanelRender:
 
 @dataclass(frozen=True)
 class SplatConfig:
-    """Splat sizing: ``scale`` x the projected voxel at the median depth of the points
-    in view, between ``min_size`` and ``max_size`` pixels."""
+    """Splat sizing and gap filling.
+
+    Attributes:
+        voxel: Spacing of the cloud's points (m).
+        scale: Splat edge as a multiple of the voxel's projected size at the point's depth.
+        min_size: Smallest splat edge (px).
+        max_size: Largest splat edge (px).
+        fill_passes: Gap-filling passes (each closes gaps up to ~2 px wide); 0 = none.
+        fill_neighbours: A pixel is a gap when at least this many of its 8 neighbours are
+            nearer (by ``fill_gap`` and 1 % of the depth).
+        fill_gap: Depth step (m) beyond which a neighbour counts as in front.
+        depth_adaptive: Size each splat from its own depth; ``False`` sizes all of them
+            from the median depth of the points in view (one filter: cheaper, for
+            compact clouds such as the ghost).
+    """
 
     voxel: float = 0.003
     scale: float = 1.6
     min_size: int = 1
-    max_size: int = 7
+    max_size: int = 15
+    fill_passes: int = 2
+    fill_neighbours: int = 5
+    fill_gap: float = 0.01
+    depth_adaptive: bool = True
 
     def __post_init__(self) -> None:
         if self.voxel <= 0 or self.scale <= 0 or not 1 <= self.min_size <= self.max_size:
             raise ValueError("voxel and scale must be positive and 1 <= min_size <= max_size")
+        if self.fill_passes < 0 or not 1 <= self.fill_neighbours <= 8 or self.fill_gap <= 0:
+            raise ValueError("fill_passes >= 0, 1 <= fill_neighbours <= 8 and fill_gap > 0 are required")
 
 
 _INDEX_BITS = 32  # low bits of a z-buffer key: the point index; high bits: depth in 0.1 mm
+_EMPTY = np.int64(1 << 62)  # exactly representable as a float (scipy passes cval as one)
+_OFFSETS = [(dr, dc) for dr in (0, 1, 2) for dc in (0, 1, 2) if (dr, dc) != (1, 1)]
+
+
+def fill_gaps(keys: NDArray[np.int64], config: SplatConfig) -> NDArray[np.int64]:
+    """Close gaps inside surfaces of a (H, W) key image (see the module docstring)."""
+    H, W = keys.shape
+    for _ in range(config.fill_passes):
+        depth = np.full((H + 2, W + 2), np.inf, np.float32)
+        inner = depth[1:-1, 1:-1]
+        hit = keys != _EMPTY
+        inner[hit] = (keys[hit] >> _INDEX_BITS) * np.float32(1e-4)
+        # the neighbour must be nearer by the gap (empty pixels: any neighbour counts)
+        z = np.where(hit, inner, np.float32(0))
+        limit = np.where(hit, z - np.maximum(np.float32(config.fill_gap), np.float32(0.01) * z), np.float32(np.inf))
+        nearer = np.zeros((H, W), np.int8)
+        for dr, dc in _OFFSETS:
+            nearer += depth[dr : dr + H, dc : dc + W] < limit
+        gap = nearer >= config.fill_neighbours
+        if not gap.any():
+            break
+        rows, cols = np.nonzero(gap)
+        best = np.full(len(rows), _EMPTY, np.int64)
+        padded = np.full((H + 2, W + 2), _EMPTY, np.int64)
+        padded[1:-1, 1:-1] = keys
+        for dr, dc in _OFFSETS:
+            np.minimum(best, padded[rows + dr, cols + dc], out=best)
+        keys = keys.copy()
+        keys[rows, cols] = best
+    return keys
 
 
 def zbuffer_splat(
@@ -56,14 +107,13 @@ def zbuffer_splat(
     points: NDArray[np.float64],
     config: SplatConfig | None = None,
 ) -> tuple[NDArray[np.float32], NDArray[np.intp]]:
-    """Nearest square splat per pixel.
+    """Nearest square splat per pixel, gaps filled.
 
     Each point first lands on its own pixel, keyed ``depth * 2^32 + index`` so one
     integer minimum keeps the nearest point and knows which it is; a minimum filter
     of the splat size then spreads every key over its square, which is exactly a
-    z-buffered square splat of that size. The size follows from the median depth of
-    the points in view (the Contact views frame one neighbourhood, so depths are
-    close).
+    z-buffered square splat of that size. Points are grouped by splat size (which
+    follows from each point's depth), one filter per size.
 
     Returns:
         ``(depth, winner)``: depth (H, W) (``inf`` where empty) and the index of the
@@ -71,26 +121,47 @@ def zbuffer_splat(
     """
     cfg = config or SplatConfig()
     W, H = camera.width, camera.height
-    empty = np.int64(1 << 62)  # exactly representable as a float (scipy passes cval as one)
-    keys = np.full(H * W, empty, np.int64)
+    keys = np.full((H, W), _EMPTY, np.int64)
     if len(points):
-        uv, z = project_points(camera, points)
+        uv, z = project_points(camera, points, float32=True)
         ok = (z > 1e-3) & (uv[:, 0] >= 0) & (uv[:, 0] < W) & (uv[:, 1] >= 0) & (uv[:, 1] < H) & (z < 6.0)
         ids = np.flatnonzero(ok)
         if len(ids):
             zq = np.round(z[ids] * 1e4).astype(np.int64)
-            pix = uv[ids, 1].astype(np.int64) * W + uv[ids, 0].astype(np.int64)
-            np.minimum.at(keys, pix, (zq << _INDEX_BITS) | ids)
-            size = cfg.scale * camera.K[0, 0] * cfg.voxel / float(np.median(z[ids]))
-            size = int(np.clip(np.ceil(size), cfg.min_size, cfg.max_size))
-            if size > 1:
-                keys = minimum_filter(keys.reshape(H, W), size=size, mode="constant", cval=empty).ravel()
-    hit = keys != empty
+            key = (zq << _INDEX_BITS) | ids
+            zs = z[ids] if cfg.depth_adaptive else np.full(len(ids), np.median(z[ids]))
+            size = np.clip(np.ceil(cfg.scale * camera.K[0, 0] * cfg.voxel / zs), cfg.min_size, cfg.max_size)
+            size = size.astype(np.uint8)
+            rows, cols = uv[ids, 1].astype(np.int64), uv[ids, 0].astype(np.int64)
+            order = np.argsort(size, kind="stable")  # a radix sort on uint8
+            bounds = np.concatenate([[0], np.cumsum(np.bincount(size))])
+            for s in np.flatnonzero(np.diff(bounds)):
+                sel = order[bounds[s] : bounds[s + 1]]
+                # one filter per size, over the bounding box of that size's points only
+                r0, r1 = max(int(rows[sel].min()) - s, 0), min(int(rows[sel].max()) + s + 1, H)
+                c0, c1 = max(int(cols[sel].min()) - s, 0), min(int(cols[sel].max()) + s + 1, W)
+                layer = np.full((r1 - r0, c1 - c0), _EMPTY, np.int64)
+                np.minimum.at(layer, (rows[sel] - r0, cols[sel] - c0), key[sel])
+                if s > 1:
+                    layer = minimum_filter(layer, size=int(s), mode="constant", cval=_EMPTY)
+                np.minimum(keys[r0:r1, c0:c1], layer, out=keys[r0:r1, c0:c1])
+            keys = fill_gaps(keys, cfg)
+    keys = keys.ravel()
+    hit = keys != _EMPTY
     winner = np.full(H * W, -1, np.intp)
     winner[hit] = keys[hit] & ((1 << _INDEX_BITS) - 1)
     depth = np.full(H * W, np.inf, np.float32)
     depth[hit] = (keys[hit] >> _INDEX_BITS) * 1e-4
     return depth.reshape(H, W), winner.reshape(H, W)
+
+
+def typical_splat_px(camera: Camera, depth: NDArray[np.float32], config: SplatConfig) -> float:
+    """Splat edge (px) at the median depth of a rendered panel (0 when it is empty)."""
+    hit = np.isfinite(depth)
+    if not hit.any():
+        return 0.0
+    size = config.scale * camera.K[0, 0] * config.voxel / float(np.median(depth[hit]))
+    return float(np.clip(np.ceil(size), config.min_size, config.max_size))
 
 
 def render_points(

@@ -1,0 +1,96 @@
+"""Harness time per turn, by tool class, over scripted episodes.
+
+Runs the scripted pilot on each task and reads every turn's ``timing`` from the trace's
+``turns.jsonl`` (so the figures do not depend on the episode loop's internals):
+
+* query / proposal / execution: the tool call's own time (``tool_s``), grouped by the
+  called tool's class (:class:`waa.tools.definition.ToolClass`);
+* canvas: the observation that precedes every turn (``observe_s``: state snapshot + Canvas).
+
+It also prints each episode's success, turns, wall time and simulated seconds (from the
+first turn's recorded state to the last turn's, so the last turn's own motion is not in it).
+The last line is ``median harness ms per turn: query Q | proposal P | execution E | canvas C``.
+
+Run: ``.venv/bin/python bench/turn.py [--tasks robosuite/stack ...] [--init 0]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import tempfile
+from pathlib import Path
+
+DEFAULT_TASKS = [
+    "robosuite/lift",
+    "robosuite/stack",
+    "robosuite/restack",
+    "libero_pro/spatial_swap/0",
+    "libero_pro/goal_task/3",
+]
+CLASSES = ("query", "proposal", "execution")
+
+
+def _sim_time(folder: Path, state: str) -> float:
+    """Simulated time (s) of a recorded turn's state (MuJoCo's flattened state starts with it)."""
+    import numpy as np
+
+    with np.load(folder / state, allow_pickle=True) as z:
+        return float(z["mujoco"][0])
+
+
+def run_task(task: str, init: int, out: Path) -> dict:
+    """One scripted episode; per-class tool times, Canvas times and episode figures."""
+    import waa  # noqa: F401  (environment first)
+    from waa.agents.pilot import make_pilot
+    from waa.episode.loop import run_task as run_episode
+
+    res = run_episode(task, init, make_pilot("scripted"), out)
+    times: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
+    records = [json.loads(line) for line in (out / "turns.jsonl").read_text().splitlines()]
+    for rec in records:
+        t = rec["timing"]
+        times["canvas"].append(t["observe_s"])
+        if rec["call"].get("class") in times:
+            times[rec["call"]["class"]].append(t["tool_s"])
+    sim_s = _sim_time(out, records[-1]["state"]) - _sim_time(out, records[0]["state"]) if records else 0.0
+    return {
+        "task": task,
+        "success": res.success,
+        "turns": res.turns,
+        "wall_s": res.wall_s,
+        "sim_s": sim_s,
+        "times": times,
+    }
+
+
+def _med_ms(xs: list[float]) -> str:
+    return f"{statistics.median(xs) * 1e3:.0f}" if xs else "-"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--tasks", nargs="*", default=DEFAULT_TASKS)
+    ap.add_argument("--init", type=int, default=0)
+    ap.add_argument("--out", help="episode folders (default: a temporary folder)")
+    args = ap.parse_args()
+    base = Path(args.out or tempfile.mkdtemp(prefix="bench_turn_"))
+    print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (wall times grow with load)")
+    print("| task | ok | turns | episode wall s | simulated s | query ms | proposal ms | execution ms | canvas ms |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    pooled: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
+    for task in args.tasks:
+        r = run_task(task, args.init, base / task.replace("/", "_"))
+        for k, v in r["times"].items():
+            pooled[k] += v
+        cells = " | ".join(_med_ms(r["times"][k]) for k in (*CLASSES, "canvas"))
+        ok = "yes" if r["success"] else "no"
+        print(f"| {task} | {ok} | {r['turns']} | {r['wall_s']:.1f} | {r['sim_s']:.1f} | {cells} |", flush=True)
+    q, p, e, c = (_med_ms(pooled[k]) for k in (*CLASSES, "canvas"))
+    print(f"median harness ms per turn: query {q} | proposal {p} | execution {e} | canvas {c}")
+
+
+if __name__ == "__main__":
+    main()
