@@ -70,7 +70,13 @@ def candidate(frames: list[int], **over: Any) -> dict[str, Any]:
     return c
 
 
-def proposal(frames: list[int], skill: str = "release_on_stack", checks: list[str] | None = None, **over: Any):
+def proposal(
+    frames: list[int],
+    skill: str = "release_on_stack",
+    checks: list[str] | None = None,
+    panel: str | None = None,
+    **over,
+):
     p = {
         "operation": "add",
         "skill": skill,
@@ -89,7 +95,9 @@ def proposal(frames: list[int], skill: str = "release_on_stack", checks: list[st
                 "id": "resting_on_base",
                 "holds": "The held object touches the base's top face, centred in both views.",
                 "checks": checks or ["no gap is visible between the two objects in the Contact views"],
-                "references": [{"frame": frames[-1], "polarity": "positive", "caption": "just before release"}],
+                "references": [
+                    {"frame": frames[-1], "polarity": "positive", "caption": "just before release", "panel": panel}
+                ],
             }
         ],
         "applicability_change": "",

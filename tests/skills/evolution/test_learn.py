@@ -2,6 +2,8 @@
 
 import json
 
+from PIL import Image
+
 from tests.agents.openai_server import FakeOpenAI, text_of
 from tests.skills.evolution.scripted import ACCEPT, Script, backends, candidate, proposal, revise, seed_copy
 from waa.skills.evolution.config import EvolutionConfig
@@ -23,7 +25,11 @@ def test_rejected_once_then_accepted_enters_as_new_version(stack_trace, tmp_path
     issue = "Verify treats contact as success; require the cube to stay on the base after opening."
     script = Script(
         learner=[{"candidates": [candidate(frames)]}],
-        editor=[proposal(frames), proposal(frames, checks=["after opening, the top object stays on the base"])],
+        editor=[
+            proposal(frames, panel="no_such_panel"),
+            proposal(frames, panel="contact_front"),
+            proposal(frames, checks=["after opening, the top object stays on the base"], panel="contact_front"),
+        ],
         reviewer=[revise(issue), ACCEPT],
     )
     with FakeOpenAI(script) as srv:
@@ -38,7 +44,11 @@ def test_rejected_once_then_accepted_enters_as_new_version(stack_trace, tmp_path
     assert skill.provenance["source"] == "demonstration" and skill.provenance["frames"] == frames
     assert skill.states["resting_on_base"].checks == ("after opening, the top object stays on the base",)
     ref = skill.states["resting_on_base"].references[0]
-    assert ref.image.is_file() and ref.source["turn"] == frames[-1]
+    assert ref.image.is_file() and ref.source["turn"] == frames[-1] and ref.panel == "contact_front"
+    calib = json.loads(ref.calibration.read_text())
+    with Image.open(ref.image) as im:
+        assert list(im.size) == calib["rect"][2:] and calib["camera"]["name"] == "contact_front"
+    assert "no panel 'no_such_panel'" in text_of(script.requests["editor"][1])
     rec = versions(lib)[-1]
     assert rec.version == "2" and rec.parent == "1" and rec.hash == content_hash(lib)
     e = rec.edit
@@ -47,11 +57,11 @@ def test_rejected_once_then_accepted_enters_as_new_version(stack_trace, tmp_path
     assert e["models"] == {"learner": "test-learner", "editor": "test-learner", "reviewer": "test-reviewer"}
     assert e["candidate"]["source_frames"] == frames
     calls = [json.loads(line) for line in (lib / e["calls"]).read_text().splitlines()]
-    assert [c["role"] for c in calls] == ["learner", "editor", "reviewer", "editor", "reviewer"]
+    assert [c["role"] for c in calls] == ["learner", "editor", "editor", "reviewer", "editor", "reviewer"]
     image_refs = [p["image_url"]["url"] for p in calls[0]["messages"][1]["content"] if p["type"] == "image_url"]
     assert image_refs and all((lib / e["calls"]).parent.joinpath(u.split(":", 1)[1]).is_file() for u in image_refs)
     # the Reviewer's issues reached the Editor, in the Editor's own context
-    assert issue in text_of(script.requests["editor"][1])
+    assert issue in text_of(script.requests["editor"][2])
     assert issue not in text_of(script.requests["reviewer"][0])
     # frozen versions: v1 without the skill, v2 with it
     assert not (frozen(lib, "1") / "release_on_stack").exists()

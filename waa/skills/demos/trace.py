@@ -90,6 +90,7 @@ def read_trace(folder: str | Path, restore: bool = True) -> Demonstration:
     try:
         for t in trace.turns:
             f = DemoFrame(t.turn, action=_action(t.call, t.feedback), image=t.canvas)
+            f.calibration = (t.extra or {}).get("canvas_calibration") or (t.extra or {}).get("canvas_panels")
             data = (t.feedback or {}).get("data") or {}
             if isinstance(data.get("opening_m"), int | float):
                 f.action["opening_m"] = float(data["opening_m"])

@@ -59,6 +59,7 @@ class DemoFrame:
         privileged: Simulator ground truth, when the reader restored the state.
         partial: The frame was not observed but inferred from the previous action's feedback
             (a trace's state after its last turn is not recorded).
+        calibration: The Canvas calibration (panel names, rectangles, cameras) of a trace frame.
     """
 
     index: int
@@ -70,6 +71,7 @@ class DemoFrame:
     image: str | None = None
     privileged: PrivilegedObs | None = None
     partial: bool = False
+    calibration: dict[str, Any] | None = field(default=None, repr=False)
 
     @property
     def moved(self) -> bool:

@@ -55,6 +55,21 @@ def _save_frame(image: np.ndarray, path: Path) -> tuple[int, int]:
     return img.width, img.height
 
 
+def panel_of(calibration: dict[str, Any] | None, name: str | None) -> dict[str, Any] | None:
+    """The panel ``name`` of a Canvas calibration, if both exist."""
+    for p in (calibration or {}).get("panels") or []:
+        if name and p.get("name") == name:
+            return p
+    return None
+
+
+def _crop(image: np.ndarray, panel: dict[str, Any]) -> np.ndarray | None:
+    x, y, w, h = (int(v) for v in panel["rect"])
+    if x < 0 or y < 0 or w < 1 or h < 1 or y + h > image.shape[0] or x + w > image.shape[1]:
+        return None
+    return image[y : y + h, x : x + w]
+
+
 def _write_state(folder: Path, sp: StateProposal, demo: Demonstration, used: set[str]) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     refs = []
@@ -67,16 +82,21 @@ def _write_state(folder: Path, sp: StateProposal, demo: Demonstration, used: set
         while rid in used:
             rid, k = f"{sp.id}_f{frame}_{k}", k + 1
         used.add(rid)
-        w, h = _save_frame(image, folder / f"{rid}.png")
-        panel = "canvas" if demo.source == "trace" else "camera"
         source = {"demonstration": demo.name, "path": str(demo.path), "frame": frame}
-        calib = {
-            "panel": panel,
-            "rect": [0, 0, w, h],
-            "camera": None,
-            "source": source,
-            "note": "the whole frame; per-panel calibration was not recorded with it",
-        }
+        cal = demo.frame(frame).calibration
+        panel_cal = panel_of(cal, r.get("panel"))
+        crop = _crop(image, panel_cal) if panel_cal else None
+        if crop is not None:  # one Canvas panel with its own camera, as `waa skills capture` stores it
+            _save_frame(crop, folder / f"{rid}.png")
+            panel = str(panel_cal["name"])
+            calib = {"panel": panel, "title": panel_cal.get("title"), "rect": list(panel_cal["rect"])}
+            calib.update({"canvas_size": [image.shape[1], image.shape[0]], "camera": panel_cal.get("camera")})
+            calib["source"] = source
+        else:
+            w, h = _save_frame(image, folder / f"{rid}.png")
+            panel = "canvas" if demo.source == "trace" else "camera"
+            calib = {"panel": panel, "rect": [0, 0, w, h], "camera": None, "source": source}
+            calib["note"] = "the whole frame" + ("" if cal else "; no per-panel calibration was recorded with it")
         (folder / f"{rid}.json").write_text(json.dumps(calib, indent=1), encoding="utf-8")
         caption = str(r.get("caption") or f"frame {frame} of {demo.name}")[:200]
         refs.append(

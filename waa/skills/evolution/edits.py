@@ -40,7 +40,7 @@ class EditProposal:
         return asdict(self)
 
 
-def _state(raw: Any, i: int, frames: set[int], problems: list[str]) -> StateProposal | None:
+def _state(raw: Any, i: int, frames: set[int], problems: list[str], panels: list[str] | None) -> StateProposal | None:
     where = f"states[{i}]"
     if not isinstance(raw, dict):
         problems.append(f"{where} must be an object with id, holds, checks, references")
@@ -62,18 +62,23 @@ def _state(raw: Any, i: int, frames: set[int], problems: list[str]) -> StateProp
             problems.append(f"{where}.references[{j}]: 'frame' must be one of the source frames {sorted(frames)}")
         elif r.get("polarity", "positive") not in POLARITIES:
             problems.append(f"{where}.references[{j}]: 'polarity' must be one of {', '.join(POLARITIES)}")
+        elif panels is not None and r.get("panel") is not None and r["panel"] not in panels:
+            problems.append(f"{where}.references[{j}]: no panel {r['panel']!r}; panels are: {', '.join(panels)}")
     if len(problems) > n0:
         return None
     return StateProposal(sid, " ".join(holds.split()), [" ".join(c.split()) for c in checks], list(refs))
 
 
-def check_proposal(obj: dict[str, Any], existing: set[str], frames: set[int]) -> tuple[EditProposal | None, list[str]]:
+def check_proposal(
+    obj: dict[str, Any], existing: set[str], frames: set[int], panels: list[str] | None = None
+) -> tuple[EditProposal | None, list[str]]:
     """Shape rules of a proposal; the skill text itself is validated after staging.
 
     Args:
         obj: The Editor's JSON object.
         existing: Names of the library's skills.
         frames: Frames of the demonstration that may be cited.
+        panels: Canvas panel names a reference may crop (``None``: the frames have no panels).
     """
     problems: list[str] = []
     op, skill = obj.get("operation"), obj.get("skill")
@@ -118,7 +123,7 @@ def check_proposal(obj: dict[str, Any], existing: set[str], frames: set[int]) ->
     if not isinstance(raw_states, list):
         problems.append("'states' must be a list")
         raw_states = []
-    states = [s for i, r in enumerate(raw_states) if (s := _state(r, i, frames, problems)) is not None]
+    states = [s for i, r in enumerate(raw_states) if (s := _state(r, i, frames, problems, panels)) is not None]
     if problems:
         return None, problems
     return EditProposal(

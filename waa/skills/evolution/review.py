@@ -100,13 +100,24 @@ def related_references(library: SkillLibrary, cand: KnowledgeCandidate, limit: i
     return out[:limit]
 
 
+def canvas_panels(demo: Demonstration, frames: list[int]) -> list[str] | None:
+    """Panel names recorded with the Canvas of ``frames`` (``None`` when none was recorded)."""
+    names: list[str] = []
+    for i in frames:
+        cal = demo.frame(i).calibration if i in demo.frame_indices else None
+        names += [str(p.get("name")) for p in (cal or {}).get("panels") or []]
+    return list(dict.fromkeys(names)) or None
+
+
 def _editor_content(cand, demo, library, backend, cfg) -> list[dict[str, Any]]:
     texts = "\n\n".join(skill_text(s) for s in library.skills.values()) or "(the library is empty)"
     head = (
         f"KNOWLEDGE CANDIDATE from demonstration {demo.name} (task: {demo.instruction}):\n"
         f"{json.dumps(cand.to_dict(), indent=1, ensure_ascii=False)}\n\n"
         f"LIBRARY {library.info.name} version {library.info.version}; catalogue:\n{library.catalogue()}\n\n"
-        f"EXISTING SKILLS\n{texts}\n\nThe candidate's source frames follow, then existing reference images."
+        f"EXISTING SKILLS\n{texts}\n\nCanvas panels of the source frames: "
+        f"{', '.join(canvas_panels(demo, cand.source_frames) or ['none recorded (references keep the whole frame)'])}."
+        "\nThe candidate's source frames follow, then existing reference images."
     )
     parts: list[dict[str, Any]] = [{"type": "text", "text": head}]
     parts += frame_parts(demo, cand.source_frames[: cfg.max_evidence_images], backend, label="SOURCE FRAME")
@@ -130,11 +141,12 @@ def review_candidate(
     root = library.root
     existing_names = set(library.names())
     frames = set(cand.source_frames)
+    panels = canvas_panels(demo, cand.source_frames)
     scratch = Path(tempfile.mkdtemp(prefix="waa-edit-"))
     staged: dict[str, Any] = {}
 
     def check_edit(obj: dict[str, Any]) -> list[str]:
-        proposal, problems = check_proposal(obj, existing_names, frames)
+        proposal, problems = check_proposal(obj, existing_names, frames, panels)
         if problems or proposal is None or proposal.operation == "defer":
             staged.update(proposal=proposal, path=None)
             return problems
