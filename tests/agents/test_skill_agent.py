@@ -9,14 +9,11 @@ import pytest
 from PIL import Image
 
 from tests.agents.openai_server import FakeOpenAI, closed_port_url, completion, images_of, text_of
-from tests.skills.skill_folders import copy_library
 from waa.agents.skill_agent import EVIDENCE, GUIDANCE, SkillAgent, SkillAgentConfig
 from waa.harness import Harness
 from waa.models.config import ModelConfig
 from waa.skills import SkillLibrary
-from waa.skills.capture import CaptureRequest, capture
 from waa.tools.limits import MAX_SKILL_REASON_CHARS, MAX_SKILL_STATEMENT_CHARS
-from waa.traces import EpisodeInfo, EpisodeWriter
 from waa.workspace.control import ControlContext
 from waa.world import make_world
 
@@ -45,25 +42,12 @@ class Stages:
 
 
 @pytest.fixture(scope="module")
-def scene(tmp_path_factory):
-    """robosuite/lift with its Canvas, and a library whose pick_place has three captured references."""
+def scene(skill_library):
+    """robosuite/lift with its Canvas, and the library whose pick_place has three captured references."""
     world = make_world("robosuite/lift", 0)
     h = Harness(world)
-    canvas = h.build_canvas()
-    tmp = tmp_path_factory.mktemp("skills")
-    run = tmp / "run"
-    with EpisodeWriter(run, EpisodeInfo("robosuite/lift", 0, world.instruction, {"name": "t"})) as w:
-        call, fb = h.call("detect_region", {"query": "cube"})
-        extra = {"canvas_calibration": canvas.calibration()}
-        w.record_turn(prompt="p", call=call, feedback=fb, canvas=canvas.image, extra=extra)
-        w.finish(False)
-    root = copy_library(tmp)
-    states = root / "pick_place" / "states"
-    capture(CaptureRequest(run, 1, "contact_side", states / "grasped", "positive", "g_side", "centred"))
-    capture(CaptureRequest(run, 1, "contact_front", states / "grasped", "negative", "g_front", "one-sided"))
-    capture(CaptureRequest(run, 1, "now", states / "pre_grasp", "positive", "pre_now", "open above"))
-    lib = SkillLibrary.load(root)
-    yield h, lib
+    h.build_canvas()
+    yield h, SkillLibrary.load(skill_library)
     h.close()
     world.close()
 

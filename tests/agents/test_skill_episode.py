@@ -9,11 +9,9 @@ import pytest
 from PIL import Image
 
 from tests.agents.openai_server import FakeOpenAI, completion, images_of, text_of
-from tests.skills.skill_folders import copy_library
 from waa.agents.skill_agent import EVIDENCE, GUIDANCE
 from waa.episode import EpisodeConfig, run_episode
 from waa.skills import SkillLibrary
-from waa.skills.capture import CaptureRequest, capture
 from waa.traces import EpisodeTrace
 
 QUESTION = "is the cube between the fingers?"
@@ -30,18 +28,8 @@ def config(task: str, out, **over) -> EpisodeConfig:
 
 
 @pytest.fixture(scope="module")
-def library(tmp_path_factory):
-    """A two-skill library whose pick_place states hold panels captured from a real scripted lift trace."""
-    tmp = tmp_path_factory.mktemp("lib")
-    run = tmp / "scripted"
-    cfg = config("robosuite/lift", run, harness={"control": {"max_turns": 1}})
-    run_episode(cfg, on_turn=None, overwrite=True)
-    root = copy_library(tmp)
-    states = root / "pick_place" / "states"
-    capture(CaptureRequest(run, 1, "contact_side", states / "grasped", "positive", "g_side", "centred"))
-    capture(CaptureRequest(run, 1, "contact_front", states / "grasped", "negative", "g_front", "one-sided"))
-    capture(CaptureRequest(run, 1, "now", states / "pre_grasp", "positive", "pre_now", "open above"))
-    return root
+def library(skill_library):
+    return skill_library
 
 
 class Server:
