@@ -22,6 +22,7 @@ from waa.workspace.control import ControlContext
 from waa.workspace.ghost import GhostSpec
 from waa.workspace.overlays import Anchor, DragArrow, RegionMark
 from waa.workspace.references import References
+from waa.world.protocol import MujocoWorld
 
 # Outlines are drawn from a subsample: enough for a hull, cheap to project.
 _REGION_OUTLINE_POINTS = 400
@@ -37,7 +38,9 @@ class Harness:
             :class:`waa.perception.grounding_vlm.VLMGroundingConfig` with the model for ``vlm``.
     """
 
-    def __init__(self, world: Any, config: HarnessConfig | None = None, grounding_config: Any | None = None) -> None:
+    def __init__(
+        self, world: MujocoWorld, config: HarnessConfig | None = None, grounding_config: Any | None = None
+    ) -> None:
         self.world = world
         self.config = config or HarnessConfig()
         c = self.config

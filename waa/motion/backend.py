@@ -12,6 +12,7 @@ from waa.motion.execute import ExecutionReport, execute_proposal
 from waa.motion.local import GripperReport, LocalMotionReport, move_tcp_delta, rotate_tcp_delta, set_gripper
 from waa.motion.proposal import Proposal
 from waa.motion.rehearsal import Rehearsal
+from waa.world.protocol import MujocoWorld
 
 
 class MotionBackend:
@@ -23,7 +24,7 @@ class MotionBackend:
         config: All motion settings.
     """
 
-    def __init__(self, world: Any, config: MotionConfig | None = None) -> None:
+    def __init__(self, world: MujocoWorld, config: MotionConfig | None = None) -> None:
         self.rehearsal = Rehearsal(world, config)
         #: Planner seed set by the latest :meth:`seed_turn` (the config's seed until then).
         self.turn_seed: int = self.rehearsal.planner.seed

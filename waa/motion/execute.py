@@ -14,6 +14,7 @@ from waa.motion.errors import NotExecutableError
 from waa.motion.ik import rotation_angle_deg
 from waa.motion.proposal import Proposal
 from waa.motion.rehearsal import Plan
+from waa.world.protocol import MujocoWorld
 
 
 @dataclass
@@ -54,7 +55,7 @@ class ExecutionReport:
 
 
 def run_plan(
-    world: Any,
+    world: MujocoWorld,
     plan: Plan,
     position: NDArray[np.float64],
     R: NDArray[np.float64],

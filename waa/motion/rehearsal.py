@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -23,6 +22,7 @@ from waa.motion.ik import IKSolver
 from waa.motion.planner import JointPlanner
 from waa.motion.scene import PlanningScene, require_mujoco_world
 from waa.motion.timing import TimedPath, retime_segments, retime_toppra
+from waa.world.protocol import MujocoWorld
 
 
 @dataclass
@@ -71,7 +71,7 @@ class PlanOutcome:
     timings: dict[str, float]
 
 
-def controller_speed(world: Any) -> float | None:
+def controller_speed(world: MujocoWorld) -> float | None:
     r"""Fastest joint speed the world's position controller can track (rad/s), if known.
 
     The sim world commands a target at most ``max_joint_step`` ahead of the current
@@ -93,7 +93,7 @@ def controller_speed(world: Any) -> float | None:
 class Rehearsal:
     """Plans for one live MuJoCo world (see :mod:`waa.motion` for the overview)."""
 
-    def __init__(self, world: Any, config: MotionConfig | None = None) -> None:
+    def __init__(self, world: MujocoWorld, config: MotionConfig | None = None) -> None:
         require_mujoco_world(world)
         self.world = world
         self.config = config or MotionConfig()

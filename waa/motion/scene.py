@@ -33,25 +33,16 @@ from scipy.spatial.transform import Rotation
 
 from waa.motion.config import CollisionConfig
 from waa.motion.errors import UnsupportedWorldError
+from waa.world.protocol import MujocoWorld, missing_members
 
-_REQUIRED = (
-    "model",
-    "data",
-    "arm_qpos_adr",
-    "arm_dof_adr",
-    "joint_limits",
-    "robot_geom",
-    "geom_labels",
-    "T_world_base",
-)
 _LEFT = ("gripper0_leftfinger", "gripper0_finger_joint1_tip")
 _RIGHT = ("gripper0_rightfinger", "gripper0_finger_joint2_tip")
 
 
 def require_mujoco_world(world: Any) -> None:
-    """Raise :class:`UnsupportedWorldError` unless ``world`` exposes its MuJoCo scene."""
-    missing = [a for a in _REQUIRED if not hasattr(world, a)]
-    if missing:
+    """Raise :class:`UnsupportedWorldError` unless ``world`` is a :class:`~waa.world.protocol.MujocoWorld`."""
+    if not isinstance(world, MujocoWorld):
+        missing = missing_members(world)
         raise UnsupportedWorldError(
             f"{type(world).__name__} exposes no MuJoCo scene model (missing {', '.join(missing)}); "
             "the motion room plans in a simulator copy of the scene"
@@ -78,7 +69,7 @@ class PlanningScene:
         held: The object attached to the hand, if any.
     """
 
-    def __init__(self, world: Any, config: CollisionConfig | None = None) -> None:
+    def __init__(self, world: MujocoWorld, config: CollisionConfig | None = None) -> None:
         require_mujoco_world(world)
         self.config = config or CollisionConfig()
         self.source_model = world.model
@@ -120,7 +111,7 @@ class PlanningScene:
         self.sync(world)
 
     @staticmethod
-    def _moving_bodies(m: mujoco.MjModel, world: Any) -> NDArray[np.bool_]:
+    def _moving_bodies(m: mujoco.MjModel, world: MujocoWorld) -> NDArray[np.bool_]:
         """Bodies below the first arm joint (they move with the arm)."""
         j1_body = int(m.jnt_bodyid[int(world.arm_joint_ids[0])]) if hasattr(world, "arm_joint_ids") else 0
         out = np.zeros(m.nbody, dtype=bool)
@@ -132,7 +123,7 @@ class PlanningScene:
         return out
 
     # ------------------------------------------------------------------ state
-    def sync(self, world: Any, held: str | None | bool = True) -> None:
+    def sync(self, world: MujocoWorld, held: str | None | bool = True) -> None:
         """Copy the live state (objects, fingers, arm) and re-detect the held object.
 
         Args:
@@ -156,7 +147,7 @@ class PlanningScene:
         label = self._detect_held(world) if held is True else (held or None)
         self._attach(label)
 
-    def _detect_held(self, world: Any) -> str | None:
+    def _detect_held(self, world: MujocoWorld) -> str | None:
         if not getattr(world, "gripper_closed", False):
             return None
         d = world.data
