@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from waa.harness.text import fmt_vec
-from waa.models.client import ChatBackend, UsageMeter
+from waa.models.client import ChatBackend
 from waa.models.config import ModelConfig
 from waa.models.errors import ModelError
 from waa.models.prompts import load_prompt
@@ -65,16 +65,9 @@ class ImaginationAgent:
         self.config = config
         self.max_turns = max_turns
         self.backend = backend or ChatBackend(config, role="imagination")
-        self._undrained = UsageMeter()
 
     def describe(self) -> dict[str, Any]:
         return {"kind": "imagination", **self.config.describe(), "max_turns": self.max_turns}
-
-    def drain_usage(self) -> dict[str, float]:
-        """Usage since the last drain (the main pilot adds it to its next action)."""
-        out = self._undrained.totals() if self._undrained.calls else {}
-        self._undrained = UsageMeter()
-        return out
 
     def close(self) -> None:
         self.backend.close()
@@ -108,7 +101,6 @@ class ImaginationAgent:
                     },
                 ]
                 reply = self.backend.complete(messages, registry.openai_tools())
-                self._undrained.add(reply.usage)
                 session.replies.append(reply.text[:300])
                 if len(reply.calls) != 1:
                     note = f"your reply had {len(reply.calls)} function calls; make exactly one."
