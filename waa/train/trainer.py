@@ -98,7 +98,7 @@ def train(config: TrainConfig) -> TrainSummary:
         per_device_train_batch_size=config.batch_size,
         gradient_accumulation_steps=config.grad_accumulation,
         bf16=dtype == torch.bfloat16,
-        gradient_checkpointing=config.gradient_checkpointing if config.gradient_checkpointing is not None else gpu,
+        activation_checkpointing=config.gradient_checkpointing if config.gradient_checkpointing is not None else gpu,
         logging_steps=config.logging_steps,
         save_strategy="no",
         report_to="none",
