@@ -203,3 +203,44 @@ def test_scene_override_ignores_own_points():
     assert seeds and seeds[0].kind == "top-down"
     pre = seeds[0].pregrasp(0.1)
     assert np.allclose(pre - seeds[0].position, [0, 0, 0.1])
+
+
+def _dish_points(centre, radius=0.069, floor=0.0065, rim=0.019, step=0.003):
+    """Upper surface of a shallow dish resting on z = 0: a flat floor out to 0.7 r, rising to the rim."""
+    g = np.arange(-radius, radius + 1e-9, step)
+    xx, yy = np.meshgrid(g, g)
+    r = np.hypot(xx, yy)
+    keep = r <= radius
+    z = floor + np.clip((r - 0.7 * radius) / (0.3 * radius), 0.0, 1.0) * (rim - floor)
+    return np.column_stack([xx[keep] + centre[0], yy[keep] + centre[1], z[keep]])
+
+
+def test_flat_dish_gets_edge_pinches_with_the_fingertips_above_the_table():
+    """A 14 cm dish with a 1.9 cm rim gets edge pinches: closing radially inside its edge, fingertips above the table."""
+    c = np.array([0.6, 0.0, 0.0])
+    table = _table(c, half=0.25)
+    table = table[np.linalg.norm(table[:, :2] - c[:2], axis=1) > 0.072]  # the table under the dish is hidden
+    seeds = propose_grasps(_synthetic_region(_dish_points(c), table, "plate"))
+    edges = [s for s in seeds if s.kind == "edge"]
+    assert edges, [s.description for s in seeds]
+    tip = GripperModel().finger_tip
+    for s in edges:
+        out = s.position[:2] - c[:2]
+        r = float(np.linalg.norm(out))
+        assert s.position[2] - tip > 0.0
+        assert 0.069 - 0.015 < r < 0.069
+        assert abs(s.closing[2]) < 1e-9 and abs(abs(s.closing[:2] @ out) / r - 1.0) < 0.05
+    assert min(s.position[2] for s in edges) == edges[0].position[2]  # lowest first: more of the edge between the pads
+
+
+def test_tilted_rim_pinches_only_for_hollow_objects():
+    """A bowl-like shell gets leaning rim pinches; a solid box of the same size gets straight ones only."""
+    from waa.perception.grasp_candidates import rim_candidates
+
+    c = np.array([0.55, 0.0, 0.0])
+    box = _box_points(c, (0.1, 0.1, 0.05), 0.0)
+    bowl = np.concatenate([box[box[:, 2] < 0.049], _box_points(c + [0, 0, -0.04], (0.09, 0.09, 0.05), 0.0)])
+    bowl = bowl[bowl[:, 2] >= 0.0]
+    for pts, hollow in ((bowl, True), (box, False)):
+        kinds = {k.kind for k in rim_candidates(pts, footprint(pts), 6, (0.0, 0.01), tilts=(30.0,))}
+        assert ("tilted-rim" in kinds) is hollow and "rim" in kinds
