@@ -46,3 +46,17 @@ def test_a_single_configuration_is_a_trivial_path():
     """A path of one configuration (or repeated ones) retimes to that configuration."""
     timed = retime_toppra(np.stack([WAYPOINTS[0], WAYPOINTS[0]]), V, A, DT)
     assert timed.positions.shape == (1, 7)
+
+
+def test_plans_run_at_panda_speeds_and_are_tracked(lift, lift_world):
+    """Plans move the fastest joint at >= 1 rad/s and the controller still ends within the execution tolerance."""
+    from waa.motion.config import ExecutionConfig
+
+    tcp = lift_world.robot_state().tcp_position
+    p = lift.propose(tcp + [0.0, -0.3, 0.05])
+    assert p.plan is not None
+    speed = np.abs(np.diff(p.plan.path, axis=0)).max() / p.plan.dt
+    assert speed >= 1.0
+    rep = lift.execute(p)
+    tol = ExecutionConfig()
+    assert rep.reached and rep.position_error <= tol.position_tolerance and rep.angle_error_deg <= tol.angle_tolerance_deg

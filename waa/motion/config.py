@@ -160,7 +160,7 @@ class TimingConfig:
     """
 
     velocity_scale: float = 0.8
-    acceleration_scale: float = 0.3
+    acceleration_scale: float = 0.5
     max_velocity: tuple[float, ...] = PANDA_MAX_VELOCITY
     max_acceleration: tuple[float, ...] = PANDA_MAX_ACCELERATION
     gridpoints: int = 80

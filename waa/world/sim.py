@@ -36,7 +36,9 @@ class SimWorldConfig:
 
     control_freq: int = 20  # controller rate (Hz) of robosuite's joint-position controller
     kp: float = 150.0  # joint stiffness; robosuite's default 50 lags a plan by ~0.1 rad
-    max_joint_step: float = 0.05  # rad per control step the controller may be asked for
+    # rad ahead of the current angle the controller may be asked for; the PD then tracks up to
+    # sqrt(kp) * step / 2 = 1.5 rad/s (0.05 capped plans at 0.31 rad/s, a third of a real Panda)
+    max_joint_step: float = 0.25
     settle_steps: int = 60  # max extra steps spent converging at the end of a path
     settle_tol: float = 2e-3  # rad: "reached" when every joint is this close
     gripper_steps: int = 40  # max steps waited for the fingers to settle
