@@ -216,7 +216,7 @@ def _dish_points(centre, radius=0.069, floor=0.0065, rim=0.019, step=0.003):
 
 
 def test_flat_dish_gets_edge_pinches_with_the_fingertips_above_the_table():
-    """A 14 cm dish with a 1.9 cm rim gets edge pinches: closing radially inside its edge, fingertips above the table."""
+    """A 14 cm dish with a 1.9 cm rim gets edge pinches: closing radially inside its edge, tips above the table."""
     c = np.array([0.6, 0.0, 0.0])
     table = _table(c, half=0.25)
     table = table[np.linalg.norm(table[:, :2] - c[:2], axis=1) > 0.072]  # the table under the dish is hidden
