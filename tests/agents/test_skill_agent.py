@@ -106,6 +106,9 @@ def test_bounds_are_corrected_inside_the_stage_with_actionable_messages(scene):
     assert fb.ok, fb.message
     second, third = (text_of(r) for r in script.requests[EVIDENCE][1:])
     assert "'state_ids' may hold at most 2 items, got 3" in second
+    history = script.requests[EVIDENCE][1]["messages"]
+    assert [m["role"] for m in history] == ["system", "user", "assistant", "user"]
+    assert '(called select_skill_evidence({"state_ids": ["grasped", "pre_grasp", "released"]' in history[2]["content"]
     assert f"'reason' must be at most {MAX_SKILL_REASON_CHARS} characters" in second
     assert "reference 'g_side' belongs to state 'grasped': add that state or drop it" in third
     g2 = text_of(script.requests[GUIDANCE][1])

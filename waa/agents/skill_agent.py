@@ -190,7 +190,7 @@ class SkillAgent:
             c.corrections.append(f"{stage}: {problem}")
             messages = [
                 *messages,
-                {"role": "assistant", "content": reply.text or "(no text)"},
+                {"role": "assistant", "content": _as_text(reply)},
                 {"role": "user", "content": f"That reply was not accepted: {problem} Call {tool} once, correctly."},
             ]
         raise StageFailed(f"no valid {tool} call in {self.config.max_turns} replies (last problem: {problem})")
@@ -309,6 +309,15 @@ def _guidance_text(g: dict[str, Any], n_refs: int) -> str:
         f"Skill Agent (compared {seen} with the current Canvas): {g['applicability']}. "
         f"Differences from the references: {diffs}. Cannot be confirmed: {unsure}."
     )
+
+
+def _as_text(reply: ModelReply) -> str:
+    """A refused reply as plain assistant text (its calls written out), so any endpoint accepts the history."""
+    calls = [
+        f"(called {c.name}({c.arguments if isinstance(c.arguments, str) else json.dumps(c.arguments)}))"
+        for c in reply.calls
+    ]
+    return "\n".join([reply.text.strip(), *calls]).strip() or "(empty reply)"
 
 
 def _json_object(text: str) -> dict[str, Any] | None:
