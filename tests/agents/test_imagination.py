@@ -11,6 +11,7 @@ from tests.agents.openai_server import FakeOpenAI, completion, images_of, text_o
 from waa.agents.imagination import ImaginationAgent
 from waa.harness import Harness, HarnessConfig
 from waa.models.config import ModelConfig
+from waa.models.transcript import Transcript
 from waa.world import make_world
 
 
@@ -84,7 +85,8 @@ def test_ready_returns_the_revised_proposal_as_a_new_action(world):
         h, agent = harness_with(world, srv.base_url)
         pending = h.references.pending_action()
         qpos = world.data.qpos.copy()
-        call, fb = h.call("imagine_action", {"instruction": "shift left 2 cm", "action_id": pending.id})
+        with Transcript().recording() as transcript:
+            call, fb = h.call("imagine_action", {"instruction": "shift left 2 cm", "action_id": pending.id})
         h.close()
     assert fb.ok, fb.message
     new = h.references.get(fb.data["action_id"], "action")
@@ -92,7 +94,7 @@ def test_ready_returns_the_revised_proposal_as_a_new_action(world):
     assert np.allclose(new.payload.position - pending.payload.position, [0.0, 0.02, 0.0], atol=1e-9)
     assert len(srv.requests) == 3 and fb.data["imagination"]["status"] == "ready"
     assert "imagination_usage" not in fb.message and np.array_equal(world.data.qpos, qpos)
-    usage = agent.drain_usage()
-    assert usage["calls"] == 3 and usage["input_tokens"] == 1500 and agent.drain_usage() == {}
+    usage = transcript.usage_by_role()["imagination"]
+    assert len(transcript.calls) == 3 and usage["model_calls"] == 3 and usage["input_tokens"] == 1500
     # the main agent's next context shows only the result, none of the session's messages
     assert "WHY:" not in h.context_text() and new.id in h.context_text()
