@@ -42,22 +42,25 @@ def content_ref(obj: Any) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
+def _image_parts(messages: list[dict[str, Any]], scheme: str) -> Iterator[tuple[dict[str, Any], str]]:
+    """``(part, url)`` of every image part whose URL starts with ``scheme``."""
+    for m in messages:
+        content = m.get("content")
+        for part in content if isinstance(content, list) else []:
+            url = part.get("image_url", {}).get("url", "") if isinstance(part, dict) else ""
+            if url.startswith(scheme):
+                yield part, url
+
+
 def _split_images(messages: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], dict[str, bytes]]:
     out, images = copy.deepcopy(messages), {}
-    for m in out:
-        content = m.get("content")
-        if not isinstance(content, list):
-            continue
-        for part in content:
-            url = part.get("image_url", {}).get("url", "") if isinstance(part, dict) else ""
-            if not url.startswith("data:"):
-                continue
-            header, _, b64 = url.partition(",")
-            mime = header[5:].split(";", 1)[0]
-            data = base64.b64decode(b64)
-            name = f"{IMAGES_DIR}/{hashlib.sha256(data).hexdigest()[:24]}.{_EXT.get(mime, 'bin')}"
-            images[name] = data
-            part["image_url"] = {**part["image_url"], "url": IMAGE_SCHEME + name}
+    for part, url in _image_parts(out, "data:"):
+        header, _, b64 = url.partition(",")
+        mime = header[5:].split(";", 1)[0]
+        data = base64.b64decode(b64)
+        name = f"{IMAGES_DIR}/{hashlib.sha256(data).hexdigest()[:24]}.{_EXT.get(mime, 'bin')}"
+        images[name] = data
+        part["image_url"] = {**part["image_url"], "url": IMAGE_SCHEME + name}
     return out, images
 
 
@@ -69,32 +72,17 @@ def rebuild_messages(messages: list[dict[str, Any]], folder: str | Path) -> list
         folder: The episode folder the references are relative to.
     """
     out = copy.deepcopy(messages)
-    for m in out:
-        content = m.get("content")
-        if not isinstance(content, list):
-            continue
-        for part in content:
-            url = part.get("image_url", {}).get("url", "") if isinstance(part, dict) else ""
-            if url.startswith(IMAGE_SCHEME):
-                rel = url[len(IMAGE_SCHEME) :]
-                data = (Path(folder) / rel).read_bytes()
-                mime = _MIME.get(rel.rsplit(".", 1)[-1], "application/octet-stream")
-                part["image_url"] = {
-                    **part["image_url"],
-                    "url": f"data:{mime};base64,{base64.b64encode(data).decode()}",
-                }
+    for part, url in _image_parts(out, IMAGE_SCHEME):
+        rel = url[len(IMAGE_SCHEME) :]
+        data = (Path(folder) / rel).read_bytes()
+        mime = _MIME.get(rel.rsplit(".", 1)[-1], "application/octet-stream")
+        part["image_url"] = {**part["image_url"], "url": f"data:{mime};base64,{base64.b64encode(data).decode()}"}
     return out
 
 
 def image_refs(messages: list[dict[str, Any]]) -> list[str]:
     """The relative paths of the images referenced in ``messages``, in order."""
-    refs = []
-    for m in messages:
-        for part in m.get("content") if isinstance(m.get("content"), list) else []:
-            url = part.get("image_url", {}).get("url", "") if isinstance(part, dict) else ""
-            if url.startswith(IMAGE_SCHEME):
-                refs.append(url[len(IMAGE_SCHEME) :])
-    return refs
+    return [url[len(IMAGE_SCHEME) :] for _, url in _image_parts(messages, IMAGE_SCHEME)]
 
 
 @dataclass
