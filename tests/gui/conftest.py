@@ -63,7 +63,8 @@ def red_pixels(page, view: dict, name: str) -> np.ndarray:
 
 
 def canvas_to_page(page, xy) -> tuple[float, float]:
-    """Page coordinates of Canvas pixel ``xy`` (the Canvas is shown at full resolution)."""
+    """Viewport coordinates of Canvas pixel ``xy`` (the Canvas is shown at full resolution), scrolled into view."""
+    page.evaluate("window.scrollTo(0, 0)")
     box = page.locator("#overlay").bounding_box()
     return box["x"] + float(xy[0]), box["y"] + float(xy[1])
 
@@ -85,3 +86,27 @@ def tcp_pixel(view: dict, name: str) -> np.ndarray:
     p = panel(view, name)
     uv, _ = Camera.from_dict(p["camera"]).project(np.asarray(view["tcp"]))
     return np.asarray(uv).reshape(-1)[:2] + p["rect"][:2]
+
+
+def lift_drag(page, view: dict) -> dict:
+    """Drag straight up from the finger pads to near the top of a Contact view (clamped to 8 cm) and send it.
+
+    Tries Contact Front, then Contact Side (the finger pads may sit at the top edge of one view, or a
+    view may look nearly straight down): the preview answered for the drag that was sent.
+    """
+    tried = {}
+    for name in ("contact_front", "contact_side"):
+        start = tcp_pixel(view, name)
+        x0, y0, w, h = panel(view, name)["rect"]
+        end = (start[0], max(y0 + 3, start[1] - 150))
+        if not (x0 <= start[0] < x0 + w and y0 <= start[1] < y0 + h) or start[1] - end[1] < 20:
+            tried[name] = f"finger pads at {start.round(1).tolist()}, panel {[x0, y0, w, h]}: no room to drag up"
+            continue
+        drag(page, start, end)
+        page.wait_for_function("waa.staged && waa.preview && waa.preview.id === waa.previewId", timeout=60_000)
+        preview = page.evaluate("waa.preview")
+        if preview["ok"]:
+            page.keyboard.press("Enter")
+            return preview
+        tried[name] = preview["error"]
+    raise AssertionError(f"no Contact view accepts a vertical lift: {tried}")

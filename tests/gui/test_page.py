@@ -5,7 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.gui.conftest import ARTIFACTS, canvas_to_page, drag, open_page, red_pixels, tcp_pixel, wait_turn
+from tests.gui.conftest import (
+    ARTIFACTS,
+    canvas_to_page,
+    drag,
+    lift_drag,
+    open_page,
+    red_pixels,
+    tcp_pixel,
+    wait_turn,
+)
 from waa.gui.auth import new_token
 from waa.gui.server import GuiServer
 from waa.gui.session import GuiConfig, GuiSession
@@ -34,6 +43,34 @@ def _feedback(page, turn: int) -> dict:
     return view["feedback"]
 
 
+def test_without_token_the_page_is_refused(served, browser):
+    """The browser gets 403 for the page without the token."""
+    page = browser.new_page()
+    assert page.goto(served.base_url + "/").status == 403
+    page.close()
+
+
+def test_second_page_watches_and_cannot_act(served, browser):
+    """The first page controls; a second sees the same Canvas read-only and its calls are refused by the server."""
+    first = open_page(browser, served.url)
+    wait_turn(first, 1)
+    second = open_page(browser, served.url)
+    view = wait_turn(second, 1)
+    assert first.evaluate("waa.role") == "control" and second.evaluate("waa.role") == "watch"
+    assert "read-only" in second.locator("#role").inner_text()
+    assert second.locator("#quick button").first.is_disabled()
+    second.evaluate("send({type: 'call', name: 'open_gripper', arguments: {}})")
+    second.wait_for_function("waa.errors.length > 0")
+    assert "only watches" in second.evaluate("waa.errors[0]")
+    cube = red_pixels(second, view, "now")
+    second.mouse.click(*canvas_to_page(second, cube.mean(axis=0)))
+    assert served.session.state()["turn"] == 1 and served.session.state()["awaiting"]
+    _shot(second, "00_watcher.png")
+    first.close()
+    second.wait_for_function("true")
+    second.close()
+
+
 def test_person_lifts_the_cube_with_the_agents_tools(served, browser):
     """Click -> point id, drag -> the previewed TCP move, box -> region, grasp previewed and executed, lift: success."""
     page = open_page(browser, served.url)
@@ -55,7 +92,7 @@ def test_person_lifts_the_cube_with_the_agents_tools(served, browser):
     view = page.evaluate("waa.view")
     start = tcp_pixel(view, "contact_front")
     drag(page, start, start + [0, -45])
-    page.wait_for_function("waa.preview && waa.preview.ok && waa.staged")
+    page.wait_for_function("waa.staged && waa.preview && waa.preview.id === waa.previewId")
     preview = page.evaluate("waa.preview")
     assert preview["axis"] == "vertical" and preview["panel"] == "contact_front"
     assert page.locator("#drag-box").is_visible()
@@ -86,16 +123,14 @@ def test_person_lifts_the_cube_with_the_agents_tools(served, browser):
     assert fb["ok"] and fb["message"].startswith("executed"), fb["message"]
     page.keyboard.press("c")
     view = wait_turn(page, 8)
-    start = tcp_pixel(view, "contact_front")
-    drag(page, start, start + [0, -150])
-    page.wait_for_function("waa.preview && waa.preview.ok && waa.staged")
-    page.keyboard.press("Enter")
+    lift_drag(page, view)
     page.wait_for_function("waa.ended !== null", timeout=120_000)
     _shot(page, "05_lifted.png")
     ended = page.evaluate("waa.ended")
     assert ended["success"], ended
     assert not page.errors
 
+    page.close()
     served.session.wait(60)
     trace = EpisodeTrace.open(served.session.out)
     assert trace.episode["pilot"]["name"] == "human" and trace.success is True

@@ -4,7 +4,8 @@
 meets the GUI (another thread): ``publish`` hands out the view, ``submit`` hands in a call.
 :class:`SwitchablePilot` wraps an agent pilot for "watch it live, pause between turns, take
 over, hand back": every view is published to watchers, and while a person holds control the
-person's calls are used instead of the agent's. Turns a person decided carry
+person's calls are used instead of the agent's; an agent handed back to is reset first, so a
+stateful one (the scripted expert) plans again from the state the person left. Turns a person decided carry
 ``usage["human_turns"] = 1``, so the episode totals say how many there were.
 """
 
@@ -126,11 +127,14 @@ class SwitchablePilot(Pilot):
         self._cond = threading.Condition()
         self.paused = False
         self.human = False
+        self._instruction = ""
+        self._person_acted = False
 
     def describe(self) -> dict[str, Any]:
         return {**self.agent.describe(), "takeover": "human"}
 
     def reset(self, instruction: str) -> None:
+        self._instruction = instruction
         self.agent.reset(instruction)
 
     def pause(self, paused: bool = True) -> None:
@@ -161,11 +165,15 @@ class SwitchablePilot(Pilot):
                     self._cond.wait()
                 human = self.human
             if not human:
+                if self._person_acted:  # the agent's own plan is stale: it starts over from this state
+                    self.agent.reset(self._instruction)
+                    self._person_acted = False
                 return self.agent.act(view)
             if not shown:  # taken over while held: now the view wants the person's call
                 self.channel.publish(view, True)
             action = self.channel.wait_call()
             if action is not None:
+                self._person_acted = True
                 return _mark_human(action)
 
     def close(self) -> None:

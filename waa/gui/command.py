@@ -31,11 +31,15 @@ def gui_command(args: argparse.Namespace) -> int:
     from waa.harness import HarnessConfig
     from waa.workspace.control import ControlConfig
 
+    from waa.world.errors import WorldError
+    from waa.world.registry import get_task
+
     try:
+        get_task(args.task)  # an unknown task is refused before anything is served
         config = GuiConfig(task=args.task, init=args.init, out_root=args.out, runs_root=args.runs)
         harness = HarnessConfig(control=ControlConfig(max_turns=args.max_turns, max_physical_ops=args.max_turns))
         server = GuiServer(GuiSession(config, harness), new_token(), args.host, args.port)
-    except (ValueError, OSError) as e:
+    except (ValueError, OSError, WorldError) as e:
         print(f"waa gui: error: {e}", file=sys.stderr)
         return 2
     if args.host not in ("127.0.0.1", "localhost", "::1"):

@@ -2,7 +2,8 @@
 
 Messages reach every page through its own outgoing queue, so a slow page never holds up the
 episode thread: :meth:`Hub.broadcast` may be called from any thread. The first page to
-connect controls; when it leaves, the next one to ask (``take_control``) gets control.
+connect controls; when it leaves, the longest-connected watcher controls (a page may also ask,
+``take_control``, whenever nobody controls).
 """
 
 from __future__ import annotations
@@ -47,8 +48,8 @@ class Hub:
 
     def leave(self, client: Client) -> None:
         self.clients.pop(client.id, None)
-        if self.controller == client.id:
-            self.controller = None
+        if self.controller == client.id:  # the longest-connected watcher takes over
+            self.controller = min(self.clients) if self.clients else None
             self._send_roles()
 
     def take_control(self, client: Client) -> bool:

@@ -130,7 +130,13 @@ async def _handle(session: GuiSession, client: Client, msg: Any) -> None:
         else:
             raise GuiError(f"unknown message type {kind!r}")
     except (GuiError, KeyError, TypeError, ValueError) as e:
-        hub.send(client, {"type": "error", "request": kind, "message": str(e)})
+        hub.send(client, {"type": "error", "request": kind, "id": _id(msg), "message": str(e)})
+    except Exception as e:  # a bad request never ends the page's connection
+        hub.send(client, {"type": "error", "request": kind, "id": _id(msg), "message": f"{type(e).__name__}: {e}"})
+
+
+def _id(msg: Any) -> Any:
+    return msg.get("id") if isinstance(msg, dict) else None
 
 
 def bind(host: str = "127.0.0.1", port: int = 0) -> socket.socket:

@@ -50,6 +50,11 @@ class GuiConfig:
             raise ValueError("task must name a registered task (see `waa tasks`)")
 
 
+def takeover_grounding(name: str) -> str:
+    """The grounding of an agent episode a person may take over: ``sim`` also lifts the person's gestures."""
+    return "human+sim" if name == "sim" else name
+
+
 def frame_bytes(seq: int, png: bytes) -> bytes:
     """The binary message of a Canvas: its ``seq`` (4 bytes, big-endian) then the PNG."""
     return struct.pack(">I", seq) + png
@@ -60,12 +65,14 @@ class GuiSession:
 
     Args:
         config: Task, folders and grounding.
-        harness: Harness settings; its ``grounding`` is replaced by ``config.grounding``.
+        harness: Harness settings. A person's episode grounds with ``config.grounding``; an agent's
+            keeps the harness's own backend (``sim`` becomes ``human+sim``, so clicks work on take-over).
     """
 
     def __init__(self, config: GuiConfig | None = None, harness: HarnessConfig | None = None) -> None:
         self.config = config or GuiConfig()
-        self.harness = replace(harness or HarnessConfig(), grounding=self.config.grounding)
+        self.base_harness = harness or HarnessConfig()
+        self.harness = replace(self.base_harness, grounding=self.config.grounding)
         self.hub = Hub()
         self.channel = HumanChannel()
         self.channel.listeners.append(self._on_view)
@@ -91,16 +98,22 @@ class GuiSession:
         stamp = time.strftime("%Y%m%d-%H%M%S", time.gmtime())
         out = Path(self.config.out_root) / task.replace("/", "_") / f"init_{init}" / f"{stamp}-{pilot}"
 
+        base = self.base_harness
+        grounding = self.config.grounding if pilot == "human" else takeover_grounding(base.grounding)
+        harness = replace(base, grounding=grounding)
+
         def runner(p: Pilot, on_turn: Any) -> Any:
             from waa.episode import EpisodeConfig, PilotConfig, run_episode
 
             pc = PilotConfig(type=pilot, options=dict(options))
-            config = EpisodeConfig(task=task, init=init, out=str(out), pilot=pc, harness=self.harness)
+            config = EpisodeConfig(task=task, init=init, out=str(out), pilot=pc, harness=harness)
             return run_episode(config, p, on_turn, overwrite=True)
 
-        return self.launch(pilot, options, out, runner, {"task": task, "init": init})
+        return self.launch(pilot, options, out, runner, {"task": task, "init": init}, harness)
 
-    def launch(self, pilot: str, options: dict[str, Any], out: Path, runner: Any, info: dict[str, Any]) -> Path:
+    def launch(
+        self, pilot: str, options: dict[str, Any], out: Path, runner: Any, info: dict[str, Any], harness: HarnessConfig
+    ) -> Path:
         """Run ``runner(pilot, on_turn)`` (an episode loop writing into ``out``) in the episode thread.
 
         Args:
@@ -109,6 +122,7 @@ class GuiSession:
             out: The new trace folder.
             runner: Runs the episode with the given pilot and turn callback; answers its result.
             info: Shown to the pages with ``episode_start``.
+            harness: The episode's harness settings (drag previews use its bounds).
         """
         if self.running:
             raise GuiError("an episode is running: stop it first")
@@ -120,6 +134,7 @@ class GuiSession:
             else SwitchablePilot(make_pilot(pilot, **options), self.channel)
         )
         self.out, self.result, self.error, self.view = out, None, None, None
+        self.harness = harness
         self.thread = threading.Thread(target=self._run, args=(runner, self.pilot, out), name="waa-gui-episode")
         self.thread.daemon = True
         self.thread.start()

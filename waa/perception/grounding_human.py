@@ -11,6 +11,10 @@ person's gesture travels inside the query of the ordinary tools, so the trace ho
 
 Coordinates are always Canvas pixels (``pixel_xy``) whatever the run's profile: the GUI
 writes them. The words before ``@`` name the thing (they become the region label).
+
+``human+sim`` is the backend of an agent episode a person may take over: gestures are lifted
+as above, queries in words go to the ``sim`` backend, so the agent grounds as before (and the
+backend is recorded as privileged, like ``sim``).
 """
 
 from __future__ import annotations
@@ -56,6 +60,11 @@ class HumanGroundingConfig:
             raise ValueError("depth_window must be >= 0 and min_points >= 1")
         if self.surface_tolerance_m < 0 or self.context_radius <= 0:
             raise ValueError("surface_tolerance_m must be >= 0 and context_radius > 0")
+
+
+def is_gesture(query: Any) -> bool:
+    """Whether ``query`` ends with a gesture ``@ [..]`` (a click or a box on the Canvas)."""
+    return isinstance(query, str) and _GESTURE.match(query) is not None
 
 
 def parse_gesture(query: Any, count: int) -> tuple[str, list[float]]:
@@ -181,3 +190,32 @@ class HumanGrounding(GroundingBackend):
             return np.ones(len(pts), bool)
         support = float(np.median(pts[ring, 2]))
         return pts[:, 2] > support + self.config.surface_tolerance_m
+
+
+@register_grounding
+class HumanOverSimGrounding(HumanGrounding):
+    """Gestures lifted with depth (a person taking over), words grounded by ``sim`` (the agent)."""
+
+    name = "human+sim"
+    privileged = True
+
+    def __init__(self, config: HumanGroundingConfig | None = None) -> None:
+        from waa.perception.grounding_sim import SimGrounding
+
+        super().__init__(config)
+        self.words = SimGrounding()
+
+    def reset(self) -> None:
+        self.words.reset()
+
+    def locate_point(
+        self, world: World, query: str, view: Camera, within: Region | None = None, force_refresh: bool = False
+    ) -> Point:
+        if is_gesture(query):
+            return super().locate_point(world, query, view, within, force_refresh)
+        return self.words.locate_point(world, query, view, within, force_refresh)
+
+    def detect_region(self, world: World, query: str, view: Camera, within: Region | None = None) -> Region:
+        if is_gesture(query):
+            return super().detect_region(world, query, view, within)
+        return self.words.detect_region(world, query, view, within)

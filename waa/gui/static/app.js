@@ -29,9 +29,12 @@ function escapeHtml(s) { return String(s).replace(/[&<>"]/g, (c) => ({ "&": "&am
 function setStatus(text) {
   const s = $("status");
   const v = waa.view;
-  s.textContent = text || (v ? `turn ${v.turn} · ${waa.awaiting ? "your call" : v.paused ? "paused" : "working…"}` : "no episode");
+  const waiting = waa.role === "control" ? "your call" : "waiting for the person in control";
+  s.textContent = text || (v ? `turn ${v.turn} · ${waa.awaiting ? waiting : v.paused ? "paused" : "working…"}` : "no episode");
   s.className = "badge" + (waa.awaiting ? " awaiting" : "");
   for (const b of document.querySelectorAll("#quick button, .send-tool")) b.disabled = !canAct();
+  for (const b of document.querySelectorAll("#start, #stop, #pause, #resume, #take-over, #hand-back, #continue-human, #continue-agent"))
+    b.disabled = waa.role !== "control";
 }
 
 function connect() {
@@ -66,7 +69,10 @@ function onJson(m) {
       break;
     case "pilot_state": if (waa.view) waa.view.paused = m.paused; setStatus(); break;
     case "branched": $("log").innerHTML = ""; break;
-    case "error": showError(m.message); break;
+    case "error":
+      if (m.request === "preview_drag") onPreview({ ok: false, error: m.message, id: m.id });
+      else showError(m.message);
+      break;
   }
 }
 
@@ -94,6 +100,7 @@ function applyView(v) {
   clearStaged();
   $("instruction").textContent = v.instruction;
   $("context").textContent = v.context;
+  refsFromContext(v.context);
   if (v.feedback) {
     $("feedback").innerHTML = `<span class="${v.feedback.ok ? "ok" : "bad"}">${v.feedback.ok ? "ok" : "refused"}</span> ${escapeHtml(v.feedback.message)}`;
     noteRefs(v.feedback.data || {});
@@ -102,8 +109,24 @@ function applyView(v) {
   setStatus();
 }
 
+// The control context lists the valid references and the pending action (also after a branch).
+function refsFromContext(text) {
+  const valid = (text.match(/VALID REFERENCES:(.*)/) || [])[1] || "";
+  for (const k of ["point", "region", "action"]) {
+    const ids = [...valid.matchAll(new RegExp(`\\b${k}_\\d+`, "g"))].map((m) => m[0]);
+    waa.refs[k] = waa.refs[k].filter((id) => ids.includes(id));
+    for (const id of ids) if (!waa.refs[k].includes(id)) waa.refs[k].push(id);
+  }
+  const pending = (text.match(/PENDING ACTION:\s*(action_\d+)/) || [])[1];
+  if (pending) waa.refs.action = waa.refs.action.filter((id) => id !== pending).concat([pending]);
+  noteRefs({});
+}
+
 function noteRefs(d) {
-  for (const k of ["point", "region", "action"]) if (d[k + "_id"]) waa.refs[k].push(d[k + "_id"]);
+  for (const k of ["point", "region", "action"]) {
+    const id = d[k + "_id"];
+    if (id) waa.refs[k] = waa.refs[k].filter((x) => x !== id).concat([id]);
+  }
   if (Array.isArray(d.seeds)) waa.refs.seed = d.seeds.map((s) => s.seed_id);
   const last = (k) => waa.refs[k][waa.refs[k].length - 1] || "—";
   $("refs").innerHTML = `last point <code id="ref-point">${last("point")}</code> region <code id="ref-region">${last("region")}</code>
@@ -139,6 +162,7 @@ function arrow(ctx, a, b, color, width, dash) {
 
 function requestPreview(start, end) {
   const msg = { type: "preview_drag", id: ++previewSeq, start, end, axis: axis(), from_tcp: $("from-tcp").checked };
+  waa.previewId = msg.id;
   if (previewBusy) { previewNext = msg; return; }
   previewBusy = true;
   send(msg);
@@ -158,11 +182,11 @@ function onPreview(m) {
     ? `move_tcp_delta ${m.axis} in ${m.panel}: Δ = [${m.delta_m.map(cm).join(", ")}] cm${m.note ? ` <span class="bad">(${escapeHtml(m.note)})</span>` : ""}`
     : `<span class="bad">${escapeHtml(m.error)}</span>`;
   $("drag-box").hidden = false;
-  $("send-drag").disabled = !m.ok || !canAct();
+  $("send-drag").disabled = !m.ok || !canAct() || m.id !== waa.previewId;
 }
 function clearStaged() { waa.staged = null; waa.preview = null; $("drag-box").hidden = true; draw(); }
 function sendStaged() {
-  if (!waa.preview || !waa.preview.ok || !waa.staged) return;
+  if (!waa.preview || !waa.preview.ok || !waa.staged || waa.preview.id !== waa.previewId) return;
   const c = waa.preview.call;
   call(c.name, c.arguments);
 }
