@@ -73,7 +73,8 @@ def main() -> None:
         x0, y0, w, h = session.view.canvas.panel("now").rect
         for k in range(args.turns):
             turn = session.view.turn
-            session.submit("locate_point", {"query": f"spot {k} @ [{x0 + w * (0.3 + 0.05 * k):.0f}, {y0 + h * 0.6:.0f}]"})
+            x, y = x0 + w * (0.3 + 0.05 * k), y0 + h * 0.6
+            session.submit("locate_point", {"query": f"spot {k} @ [{x:.0f}, {y:.0f}]"})
             page.wait_for_function(f"waa.view && waa.view.turn > {turn} && waa.awaiting", timeout=120_000)
             page.wait_for_function(f"waa.latencyMs.length >= {k + 1}")
         browser.close()

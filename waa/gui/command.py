@@ -30,7 +30,6 @@ def gui_command(args: argparse.Namespace) -> int:
         return 2
     from waa.harness import HarnessConfig
     from waa.workspace.control import ControlConfig
-
     from waa.world.errors import WorldError
     from waa.world.registry import get_task
 
