@@ -57,6 +57,7 @@ def run_command(args: argparse.Namespace) -> int:
     import sys
 
     from waa.config_codec import dump_file
+    from waa.episode.build import pin_skills
     from waa.episode.config import EpisodeConfig
 
     try:
@@ -70,6 +71,7 @@ def run_command(args: argparse.Namespace) -> int:
             print(dump_file(config, args.save_config))
             return 0
         config.check_runnable()
+        config = pin_skills(config)  # a broken skill library is reported here, before anything is built
     except ConfigError as e:
         print(f"waa run: error: {e}", file=sys.stderr)
         return 2
