@@ -83,3 +83,17 @@ def test_capture_refuses_unknown_turn_panel_and_skill(recorded, tmp_path):
     with pytest.raises(CaptureError, match="of an existing skill"):
         capture(CaptureRequest(run, 1, "now", tmp_path / "nothing" / "states" / "x"))
     assert sorted(p.name for p in state.iterdir()) == before
+
+
+def test_waa_skills_capture_command(recorded, tmp_path, capsys):
+    """`waa skills capture RUN --turn N --panel P --to SKILL/STATE --library DIR` writes the reference and validates."""
+    from waa.cli import main
+
+    run, canvas = recorded
+    lib = copy_library(tmp_path)
+    argv = ["skills", "capture", str(run), "--turn", "1", "--panel", "contact_front", "--to", "stack/stacked"]
+    assert main([*argv, "--library", str(lib), "--negative", "--caption", "tilted"]) == 0
+    assert "captured contact_front of turn 1" in capsys.readouterr().out
+    (ref,) = load_skill(lib / "stack").states["stacked"].references
+    assert (ref.id, ref.polarity, ref.caption) == ("stacked_contact_front_t1", "negative", "tilted")
+    assert main(["skills", "validate", str(lib)]) == 0
