@@ -19,6 +19,7 @@ from waa.skills.demos.types import DemoFrame, Demonstration
 from waa.skills.segment_events import (
     DEFAULT_CONFIGS,
     EVENT_KINDS,
+    ArticulationTracker,
     SegmentConfig,
     StateEvent,
     contact_events,
@@ -128,8 +129,10 @@ def detect_events(demo: Demonstration, config: SegmentConfig | None = None) -> l
     cfg = config or DEFAULT_CONFIGS.get(demo.source, SegmentConfig())
     events: list[StateEvent] = []
     motion = _MotionTracker(cfg)
+    joints = ArticulationTracker(cfg)
     frames = demo.frames
     closed = frames[0].gripper_closed if frames else None
+    touching: set[str] | None = frames[0].privileged.touching_robot() if frames and frames[0].privileged else None
     for p, c in zip(frames, frames[1:], strict=False):
         found = gripper_events(p, c, closed, cfg)
         new_closed = c.gripper_closed if c.gripper_closed is not None else closed
@@ -137,9 +140,15 @@ def detect_events(demo: Demonstration, config: SegmentConfig | None = None) -> l
             new_closed = True
         if any(e.kind == "gripper_open" for e in found):
             new_closed = False
-        if p.privileged is not None and c.privileged is not None:
-            found += contact_events(p.privileged, c.privileged, p.index, c.index)
+        if p.privileged is not None and c.privileged is not None and touching is not None:
+            if p.moved:  # contact counts at rest and on the way (a push that stops short leaves none at rest)
+                during = set(p.action.get("touched") or [])
+                now = c.privileged.touching_robot() | during
+                found += contact_events(touching, now, p.index, c.index, during)
+                touching = now
             found += support_events(p.privileged, c.privileged, p.index, c.index)
+            if p.moved:
+                found += joints.step(p.privileged, c.privileged, p.index, c.index)
         if p.moved:
             found += motion.step(p, c, _held(p, c, closed and new_closed, cfg))
         closed = new_closed

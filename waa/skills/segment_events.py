@@ -24,6 +24,8 @@ EVENT_KINDS = (
     "held_motion_start",
     "held_motion_stop",
     "support_change",
+    "articulation_start",
+    "articulation_stop",
 )
 
 
@@ -37,12 +39,14 @@ class SegmentConfig:
         empty_opening_m: A gripper closed to this opening or less holds nothing.
         opening_jump_m: Without a commanded state, an opening change this large is a close or open.
         still_frames: Physical transitions without motion before a held object counts as stopped.
+        joint_motion: A scene joint (knob, drawer, door) moved when it changed by more than this (rad or m).
     """
 
     motion_m: float = 0.005
     empty_opening_m: float = 0.004
     opening_jump_m: float = 0.01
     still_frames: int = 1
+    joint_motion: float = 0.02
 
     def __post_init__(self) -> None:
         if not (self.motion_m > 0 and self.empty_opening_m >= 0 and self.opening_jump_m > 0):
@@ -115,15 +119,48 @@ def gripper_events(p: DemoFrame, c: DemoFrame, closed_before: bool | None, cfg: 
     return [StateEvent("gripper_open", p.index, c.index, released, p.privileged is not None, evidence, detail)]
 
 
-def contact_events(p: PrivilegedObs, c: PrivilegedObs, i: int, j: int) -> list[StateEvent]:
-    """The robot starting or ending contact with a label (privileged)."""
-    before, after = p.touching_robot(), c.touching_robot()
+def contact_events(before: set[str], after: set[str], i: int, j: int, during: set[str]) -> list[StateEvent]:
+    """The robot starting or ending contact with a label (privileged).
+
+    Args:
+        before, after: What the robot touches at rest in the two frames (or touched during the motion that
+            led to them: a push that stops short leaves no contact at rest).
+        during: What it touched on the way from frame ``i`` to ``j``.
+    """
     out = []
     for label in sorted(after - before):
-        out.append(StateEvent("contact_start", i, j, [label], True, "simulator contacts", f"robot touches {label}"))
+        how = "touched on the way" if label in during else "touches"
+        out.append(StateEvent("contact_start", i, j, [label], True, "simulator contacts", f"robot {how} {label}"))
     for label in sorted(before - after):
         out.append(StateEvent("contact_end", i, j, [label], True, "simulator contacts", f"robot leaves {label}"))
     return out
+
+
+class ArticulationTracker:
+    """A scene joint (knob, drawer slide, door hinge) starting and stopping to move (privileged).
+
+    Counted over physical transitions only, so a knob turned by several pushes is one motion.
+    """
+
+    def __init__(self, cfg: SegmentConfig) -> None:
+        self.cfg = cfg
+        self.moving: dict[str, float] = {}  # joint -> position where its motion started
+
+    def step(self, p: PrivilegedObs, c: PrivilegedObs, i: int, j: int) -> list[StateEvent]:
+        out = []
+        src = "simulator joint positions"
+        for name in sorted(set(p.joints) & set(c.joints)):
+            d = c.joints[name] - p.joints[name]
+            if abs(d) > self.cfg.joint_motion and name not in self.moving:
+                self.moving[name] = p.joints[name]
+                out.append(
+                    StateEvent("articulation_start", i, j, [name], True, src, f"{name} starts moving ({d:+.3f})")
+                )
+            elif abs(d) <= self.cfg.joint_motion and name in self.moving:
+                start = self.moving.pop(name)
+                text = f"{name} stopped at {c.joints[name]:.3f} (moved {c.joints[name] - start:+.3f} in all)"
+                out.append(StateEvent("articulation_stop", i, j, [name], True, src, text))
+        return out
 
 
 def support_events(p: PrivilegedObs, c: PrivilegedObs, i: int, j: int) -> list[StateEvent]:

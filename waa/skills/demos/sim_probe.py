@@ -72,11 +72,28 @@ class StateProbe:
                 if obj in supports and other != "robot" and z < centres[obj][2] - 1e-3:
                     supports[obj].add(other)
         return PrivilegedObs(
+            joints=self._scene_joints(),
             contacts=sorted(pairs),
             finger_contacts=[sorted(f) for f in fingers],
             object_positions={o: [round(float(v), 5) for v in np.asarray(p)] for o, p in centres.items()},
             supports={o: sorted(s) for o, s in supports.items()},
         )
+
+    def _scene_joints(self) -> dict[str, float]:
+        import mujoco
+
+        w = self.world
+        m, d = w.model, w.data
+        out = {}
+        for j in range(m.njnt):
+            if int(m.jnt_type[j]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
+                continue
+            if w.geom_labels_by_body[int(m.jnt_bodyid[j])] == "robot":
+                continue
+            out[mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint_{j}"] = round(
+                float(d.qpos[m.jnt_qposadr[j]]), 5
+            )
+        return out
 
     def close(self) -> None:
         self.world.close()

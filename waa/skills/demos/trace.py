@@ -24,12 +24,16 @@ _GRIPPER_TOOLS = {"close_gripper": True, "open_gripper": False}
 
 
 def _action(call: dict[str, Any], feedback: dict[str, Any]) -> dict[str, Any]:
+    data = feedback.get("data") or {}
+    execution = data.get("execution") if isinstance(data.get("execution"), dict) else data
+    touched = execution.get("contacts") if isinstance(execution, dict) else None
     return {
         "tool": call.get("name"),
         "arguments": call.get("arguments") or {},
         "ok": bool(feedback.get("ok")),
         "message": feedback.get("message", ""),
         "moved_robot": bool(feedback.get("moved_robot")),
+        "touched": sorted(str(t) for t in touched) if isinstance(touched, list) else [],
     }
 
 

@@ -26,12 +26,15 @@ class PrivilegedObs:
         finger_contacts: Labels each finger pad touches, ``[pad1, pad2]``.
         object_positions: Base-frame position of every movable object.
         supports: For each movable object, the labels it rests on (contacts below its centre).
+        joints: Position of every scene joint that is no robot or free joint (drawer slides in m,
+            knobs and doors in rad), by MuJoCo joint name.
     """
 
     contacts: list[tuple[str, str]] = field(default_factory=list)
     finger_contacts: list[list[str]] = field(default_factory=lambda: [[], []])
     object_positions: dict[str, list[float]] = field(default_factory=dict)
     supports: dict[str, list[str]] = field(default_factory=dict)
+    joints: dict[str, float] = field(default_factory=dict)
 
     def touching_robot(self) -> set[str]:
         """Labels the robot touches."""
@@ -53,7 +56,8 @@ class DemoFrame:
         ee_quat_xyzw: End-effector orientation; ``None`` when unknown.
         gripper_opening: Finger opening (m) from proprioception or the tool's feedback.
         gripper_closed: The commanded gripper state at this frame.
-        action: What was done from this frame: trace ``{"tool", "arguments", "ok", "message", "moved_robot"}``;
+        action: What was done from this frame: trace ``{"tool", "arguments", "ok", "message", "moved_robot",
+            "touched"}`` (``touched``: what the robot hit on the way, from the simulator: privileged);
             HDF5 ``{"vector": [...]}``.
         image: Image reference: a path relative to the demonstration folder, or ``None``.
         privileged: Simulator ground truth, when the reader restored the state.
