@@ -13,12 +13,14 @@ live library at the previous version or the new one, and :func:`sync_live` finis
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 import json
 import os
 import shutil
 import stat
 import time
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,6 +31,7 @@ from waa.skills.library import MANIFEST, content_hash, skill_folders
 
 HISTORY_DIR = ".history"
 VERSIONS_FILE = "versions.jsonl"
+LOCK_FILE = ".lock"
 
 
 class HistoryError(SkillError):
@@ -202,6 +205,47 @@ def commit(root: str | Path, staged: Path, edit: dict[str, Any]) -> VersionRecor
         raise HistoryError(f"cannot record version {version}: {e}") from e
     sync_live(root)
     return record
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def writing(root: str | Path) -> Iterator[None]:
+    """Hold the library's write lock for the ``with`` block (one learning run at a time per library).
+
+    Raises:
+        HistoryError: If another live process holds it (a lock left by a dead process is taken over).
+    """
+    path = _dir(Path(root)) / LOCK_FILE
+    path.parent.mkdir(parents=True, exist_ok=True)
+    for _ in range(2):
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            break
+        except FileExistsError:
+            try:
+                pid = int(path.read_text().strip() or 0)
+            except (OSError, ValueError):
+                pid = 0
+            if pid and _alive(pid):
+                raise HistoryError(f"{root} is being written by another process (pid {pid}); wait for it") from None
+            path.unlink(missing_ok=True)  # left by a process that died
+    else:
+        raise HistoryError(f"cannot take the write lock {path}")
+    try:
+        os.write(fd, str(os.getpid()).encode())
+        os.close(fd)
+        yield
+    finally:
+        path.unlink(missing_ok=True)
 
 
 def frozen(root: str | Path, version: str | None = None) -> Path:

@@ -57,3 +57,16 @@ def test_no_history_yet(tmp_path):
     """Asking for a frozen version of a library that never learned says how history is made."""
     with pytest.raises(HistoryError, match="waa skills learn"):
         frozen(seed_copy(tmp_path), "1")
+
+
+def test_one_writer_at_a_time(tmp_path):
+    """A second writer is refused while the first holds the lock; a lock left by a dead process is taken over."""
+    lib = seed_copy(tmp_path)
+    with history.writing(lib):
+        with pytest.raises(HistoryError, match="being written by another process"):
+            with history.writing(lib):
+                pass
+    (lib / history.HISTORY_DIR / history.LOCK_FILE).write_text("999999999")
+    with history.writing(lib):
+        pass
+    assert not (lib / history.HISTORY_DIR / history.LOCK_FILE).exists()

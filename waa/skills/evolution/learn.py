@@ -25,7 +25,7 @@ from waa.skills.evolution.errors import EvolutionError
 from waa.skills.evolution.learner import learn_candidates
 from waa.skills.evolution.review import EditOutcome, review_candidate
 from waa.skills.evolution.teaching import branch_turn, learn_from_teaching
-from waa.skills.history import commit, ensure_base, live_version, sync_live
+from waa.skills.history import commit, ensure_base, live_version, sync_live, writing
 from waa.skills.library import SkillLibrary
 from waa.skills.segment import segment
 
@@ -142,6 +142,20 @@ def learn(
         SkillLibrary.load(root)
     except SkillValidationError as e:
         raise EvolutionError(f"the library does not validate; fix it first ({e})") from e
+    with writing(root):
+        return _learn(demo_paths, root, learner, editor, reviewer, cfg, restore, on_demo)
+
+
+def _learn(
+    demo_paths: list[str | Path],
+    root: Path,
+    learner: ChatBackend,
+    editor: ChatBackend,
+    reviewer: ChatBackend,
+    cfg: EvolutionConfig,
+    restore: bool,
+    on_demo: Callable[[str], None] | None,
+) -> LearnSummary:
     sync_live(root)
     ensure_base(root)
     summary = LearnSummary(root, live_version(root))
