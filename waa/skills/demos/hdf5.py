@@ -84,6 +84,8 @@ def _read_demo(path: Path, key: str, group: Any, instruction: str, camera: str |
     actions = np.asarray(group["actions"], float)
     obs = group["obs"]
     n = len(actions)
+    if n == 0:
+        raise DemoError(f"{where} has no timesteps")
     pos = _first(obs, _POS_KEYS)
     quat = _orientation(obs, n)
     grip = _first(obs, _GRIPPER_KEYS)

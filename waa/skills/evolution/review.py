@@ -25,6 +25,7 @@ from waa.models.client import ChatBackend
 from waa.models.errors import EndpointError
 from waa.models.prompts import load_prompt
 from waa.skills.demos.types import Demonstration
+from waa.skills.errors import SkillError
 from waa.skills.evolution.apply import stage_edit
 from waa.skills.evolution.candidates import KnowledgeCandidate
 from waa.skills.evolution.config import EvolutionConfig
@@ -153,7 +154,11 @@ def review_candidate(
         target = scratch / f"try{len(list(scratch.iterdir()))}"
         prov = dict(provenance, frames=proposal.evidence_frames, candidate=cand.id)
         existing = library.skills.get(proposal.skill)
-        version, found = stage_edit(root, target, proposal, demo, prov, existing)
+        try:
+            version, found = stage_edit(root, target, proposal, demo, prov, existing)
+        except (SkillError, OSError, ValueError) as e:  # e.g. a frame image that cannot be read
+            shutil.rmtree(target, ignore_errors=True)
+            return [f"the edit could not be staged: {e}"]
         if found:
             shutil.rmtree(target, ignore_errors=True)
             return [f"the edited skill does not validate: {p.path.name}:{p.line}: {p.message}" for p in found]
