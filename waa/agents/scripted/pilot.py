@@ -22,6 +22,9 @@ from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
 from waa.agents.scripted.strategies import attempt
 
+#: Other points of a goal to carry an object over when the first is hemmed in.
+_ALTERNATIVES = {"stove burner": ("stove",)}
+
 
 @dataclass
 class ScriptedConfig:
@@ -144,7 +147,7 @@ class ScriptedPilot(Pilot):
                     yield from push.pull_closer(self, q)
                     region = None
                 held = yield from skills.grasp(self, q, n, region)
-                return (yield from skills.place(self, q, target, gap, held))
+                return (yield from skills.place(self, q, target, gap, held, _ALTERNATIVES.get(target, ())))
 
             def from_drawer(part: str) -> Skill:
                 yield from articulated.open_drawer(self, part, travel=0.1, min_travel=0.03)
@@ -195,7 +198,7 @@ class ScriptedPilot(Pilot):
 
             def carry() -> Skill:
                 held = yield from skills.grasp(self, q, n)
-                return (yield from skills.place(self, q, target, gap, held))
+                return (yield from skills.place(self, q, target, gap, held, _ALTERNATIVES.get(target, ())))
 
             yield from attempt(
                 self,

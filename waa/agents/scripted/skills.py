@@ -142,39 +142,40 @@ def _yawed(quat_xyzw, deg: float) -> list[float]:
 
 
 def place(
-    p: ScriptedPilot, held_query: str, target_query: str, release_gap: float = 0.015, held: dict | None = None
+    p: ScriptedPilot,
+    held_query: str,
+    target_query: str,
+    release_gap: float = 0.015,
+    held: dict | None = None,
+    alternatives: tuple[str, ...] = (),
 ) -> Skill:
     """Carry the held object over ``target_query``, align it in the Contact views, lower, release.
 
-    ``held`` is the held object's detection after lifting (detected now when omitted)."""
+    ``held`` is the held object's detection after lifting (detected now when omitted).
+    ``alternatives``: other points of the same goal to carry it over when no transport over
+    the first is feasible (the middle of a stove when its burner is hemmed in)."""
     if held is None:
         held = yield from detect(p, held_query)
     hang = tcp(p)[2] - held["box"][0][2]  # how far the object reaches below the TCP
     grip_off = np.asarray(held["centroid"][:2]) - tcp(p)[:2]
-    fb = yield ("locate_point", {"query": target_query}, f"anchor on the {target_query}")
-    if not fb.ok:
-        raise SkillFailed(f"could not locate '{target_query}': {fb.message}")
-    anchor = np.asarray(fb.data["position"], float)  # the top centre of the target
-    point_id = fb.data["point_id"]
-    top = anchor[2]
-    release_z = top + hang + release_gap
     first_refusal = ""
-    for extra, yaw in TRANSPORT_TRIES:
-        # a yawed hand swings the held object's offset from the TCP with it
-        goal_xy = anchor[:2] - _rot_z(yaw)[:2, :2] @ grip_off
-        offset = [goal_xy[0] - anchor[0], goal_xy[1] - anchor[1], release_z + extra - anchor[2]]
-        args = {"point_id": point_id, "offset_xyz_m": [round(float(v), 4) for v in offset]}
-        if yaw:
-            if p.hand_quat is None:
-                continue
-            args["quaternion_xyzw"] = _yawed(p.hand_quat, yaw)
-        why = f"rehearse carrying over the {target_query}" + (f", hand turned {yaw:+.0f} deg" if yaw else "")
-        fb = yield ("preview_pose", args, why)
+    for target in (target_query, *alternatives):
+        fb = yield ("locate_point", {"query": target}, f"anchor on the {target}")
+        if not fb.ok:
+            first_refusal = first_refusal or f"could not locate '{target}': {fb.message}"
+            continue
+        anchor = np.asarray(fb.data["position"], float)  # the top centre of the target
+        point_id = fb.data["point_id"]
+        top = anchor[2]
+        release_z = top + hang + release_gap
+        fb = yield from _transport_preview(p, point_id, anchor, grip_off, release_z, target)
         if fb.ok and fb.data.get("feasible"):
+            target_query = target
             break
         first_refusal = first_refusal or fb.message.split(" — ", 1)[-1].split(". The purple")[0]
     else:
-        raise SkillFailed(f"no feasible transport over '{target_query}' (the first try: {first_refusal})")
+        tried = "', '".join((target_query, *alternatives))
+        raise SkillFailed(f"no feasible transport over '{tried}' (the first try: {first_refusal})")
     fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, f"carry over the {target_query}")
     # correct the residual in the Contact views: where is the object now?
     for _ in range(3):
@@ -192,6 +193,27 @@ def place(
     yield ("open_gripper", {}, f"release the {held_query}")
     yield from lift(p, 0.06)
     return True
+
+
+def _transport_preview(p: ScriptedPilot, point_id: str, anchor, grip_off, release_z: float, target: str) -> Skill:
+    """Rehearse carrying the held object over ``anchor`` (higher first, then with the hand turned);
+    returns the first feasible rehearsal's feedback, else the first refused one's."""
+    first = None
+    for extra, yaw in TRANSPORT_TRIES:
+        # a yawed hand swings the held object's offset from the TCP with it
+        goal_xy = anchor[:2] - _rot_z(yaw)[:2, :2] @ grip_off
+        offset = [goal_xy[0] - anchor[0], goal_xy[1] - anchor[1], release_z + extra - anchor[2]]
+        args = {"point_id": point_id, "offset_xyz_m": [round(float(v), 4) for v in offset]}
+        if yaw:
+            if p.hand_quat is None:
+                continue
+            args["quaternion_xyzw"] = _yawed(p.hand_quat, yaw)
+        why = f"rehearse carrying over the {target}" + (f", hand turned {yaw:+.0f} deg" if yaw else "")
+        fb = yield ("preview_pose", args, why)
+        if fb.ok and fb.data.get("feasible"):
+            return fb
+        first = first or fb
+    return first
 
 
 def lower_to(p: ScriptedPilot, z: float, why: str, tol: float = 0.004, max_drags: int = 6) -> Skill:
