@@ -68,10 +68,13 @@ def test_human_pilot_is_registered_and_waits_for_the_persons_call():
 
 
 def test_submit_without_a_waiting_turn_and_close_are_errors():
-    """A call nobody waits for is refused; closing ends a waiting turn with PilotError."""
+    """A call nobody waits for is refused; closing ends a waiting turn; without a GUI the pilot refuses to wait."""
     channel = HumanChannel()
     with pytest.raises(PilotError, match="no turn is waiting"):
         channel.submit(PilotAction("open_gripper", {}))
+    with pytest.raises(PilotError, match="waa gui"):
+        HumanPilot(channel).act(_view())
+    channel.listeners.append(lambda v, awaiting: None)
     pilot = HumanPilot(channel)
     t, out = _in_thread(lambda: pilot.act(_view()))
     _until(lambda: channel.waiting)

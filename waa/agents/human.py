@@ -102,6 +102,8 @@ class HumanPilot(Pilot):
         self.channel = channel or HumanChannel()
 
     def act(self, view: PilotView) -> PilotAction:
+        if not self.channel.listeners:
+            raise PilotError("the human pilot needs a person at the Canvas-GUI: run `waa gui TASK` instead")
         while True:
             self.channel.publish(view, True)
             action = self.channel.wait_call()

@@ -1,4 +1,4 @@
-"""What the page is sent each turn: the view as JSON and the Canvas as PNG bytes.
+"""What the page is sent each turn: the view as JSON and the Canvas as image bytes.
 
 The JSON carries everything the agent is shown besides the image (instruction, control
 context with budgets, feedback, the coordinate sentence), the Canvas calibration (panel
@@ -17,11 +17,15 @@ from PIL import Image
 from waa.agents.pilot import PilotView
 from waa.tools import MainToolsConfig, main_registry
 
+#: Media type of the live Canvas: uncompressed BMP is lossless and ~50x cheaper to encode than PNG
+#: (2 ms against ~100 ms for a 652x692 Canvas on a busy 2-core machine); on localhost size does not matter.
+FRAME_TYPE = "image/bmp"
 
-def canvas_png(view: PilotView) -> bytes:
-    """The Canvas at full resolution as PNG (fast compression: it is sent every turn)."""
+
+def canvas_frame(view: PilotView) -> bytes:
+    """The Canvas at full resolution, losslessly, as :data:`FRAME_TYPE`."""
     buf = io.BytesIO()
-    Image.fromarray(view.canvas.image).save(buf, format="PNG", compress_level=1)
+    Image.fromarray(view.canvas.image).save(buf, format="BMP")
     return buf.getvalue()
 
 
@@ -38,11 +42,12 @@ def tool_catalogue(view: PilotView) -> list[dict[str, Any]]:
 
 
 def view_message(view: PilotView, seq: int, awaiting: bool) -> dict[str, Any]:
-    """JSON part of one published view (the PNG follows as a binary message with the same ``seq``)."""
+    """JSON part of one published view (the image follows as a binary message with the same ``seq``)."""
     fb = view.feedback
     return {
         "type": "view",
         "seq": seq,
+        "image_type": FRAME_TYPE,
         "t_pub": time.time(),
         "turn": view.turn,
         "awaiting": awaiting,

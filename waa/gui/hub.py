@@ -34,7 +34,7 @@ class Hub:
         self.controller: int | None = None
         self.loop: asyncio.AbstractEventLoop | None = None
         self._ids = itertools.count(1)
-        #: The latest view message and its PNG, sent to every page that joins.
+        #: The latest view message and its Canvas frame, sent to every page that joins.
         self.latest: tuple[dict[str, Any], bytes] | None = None
 
     def join(self) -> Client:

@@ -4,7 +4,7 @@ WebSocket messages from a page (JSON): ``call`` (a tool call for the waiting tur
 ``preview_drag``, ``control`` (pause / resume / take_over / hand_back), ``start``, ``stop``,
 ``branch``, ``take_control`` and ``frame_ack``. Only the controlling page may send the ones
 that act; a watching page's attempt is answered with an ``error``. To a page: ``hello``,
-``view`` (JSON) followed by the Canvas (binary: seq + PNG), ``turn``, ``preview``,
+``view`` (JSON) followed by the Canvas (binary: seq + image), ``turn``, ``preview``,
 ``episode_start`` / ``episode_end``, ``role``, ``error``.
 """
 
@@ -164,7 +164,11 @@ class GuiServer:
         self.sock = bind(host, port)
         self.port = int(self.sock.getsockname()[1])
         app = AccessGuard(create_app(session, token), token, allowed_hosts(host, self.port))
-        self.server = uvicorn.Server(uvicorn.Config(app, log_level="warning", ws="websockets-sansio", lifespan="off"))
+        # no per-message deflate: compressing each Canvas frame costs ~200 ms; on localhost size is free
+        config = uvicorn.Config(
+            app, log_level="warning", ws="websockets-sansio", ws_per_message_deflate=False, lifespan="off"
+        )
+        self.server = uvicorn.Server(config)
         self.thread = None
 
     @property

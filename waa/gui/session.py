@@ -19,7 +19,7 @@ from typing import Any
 from waa.agents.human import HumanChannel, HumanPilot, SwitchablePilot
 from waa.agents.pilot import Pilot, PilotAction, PilotError, PilotView, make_pilot
 from waa.gui.errors import GuiError
-from waa.gui.frames import canvas_png, view_message
+from waa.gui.frames import canvas_frame, view_message
 from waa.gui.hub import Hub
 from waa.gui.preview import preview_drag
 from waa.harness import HarnessConfig
@@ -55,9 +55,9 @@ def takeover_grounding(name: str) -> str:
     return "human+sim" if name == "sim" else name
 
 
-def frame_bytes(seq: int, png: bytes) -> bytes:
-    """The binary message of a Canvas: its ``seq`` (4 bytes, big-endian) then the PNG."""
-    return struct.pack(">I", seq) + png
+def frame_bytes(seq: int, image: bytes) -> bytes:
+    """The binary message of a Canvas: its ``seq`` (4 bytes, big-endian) then the image."""
+    return struct.pack(">I", seq) + image
 
 
 class GuiSession:
@@ -168,10 +168,10 @@ class GuiSession:
         self.view = view
         msg = view_message(view, self._seq, awaiting)
         msg["paused"] = bool(getattr(self.pilot, "paused", False))
-        png = frame_bytes(self._seq, canvas_png(view))
+        frame = frame_bytes(self._seq, canvas_frame(view))
         self._sent[self._seq] = msg["t_pub"]
-        self.hub.latest = (msg, png)
-        self.hub.broadcast(msg, png)
+        self.hub.latest = (msg, frame)
+        self.hub.broadcast(msg, frame)
 
     def _on_turn(self, turn: int, tool: str, message: str, ok: bool) -> None:
         self.hub.broadcast({"type": "turn", "turn": turn, "tool": tool, "message": message, "ok": ok})

@@ -79,8 +79,8 @@ function onJson(m) {
 function onFrame(buf) {
   const seq = new DataView(buf).getUint32(0);
   const img = $("canvas");
-  const url = URL.createObjectURL(new Blob([new Uint8Array(buf, 4)], { type: "image/png" }));
   const v = pendingView && pendingView.seq === seq ? pendingView : waa.view;
+  const url = URL.createObjectURL(new Blob([new Uint8Array(buf, 4)], { type: (v && v.image_type) || "image/bmp" }));
   img.onload = () => {
     URL.revokeObjectURL(url);
     if (v && !v.replay) send({ type: "frame_ack", seq, t_client: Date.now() });
