@@ -11,7 +11,7 @@ import re
 
 _UNIT = r"(?:mm|cm|m|deg|degrees?|°|rad)"
 _NUM = r"\d+(?:\.\d+)?"
-_RANGE = re.compile(rf"{_NUM}\s*{_UNIT}?\s*(?:-|–|to)\s*{_NUM}\s*{_UNIT}(?![\w])", re.IGNORECASE)
+_RANGE = re.compile(rf"{_NUM}\s*{_UNIT}?\s*(?:-|–|to|and)\s*{_NUM}\s*{_UNIT}(?![\w])", re.IGNORECASE)
 _SINGLE = re.compile(rf"(?<![\w.\-–]){_NUM}\s*{_UNIT}(?![\w])", re.IGNORECASE)
 _QUALIFIERS = (
     "up to",
@@ -31,6 +31,8 @@ _QUALIFIERS = (
     "over",
     "no more than",
     "a few",
+    "±",
+    "+/-",
 )
 _TRIPLE = re.compile(rf"[\[(]\s*-?{_NUM}\s*,\s*-?{_NUM}\s*,\s*-?{_NUM}\s*(?:,\s*-?{_NUM}\s*)?[\])]")
 
