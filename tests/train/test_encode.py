@@ -42,3 +42,18 @@ def test_collator_pads_labels_with_ignore(processor, data):
     assert lengths[0] != lengths[1]
     assert bool((batch["labels"][short, int(lengths[short]) :] == IGNORE).all())
     assert batch["pixel_values"].shape[0] == int(batch["image_grid_thw"].prod(dim=1).sum())
+
+
+def test_template_without_tools_is_replaced(tiny_model):
+    """A template that drops the tools (as Qwen2.5-VL's does) is swapped for ours; a tool-aware one is kept."""
+    from transformers import AutoProcessor
+
+    from waa.train.encode import ensure_tool_template
+
+    processor = AutoProcessor.from_pretrained(tiny_model)
+    assert ensure_tool_template(processor) == "model"
+    processor.chat_template = "{% for m in messages %}<|im_start|>{{ m.role }}<|im_end|>{% endfor %}"
+    assert ensure_tool_template(processor) == "waa"
+    tools = [{"type": "function", "function": {"name": "close_gripper", "parameters": {"type": "object"}}}]
+    text = processor.apply_chat_template([{"role": "user", "content": "x"}], tools=tools, tokenize=False)
+    assert "close_gripper" in text

@@ -26,6 +26,32 @@ def end_of_turn(tokenizer: Any) -> str:
     raise TrainError("the tokenizer has neither <|im_end|> nor an EOS token to end the target with")
 
 
+_PROBE_TOOL = {"type": "function", "function": {"name": "waa_probe_tool", "parameters": {"type": "object"}}}
+
+
+def ensure_tool_template(processor: Any) -> str:
+    """Make sure the chat template writes the tools; returns ``model`` (its own) or ``waa`` (ours put in).
+
+    Qwen2/2.5-VL checkpoints ship templates that silently drop ``tools``: training on such prompts
+    would teach calls to functions the model never saw. Those get the ChatML template of
+    :mod:`waa.train.chat_template` (same special tokens), which is saved with the adapter so the
+    server can be given the same one (vLLM ``--chat-template``).
+    """
+    from waa.train.chat_template import CHAT_TEMPLATE
+
+    probe = [{"role": "user", "content": [{"type": "text", "text": "probe"}]}]
+    try:
+        text = processor.apply_chat_template(probe, tools=[_PROBE_TOOL], add_generation_prompt=True, tokenize=False)
+    except Exception:  # a template that cannot take tools at all gets ours too
+        text = ""
+    if "waa_probe_tool" in text:
+        return "model"
+    processor.chat_template = CHAT_TEMPLATE
+    if getattr(processor, "tokenizer", None) is not None:
+        processor.tokenizer.chat_template = CHAT_TEMPLATE
+    return "waa"
+
+
 def prompt_text(processor: Any, row: dict[str, Any], enable_thinking: bool = False) -> str:
     """The rendered prompt of a row (system + user with image placeholders + generation prompt)."""
     messages = json.loads(row["messages"])

@@ -222,9 +222,10 @@ def _count_tokens(config: ExportConfig, rows: list[dict[str, Any]], requests: li
     from PIL import Image
     from transformers import AutoProcessor
 
-    from waa.train.encode import encode_row
+    from waa.train.encode import encode_row, ensure_tool_template
 
     processor = AutoProcessor.from_pretrained(config.processor)
+    ensure_tool_template(processor)
     for row, req in zip(rows, requests, strict=True):
         images = [Image.open(p) for p in req.images]
         row["tokens"] = len(encode_row(processor, {**row, "images": images})["input_ids"])

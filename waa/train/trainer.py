@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from waa.train.config import TrainConfig
-from waa.train.encode import ToolCallCollator, encode_row
+from waa.train.encode import ToolCallCollator, encode_row, ensure_tool_template
 from waa.train.errors import TrainConfigError
 from waa.train.lora import check_trainable, lora_config
 from waa.train.progress import plot_loss, read_log, training_log_callback
@@ -36,6 +36,7 @@ class TrainSummary:
     tokens_per_s: float
     mean_tokens: float
     device: str
+    template: str
 
 
 class _CountingCollator(ToolCallCollator):
@@ -79,6 +80,7 @@ def train(config: TrainConfig) -> TrainSummary:
     config.save(out / "train_config.json")
     gpu = torch.cuda.is_available()
     processor = AutoProcessor.from_pretrained(config.base_model)
+    template = ensure_tool_template(processor)
     rows = load_split(config)
     lengths = token_lengths(processor, rows, config.enable_thinking)
     keep = [i for i, n in enumerate(lengths) if n <= config.max_length]
@@ -145,6 +147,7 @@ def train(config: TrainConfig) -> TrainSummary:
         tokens_per_s=round(collator.tokens / train_s, 1),
         mean_tokens=round(sum(lengths[i] for i in keep) / len(keep), 1),
         device=torch.cuda.get_device_name() if gpu else "cpu",
+        template=template,
     )
     (out / "train_summary.json").write_text(json.dumps(summary.__dict__, indent=2) + "\n", encoding="utf-8")
     return summary
