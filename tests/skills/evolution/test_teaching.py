@@ -10,7 +10,7 @@ from waa.skills.history import versions
 from waa.skills.library import SkillLibrary
 
 
-def _pair(stack_trace, tmp_path, turn):
+def _pair(stack_trace, tmp_path, turn, parent=None):
     """The real trace as a failed agent attempt and, branched from it at ``turn``, a human correction."""
     attempt, correction = tmp_path / "demos" / "attempt", tmp_path / "demos" / "correction"
     shutil.copytree(stack_trace, attempt)
@@ -19,7 +19,7 @@ def _pair(stack_trace, tmp_path, turn):
     ep["outcome"]["success"], ep["pilot"] = False, {"name": "openai", "model": "some-vlm"}
     (attempt / "episode.json").write_text(json.dumps(ep))
     ep = json.loads((correction / "episode.json").read_text())
-    ep["pilot"], ep["parent"] = {"name": "human"}, {"run_dir": str(attempt), "turn": turn}
+    ep["pilot"], ep["parent"] = {"name": "human"}, {"run_dir": parent or str(attempt), "turn": turn}
     (correction / "episode.json").write_text(json.dumps(ep))
     return tmp_path / "demos"
 
@@ -50,3 +50,14 @@ def test_contrast_goes_through_the_same_loop(stack_trace, tmp_path):
     assert skill.provenance["source"] == "teaching"
     assert versions(lib)[-1].edit["candidate"]["contrast"] == contrast
     assert "(teaching)" in lines[0] and "added 1" in lines[0]
+
+
+def test_parent_recorded_relative_to_another_folder_still_pairs(stack_trace, tmp_path):
+    """A parent path given relative to where the branch was made still finds the attempt by its folder."""
+    from waa.skills.demos import read_demonstrations
+    from waa.skills.evolution.teaching import branch_turn
+
+    demos = read_demonstrations(_pair(stack_trace, tmp_path, 6, parent="runs/elsewhere/attempt"), restore=False)
+    correction = next(d for d in demos if d.pilot == "human")
+    attempt, turn = branch_turn(correction, demos)
+    assert attempt.name == "attempt" and turn == 6

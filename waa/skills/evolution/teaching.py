@@ -26,11 +26,15 @@ def branch_turn(correction: Demonstration, attempts: list[Demonstration]) -> tup
     run_dir, turn = parent.get("run_dir"), parent.get("turn")
     if not run_dir or not isinstance(turn, int):
         return None
-    want = Path(run_dir).resolve()
-    for a in attempts:
-        if a is not correction and Path(a.path).resolve() == want:
+    # the parent is recorded as given when branching: relative to that shell, or to the correction's folder
+    given = Path(run_dir)
+    wanted = {given.resolve(), (Path(correction.path).parent / given).resolve()}
+    others = [a for a in attempts if a is not correction]
+    for a in others:
+        if Path(a.path).resolve() in wanted:
             return a, turn
-    return None
+    same_name = [a for a in others if Path(a.path).name == given.name]
+    return (same_name[0], turn) if len(same_name) == 1 else None
 
 
 def learn_from_teaching(
