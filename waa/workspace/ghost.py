@@ -58,23 +58,27 @@ def draw_ghost(
     alpha_behind: float = 0.2,
     alpha_outline: float = 0.9,
     splat: SplatConfig | None = None,
+    max_cover: float = 0.35,
 ) -> NDArray[np.uint8]:
     """Blend the ghost into a panel image.
 
     Ghost pixels in front of the panel's depth (within 5 mm) are blended with
     ``alpha_front``, those hidden behind the scene with ``alpha_behind``, so the
     preview stays visible without pretending to occlude what is in front of it; the
-    silhouette's rim is drawn nearly opaque so the goal pose reads at a glance.
+    silhouette's rim is drawn nearly opaque so the goal pose reads at a glance. A ghost
+    covering more than ``max_cover`` of the panel (the goal hand right in front of a wrist
+    camera) is filled more faintly, in proportion, so the scene behind stays readable.
     """
     pts = np.asarray(points, dtype=np.float64)
-    gdepth, winner = zbuffer_splat(camera, pts, splat or SplatConfig(voxel=0.005, fill_passes=1, depth_adaptive=False))
+    gdepth, winner = zbuffer_splat(camera, pts, splat or SplatConfig(voxel=0.005, max_size=48, fill_passes=1))
     hit = winner >= 0
     out = rgb.astype(np.float32)
     front = hit & (gdepth <= depth + 0.005)
     behind = hit & ~front
+    fade = min(1.0, max_cover / max(float(hit.mean()), 1e-9))
     col = np.asarray(color, np.float32)
-    out[front] = (1 - alpha_front) * out[front] + alpha_front * col
-    out[behind] = (1 - alpha_behind) * out[behind] + alpha_behind * col
+    out[front] = (1 - alpha_front * fade) * out[front] + alpha_front * fade * col
+    out[behind] = (1 - alpha_behind * fade) * out[behind] + alpha_behind * fade * col
     rim = hit & ~binary_erosion(hit, iterations=1, border_value=0)
     out[rim] = (1 - alpha_outline) * out[rim] + alpha_outline * col
     return np.clip(out, 0, 255).astype(np.uint8)
