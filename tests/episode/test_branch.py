@@ -52,6 +52,7 @@ def test_branch_at_a_middle_turn_restores_the_state_and_finishes(parent, tmp_pat
     assert (np.abs(a - b).max(axis=2) > 40).mean() < 0.01  # same Contact views, overlays and arrow
     assert branch[0].prompt.split("BUDGET")[0] == trace.turn(turn).prompt.split("BUDGET")[0]
     assert branch[0].context["memory"] == trace.turn(turn).context["memory"]
+    assert branch.load_final_state()["task"] == TASK and trace.load_final_state() is not None
 
 
 def test_branch_refuses_a_turn_out_of_range(parent):

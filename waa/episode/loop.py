@@ -182,6 +182,10 @@ def run_episode(
             failure = "goal not reached"
         privileged_uses = sorted(world.privileged_uses)
         if writer is not None:
+            try:
+                writer.record_final_state(world.get_state())
+            except Exception:  # a crashed simulator has no state to keep; the turns are already on disk
+                pass
             writer.finish(
                 success=success,
                 failure_reason=None if success else failure,

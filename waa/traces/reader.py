@@ -161,3 +161,8 @@ class EpisodeTrace:
         if not turn.input:
             raise TraceFormatError(f"{self.folder}: turn {turn.turn} has no recorded input (trace format < 2)")
         return self.resolve_messages(turn.input["messages"], images)
+
+    def load_final_state(self) -> dict[str, Any] | None:
+        """The simulator state after the last turn (``None`` for an unfinished episode or an older trace)."""
+        rel = self.episode.get("final_state")
+        return load_state(self.folder / rel) if rel else None

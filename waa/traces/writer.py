@@ -114,6 +114,7 @@ class EpisodeWriter:
         self._usage_by_role: dict[str, dict[str, float]] = {}
         self._prompts: dict[str, str] = {}
         self._failed_calls: list[dict[str, Any]] = []
+        self._final_state: str | None = None
         self._tool_sets: dict[str, list[dict[str, Any]]] = {}
         self._phase_s: dict[str, float] = {}
         self._status = "running"
@@ -160,6 +161,7 @@ class EpisodeWriter:
             "usage": self._usage,
             "usage_by_role": self._usage_by_role,
             "failed_calls": self._failed_calls,
+            "final_state": self._final_state,
         }
 
     def _write_episode(self) -> None:
@@ -221,6 +223,13 @@ class EpisodeWriter:
                 acc[k] = acc.get(k, 0) + v
         self._dirty = True
         return rec
+
+    def record_final_state(self, state: dict[str, Any]) -> str:
+        """The simulator state after the last turn (``states/final.npz``): what the last call left behind."""
+        rel = f"{STATES_DIR}/final.npz"
+        save_state(state, self.folder / rel)
+        self._final_state = rel
+        return rel
 
     def note_resumed(self, resumed: bool) -> None:
         """For a branch: whether the pilot caught up with the parent (else it started afresh)."""
