@@ -65,7 +65,14 @@ class RobosuiteWorld(SimWorld):
 
     def _build_env(self, spec: TaskSpec) -> Any:
         cls = _env_class(spec.source["env"])
-        return cls(reward_shaping=False, **self._env_kwargs())
+        # the model itself draws from numpy's global RNG too (Lift's cube size): a fixed seed
+        # makes the same task the same scene in every process
+        state = np.random.get_state()
+        np.random.seed(10_000)
+        try:
+            return cls(reward_shaping=False, **self._env_kwargs())
+        finally:
+            np.random.set_state(state)
 
     def _load_init_state(self, spec: TaskSpec, init_index: int) -> None:
         # robosuite's placement sampler and init noise draw from numpy's global RNG
