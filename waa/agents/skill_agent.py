@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from PIL import Image
 
-from waa.models.client import ChatBackend, UsageMeter
+from waa.models.client import ChatBackend
 from waa.models.config import ModelConfig
 from waa.models.errors import ModelError
 from waa.models.prompts import load_prompt
@@ -109,7 +109,6 @@ class SkillAgent:
         self.model = model
         self.config = config or SkillAgentConfig()
         self.backend = backend or ChatBackend(model, role="skill_evidence")
-        self._undrained = UsageMeter()
 
     def describe(self) -> dict[str, Any]:
         return {
@@ -122,12 +121,6 @@ class SkillAgent:
 
     def catalogue(self) -> str:
         return self.library.catalogue()
-
-    def drain_usage(self) -> dict[str, float]:
-        """Usage since the last drain (the main pilot adds it to its next action)."""
-        out = self._undrained.totals() if self._undrained.calls else {}
-        self._undrained = UsageMeter()
-        return out
 
     def close(self) -> None:
         self.backend.close()
@@ -183,7 +176,6 @@ class SkillAgent:
         for _ in range(self.config.max_turns):
             c.turns[stage] += 1
             reply = self.backend.complete(messages, tools, role=f"skill_{stage}")
-            self._undrained.add(reply.usage)
             problem = self._run(registry, tool, reply)
             if problem is None:
                 return chosen[-1]
