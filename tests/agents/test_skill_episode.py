@@ -99,6 +99,11 @@ def test_an_episode_consults_a_skill_and_the_guidance_expires(library, tmp_path)
     calls = getattr(trace.turn(1), "model_calls", None) or trace.turn(1).extra["model_calls"]
     roles = [c["role"] for c in calls]
     assert roles == ["main", "skill_evidence", "skill_guidance"]
+    assert (
+        result.usage_by_role["skill_evidence"]["model_calls"]
+        == 1
+        == result.usage_by_role["skill_guidance"]["model_calls"]
+    )
     assert [trace.turn(n).skill_guidance is not None for n in (1, 2, 3)] == [False, True, False]
     pinned = trace.episode["config"]["skills"]
     assert (pinned["name"], pinned["version"], pinned["hash"]) == ("test-lib", "3", lib.info.hash)
