@@ -7,7 +7,9 @@ from waa.models.prompts import PromptError, load_prompt, prompt_text
 
 def test_main_prompt_carries_the_coordinate_profile():
     """The main prompt states the profile name and sentence, the answer format and the grasp caveat."""
-    text = load_prompt("main", profile_name="norm_yx_1000", coordinate_text="Points are [y, x] scaled to 0-1000.")
+    text = load_prompt(
+        "main", profile_name="norm_yx_1000", coordinate_text="Points are [y, x] scaled to 0-1000.", skills_section=""
+    )
     assert "DRAG COORDINATES: norm_yx_1000" in text and "Points are [y, x] scaled to 0-1000." in text
     assert "OBSERVED:" in text and "INTENT:" in text and "exactly one function call" in text
     assert "Closing the gripper is not grasping" in text and "{" not in text
