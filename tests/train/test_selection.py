@@ -65,3 +65,16 @@ def test_blocked_plan_segment():
     kept, dropped = select_turns(turns, recovery=True)
     assert [(s.turn.turn, s.recovery) for s in kept] == [(2, "blocked_plan"), (3, None)]
     assert dropped == {"blocked_plan": 1}
+
+
+def test_query_repeated_after_motion_is_kept():
+    """The same query after the robot moved looks at a new scene: it is kept."""
+    moved = turn(2, "close_gripper", "execution")
+    moved.feedback["moved_robot"] = True
+    turns = [
+        turn(1, "detect_region", "query", {"query": "cube"}),
+        moved,
+        turn(3, "detect_region", "query", {"query": "cube"}),
+    ]
+    kept, dropped = select_turns(turns)
+    assert [s.turn.turn for s in kept] == [1, 2, 3] and dropped == {}

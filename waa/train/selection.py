@@ -1,9 +1,10 @@
 """Which turns of a successful episode become training examples (paper sec. 3.3).
 
-Clean executions only: refused or failed calls, previews never acted on and repeated identical
-queries are dropped. Recovery segments (an empty grasp up to the next holding grasp; a blocked
-plan up to the next feasible plan or reached execution) are kept only on request and marked for
-review; the failing turn that opens a segment is always dropped.
+Clean executions only: refused or failed calls, previews never acted on and identical queries
+repeated with no robot motion in between are dropped. Recovery segments (an empty grasp up to
+the next holding grasp; a blocked plan up to the next feasible plan or reached execution) are
+kept only on request and marked for review; the failing turn that opens a segment is always
+dropped.
 """
 
 from __future__ import annotations
@@ -90,14 +91,15 @@ def select_turns(turns: list[TurnRecord], recovery: bool = False) -> tuple[list[
             marks[t.turn] = "drop:refused"
         else:
             marks[t.turn] = segment
-    seen_queries: set[str] = set()
+    seen_queries: set[str] = set()  # since the robot last moved: a query after motion sees a new scene
     for t in turns:
-        if marks[t.turn] is None or not marks[t.turn].startswith("drop:"):
-            if _kind(t) == "query":
-                key = json.dumps([t.call.get("name"), t.call.get("arguments")], sort_keys=True)
-                if key in seen_queries:
-                    marks[t.turn] = "drop:repeated_query"
-                seen_queries.add(key)
+        if (t.feedback or {}).get("moved_robot"):
+            seen_queries.clear()
+        elif (marks[t.turn] is None or not marks[t.turn].startswith("drop:")) and _kind(t) == "query":
+            key = json.dumps([t.call.get("name"), t.call.get("arguments")], sort_keys=True)
+            if key in seen_queries:
+                marks[t.turn] = "drop:repeated_query"
+            seen_queries.add(key)
     referenced: set[str] = set()
     for t in reversed(turns):
         mark = marks[t.turn]
