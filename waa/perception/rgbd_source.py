@@ -1,11 +1,12 @@
-"""``rgbd``: only what a real rig measures, fused, plus the hand from forward kinematics.
+"""``rgbd``: only what a real rig measures, fused, plus the robot from forward kinematics.
 
 The rig is the scene's agentview camera, the wrist camera (``robot0_eye_in_hand``)
 and two RGB-D cameras at fixed poses beside the table (left and right of the
 workspace, looking at it). Their frames are fused into one base-frame cloud; points
-near the robot's FK surface are labelled robot, the hand's own FK samples fill in
-what the cameras miss of the gripper, and the held object is grown from between the
-closed finger pads. No simulator-only information is used.
+near the robot's FK surface are labelled robot, the robot's own FK samples (its
+meshes at the encoder angles, as a real robot has them) fill in what the cameras miss
+of the arm and gripper, and the held object is grown from between the closed finger
+pads. No simulator-only information is used.
 
 Cached between turns: the fixed cameras' calibrations and per-pixel rays, the render
 context and the robot surface samples; the wrist camera is re-calibrated every turn
@@ -165,10 +166,10 @@ class RGBDSource(PointCloudSource):
         pts, cols = pts[idx], cols[idx]
         t2 = time.perf_counter()
         labels = self.label_points(world, pts, self.config.robot_radius)
-        hand = self.surface.points(world.data, hand_only=True)
-        points = np.concatenate([pts, hand])
-        colors = np.concatenate([cols, self.surface.colors[self.surface.is_hand]])
-        labels = np.concatenate([labels, np.full(len(hand), int(PointLabel.ROBOT), np.int32)])
+        robot = self.surface.points(world.data)  # the arm too: the rig sees it only in patches
+        points = np.concatenate([pts, robot])
+        colors = np.concatenate([cols, self.surface.colors])
+        labels = np.concatenate([labels, np.full(len(robot), int(PointLabel.ROBOT), np.int32)])
         t3 = time.perf_counter()
         cap = Capture(
             cloud=labelled_cloud(points, colors, labels),
