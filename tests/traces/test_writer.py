@@ -40,6 +40,8 @@ def test_round_trip(tmp_path, info):
         "raw_arguments": '{"angle_deg": 5}',
         "class": "execution",
         "error": None,
+        "status": "ok",
+        "traceback": None,
     }
     assert t2.feedback == {
         "ok": True,
