@@ -40,7 +40,7 @@ def test_round_trip(tmp_path, info):
         "raw_arguments": '{"angle_deg": 5}',
         "class": "execution",
         "error": None,
-        "status": "ok",
+        "status": None,
         "traceback": None,
     }
     assert t2.feedback == {
