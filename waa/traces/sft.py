@@ -1,6 +1,8 @@
-"""A turn as a supervised fine-tuning sample: what the pilot saw → what it did.
+"""A turn as a supervised fine-tuning sample: what the pilot saw → what it did (a quick look).
 
-Richer exports (LLaMA-Factory ShareGPT files, multi-turn conversations) build on this view.
+The training datasets come from ``waa sft export`` (:mod:`waa.train.export`: selection rules,
+LLaMA-Factory ShareGPT, a ``datasets`` copy, a card). This view reads the recorded request when
+the trace has one (format 2) and the episode's prompt, tools and the turn's Canvas otherwise.
 """
 
 from __future__ import annotations
@@ -26,10 +28,17 @@ def sft_sample(trace: EpisodeTrace, turn: TurnRecord) -> dict[str, Any]:
     if call.get("error") and not arguments:
         arguments = call.get("raw_arguments")
     image = trace.canvas_path(turn)
+    system, tools, prompt = ep.get("system_prompt"), ep.get("tools") or [], turn.prompt
+    if turn.input:
+        messages = trace.turn_messages(turn, images=False)
+        system = next((m["content"] for m in messages if m["role"] == "system"), system)
+        user = next(m["content"] for m in messages if m["role"] == "user")
+        prompt = user if isinstance(user, str) else "\n".join(p["text"] for p in user if p.get("type") == "text")
+        tools = trace.tools(turn.input.get("tools_ref")) or tools
     return {
-        "system": ep.get("system_prompt"),
-        "tools": ep.get("tools") or [],
-        "prompt": turn.prompt,
+        "system": system,
+        "tools": tools,
+        "prompt": prompt,
         "image": str(image.resolve()) if image else None,
         "response": {
             "text": turn.pilot_output,
