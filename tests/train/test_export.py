@@ -109,3 +109,23 @@ def test_bad_input_is_refused(tmp_path, lift_run):
     with pytest.raises(ExportError, match="--overwrite"):
         export(ExportConfig(runs=[str(lift_run)], out=str(tmp_path / "full")))
     assert (tmp_path / "full" / "x").read_text() == "keep me"
+
+
+def test_recovery_segments_listed_for_review(lift_run, tmp_path):
+    """After an empty grasp, the following turns are left out, or with --recovery kept and listed in recovery.jsonl."""
+    edited = tmp_path / "edited"
+    shutil.copytree(lift_run, edited)
+    turns = [json.loads(line) for line in (edited / "turns.jsonl").read_text().splitlines()]
+    close = next(t for t in turns if t["call"]["name"] == "close_gripper")
+    close["feedback"]["data"]["empty"] = True
+    (edited / "turns.jsonl").write_text("".join(json.dumps(t) + "\n" for t in turns))
+    after = [t["turn"] for t in turns if t["turn"] > close["turn"]]
+    clean = export(ExportConfig(runs=[str(edited)], out=str(tmp_path / "clean")))
+    assert clean.examples["train"] == close["turn"] - 1 and clean.recovery_examples == 0
+    kept = export(ExportConfig(runs=[str(edited)], out=str(tmp_path / "rec"), recovery=True))
+    listed = [json.loads(line) for line in (tmp_path / "rec" / "recovery.jsonl").read_text().splitlines()]
+    assert [r["turn"] for r in listed] == after and {r["segment"] for r in listed} == {"empty_grasp"}
+    assert kept.recovery_examples == len(after)
+    assert json.loads((tmp_path / "rec" / "card.json").read_text())["splits"]["train"]["recovery_examples"] == len(
+        after
+    )
