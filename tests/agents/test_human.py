@@ -104,3 +104,16 @@ def test_switchable_pilot_pauses_takes_over_and_hands_back():
     t.join(5)
     assert out["v"].name == "open_gripper" and agent.acted == 2 and agent.resets == 2
     assert pilot.describe()["takeover"] == "human"
+
+
+def test_switchable_pilot_lets_the_agent_catch_up_on_a_branch():
+    """resume() is the agent's: a branch handed to it continues its own recorded plan."""
+
+    class Resuming(CountingAgent):
+        def resume(self, history, view):
+            self.history = history
+            return True
+
+    agent = Resuming()
+    history = [("open_gripper", {}, None)]
+    assert SwitchablePilot(agent).resume(history, _view()) is True and agent.history == history

@@ -16,6 +16,7 @@ from collections.abc import Callable
 from typing import Any
 
 from waa.agents.pilot import Pilot, PilotAction, PilotError, PilotView, register_pilot
+from waa.tools import Feedback
 
 ViewListener = Callable[[PilotView, bool], None]
 
@@ -138,6 +139,10 @@ class SwitchablePilot(Pilot):
     def reset(self, instruction: str) -> None:
         self._instruction = instruction
         self.agent.reset(instruction)
+
+    def resume(self, history: list[tuple[str, dict[str, Any], Feedback]], view: PilotView) -> bool:
+        """A branch continued by the agent: it catches up as it would on its own."""
+        return self.agent.resume(history, view)
 
     def pause(self, paused: bool = True) -> None:
         """Hold the agent before its next turn (``False`` lets it go on)."""
