@@ -9,7 +9,7 @@ offline default pilot, the end-to-end test driver and the demonstrator.
 
 from __future__ import annotations
 
-from collections.abc import Generator
+from collections.abc import Callable, Generator
 from dataclasses import dataclass
 from typing import Any
 
@@ -153,7 +153,10 @@ class ScriptedPilot(Pilot):
                 yield from articulated.open_drawer(self, part, travel=0.1, min_travel=0.03)
                 return (yield from carry(None))
 
-            tries = [("grasp, carry and place", carry)]
+            tries = [
+                ("grasp, carry and place", carry),
+                ("grasp and carry it once more", lambda: self._again(lambda: carry(None))),
+            ]
             sel = step.obj.selector if step.obj else None
             if sel is not None and sel.relation == "in" and sel.part in ("top", "middle", "bottom"):
                 # an object in a drawer: pulling the drawer further out brings it nearer and clear of the cabinet
@@ -203,10 +206,21 @@ class ScriptedPilot(Pilot):
             yield from attempt(
                 self,
                 f"push the {q} to the {target}",
-                [("push it with the fingertips", lambda: push.push_to(self, q, target)), ("carry it there", carry)],
+                [
+                    ("push it with the fingertips", lambda: push.push_to(self, q, target)),
+                    ("carry it there", carry),
+                    ("carry it there once more", lambda: self._again(carry)),
+                ],
             )
         else:
             raise SkillFailed(f"the scripted pilot has no skill for '{step.action}' yet")
+
+    def _again(self, carry: Callable[[], Skill]) -> Skill:
+        """Carry once more from a fresh detection, but only after the object slipped out on the way
+        (any other refusal would repeat itself)."""
+        if not (self.refused and "slipped" in self.refused[-1]):
+            raise SkillFailed("not tried: nothing slipped, the same carry would be refused again")
+        return (yield from carry())
 
     def _require_ungrasped(self, q: str) -> None:
         """Bringing an object closer helps only when grasping it failed, not when it was held

@@ -180,6 +180,10 @@ def place(
     # correct the residual in the Contact views: where is the object now?
     for _ in range(3):
         held = yield from detect(p, held_query)
+        if tcp(p)[2] - held["box"][1][2] > 0.05:  # its top lies well below the fingers: it is not held
+            yield ("open_gripper", {}, f"the {held_query} slipped out on the way")
+            yield from lift(p, 0.04)
+            raise SkillFailed(f"the {held_query} slipped out of the fingers during the carry")
         err = anchor[:2] - np.asarray(held["centroid"][:2])
         if np.linalg.norm(err) < 0.008:
             break
