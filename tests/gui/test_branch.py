@@ -29,7 +29,6 @@ def served(tmp_path_factory):
     server.stop()
 
 
-@pytest.mark.slow
 def test_take_over_a_scripted_episode_then_branch_it_and_finish_by_hand(served, browser):
     """Pause the scripted pilot, point once by hand, hand back; then continue its trace from a middle turn by hand."""
     page = open_page(browser, served.url)

@@ -64,7 +64,7 @@ function onJson(m) {
     case "latency": if (m.ms !== null) { waa.latencyMs.push(m.ms); $("latency").textContent = `Canvas → page ${m.ms.toFixed(0)} ms`; } break;
     case "episode_start": $("log").innerHTML = ""; waa.ended = null; setStatus("starting " + m.pilot + "…"); break;
     case "episode_end":
-      waa.ended = m; waa.awaiting = false; setStatus(`ended: ${m.success ? "SUCCESS" : "failure"} (${m.terminated_by})`);
+      waa.ended = m; waa.awaiting = false; clearStaged(); setStatus(`ended: ${m.success ? "SUCCESS" : "failure"} (${m.terminated_by})`);
       $("feedback").innerHTML = `episode ended — ${m.success ? '<span class="ok">success</span>' : '<span class="bad">' + escapeHtml(m.reason || "failure") + "</span>"}<br><span class="dim">${escapeHtml(m.out)}</span>`;
       break;
     case "pilot_state": if (waa.view) waa.view.paused = m.paused; setStatus(); break;
