@@ -298,7 +298,7 @@ def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn, res
         skill_guidance=seen_context.get("skill_guidance"),  # what the pilot was shown
         pilot_output=action.text,
         timing={**sw, **{f"canvas_{k}_s": v for k, v in harness.workspace.timings.items()}},
-        usage={**_usage_totals(turn_usage), "format_errors": int(action.usage.get("format_errors", 0))},
+        usage={**_pilot_counters(action.usage), **_usage_totals(turn_usage)},
         input=request,
         model_calls=transcript.calls,
         session=session,
@@ -307,6 +307,12 @@ def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn, res
     if on_turn is not None:
         on_turn(turn, call.name, feedback.message, feedback.ok)
     return feedback
+
+
+def _pilot_counters(usage: dict[str, Any]) -> dict[str, float]:
+    """The pilot's own counters (``format_errors``, ``human_turns`` …); model usage comes from the transcript."""
+    counters = {k: v for k, v in usage.items() if isinstance(v, int | float) and not isinstance(v, bool)}
+    return {"format_errors": 0, **counters}
 
 
 def _user_text(messages: list[dict[str, Any]]) -> str:
