@@ -69,6 +69,11 @@ class FastRGBDRenderer(MujocoRenderer):
                 if g.objtype == geom_type and g.objid in hidden:
                     g.rgba[3] = 0.0
                     g.pos[:] = (0.0, 0.0, -1e3)  # far below the floor, outside every frustum
+        return self._draw(r, cam)
+
+    def _draw(self, r: mujoco.Renderer, cam: Camera) -> CameraFrame:
+        """Draw the prepared scene of ``r`` once and read colour and metric depth back."""
+        scn = r.scene
         r._gl_context.make_current()
         mujoco.mjr_render(r._rect, scn, r._mjr_context)
         rgb = np.empty((cam.height, cam.width, 3), np.uint8)
@@ -82,3 +87,28 @@ class FastRGBDRenderer(MujocoRenderer):
         depth = (d / (zbuf.astype(np.float64) + c)).astype(np.float32)
         depth[depth >= far * 0.999] = np.inf
         return CameraFrame(cam, np.flipud(rgb).copy(), np.flipud(depth).copy())
+
+    def render_depth_geoms(self, data: mujoco.MjData, cam: Camera) -> tuple[NDArray[np.float32], NDArray[np.int32]]:
+        """Metric z-depth (``inf`` = nothing hit) and the geom id per pixel (``-1`` = none) from
+        one segmentation draw (``mujoco.Renderer`` needs two: a depth pass and a segmentation pass)."""
+        r = self._renderer(cam.width, cam.height)
+        r.update_scene(data, camera=-1, scene_option=self._option)
+        self._apply_camera(r, cam)
+        scn = r.scene
+        flags = (mujoco.mjtRndFlag.mjRND_SEGMENT, mujoco.mjtRndFlag.mjRND_IDCOLOR)
+        for f in flags:
+            scn.flags[f] = 1
+        try:
+            frame = self._draw(r, cam)
+        finally:
+            for f in flags:
+                scn.flags[f] = 0
+        seg = frame.rgb.astype(np.int32)
+        seg = seg[..., 0] + (seg[..., 1] << 8) + (seg[..., 2] << 16)  # segid + 1, 0 = background
+        lut = np.full(scn.ngeom + 1, -1, np.int32)
+        geom_type = int(mujoco.mjtObj.mjOBJ_GEOM)
+        for i in range(scn.ngeom):
+            g = scn.geoms[i]
+            if g.segid >= 0 and g.objtype == geom_type:
+                lut[g.segid + 1] = g.objid
+        return frame.depth, lut[np.clip(seg, 0, scn.ngeom)]

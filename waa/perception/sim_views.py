@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import atexit
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -9,6 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.sim_entities import Entity, site_box
 from waa.world.camera import Camera
 from waa.world.pointcloud import voxel_indices
@@ -59,10 +61,32 @@ class SceneView:
         return self._masks[entity.label]
 
 
+_SEGMENTER: list = []  # [(model, renderer)]: one kept, a new model replaces it
+
+
+def _release_segmenter() -> None:
+    """Close the kept renderer."""
+    if _SEGMENTER:
+        _SEGMENTER.pop()[1].close()
+
+
+def _segmenter(world: SimWorld) -> FastRGBDRenderer:
+    """The one-pass depth + segmentation renderer of ``world``'s model."""
+    if not _SEGMENTER or _SEGMENTER[0][0] is not world.model:
+        _release_segmenter()
+        r = FastRGBDRenderer(world.model, world.T_world_base)
+        c = world.workspace_center()
+        r.render_depth_geoms(world.data, Camera.look_at("warm_up", c + [1.0, 0.0, 1.0], c, 16, 16, 45.0))
+        # the GL backend is up now: this exit hook comes after its own, so runs first (last in, first out)
+        atexit.register(_release_segmenter)
+        _SEGMENTER.append((world.model, r))
+    return _SEGMENTER[0][1]
+
+
 def render_view(oracle: SimOracle, camera: Camera) -> SceneView:
-    """Render ``camera``'s depth and geom segmentation and lift every hit pixel."""
+    """Render ``camera``'s depth and geom segmentation (one draw) and lift every hit pixel."""
     world = oracle.world
-    depth, seg = oracle.depth_and_geoms(camera)
+    depth, seg = _segmenter(world).render_depth_geoms(world.data, camera)
     seg = seg.reshape(-1)
     points, flat = camera.unproject_depth(depth)
     geoms = seg[flat]
