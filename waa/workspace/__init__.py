@@ -1,5 +1,6 @@
-"""The visual action workspace: Contact views, panel rendering, the Canvas, coordinate
-profiles, ghost preview and drag conversion (and the references / control context).
+"""The visual action workspace: Contact views, panel rendering and shading, the Canvas,
+ghost preview and drag conversion (and the references / control context). Coordinate
+profiles live in :mod:`waa.models.coordinates`.
 
 Entry points: :class:`VisualWorkspace` (one Canvas per turn, drags on the last one)
 and :func:`write_canvas` (what ``waa canvas`` runs). Names are imported lazily, so
@@ -19,7 +20,6 @@ _EXPORTS: dict[str, str] = {
     "ContactViewConfig": "contact_views",
     "ContactViews": "contact_views",
     "CoordinateError": "errors",
-    "CoordinateProfile": "profiles",
     "DragArrow": "overlays",
     "DragConfig": "drag",
     "DragCrossPanelError": "errors",
@@ -35,10 +35,11 @@ _EXPORTS: dict[str, str] = {
     "GhostSpec": "ghost",
     "InteractionRegion": "region",
     "Overlays": "builder",
-    "PROFILES": "profiles",
     "Panel": "canvas",
     "PanelRender": "splat",
+    "panel_horizontal": "drag",
     "RegionMark": "overlays",
+    "ShadingConfig": "shading",
     "SplatConfig": "splat",
     "ViewSelectionError": "errors",
     "VisualWorkspace": "builder",
@@ -49,9 +50,9 @@ _EXPORTS: dict[str, str] = {
     "compose_canvas": "canvas",
     "convert_drag": "drag",
     "draw_ghost": "ghost",
+    "fill_gaps": "splat",
     "framing_score": "contact_terms",
     "framing_scores": "contact_terms",
-    "get_profile": "profiles",
     "ghost_points": "ghost",
     "horizontal_angle_deg": "contact_terms",
     "horizontal_angles_deg": "contact_terms",
@@ -60,6 +61,7 @@ _EXPORTS: dict[str, str] = {
     "render_points": "splat",
     "sample_proposal_ghost": "snapshot",
     "select_contact_views": "contact_views",
+    "shade_panel": "shading",
     "stability_penalties": "contact_terms",
     "stability_penalty": "contact_terms",
     "visibility_score": "contact_terms",
