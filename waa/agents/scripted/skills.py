@@ -127,8 +127,19 @@ def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None 
 
 
 #: (extra height above the release point (m), hand yaw (deg)) tried in order: higher
-#: first, then a turned hand when something blocks the straight one.
-TRANSPORT_TRIES = ((0.05, 0.0), (0.09, 0.0), (0.13, 0.0), (0.05, 45.0), (0.05, -45.0), (0.09, 90.0), (0.09, -90.0))
+#: first, then a turned hand when something blocks the straight one, then lower.
+TRANSPORT_TRIES = (
+    (0.05, 0.0),
+    (0.09, 0.0),
+    (0.13, 0.0),
+    (0.05, 45.0),
+    (0.05, -45.0),
+    (0.09, 90.0),
+    (0.09, -90.0),
+    (0.02, 0.0),  # last, lower: a high goal at the edge of the reach (the rack's top)
+    (0.02, 90.0),
+    (0.02, -90.0),
+)
 
 
 def _rot_z(deg: float) -> np.ndarray:
