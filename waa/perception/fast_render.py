@@ -84,8 +84,10 @@ class FastRGBDRenderer(MujocoRenderer):
         far = np.float32(self.model.vis.map.zfar * extent)
         c = np.float32(-0.5) * (-(far + near) / (far - near)) - np.float32(0.5)
         d = np.float32(-0.5) * (-(np.float32(2) * far * near) / (far - near))
-        depth = (d / (zbuf.astype(np.float64) + c)).astype(np.float32)
-        depth[depth >= far * 0.999] = np.inf
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # the far plane maps to inf
+            depth = d / (zbuf.astype(np.float64) + c)
+        depth[~np.isfinite(depth) | (depth >= far * 0.999)] = np.inf
+        depth = depth.astype(np.float32)
         return CameraFrame(cam, np.flipud(rgb).copy(), np.flipud(depth).copy())
 
     def render_depth_geoms(self, data: mujoco.MjData, cam: Camera) -> tuple[NDArray[np.float32], NDArray[np.int32]]:
