@@ -98,8 +98,8 @@ def test_scripted_pilot_opens_the_top_drawer(tmp_path):
     """Episode: 'open the top layer of the drawer' in goal_swap/3's scene leaves the drawer open."""
     import mujoco
 
-    from waa.episode.loop import run_task
     from waa.agents.scripted.pilot import ScriptedPilot
+    from waa.episode.loop import run_task
     from waa.world import make_world
 
     class OpenOnly(ScriptedPilot):
