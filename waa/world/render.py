@@ -115,5 +115,10 @@ class MujocoRenderer:
 
     def close(self) -> None:
         for r in self._renderers.values():
+            # MuJoCo frees the GL objects in whichever context is current: make this renderer's
+            # own context current first, or another live renderer's framebuffers are freed
+            # (its next frames come back as garbage)
+            if r._gl_context is not None:
+                r._gl_context.make_current()
             r.close()
         self._renderers.clear()
