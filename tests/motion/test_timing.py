@@ -59,4 +59,6 @@ def test_plans_run_at_panda_speeds_and_are_tracked(lift, lift_world):
     assert speed >= 1.0
     rep = lift.execute(p)
     tol = ExecutionConfig()
-    assert rep.reached and rep.position_error <= tol.position_tolerance and rep.angle_error_deg <= tol.angle_tolerance_deg
+    assert (
+        rep.reached and rep.position_error <= tol.position_tolerance and rep.angle_error_deg <= tol.angle_tolerance_deg
+    )

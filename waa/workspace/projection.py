@@ -3,7 +3,8 @@
 NumPy's ``(N, 3) @ (3, 3)`` goes through a slow path on this kind of machine
 (~20 ms for 150k points); ``einsum`` computes the same product about 4x faster. In
 single precision (``float32=True``, plenty for pixels: 0.1 mm at 3 m) the transposed
-product ``R^T P^T`` is one BLAS call, ~5x faster again. The camera math itself stays in :mod:`waa.world.camera`; tests compare the two.
+product ``R^T P^T`` is one BLAS call, ~5x faster again. The camera math itself stays in
+:mod:`waa.world.camera`; tests compare the two.
 """
 
 from __future__ import annotations
