@@ -26,7 +26,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from waa.models.errors import CoordinateError
-from waa.perception.grounding import GroundingBackend, GroundingError, NotVisibleError, register_grounding
+from waa.perception.box_region import BoxLift, region_from_box
+from waa.perception.grounding import GroundingBackend, GroundingError, register_grounding
 from waa.perception.grounding_types import Point, Region
 from waa.perception.grounding_vlm import lift_pixel
 from waa.perception.labels import PointLabel
@@ -139,57 +140,23 @@ class HumanGrounding(GroundingBackend):
         cam = panel.camera
         u0, v0 = int(np.floor(uv0[0])), int(np.floor(uv0[1]))
         u1, v1 = max(int(np.ceil(uv0[0] + xb - xa)), u0 + 1), max(int(np.ceil(uv0[1] + yb - ya)), v0 + 1)
-        pts, flat = cam.unproject_depth(panel.depth)
-        rows, cols = flat // cam.width, flat % cam.width
-        inside = (cols >= u0) & (cols < u1) & (rows >= v0) & (rows < v1)
+        c = self.config
+        robot = None
         if panel.label is not None:  # the robot's own body is known from its kinematics
-            inside &= panel.label.reshape(-1)[flat] != int(PointLabel.ROBOT)
-        if within is not None:
-            inside &= within.contains(pts, 0.01)
-        if not inside.any():
-            raise NotVisibleError(f"no depth inside the box drawn in {panel.title}: box a visible surface")
-        keep = inside & self._above_support(pts, rows, cols, inside, (u0, v0, u1, v1))
-        if keep.sum() < self.config.min_points:
-            keep = inside
-        region_pts = pts[keep]
-        mask = np.zeros((cam.height, cam.width), bool)
-        mask.reshape(-1)[flat[keep]] = True
-        r = self.config.context_radius
-        lo, hi = region_pts.min(axis=0) - r, region_pts.max(axis=0) + r
-        near = ~keep & np.all((pts >= lo) & (pts <= hi), axis=1)
-        label = "_".join(words.lower().split())[:60] or "boxed_region"
-        region = Region(
+            robot = panel.label == int(PointLabel.ROBOT)
+        return region_from_box(
+            cam,
+            panel.depth,
+            (u0, v0, u1, v1),
             query=query,
-            label=label,
-            kind="object",
-            points=region_pts,
-            centroid=region_pts.mean(axis=0),
-            view=cam,
-            mask=mask,
-            bbox=(u0, v0, u1, v1),
-            context=pts[near],
+            label="_".join(words.lower().split())[:60] or "boxed_region",
             backend=self.name,
-            privileged=False,
-            notes=[f"boxed by a person in {panel.title}; the far side is not observed"],
+            note=f"boxed by a person in {panel.title}; the far side is not observed",
+            where=f" in {panel.title}",
+            lift=BoxLift(c.surface_tolerance_m, c.min_points, c.context_radius),
+            within=within,
+            exclude=robot,
         )
-        size = (region.box[1] - region.box[0]) * 100
-        region.description = (
-            f"{label}: {len(region_pts)} visible points in {panel.title}, "
-            f"centroid [{', '.join(f'{c:.3f}' for c in region.centroid)}] m, "
-            f"extent {size[0]:.1f} x {size[1]:.1f} x {size[2]:.1f} cm"
-        )
-        return region
-
-    def _above_support(self, pts, rows, cols, inside, box) -> np.ndarray:
-        """Points higher than the box's border ring (the surface the object stands on)."""
-        u0, v0, u1, v1 = box
-        ring_w = max(1, int(0.12 * min(u1 - u0, v1 - v0)))
-        inner = (cols >= u0 + ring_w) & (cols < u1 - ring_w) & (rows >= v0 + ring_w) & (rows < v1 - ring_w)
-        ring = inside & ~inner
-        if not ring.any():
-            return np.ones(len(pts), bool)
-        support = float(np.median(pts[ring, 2]))
-        return pts[:, 2] > support + self.config.surface_tolerance_m
 
 
 @register_grounding

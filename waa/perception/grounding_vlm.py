@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.models.coordinates import ImageSize
+from waa.perception.box_region import BoxLift, region_from_box
 from waa.perception.grounding import GroundingBackend, GroundingError, NotVisibleError, register_grounding
 from waa.perception.grounding_types import Point, Region
 from waa.world.camera import Camera
@@ -190,55 +191,18 @@ class VLMGrounding(GroundingBackend):
         box = self.ask("box", query, frame.rgb, view)
         (u0, v0), (u1, v1) = np.floor(box[0]).astype(int), np.ceil(box[1]).astype(int)
         u1, v1 = max(u1, u0 + 1), max(v1, v0 + 1)
-        pts, flat = view.unproject_depth(frame.depth)
-        rows, cols = flat // view.width, flat % view.width
-        inside = (cols >= u0) & (cols < u1) & (rows >= v0) & (rows < v1)
-        if within is not None:
-            inside &= within.contains(pts, 0.01)
-        if not inside.any():
-            raise NotVisibleError(f"no depth inside the box the model drew for {query!r}")
-        keep = inside & self._above_support(pts, rows, cols, inside, (u0, v0, u1, v1))
-        if keep.sum() < self.config.min_points:
-            keep = inside
-        region_pts = pts[keep]
-        mask = np.zeros((view.height, view.width), bool)
-        mask.reshape(-1)[flat[keep]] = True
-        r = self.config.context_radius
-        lo, hi = region_pts.min(axis=0) - r, region_pts.max(axis=0) + r
-        near = ~keep & np.all((pts >= lo) & (pts <= hi), axis=1)
-        label = "_".join(query.lower().split())[:60]
-        region = Region(
+        c = self.config
+        return region_from_box(
+            view,
+            frame.depth,
+            (int(u0), int(v0), int(u1), int(v1)),
             query=query,
-            label=label,
-            kind="object",
-            points=region_pts,
-            centroid=region_pts.mean(axis=0),
-            view=view,
-            mask=mask,
-            bbox=(int(u0), int(v0), int(u1), int(v1)),
-            context=pts[near],
+            label="_".join(query.lower().split())[:60],
             backend=self.name,
-            privileged=False,
-            notes=["located by a VLM box in the global view; the far side is not observed"],
+            note="located by a VLM box in the global view; the far side is not observed",
+            lift=BoxLift(c.surface_tolerance_m, c.min_points, c.context_radius),
+            within=within,
         )
-        size = (region.box[1] - region.box[0]) * 100
-        region.description = (
-            f"{label}: {len(region_pts)} visible points, "
-            f"centroid [{', '.join(f'{c:.3f}' for c in region.centroid)}] m, "
-            f"extent {size[0]:.1f} x {size[1]:.1f} x {size[2]:.1f} cm"
-        )
-        return region
-
-    def _above_support(self, pts, rows, cols, inside, box) -> NDArray[np.bool_]:
-        """Points higher than the box's border ring (the surface the object stands on)."""
-        u0, v0, u1, v1 = box
-        ring_w = max(1, int(0.12 * min(u1 - u0, v1 - v0)))
-        inner = (cols >= u0 + ring_w) & (cols < u1 - ring_w) & (rows >= v0 + ring_w) & (rows < v1 - ring_w)
-        ring = inside & ~inner
-        if not ring.any():
-            return np.ones(len(pts), bool)
-        support = float(np.median(pts[ring, 2]))
-        return pts[:, 2] > support + self.config.surface_tolerance_m
 
 
 def _tool_schemas(kind: str) -> list[dict[str, Any]]:
