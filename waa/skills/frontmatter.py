@@ -59,13 +59,20 @@ def _node_lines(node: yaml.Node, offset: int, prefix: KeyPath, out: dict[KeyPath
             _node_lines(v, offset, (*prefix, i), out)
 
 
-def read_marked(path: Path) -> MarkedFile:
-    """Read ``path``; problems (unreadable, no front matter, bad YAML) go to ``problems``."""
+def _read(path: Path) -> tuple[MarkedFile, str | None]:
+    """A new record of ``path`` and its text (``None``, with the problem recorded, when unreadable)."""
     f = MarkedFile(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        return f, path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         f.problems.append(Problem(path, 0, f"cannot read the file: {e}"))
+        return f, None
+
+
+def read_marked(path: Path) -> MarkedFile:
+    """Read ``path``; problems (unreadable, no front matter, bad YAML) go to ``problems``."""
+    f, text = _read(path)
+    if text is None:
         return f
     rows = text.split("\n")
     if not rows or rows[0].strip() != "---":
@@ -84,13 +91,9 @@ def read_marked(path: Path) -> MarkedFile:
 
 def read_yaml(path: Path) -> MarkedFile:
     """A plain YAML file (a manifest) read the same way, lines counted from its first line."""
-    f = MarkedFile(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        f.problems.append(Problem(path, 0, f"cannot read the file: {e}"))
-        return f
-    _parse_block(f, text, 1)
+    f, text = _read(path)
+    if text is not None:
+        _parse_block(f, text, 1)
     return f
 
 

@@ -127,17 +127,25 @@ def _reference(c: _Checker, folder: Path, i: int, raw: Any) -> F.Reference | Non
     return F.Reference(rid, files["image"], str(polarity), panel, files["calibration"], caption, dict(source))
 
 
-def parse_state(folder: Path, problems: list[Problem]) -> F.StateCard | None:
-    """One state card; ``None`` (with problems added) when it is broken."""
-    path = folder / F.STATE_FILE
+def _open(folder: Path, name: str, kind: str, problems: list[Problem]) -> tuple[MarkedFile, _Checker, dict, int] | None:
+    """The front-matter file ``name`` of a ``kind`` folder with its checker; ``None`` (problems added) if unusable."""
+    path = folder / name
     if not path.is_file():
-        problems.append(Problem(folder, 0, f"a state folder needs a {F.STATE_FILE}"))
+        problems.append(Problem(folder, 0, f"a {kind} folder needs a {name}"))
         return None
     mf = read_marked(path)
     problems += mf.problems
     if mf.problems:
         return None
-    c, d, n0 = _Checker(mf, problems), mf.data, len(problems)
+    return mf, _Checker(mf, problems), mf.data, len(problems)
+
+
+def parse_state(folder: Path, problems: list[Problem]) -> F.StateCard | None:
+    """One state card; ``None`` (with problems added) when it is broken."""
+    opened = _open(folder, F.STATE_FILE, "state", problems)
+    if opened is None:
+        return None
+    mf, c, d, n0 = opened
     c.unknown_keys(d, STATE_FIELDS)
     sid = c.ident(d, "id")
     if sid and sid != folder.name:
@@ -220,15 +228,10 @@ def _sections(c: _Checker) -> dict[str, str]:
 
 def parse_skill(folder: Path, problems: list[Problem]) -> F.Skill | None:
     """One skill folder; ``None`` (with problems added) when anything in it is broken."""
-    path = folder / F.SKILL_FILE
-    if not path.is_file():
-        problems.append(Problem(folder, 0, f"a skill folder needs a {F.SKILL_FILE}"))
+    opened = _open(folder, F.SKILL_FILE, "skill", problems)
+    if opened is None:
         return None
-    mf = read_marked(path)
-    problems += mf.problems
-    if mf.problems:
-        return None
-    c, d, n0 = _Checker(mf, problems), mf.data, len(problems)
+    mf, c, d, n0 = opened
     c.unknown_keys(d, SKILL_FIELDS)
     name = c.ident(d, "name")
     if name and name != folder.name:
