@@ -1,4 +1,4 @@
-"""The human pilot and the switchable wrapper: a person's call in, pause, take over, hand back."""
+"""The human pilot and the switchable wrapper: a person's call in, pause, take over and hand back as hand-overs."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import time
 import pytest
 
 from tests.gui.synthetic import canvas
-from waa.agents.human import HumanChannel, HumanPilot, SwitchablePilot
-from waa.agents.pilot import Pilot, PilotAction, PilotError, PilotView, make_pilot
+from waa.agents.human import HumanChannel, HumanPilot, SwitchablePilot, Takeover
+from waa.agents.pilot import Pilot, PilotAction, PilotError, PilotHandover, PilotView, make_pilot
 from waa.models.coordinates import get_profile
 
 
@@ -83,8 +83,8 @@ def test_submit_without_a_waiting_turn_and_close_are_errors():
     assert isinstance(out["v"], PilotError) and "episode ended" in str(out["v"])
 
 
-def test_switchable_pilot_pauses_takes_over_and_hands_back():
-    """Held while paused; the person's call while taken over; on hand-back the agent is reset and acts."""
+def test_agent_segment_is_held_while_paused_and_hands_over_when_taken_over():
+    """A paused agent does not act; taking over ends its segment with a hand-over to the person."""
     agent = CountingAgent()
     pilot = SwitchablePilot(agent)
     pilot.reset("lift the block")
@@ -94,16 +94,45 @@ def test_switchable_pilot_pauses_takes_over_and_hands_back():
     time.sleep(0.05)
     assert t.is_alive() and agent.acted == 1, "a paused agent does not act"
     pilot.take_over()
+    t.join(5)
+    assert isinstance(out["v"], PilotHandover) and out["v"].to == "human" and agent.acted == 1
+    assert "took over from counting at turn 2" in str(out["v"])
+    assert pilot.describe()["takeover"] == "human" and pilot.name == "counting"
+
+
+def test_person_segment_takes_calls_until_handed_back():
+    """A person's segment returns the person's calls (marked as theirs) and hands over to the agent on hand-back."""
+    control = Takeover()
+    control.set(human=True)
+    agent = CountingAgent()
+    pilot = SwitchablePilot(agent, control=control, owner="human")
+    pilot.reset("lift the block")
+    assert agent.resets == 0, "the agent is not started in the person's segment"
+    t, out = _in_thread(lambda: pilot.act(_view(4)))
     _until(lambda: pilot.channel.waiting)
     pilot.channel.submit(PilotAction("close_gripper", {}))
     t.join(5)
-    assert out["v"].name == "close_gripper" and out["v"].usage["human_turns"] == 1 and agent.acted == 1
-    t, out = _in_thread(lambda: pilot.act(_view(3)))
+    assert out["v"].name == "close_gripper" and out["v"].usage["human_turns"] == 1
+    t, out = _in_thread(lambda: pilot.act(_view(5)))
     _until(lambda: pilot.channel.waiting)
     pilot.hand_back()
     t.join(5)
-    assert out["v"].name == "open_gripper" and agent.acted == 2 and agent.resets == 2
-    assert pilot.describe()["takeover"] == "human"
+    assert isinstance(out["v"], PilotHandover) and out["v"].to == "counting" and agent.acted == 0
+    assert pilot.name == "human" and pilot.describe() == {"name": "human", "took_over_from": {"name": "counting"}}
+
+
+def test_closing_ends_a_paused_agent_and_owner_is_checked():
+    """Stopping the episode while the agent is held ends its turn with the reason; a bad owner is refused."""
+    pilot = SwitchablePilot(CountingAgent())
+    pilot.pause()
+    t, out = _in_thread(lambda: pilot.act(_view(1)))
+    time.sleep(0.05)
+    pilot.channel.close("stopped from the GUI")
+    pilot.control.set()
+    t.join(5)
+    assert isinstance(out["v"], PilotError) and "stopped from the GUI" in str(out["v"])
+    with pytest.raises(ValueError, match="owner must be"):
+        SwitchablePilot(CountingAgent(), owner="robot")
 
 
 def test_switchable_pilot_lets_the_agent_catch_up_on_a_branch():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from waa.agents.pilot import make_pilot
+from waa.agents.pilot import Pilot, PilotHandover, make_pilot
 from waa.episode.branch import branch_episode
 from waa.episode.loop import run_task
 from waa.traces import EpisodeTrace
@@ -61,3 +61,43 @@ def test_branch_refuses_a_turn_out_of_range(parent):
 
     with pytest.raises(ConfigError, match=r"out of range: .* has turns 1\.\."):
         branch_episode(parent, 999, on_turn=None)
+
+
+class HandsOverAt(Pilot):
+    """The scripted expert, handing over (as the GUI's take-over does) when turn ``at`` comes."""
+
+    def __init__(self, at: int) -> None:
+        self.inner, self.at, self.name = make_pilot("scripted"), at, "scripted"
+
+    def reset(self, instruction):
+        self.inner.reset(instruction)
+
+    def resume(self, history, view):
+        return self.inner.resume(history, view)
+
+    def act(self, view):
+        if view.turn >= self.at:
+            raise PilotHandover("human", f"a person took over at turn {view.turn}")
+        return self.inner.act(view)
+
+
+def test_a_hand_over_ends_the_trace_and_its_end_branches_with_the_whole_history(parent, tmp_path):
+    """A branch handed over at turn M keeps its final state and session; branching it at M restores that state
+    with the memory of both traces, and the scripted pilot finishes the task."""
+    trace = EpisodeTrace.open(parent)
+    n = len(trace) // 2
+    a = branch_episode(parent, n, {"out": str(tmp_path / "a")}, pilot=HandsOverAt(n + 2), on_turn=None)
+    assert a.terminated_by == "handed_over" and "took over at turn" in a.failure_reason
+    first = EpisodeTrace.open(tmp_path / "a")
+    assert [t.turn for t in first] == [n, n + 1] and first.episode["final_session"]
+    b = branch_episode(tmp_path / "a", n + 2, {"out": str(tmp_path / "b")}, on_turn=None)
+    second = EpisodeTrace.open(tmp_path / "b")
+    assert second.episode["parent"]["turn"] == n + 2 and second[0].turn == n + 2
+    assert second[0].context["memory"] == trace.turn(n + 2).context["memory"]
+    world = make_world(TASK, INIT)
+    try:
+        gap = np.abs(poses(world, first.load_final_state()) - poses(world, second.load_state(second[0])))
+    finally:
+        world.close()
+    assert gap.max() < 1e-3
+    assert b.success, b.failure_reason

@@ -3,10 +3,11 @@
 :class:`HumanChannel` is where the episode loop (one thread, blocked in :meth:`HumanPilot.act`)
 meets the GUI (another thread): ``publish`` hands out the view, ``submit`` hands in a call.
 :class:`SwitchablePilot` wraps an agent pilot for "watch it live, pause between turns, take
-over, hand back": every view is published to watchers, and while a person holds control the
-person's calls are used instead of the agent's; an agent handed back to is reset first, so a
-stateful one (the scripted expert) plans again from the state the person left. Turns a person decided carry
-``usage["human_turns"] = 1``, so the episode totals say how many there were.
+over, hand back": every view is published to watchers; taking over or handing back ends the
+current trace at that turn (:class:`~waa.agents.pilot.PilotHandover`) and the GUI continues it
+as a branch with the other pilot, so every trace has one pilot and names its parent and turn.
+Turns a person decided carry ``usage["human_turns"] = 1``, so the episode totals say how many
+there were.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
-from waa.agents.pilot import Pilot, PilotAction, PilotError, PilotView, register_pilot
+from waa.agents.pilot import Pilot, PilotAction, PilotError, PilotHandover, PilotView, register_pilot
 from waa.tools import Feedback
 
 ViewListener = Callable[[PilotView, bool], None]
@@ -36,6 +37,11 @@ class HumanChannel:
         self._released = False
         self.view: PilotView | None = None
         self.listeners: list[ViewListener] = []
+
+    @property
+    def closed(self) -> str | None:
+        """Why the channel was closed (``None`` while open)."""
+        return self._closed
 
     @property
     def waiting(self) -> bool:
@@ -115,72 +121,107 @@ class HumanPilot(Pilot):
         self.channel.close("the episode ended")
 
 
-class SwitchablePilot(Pilot):
-    """An agent pilot a person can pause (between turns), take over from and hand back to.
+class Takeover:
+    """Who pilots a GUI episode chain, shared by its segments: the agent (paused or not) or a person.
 
-    Args:
-        agent: The pilot acting while nobody has taken over.
-        channel: Where views are published and the person's calls arrive.
+    It outlives each segment's pilot, so a control pressed while one segment hands over to the
+    next is not lost.
     """
 
-    def __init__(self, agent: Pilot, channel: HumanChannel | None = None) -> None:
-        self.agent = agent
-        self.name = agent.name
-        self.channel = channel or HumanChannel()
-        self._cond = threading.Condition()
+    def __init__(self) -> None:
+        self.cond = threading.Condition()
         self.paused = False
         self.human = False
-        self._instruction = ""
-        self._person_acted = False
+
+    def set(self, *, paused: bool | None = None, human: bool | None = None) -> None:
+        with self.cond:
+            if paused is not None:
+                self.paused = paused
+            if human is not None:
+                self.human = human
+            self.cond.notify_all()
+
+
+class SwitchablePilot(Pilot):
+    """One segment of a GUI episode chain: the agent's, or a person's who took over from it.
+
+    The agent's segment publishes each view to watchers and may be held between turns; once a
+    person takes over, its next turn raises :class:`~waa.agents.pilot.PilotHandover` instead of
+    deciding, so the episode ends there and the person continues in a new trace branched at that
+    turn. A person's segment hands back the same way. Each trace thus has one pilot, and names
+    the trace and turn it continues.
+
+    Args:
+        agent: The agent pilot (acting in its own segment; named in a person's segment).
+        channel: Where views are published and the person's calls arrive.
+        control: The chain's shared state (a new one when omitted).
+        owner: ``agent`` or ``human``: whose segment this is.
+    """
+
+    def __init__(
+        self, agent: Pilot, channel: HumanChannel | None = None, control: Takeover | None = None, owner: str = "agent"
+    ) -> None:
+        if owner not in ("agent", "human"):
+            raise ValueError(f"owner must be 'agent' or 'human', got {owner!r}")
+        self.agent = agent
+        self.owner = owner
+        self.name = agent.name if owner == "agent" else "human"
+        self.channel = channel or HumanChannel()
+        self.control = control or Takeover()
+
+    @property
+    def paused(self) -> bool:
+        return self.control.paused
+
+    @property
+    def human(self) -> bool:
+        return self.control.human
 
     def describe(self) -> dict[str, Any]:
+        if self.owner == "human":
+            return {"name": "human", "took_over_from": self.agent.describe()}
         return {**self.agent.describe(), "takeover": "human"}
 
     def reset(self, instruction: str) -> None:
-        self._instruction = instruction
-        self.agent.reset(instruction)
+        if self.owner == "agent":
+            self.agent.reset(instruction)
 
     def resume(self, history: list[tuple[str, dict[str, Any], Feedback]], view: PilotView) -> bool:
         """A branch continued by the agent: it catches up as it would on its own."""
-        return self.agent.resume(history, view)
+        return self.agent.resume(history, view) if self.owner == "agent" else False
 
     def pause(self, paused: bool = True) -> None:
         """Hold the agent before its next turn (``False`` lets it go on)."""
-        with self._cond:
-            self.paused = paused
-            self._cond.notify_all()
+        self.control.set(paused=paused)
 
     def take_over(self) -> None:
-        """From the next turn on (or the current one, if the agent is held), a person decides."""
-        with self._cond:
-            self.human = True
-            self._cond.notify_all()
+        """From the agent's next turn on (or the current one, if it is held), a person decides."""
+        self.control.set(human=True)
 
     def hand_back(self) -> None:
         """The agent decides again (a turn waiting for the person is handed to it)."""
-        with self._cond:
-            self.human, self.paused = False, False
-            self._cond.notify_all()
+        self.control.set(human=False, paused=False)
         self.channel.release()
 
     def act(self, view: PilotView) -> PilotAction:
+        c = self.control
+        if self.owner == "agent":
+            self.channel.publish(view, False)
+            with c.cond:
+                while c.paused and not c.human and self.channel.closed is None:
+                    c.cond.wait()
+                human = c.human
+            if self.channel.closed is not None:
+                raise PilotError(self.channel.closed)
+            if human:
+                raise PilotHandover("human", f"a person took over from {self.agent.name} at turn {view.turn}")
+            return self.agent.act(view)
         while True:
-            shown = self.human
-            self.channel.publish(view, shown)
-            with self._cond:
-                while self.paused and not self.human:
-                    self._cond.wait()
-                human = self.human
-            if not human:
-                if self._person_acted:  # the agent's own plan is stale: it starts over from this state
-                    self.agent.reset(self._instruction)
-                    self._person_acted = False
-                return self.agent.act(view)
-            if not shown:  # taken over while held: now the view wants the person's call
-                self.channel.publish(view, True)
+            if not c.human:
+                raise PilotHandover(self.agent.name, f"the person handed back to {self.agent.name} at turn {view.turn}")
+            self.channel.publish(view, True)
             action = self.channel.wait_call()
             if action is not None:
-                self._person_acted = True
                 return _mark_human(action)
 
     def close(self) -> None:

@@ -19,6 +19,22 @@ class PilotError(Exception):
     """The pilot could not produce a call (e.g. its endpoint stayed down); ends the episode."""
 
 
+class PilotHandover(Exception):
+    """Someone else pilots from this turn on: the episode ends here and a branch continues it.
+
+    Raised from :meth:`Pilot.act` before a call is made (a person took over from an agent, or
+    handed back to it). The episode is recorded as ``terminated_by: handed_over`` with its final
+    state and session, so :func:`waa.episode.branch_episode` can continue at the very turn.
+
+    Attributes:
+        to: Who continues: ``human`` or an agent pilot's registry name.
+    """
+
+    def __init__(self, to: str, reason: str) -> None:
+        super().__init__(reason)
+        self.to = to
+
+
 @dataclass
 class PilotView:
     """What a pilot is given each turn.

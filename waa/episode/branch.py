@@ -25,6 +25,10 @@ from waa.traces.reader import EpisodeTrace
 def restart_point(run_dir: str | Path, turn: int) -> tuple[EpisodeConfig, Restart]:
     """The parent's config and everything needed to resume at the start of ``turn``.
 
+    ``turn`` may be any recorded turn or the one after the last (the episode's final state and
+    session: where an episode handed over to another pilot stopped). A parent that is itself a
+    branch contributes its own parent's control memory first, so the history is whole.
+
     Raises:
         ConfigError: If the folder is no episode, the turn is out of range, or it has no recorded state.
     """
@@ -32,28 +36,44 @@ def restart_point(run_dir: str | Path, turn: int) -> tuple[EpisodeConfig, Restar
         trace = EpisodeTrace.open(run_dir)
     except Exception as e:
         raise ConfigError(f"--branch {run_dir}: {e}") from None
-    n = len(trace)
-    if not 1 <= turn <= n:
-        raise ConfigError(f"--turn {turn} is out of range: {run_dir} has turns 1..{n}")
+    first = trace.turns[0].turn if trace.turns else int((trace.episode.get("parent") or {}).get("turn") or 1)
+    last = first + len(trace) - 1
+    if not first <= turn <= last + 1:
+        raise ConfigError(f"--turn {turn} is out of range: {run_dir} has turns {first}..{last} (or {last + 1}: its end)")
     if not trace.episode.get("config", {}).get("harness"):
         raise ConfigError(f"{run_dir} was recorded before episode configs were kept in traces; it cannot be branched")
-    rec = trace.turn(turn)
-    state = trace.load_state(rec)
+    if turn <= last:
+        rec = trace.turn(turn)
+        state, session_rel = trace.load_state(rec), rec.session
+    else:
+        state, session_rel = trace.load_final_state(), trace.episode.get("final_session")
     if state is None:
         raise ConfigError(f"turn {turn} of {run_dir} has no recorded simulator state")
-    session = (trace.folder / rec.session).read_bytes() if rec.session else None
-    memory = []
-    for t in trace.turns[: turn - 1]:
-        fb = t.feedback
-        memory.append(
-            (
-                t.call["name"],
-                t.call.get("arguments") or {},
-                Feedback(fb["ok"], fb["message"], fb.get("data") or {}, fb["moved_robot"]),
-            )
-        )
+    session = (trace.folder / session_rel).read_bytes() if session_rel else None
     config = EpisodeConfig.from_dict(trace.episode["config"])
-    return config, Restart(str(Path(run_dir)), turn, state, session, memory)
+    return config, Restart(str(Path(run_dir)), turn, state, session, _memory(trace, turn))
+
+
+def _memory(trace: EpisodeTrace, turn: int) -> list[tuple[str, dict[str, Any], Feedback]]:
+    """``(tool, arguments, feedback)`` of every turn before ``turn``, through the trace's ancestors."""
+    parent = trace.episode.get("parent") or {}
+    memory: list[tuple[str, dict[str, Any], Feedback]] = []
+    if parent.get("run_dir") and parent.get("turn"):
+        try:
+            memory = _memory(EpisodeTrace.open(parent["run_dir"]), int(parent["turn"]))
+        except Exception as e:
+            raise ConfigError(f"{trace.folder} continues {parent['run_dir']}, which cannot be read: {e}") from None
+    for t in trace.turns:
+        if t.turn < turn:
+            fb = t.feedback
+            memory.append(
+                (
+                    t.call["name"],
+                    t.call.get("arguments") or {},
+                    Feedback(fb["ok"], fb["message"], fb.get("data") or {}, fb["moved_robot"]),
+                )
+            )
+    return memory
 
 
 def branch_episode(

@@ -6,7 +6,7 @@ and the turn is appended to the trace before the next one starts: what the pilot
 call made within the turn (main and sub-agents), the call, the feedback, and the simulator
 and session state it started from (so any turn can be branched). The benchmark's own check
 decides success. Whatever ends the episode — success, ``finish_task``, a budget, a pilot or
-endpoint failure, a crashed simulator, a bug — is recorded as ``terminated_by`` with the
+endpoint failure, a hand-over to another pilot, a crashed simulator, a bug — is recorded as ``terminated_by`` with the
 reason; nothing escapes as a traceback (except under ``WAA_STRICT=1``, which tests set, where
 an internal error is re-raised after the trace is closed).
 """
@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from waa.agents.main_prompt import build_messages
-from waa.agents.pilot import Pilot, PilotError, PilotView
+from waa.agents.pilot import Pilot, PilotError, PilotHandover, PilotView
 from waa.episode.build import build_harness, build_pilot, pin_skills
 from waa.episode.config import EpisodeConfig
 from waa.harness.snapshot import restore_session, save_session
@@ -184,6 +184,8 @@ def run_episode(
         if writer is not None:
             try:
                 writer.record_final_state(world.get_state())
+                if harness is not None:
+                    writer.record_final_session(save_session(harness))
             except Exception:  # a crashed simulator has no state to keep; the turns are already on disk
                 pass
             writer.finish(
@@ -264,6 +266,9 @@ def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn, res
             if resume:
                 writer.note_resumed(pilot.resume(resume, view))
             action = pilot.act(view)
+        except PilotHandover as e:  # nothing was decided this turn: the continuation decides it
+            _record_failed_turn(writer, transcript)
+            raise _Stop("handed_over", str(e)) from None
         except (PilotError, ModelError) as e:
             _record_failed_turn(writer, transcript)
             raise _Stop("pilot_error", str(e)) from None

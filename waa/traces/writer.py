@@ -115,6 +115,7 @@ class EpisodeWriter:
         self._prompts: dict[str, str] = {}
         self._failed_calls: list[dict[str, Any]] = []
         self._final_state: str | None = None
+        self._final_session: str | None = None
         self._tool_sets: dict[str, list[dict[str, Any]]] = {}
         self._phase_s: dict[str, float] = {}
         self._status = "running"
@@ -162,6 +163,7 @@ class EpisodeWriter:
             "usage_by_role": self._usage_by_role,
             "failed_calls": self._failed_calls,
             "final_state": self._final_state,
+            "final_session": self._final_session,
         }
 
     def _write_episode(self) -> None:
@@ -229,6 +231,13 @@ class EpisodeWriter:
         rel = f"{STATES_DIR}/final.npz"
         save_state(state, self.folder / rel)
         self._final_state = rel
+        return rel
+
+    def record_final_session(self, session: bytes) -> str:
+        """The harness session after the last turn (``states/final.session.pkl``), for a branch at the next turn."""
+        rel = f"{STATES_DIR}/final.session.pkl"
+        self._write_images({rel: session})
+        self._final_session = rel
         return rel
 
     def note_resumed(self, resumed: bool) -> None:
