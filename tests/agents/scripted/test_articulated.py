@@ -116,3 +116,31 @@ def test_scripted_pilot_opens_the_top_drawer(tmp_path):
     last = sorted((res.folder / "states").glob("turn_*.npz"))[-1]
     state = np.load(last)["mujoco"]
     assert state[1 + w.model.jnt_qposadr[j]] < -0.14
+
+
+def test_open_by_measures_against_the_other_drawers_handles():
+    """The open drawer stands out beyond the most pushed-in other handle; unknown without one."""
+    from waa.agents.scripted.articulated import open_by
+
+    body = {
+        "instances": [
+            {"label": "cab/top_drawer_handle", "centroid": [0.68, -0.04, 0.18]},
+            {"label": "cab/middle_drawer_handle", "centroid": None},
+            {"label": "cab/bottom_drawer_handle", "centroid": [0.70, -0.19, 0.04]},
+            {"label": "cab/bottom_drawer", "centroid": [0.70, -0.30, 0.04]},
+        ]
+    }
+    handle = {"centroid": [0.68, -0.042, 0.18]}
+    assert open_by(body, "top", handle, np.array([0.0, 1.0, 0.0])) == pytest.approx(0.148)
+    assert open_by({"instances": body["instances"][:2]}, "top", handle, np.array([0.0, 1.0, 0.0])) == 0.2
+
+
+@pytest.mark.slow
+def test_scripted_pilot_closes_an_open_drawer(tmp_path):
+    """'close the top drawer of the cabinet' (libero/90/0, init 4: no tuning used it): the push runs
+    as far as the drawer stands open (measured against the closed drawers' handles)."""
+    from waa.agents.scripted.pilot import ScriptedPilot
+    from waa.episode.loop import run_task
+
+    res = run_task("libero/90/0", 4, ScriptedPilot(), tmp_path / "ep")
+    assert res.success, res.failure_reason

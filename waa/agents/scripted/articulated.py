@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
-from waa.agents.scripted.drags import drag_for
+from waa.agents.scripted.drags import best_drag, drag_for
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move, tcp
 
 if TYPE_CHECKING:
@@ -117,18 +117,30 @@ def _allow_contact(p: ScriptedPilot, region: dict, what: str) -> Skill:
 
 
 def _drag_along(p: ScriptedPilot, direction, distance: float, why: str, step: float = 0.03) -> Skill:
-    """Drag the TCP ``distance`` along ``direction`` in bounded steps; returns the distance made."""
+    """Drag the TCP ``distance`` along ``direction``; returns the distance made.
+
+    A horizontal drag moves along one view's horizontal direction only, and the harness
+    bounds each drag to ``step`` (3 cm), so each turn draws one drag, in the view that
+    expresses the largest part of what is left to the goal point, as long as the bound
+    allows: a line at an angle to both views then takes one drag per 3 cm of each view's
+    share (not two drags per 3 cm of the line), and the views alternate on their own.
+    A drag that moves less than half of what it drew counts as a stall; two end the pull."""
     d = _unit(direction, "direction")
     start = tcp(p)
+    goal = start + distance * d
     stalls = 0
-    for _ in range(int(np.ceil(distance / step)) + 3):
-        made = float(np.dot(tcp(p) - start, d))
-        left = distance - made
-        if left < 0.004:
+    for _ in range(2 * int(np.ceil(distance / step)) + 3):
+        if distance - float(np.dot(tcp(p) - start, d)) < 0.004:
             break
+        rest = goal - tcp(p)
+        rest[2] = 0.0
+        found = best_drag(p.view.canvas, p.view.profile, tcp(p), rest, "horizontal", max_len=0.97 * step)
+        if found is None:
+            break
+        args, part = found
         before = tcp(p)
-        ok = yield from move(p, d * min(step, left), "horizontal", why)
-        if not ok or np.linalg.norm(tcp(p) - before) < 0.004:
+        fb = yield ("move_tcp_delta", args, why)
+        if not fb.ok or np.linalg.norm(tcp(p) - before) < max(0.5 * float(np.linalg.norm(part)), 0.002):
             stalls += 1
             if stalls >= 2:
                 break
@@ -282,22 +294,37 @@ def _retreat(p: ScriptedPilot, point_id: str, anchor: NDArray, pull: NDArray, qu
     return ok
 
 
+def open_by(body: dict, part: str, handle: dict, pull: NDArray, unknown: float = 0.2) -> float:
+    """How far the ``part`` drawer stands open (m): its handle beyond the most pushed-in handle of
+    the cabinet's other drawers (the cabinet's own box includes the open drawer, so its front
+    says nothing). ``unknown`` when no other handle is visible: the push then runs until the
+    closed drawer stops it."""
+    others = [
+        float(np.dot(np.asarray(i["centroid"], float)[:2], pull[:2]))
+        for i in body.get("instances", [])
+        if i.get("centroid") is not None
+        and i["label"].endswith("drawer_handle")
+        and not i["label"].endswith(f"{part}_drawer_handle")
+    ]
+    if not others:
+        return unknown
+    return float(np.dot(np.asarray(handle["centroid"], float)[:2], pull[:2])) - min(others)
+
+
 def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05) -> Skill:
     """Push the ``part`` drawer shut with the closed fingers against its handle."""
     handle, pull = yield from _handle_geometry(p, part)
     yield from _allow_contact(p, handle, f"{part} drawer handle")
     body = yield from detect(p, "cabinet")
     point_id, anchor = yield from _locate(p, f"{part} drawer handle")
-    # how far the handle stands out of the cabinet's front beyond its closed position
-    front = float(np.max(np.asarray(body["box"], float)[:, :2] @ pull[:2]))
-    out = float(np.dot(anchor[:2], pull[:2])) - front
+    out = open_by(body, part, handle, pull)
     yield ("close_gripper", {}, "fingers together to push")
     quat = handle_grasp_quat(pull)
     action = yield from _preview(p, point_id, anchor, anchor + standoff * pull, quat, "rehearse facing the handle")
     if action is None:
         raise SkillFailed(f"no feasible pose facing the {part} drawer handle")
     yield ("execute_action", {"action_id": action}, f"face the {part} drawer handle")
-    pushed = yield from _drag_along(p, -pull, standoff + max(out, 0.0) + 0.01, f"push the {part} drawer shut")
+    pushed = yield from _drag_along(p, -pull, standoff + max(out, 0.0) + 0.02, f"push the {part} drawer shut")
     yield from move(p, pull * 0.04, "horizontal", "back off")
     yield from lift(p, 0.06)
     return pushed

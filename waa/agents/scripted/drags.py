@@ -39,20 +39,22 @@ def expressible(camera, delta: np.ndarray, axis: str) -> np.ndarray:
     return part
 
 
-def drag_for(
+def best_drag(
     canvas: Canvas,
     profile: CoordinateProfile,
     tcp: ArrayLike,
     delta: ArrayLike,
     axis: str,
     min_pixels: float = 6.0,
-) -> dict | None:
-    """Arguments of ``move_tcp_delta`` that move the TCP by what a view can express of ``delta``.
+    max_len: float | None = None,
+) -> tuple[dict, np.ndarray] | None:
+    """``(move_tcp_delta arguments, displacement they draw)`` for the part of ``delta`` one view expresses.
 
     Picks the Contact panel that can express the largest part of ``delta`` (ties: the
-    longer drag on screen), with both ends inside the image, and draws that part. The
-    start is left out: it defaults to the finger-pad midpoint. Returns ``None`` when
-    no Contact panel shows the motion usably.
+    longer drag on screen), with both ends inside the image, and draws that part, shortened
+    to ``max_len`` (m) when given (the harness's bound, so the drag is not cut by it). The
+    start is left out: it defaults to the finger-pad midpoint. Returns ``None`` when no
+    Contact panel shows the motion usably.
     """
     tcp = np.asarray(tcp, float)
     delta = np.asarray(delta, float)
@@ -63,17 +65,34 @@ def drag_for(
         except Exception:
             continue
         part = expressible(cam, delta, axis)
+        n = float(np.linalg.norm(part))
+        if max_len is not None and n > max_len:
+            part = part * (max_len / n)
         (uv0, z0), (uv1, z1) = cam.project(tcp), cam.project(tcp + part)
         if z0 <= 0 or z1 <= 0 or not (_in_panel(canvas, name, uv0) and _in_panel(canvas, name, uv1)):
             continue
         length = float(np.linalg.norm(uv1 - uv0))
         if length < min_pixels:
             continue
-        key = (round(float(np.linalg.norm(part)), 3), length)  # mm resolution, then screen length
+        key = (round(n, 3), length)  # mm resolution (before shortening), then screen length
         if key > best_key:
-            best, best_key = (name, uv1), key
+            best, best_key = (name, uv1, part), key
     if best is None:
         return None
-    name, uv1 = best
+    name, uv1, part = best
     end = profile.from_panel(name, uv1, canvas)
-    return {"axis": axis, "end": [round(float(v), 2) for v in end]}
+    return {"axis": axis, "end": [round(float(v), 2) for v in end]}, part
+
+
+def drag_for(
+    canvas: Canvas,
+    profile: CoordinateProfile,
+    tcp: ArrayLike,
+    delta: ArrayLike,
+    axis: str,
+    min_pixels: float = 6.0,
+) -> dict | None:
+    """Arguments of ``move_tcp_delta`` that move the TCP by what a view can express of ``delta``
+    (see :func:`best_drag`); ``None`` when no Contact panel shows the motion usably."""
+    found = best_drag(canvas, profile, tcp, delta, axis, min_pixels)
+    return None if found is None else found[0]

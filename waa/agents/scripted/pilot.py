@@ -52,6 +52,8 @@ class ScriptedPilot(Pilot):
         self.hand_quat: list[float] | None = None
         #: Every strategy refused so far, with its reason (listed when the episode is given up).
         self.refused: list[str] = []
+        #: The drawer the last step opened, closed or put something into ("... and close it").
+        self._drawer = ""
 
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "kind": "scripted expert", "config": vars(self.config)}
@@ -63,6 +65,7 @@ class ScriptedPilot(Pilot):
         self.outcome = ""
         self.hand_quat = None
         self.refused = []
+        self._drawer = ""
 
     # ------------------------------------------------------------------ turn
     def act(self, view: PilotView) -> PilotAction:
@@ -162,6 +165,16 @@ class ScriptedPilot(Pilot):
                 # an object in a drawer: pulling the drawer further out brings it nearer and clear of the cabinet
                 tries.append((f"pull the {sel.part} drawer further out, then grasp", lambda: from_drawer(sel.part)))
             tries.append(("pull it closer, then grasp", lambda: carry(None, True)))
+            into = target.removeprefix("inside of the ").removesuffix(" drawer")
+            if into in ("top", "middle", "bottom"):
+                self._drawer = into  # "... and close it"
+
+                def open_then_carry() -> Skill:
+                    yield from articulated.open_drawer(self, into)
+                    return (yield from carry(None))
+
+                # a drawer shut (or barely open) refuses the transport: open it, then carry
+                tries.insert(2, (f"open the {into} drawer, then carry", open_then_carry))
             yield from attempt(self, f"put the {q} on the {target}", tries)
         elif step.action == "restack":
             top, region = yield from self._resolve(step.target)  # currently on top: move it aside first
@@ -171,7 +184,8 @@ class ScriptedPilot(Pilot):
             held = yield from skills.grasp(self, bottom, n)
             yield from skills.place(self, bottom, top, gap, held)
         elif step.action in ("open", "close"):
-            part = step.part or "top"
+            part = step.part or self._drawer or "top"  # "... and close it": the drawer just used
+            self._drawer = part
             if step.action == "open":
                 yield from attempt(
                     self,
@@ -181,7 +195,6 @@ class ScriptedPilot(Pilot):
                         ("hook the handle from above and pull", lambda: articulated.hook_open(self, part)),
                     ],
                 )
-                self._opened = part  # "... and put the bowl inside": inside this drawer
             else:
                 yield from articulated.close_drawer(self, part)
         elif step.action in ("turn_on", "turn_off"):
@@ -251,14 +264,15 @@ class ScriptedPilot(Pilot):
 
     def _resolve_target(self, step: Step) -> Skill:
         t = step.target
+        cabinet = t is None or t.noun in ("drawer", "cabinet", "wooden cabinet")
+        if cabinet and step.relation == "in" and step.part in ("top", "middle", "bottom"):
+            return f"inside of the {step.part} drawer"  # the drawer's own region, not the top of its box
+        if cabinet and step.relation == "on" and step.part == "top":
+            return "top of the cabinet"  # "... on top of it" after closing a drawer: the cabinet's top
         if t is None:  # "... and put it inside": the drawer opened by the previous step
-            return f"inside of the {step.part or getattr(self, '_opened', 'top')} drawer"
+            return f"inside of the {step.part or self._drawer or 'top'} drawer"
         if step.relation == "front_of":
             return f"front of the {t.noun}"
-        if step.part == "top" and t.noun in ("drawer", "cabinet", "wooden cabinet"):
-            return "top of the cabinet"
-        if step.part in ("top", "middle", "bottom") and step.relation == "in":
-            return f"{step.part} drawer"
         if t.noun == "stove" and step.relation == "on":
             return "stove burner"  # the goal region is the cook region round the burner, not the stove's middle
         q, _ = yield from self._resolve(t)

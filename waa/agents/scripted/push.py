@@ -85,8 +85,7 @@ def push_to(
                 frac *= 0.5  # the table is closer under the fingertips than estimated: stop a little higher
                 if frac < 0.25:
                     break
-        step = min(0.03 / max(abs(u[0]), abs(u[1])), 0.042)  # the 3 cm bound holds per axis
-        yield from _drag_along(p, u, leg, f"push the {obj_query} towards the {target_query}", step)
+        yield from _drag_along(p, u, leg, f"push the {obj_query} towards the {target_query}")
         yield from lift(p, 0.05)
         region = yield from detect(p, obj_query)
         stuck = stuck + 1 if np.linalg.norm(np.asarray(region["centroid"], float)[:2] - goal[:2]) > dist - 0.01 else 0
