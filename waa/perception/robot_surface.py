@@ -8,6 +8,8 @@ preview of a proposal drawn at its goal configuration.
 
 from __future__ import annotations
 
+from collections import OrderedDict
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import mujoco
@@ -30,6 +32,18 @@ class RobotSurfaceConfig:
     def __post_init__(self) -> None:
         if self.hand_density <= 0 or self.arm_density <= 0 or self.max_points_per_geom <= 0:
             raise ValueError("densities and max_points_per_geom must be positive")
+
+
+#: Poses whose samples are kept (current robot, ghost, hand-only variants of both).
+_KEPT_POSES = 4
+
+
+def _runs(values: NDArray[np.int32]) -> Iterator[tuple[int, slice]]:
+    """``(value, slice)`` of each run of equal consecutive values."""
+    starts = np.flatnonzero(np.diff(values)) + 1
+    bounds = [0, *starts.tolist(), len(values)]
+    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+        yield int(values[a]), slice(a, b)
 
 
 def _sample_mesh(model: mujoco.MjModel, mesh_id: int, n: int, rng: np.random.Generator) -> NDArray:
@@ -104,7 +118,13 @@ class RobotSurface:
         self.colors = np.ascontiguousarray(np.concatenate(colors))
         self.is_hand = np.concatenate(hand)
         self._geoms = np.unique(self.geom_of)
-        self._last: tuple[tuple, NDArray[np.float64]] | None = None
+        # samples are stored geom by geom: one (3, 3) @ (3, n) product per geom poses them
+        # (a per-point gather of rotations costs ~10x more); columns keep each product one BLAS call
+        self._seg_geoms = np.array([g for g, _ in _runs(self.geom_of)], np.intp)
+        self._segs = [s for _, s in _runs(self.geom_of)]
+        self._local_t = np.ascontiguousarray(self.local.T)
+        self._hand_segs = [k for k, s in enumerate(self._segs) if self.is_hand[s.start]]
+        self._recent: OrderedDict[tuple, NDArray[np.float64]] = OrderedDict()
         self._data = mujoco.MjData(model)
 
     def __len__(self) -> int:
@@ -113,18 +133,32 @@ class RobotSurface:
     def points(self, data: mujoco.MjData, hand_only: bool = False) -> NDArray[np.float64]:
         """Base-frame samples at the (already computed) kinematics of ``data``.
 
-        The last result is kept: a capture asks for the same pose more than once (labels,
-        the cloud), and the key is the robot geoms' poses themselves, so it is never stale.
+        The last few results are kept: a turn asks for the same poses more than once (labels,
+        the cloud, the ghost of a pending proposal on every Canvas until it runs), and the key
+        is the robot geoms' poses themselves, so it is never stale.
         """
         key = (hand_only, data.geom_xpos[self._geoms].tobytes(), data.geom_xmat[self._geoms].tobytes())
-        if self._last is not None and self._last[0] == key:
-            return self._last[1].copy()
-        sel = slice(None) if not hand_only else self.is_hand
-        g = self.geom_of[sel]
-        R = data.geom_xmat[g].reshape(-1, 3, 3)
-        p_world = np.einsum("nij,nj->ni", R, self.local[sel]) + data.geom_xpos[g]
-        out = p_world @ self.T_base_world[:3, :3].T + self.T_base_world[:3, 3]
-        self._last = (key, out)
+        hit = self._recent.get(key)
+        if hit is not None:
+            self._recent.move_to_end(key)
+            return hit.copy()
+        Rb, tb = self.T_base_world[:3, :3], self.T_base_world[:3, 3]
+        R = Rb @ data.geom_xmat[self._seg_geoms].reshape(-1, 3, 3)  # geom -> base rotation, per geom
+        p = data.geom_xpos[self._seg_geoms] @ Rb.T + tb
+        segs = self._hand_segs if hand_only else range(len(self._segs))
+        n = sum(self._segs[k].stop - self._segs[k].start for k in segs)
+        out_t = np.empty((3, n))
+        at = 0
+        for k in segs:
+            s = self._segs[k]
+            part = out_t[:, at : at + s.stop - s.start]
+            np.matmul(R[k], self._local_t[:, s], out=part)
+            part += p[k][:, None]
+            at += s.stop - s.start
+        out = np.ascontiguousarray(out_t.T)
+        self._recent[key] = out
+        while len(self._recent) > _KEPT_POSES:
+            self._recent.popitem(last=False)
         return out.copy()
 
     def points_at(
