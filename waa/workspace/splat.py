@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.ndimage import minimum_filter
 
 from waa.perception.labels import PointLabel
 from waa.workspace.projection import project_points
@@ -102,6 +101,18 @@ def fill_gaps(keys: NDArray[np.int64], config: SplatConfig) -> NDArray[np.int64]
     return keys
 
 
+def _spread(keys: NDArray[np.int64], before: bool) -> NDArray[np.int64]:
+    """Each pixel's minimum with its upper and left neighbours (``before``) or lower and right ones."""
+    out = keys.copy()
+    if before:
+        np.minimum(out[:, 1:], keys[:, :-1], out=out[:, 1:])
+        np.minimum(out[1:], out[:-1].copy(), out=out[1:])
+    else:
+        np.minimum(out[:, :-1], keys[:, 1:], out=out[:, :-1])
+        np.minimum(out[:-1], out[1:].copy(), out=out[:-1])
+    return out
+
+
 def zbuffer_splat(
     camera: Camera,
     points: NDArray[np.float64],
@@ -109,11 +120,14 @@ def zbuffer_splat(
 ) -> tuple[NDArray[np.float32], NDArray[np.intp]]:
     """Nearest square splat per pixel, gaps filled.
 
-    Each point first lands on its own pixel, keyed ``depth * 2^32 + index`` so one
-    integer minimum keeps the nearest point and knows which it is; a minimum filter
-    of the splat size then spreads every key over its square, which is exactly a
-    z-buffered square splat of that size. Points are grouped by splat size (which
-    follows from each point's depth), one filter per size.
+    Each point first lands on its own pixel of the layer of its splat size, keyed
+    ``depth * 2^32 + index`` so one integer minimum keeps the nearest point and knows
+    which it is. A square minimum filter of size ``s`` spreads every key over its square,
+    which is exactly a z-buffered square splat; it is built as a cascade from the largest
+    size down: the running result grows by one pixel (a 2 x 2 minimum, alternately towards
+    the bottom-right and the top-left, as the squares of ``scipy.ndimage.minimum_filter``
+    grow from size ``s - 1`` to ``s``) and then takes in the layer of size ``s - 1``. So
+    every size costs a few shifted minimums over the image instead of a filter of its own.
 
     Returns:
         ``(depth, winner)``: depth (H, W) (``inf`` where empty) and the index of the
@@ -131,20 +145,23 @@ def zbuffer_splat(
             key = (zq << _INDEX_BITS) | ids
             zs = z[ids] if cfg.depth_adaptive else np.full(len(ids), np.median(z[ids]))
             size = np.clip(np.ceil(cfg.scale * camera.K[0, 0] * cfg.voxel / zs), cfg.min_size, cfg.max_size)
-            size = size.astype(np.uint8)
-            rows, cols = uv[ids, 1].astype(np.int64), uv[ids, 0].astype(np.int64)
-            order = np.argsort(size, kind="stable")  # a radix sort on uint8
-            bounds = np.concatenate([[0], np.cumsum(np.bincount(size))])
-            for s in np.flatnonzero(np.diff(bounds)):
-                sel = order[bounds[s] : bounds[s + 1]]
-                # one filter per size, over the bounding box of that size's points only
-                r0, r1 = max(int(rows[sel].min()) - s, 0), min(int(rows[sel].max()) + s + 1, H)
-                c0, c1 = max(int(cols[sel].min()) - s, 0), min(int(cols[sel].max()) + s + 1, W)
-                layer = np.full((r1 - r0, c1 - c0), _EMPTY, np.int64)
-                np.minimum.at(layer, (rows[sel] - r0, cols[sel] - c0), key[sel])
-                if s > 1:
-                    layer = minimum_filter(layer, size=int(s), mode="constant", cval=_EMPTY)
-                np.minimum(keys[r0:r1, c0:c1], layer, out=keys[r0:r1, c0:c1])
+            size = size.astype(np.intp)
+            lo, hi = int(size.min()), int(size.max())
+            rows, cols = uv[ids, 1].astype(np.intp), uv[ids, 0].astype(np.intp)
+            # only the window the splats can reach is worked on (a ghost covers a small part)
+            r0, r1 = max(int(rows.min()) - hi, 0), min(int(rows.max()) + hi + 1, H)
+            c0, c1 = max(int(cols.min()) - hi, 0), min(int(cols.max()) + hi + 1, W)
+            h, w = r1 - r0, c1 - c0
+            layers = np.full((hi - lo + 1, h, w), _EMPTY, np.int64)  # layer k: points of splat size lo + k
+            np.minimum.at(layers.reshape(-1), ((size - lo) * h + rows - r0) * w + cols - c0, key)
+            # a splat of size s at pixel p covers [p - (s - 1) // 2, p + s // 2] (scipy's square
+            # footprint), so growing it from s - 1 to s adds the pixel after it (s even) or before it
+            window = layers[-1]
+            for s in range(hi, 1, -1):
+                window = _spread(window, before=s % 2 == 0)
+                if s - 1 >= lo:
+                    window = np.minimum(window, layers[s - 1 - lo])
+            keys[r0:r1, c0:c1] = window
             keys = fill_gaps(keys, cfg)
     keys = keys.ravel()
     hit = keys != _EMPTY
