@@ -30,7 +30,8 @@ def served(tmp_path_factory):
 
 
 def test_take_over_a_scripted_episode_then_branch_it_and_finish_by_hand(served, browser):
-    """Pause the scripted pilot, point once by hand, hand back; then continue its trace from a middle turn by hand."""
+    """Pause the scripted pilot, take over, point once by hand, hand back: three traces, each naming its parent
+    and turn; then continue the last one from a middle turn by hand."""
     page = open_page(browser, served.url)
     page.select_option("#pilot", "scripted")
     page.click("#start")
@@ -45,11 +46,18 @@ def test_take_over_a_scripted_episode_then_branch_it_and_finish_by_hand(served, 
     page.wait_for_function(f"waa.view.turn > {taken}")
     page.keyboard.press("b")
     page.wait_for_function("waa.ended !== null", timeout=240_000)
-    live = EpisodeTrace.open(served.session.out)
-    calls = [t.call for t in live.turns]
-    assert calls[taken - 1]["name"] == "locate_point" and " @ [" in calls[taken - 1]["arguments"]["query"]
-    assert sum(" @ [" in str(c.get("arguments")) for c in calls) == 1, "only the person's turn is a gesture"
-    assert live.episode["pilot"]["name"] == "scripted" and live.success, [c["name"] for c in calls]
+    agent, person, back = (EpisodeTrace.open(p) for p in page.evaluate("waa.traces"))
+    assert agent.episode["outcome"]["terminated_by"] == "handed_over" and agent.episode["pilot"]["name"] == "scripted"
+    assert [t.turn for t in agent.turns] == list(range(1, taken))
+    assert person.episode["parent"]["turn"] == taken and person.episode["parent"]["run_dir"] == str(agent.folder)
+    assert person.episode["pilot"]["name"] == "human"
+    assert person.episode["outcome"]["terminated_by"] == "handed_over"
+    (call,) = [t.call for t in person.turns]
+    assert call["name"] == "locate_point" and " @ [" in call["arguments"]["query"]
+    assert back.episode["parent"]["turn"] == taken + 1 and back.episode["parent"]["run_dir"] == str(person.folder)
+    assert back.episode["pilot"]["name"] == "scripted" and back.success, [t.call["name"] for t in back.turns]
+    assert not any(" @ [" in str(t.call.get("arguments")) for t in back.turns), "the agent's turns are its own"
+    live = back
 
     page.click("#refresh")
     rel = str(live.folder.relative_to(served.session.config.runs_root))
@@ -58,7 +66,7 @@ def test_take_over_a_scripted_episode_then_branch_it_and_finish_by_hand(served, 
     page.click("#open-episode")
     page.wait_for_function("waa.recorded !== null")
     middle = next(t.turn for t in live.turns if t.call["name"] == "execute_action")
-    assert 1 < middle < len(live)
+    assert live[0].turn < middle < live[-1].turn
     page.locator("#scrub").fill(str(middle))
     assert page.locator("#rec-call").inner_text().startswith("execute_action(")
     page.wait_for_function("document.getElementById('rec-canvas').naturalWidth > 0")

@@ -39,7 +39,8 @@ def restart_point(run_dir: str | Path, turn: int) -> tuple[EpisodeConfig, Restar
     first = trace.turns[0].turn if trace.turns else int((trace.episode.get("parent") or {}).get("turn") or 1)
     last = first + len(trace) - 1
     if not first <= turn <= last + 1:
-        raise ConfigError(f"--turn {turn} is out of range: {run_dir} has turns {first}..{last} (or {last + 1}: its end)")
+        end = f"or {last + 1}: its end"
+        raise ConfigError(f"--turn {turn} is out of range: {run_dir} has turns {first}..{last} ({end})")
     if not trace.episode.get("config", {}).get("harness"):
         raise ConfigError(f"{run_dir} was recorded before episode configs were kept in traces; it cannot be branched")
     if turn <= last:

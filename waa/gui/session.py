@@ -12,11 +12,11 @@ from __future__ import annotations
 import struct
 import threading
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from waa.agents.human import HumanChannel, HumanPilot, SwitchablePilot
+from waa.agents.human import HumanChannel, HumanPilot, SwitchablePilot, Takeover
 from waa.agents.pilot import Pilot, PilotAction, PilotError, PilotView, make_pilot
 from waa.gui.errors import GuiError
 from waa.gui.frames import canvas_frame, view_message
@@ -50,6 +50,21 @@ class GuiConfig:
             raise ValueError("task must name a registered task (see `waa tasks`)")
 
 
+def _stamp() -> str:
+    return time.strftime("%Y%m%d-%H%M%S", time.gmtime())
+
+
+@dataclass
+class _Segment:
+    """One trace of a GUI episode chain: its pilot, folder, how it runs, and what the pages are told."""
+
+    pilot: Pilot
+    out: Path
+    runner: Any
+    harness: HarnessConfig
+    info: dict[str, Any] = field(default_factory=dict)
+
+
 def takeover_grounding(name: str) -> str:
     """The grounding of an agent episode a person may take over: ``sim`` also lifts the person's gestures."""
     return "human+sim" if name == "sim" else name
@@ -77,6 +92,11 @@ class GuiSession:
         self.channel = HumanChannel()
         self.channel.listeners.append(self._on_view)
         self.pilot: Pilot | None = None
+        self.takeover = Takeover()
+        #: The chain's agent ``(name, options, grounding)``; ``None`` when a person started alone.
+        self.agent: tuple[str, dict[str, Any], str] | None = None
+        self._stopping = False
+        self.task, self.init = self.config.task, self.config.init
         self.thread: threading.Thread | None = None
         self.out: Path | None = None
         self.result: Any | None = None
@@ -87,16 +107,23 @@ class GuiSession:
         #: ``(seq, ms)``: publish -> decoded in a page, per acknowledged frame.
         self.latencies: list[tuple[int, float]] = []
 
-    # ------------------------------------------------------------------ episodes
     @property
     def running(self) -> bool:
         return self.thread is not None and self.thread.is_alive()
 
     def start(self, pilot: str = "human", task: str | None = None, init: int | None = None, **options: Any) -> Path:
         """Start a live episode with a person (``human``) or an agent pilot the person may take over from."""
+        from waa.world.errors import WorldError
+        from waa.world.registry import get_task
+
         task, init = task or self.config.task, self.config.init if init is None else int(init)
-        stamp = time.strftime("%Y%m%d-%H%M%S", time.gmtime())
-        out = Path(self.config.out_root) / task.replace("/", "_") / f"init_{init}" / f"{stamp}-{pilot}"
+        try:
+            get_task(task)
+        except WorldError as e:
+            raise GuiError(str(e)) from None
+        if init < 0:
+            raise GuiError(f"init must be >= 0, got {init}")
+        out = Path(self.config.out_root) / task.replace("/", "_") / f"init_{init}" / f"{_stamp()}-{pilot}"
 
         base = self.base_harness
         grounding = self.config.grounding if pilot == "human" else takeover_grounding(base.grounding)
@@ -109,6 +136,7 @@ class GuiSession:
             config = EpisodeConfig(task=task, init=init, out=str(out), pilot=pc, harness=harness)
             return run_episode(config, p, on_turn, overwrite=True)
 
+        self.task, self.init = task, init
         return self.launch(pilot, options, out, runner, {"task": task, "init": init}, harness)
 
     def launch(
@@ -126,38 +154,87 @@ class GuiSession:
         """
         if self.running:
             raise GuiError("an episode is running: stop it first")
-        self.channel = HumanChannel()
-        self.channel.listeners.append(self._on_view)
-        self.pilot = (
-            HumanPilot(self.channel)
-            if pilot == "human"
-            else SwitchablePilot(make_pilot(pilot, **options), self.channel)
-        )
-        self.out, self.result, self.error, self.view = out, None, None, None
-        self.harness = harness
-        self.thread = threading.Thread(target=self._run, args=(runner, self.pilot, out), name="waa-gui-episode")
-        self.thread.daemon = True
+        self.takeover, self._stopping = Takeover(), False
+        self.agent = None if pilot == "human" else (pilot, dict(options), harness.grounding)
+        first = HumanPilot(self._new_channel()) if pilot == "human" else self._segment_pilot("agent")
+        seg = _Segment(first, out, runner, harness, info)
+        self.thread = threading.Thread(target=self._run, args=(seg,), name="waa-gui-episode", daemon=True)
+        self._begin(seg)
         self.thread.start()
-        self.hub.broadcast({"type": "episode_start", "pilot": pilot, "out": str(out), **info})
         return out
 
-    def _run(self, runner: Any, pilot: Pilot, out: Path) -> None:
-        try:
-            self.result = r = runner(pilot, self._on_turn)
-            end = {"success": r.success, "turns": r.turns, "terminated_by": r.terminated_by, "reason": r.failure_reason}
-        except Exception as e:  # a world that cannot be built, a branch that cannot start: the page shows why
-            self.error = f"{type(e).__name__}: {e}"
-            end = {"success": False, "turns": 0, "terminated_by": "error", "reason": self.error}
-        self.hub.broadcast({"type": "episode_end", "out": str(out), **end})
+    def _new_channel(self) -> HumanChannel:
+        self.channel = HumanChannel()
+        self.channel.listeners.append(self._on_view)
+        return self.channel
+
+    def _segment_pilot(self, owner: str) -> SwitchablePilot:
+        """A fresh agent (so it plans again from the state it is handed) wrapped for one segment."""
+        assert self.agent is not None
+        name, options, _ = self.agent
+        return SwitchablePilot(make_pilot(name, **options), self._new_channel(), self.takeover, owner)
+
+    def _begin(self, seg: _Segment) -> None:
+        self.pilot, self.out, self.harness = seg.pilot, seg.out, seg.harness
+        self.result, self.error, self.view = None, None, None
+        self.hub.broadcast({"type": "episode_start", "pilot": seg.pilot.name, "out": str(seg.out), **seg.info})
+
+    def _run(self, seg: _Segment | None) -> None:
+        while seg is not None:
+            nxt = None
+            try:
+                self.result = r = seg.runner(seg.pilot, self._on_turn)
+                end = {
+                    "success": r.success,
+                    "turns": r.turns,
+                    "terminated_by": r.terminated_by,
+                    "reason": r.failure_reason,
+                }
+                if r.terminated_by == "handed_over" and not self._stopping:
+                    nxt = self._continuation(r)
+                    end["continued_in"] = str(nxt.out)
+            except Exception as e:  # a world that cannot be built, a branch that cannot start: the page shows why
+                self.error = f"{type(e).__name__}: {e}"
+                end = {"success": False, "turns": 0, "terminated_by": "error", "reason": self.error}
+            self.hub.broadcast({"type": "episode_end", "out": str(seg.out), **end})
+            if nxt is not None:
+                self._begin(nxt)
+            seg = nxt
+
+    def _continuation(self, parent: Any) -> _Segment:
+        """The branch that goes on where ``parent`` handed over: a person's, or the agent's again."""
+        from waa.episode import branch_episode
+
+        assert self.agent is not None
+        name, options, agent_grounding = self.agent
+        human = self.takeover.human
+        pilot = self._segment_pilot("human" if human else "agent")
+        turn = parent.turns + 1
+        out = Path(self.config.out_root) / "branches" / f"{parent.folder.name}-turn{turn}-{_stamp()}-{pilot.name}"
+        grounding = self.config.grounding if human else agent_grounding
+        overrides = {
+            "out": str(out),
+            "pilot.type": "human" if human else name,
+            "pilot.options": {} if human else dict(options),
+            "harness.grounding": grounding,
+        }
+
+        def runner(p: Pilot, on_turn: Any) -> Any:
+            return branch_episode(parent.folder, turn, overrides, pilot=p, on_turn=on_turn)
+
+        info = {"parent": str(parent.folder), "turn": turn, "handover": True}
+        return _Segment(pilot, out, runner, replace(self.harness, grounding=grounding), info)
 
     def stop(self, timeout: float = 30.0) -> None:
         """End the live episode (a waiting person's turn ends it at once; an agent's after its turn)."""
+        self._stopping = True
         self.channel.close("stopped from the GUI")
+        self.takeover.set()  # wakes an agent held by pause, which then sees the closed channel
         if self.thread is not None:
             self.thread.join(timeout)
 
     def wait(self, timeout: float | None = None) -> Any:
-        """Block until the live episode has ended; its result."""
+        """Block until the live episode (and any continuation it was handed to) has ended; its result."""
         if self.thread is not None:
             self.thread.join(timeout)
         return self.result
@@ -167,7 +244,7 @@ class GuiSession:
         self._seq += 1
         self.view = view
         msg = view_message(view, self._seq, awaiting)
-        msg["paused"] = bool(getattr(self.pilot, "paused", False))
+        msg["paused"] = self.takeover.paused
         frame = frame_bytes(self._seq, canvas_frame(view))
         self._sent[self._seq] = msg["t_pub"]
         self.hub.latest = (msg, frame)
@@ -205,31 +282,35 @@ class GuiSession:
             raise GuiError("no Canvas yet")
         return preview_drag(self.view, start, end, axis, from_tcp, self.harness.workspace.drag)
 
-    def _switchable(self) -> SwitchablePilot:
-        if not isinstance(self.pilot, SwitchablePilot):
-            raise GuiError("pause, take over and hand back apply to an agent episode: start one with an agent pilot")
-        return self.pilot
-
     def control(self, action: str) -> None:
-        """``pause`` / ``resume`` the agent between turns, ``take_over`` from it, ``hand_back`` to it."""
-        p = self._switchable()
+        """``pause`` / ``resume`` the agent between turns, ``take_over`` from it, ``hand_back`` to it.
+
+        Taking over ends the agent's trace at its next turn and continues in a person's branch;
+        handing back ends the person's and continues in the agent's (see :class:`SwitchablePilot`).
+        """
+        if self.agent is None:
+            raise GuiError("pause, take over and hand back apply to an agent episode: start one with an agent pilot")
+        t = self.takeover
         if action == "pause":
-            p.pause(True)
+            t.set(paused=True)
         elif action == "resume":
-            p.pause(False)
+            t.set(paused=False)
         elif action == "take_over":
-            p.take_over()
+            t.set(human=True)
         elif action == "hand_back":
-            p.hand_back()
+            t.set(human=False, paused=False)
+            self.channel.release()
         else:
             raise GuiError(f"unknown control {action!r}: pause, resume, take_over or hand_back")
-        self.hub.broadcast({"type": "pilot_state", "paused": p.paused, "human": p.human})
+        self.hub.broadcast({"type": "pilot_state", "paused": t.paused, "human": t.human})
 
     def state(self) -> dict[str, Any]:
         """A summary for ``/api/state`` and tests."""
         p = self.pilot
         return {
             "running": self.running,
+            "task": self.task,
+            "init": self.init,
             "out": None if self.out is None else str(self.out),
             "turn": None if self.view is None else self.view.turn,
             "awaiting": self.channel.waiting,
@@ -237,7 +318,7 @@ class GuiSession:
             if self.view is None or self.view.canvas.tcp is None
             else list(map(float, self.view.canvas.tcp)),
             "pilot": None if p is None else p.name,
-            "paused": bool(getattr(p, "paused", False)),
-            "human": isinstance(p, HumanPilot) or bool(getattr(p, "human", False)),
+            "paused": self.takeover.paused,
+            "human": isinstance(p, HumanPilot) or self.takeover.human,
             "error": self.error,
         }

@@ -5,7 +5,7 @@ const $ = (id) => document.getElementById(id);
 const token = new URLSearchParams(location.search).get("token") || "";
 const waa = (window.waa = {
   role: null, view: null, frames: 0, awaiting: false, preview: null, staged: null, latencyMs: [],
-  refs: { point: [], region: [], seed: [], action: [] }, errors: [], recorded: null, ended: null,
+  refs: { point: [], region: [], seed: [], action: [] }, errors: [], recorded: null, ended: null, trace: null, traces: [],
 });
 let ws, pendingView = null, dragStart = null, previewSeq = 0, previewBusy = false, previewNext = null;
 
@@ -47,23 +47,27 @@ function connect() {
 function onJson(m) {
   switch (m.type) {
     case "hello": case "role":
+      if (m.state && !$("task").value) { $("task").value = m.state.task; $("init").value = m.state.init; }
       waa.role = m.role;
       $("role").textContent = m.role === "control" ? "you control" : "watching (read-only)";
       $("role").className = "badge " + m.role;
       setStatus();
       break;
     case "view": pendingView = m; break;
-    case "turn": {
-      const li = document.createElement("li");
-      li.innerHTML = `<span class="${m.ok ? "ok" : "bad"}">${escapeHtml(m.tool)}</span> ${escapeHtml(m.message)}`;
-      $("log").appendChild(li);
-      li.scrollIntoView({ block: "nearest" });
-      break;
-    }
+    case "turn": logLine(m.ok ? "ok" : "bad", m.message, m.tool); break;
     case "preview": onPreview(m); break;
     case "latency": if (m.ms !== null) { waa.latencyMs.push(m.ms); $("latency").textContent = `Canvas → page ${m.ms.toFixed(0)} ms`; } break;
-    case "episode_start": $("log").innerHTML = ""; waa.ended = null; setStatus("starting " + m.pilot + "…"); break;
+    case "episode_start":
+      if (!m.handover) $("log").innerHTML = "";
+      waa.ended = null; waa.trace = m.out; waa.traces.push(m.out);
+      setStatus("starting " + m.pilot + "…");
+      break;
     case "episode_end":
+      if (m.continued_in) {  // a hand-over: this trace ends here, a branch of it goes on
+        waa.awaiting = false; clearStaged();
+        logLine("handover", `${m.reason} — continues in a new trace`);
+        break;
+      }
       waa.ended = m; waa.awaiting = false; clearStaged(); setStatus(`ended: ${m.success ? "SUCCESS" : "failure"} (${m.terminated_by})`);
       $("feedback").innerHTML = `episode ended — ${m.success ? '<span class="ok">success</span>' : '<span class="bad">' + escapeHtml(m.reason || "failure") + "</span>"}<br><span class="dim">${escapeHtml(m.out)}</span>`;
       break;
@@ -74,6 +78,13 @@ function onJson(m) {
       else showError(m.message);
       break;
   }
+}
+
+function logLine(cls, message, tool) {
+  const li = document.createElement("li");
+  li.innerHTML = tool ? `<span class="${cls}">${escapeHtml(tool)}</span> ${escapeHtml(message)}` : `<span class="${cls}">${escapeHtml(message)}</span>`;
+  $("log").appendChild(li);
+  li.scrollIntoView({ block: "nearest" });
 }
 
 function onFrame(buf) {
@@ -258,7 +269,8 @@ function initKeys() {
   for (const b of document.querySelectorAll("#quick button")) b.onclick = () => KEYS[b.dataset.key]();
   $("send-drag").onclick = sendStaged;
   $("cancel-drag").onclick = clearStaged;
-  $("start").onclick = () => send({ type: "start", pilot: $("pilot").value });
+  $("start").onclick = () =>
+    send({ type: "start", pilot: $("pilot").value, task: $("task").value.trim() || null, init: $("init").value === "" ? null : Number($("init").value) });
   $("stop").onclick = () => send({ type: "stop" });
   for (const [id, action] of [["pause", "pause"], ["resume", "resume"], ["take-over", "take_over"], ["hand-back", "hand_back"]])
     $(id).onclick = () => send({ type: "control", action });
@@ -276,14 +288,20 @@ async function openEpisode(path) {
   if (ep.error) return showError(ep.error);
   waa.recorded = ep;
   $("recorded").hidden = false;
-  const s = $("scrub");
-  s.max = ep.turns.length; s.value = Math.max(1, Math.ceil(ep.turns.length / 2));
+  const s = $("scrub"), n = ep.turns.length;  // the slider holds turn numbers: a branch starts past 1
+  s.min = n ? ep.turns[0].turn : 1; s.max = n ? ep.turns[n - 1].turn : 1;
+  s.value = n ? ep.turns[Math.floor((n - 1) / 2)].turn : 1;
   showTurn();
 }
+function recordedTurn() {
+  const ep = waa.recorded, n = Number($("scrub").value);
+  return ep && ep.turns.find((t) => t.turn === n);
+}
 function showTurn() {
-  const ep = waa.recorded, i = Number($("scrub").value) - 1, t = ep.turns[i];
+  const ep = waa.recorded, t = recordedTurn();
   if (!t) return;
-  $("scrub-turn").textContent = `${t.turn} / ${ep.turns.length}`;
+  const parent = ep.episode.parent ? ` · continues ${ep.episode.parent.run_dir} at turn ${ep.episode.parent.turn}` : "";
+  $("scrub-turn").textContent = `turn ${t.turn} of ${ep.turns[0].turn}–${ep.turns[ep.turns.length - 1].turn}${parent}`;
   $("rec-canvas").src = `/api/episode/canvas?path=${encodeURIComponent(ep.path)}&turn=${t.turn}&token=${encodeURIComponent(token)}`;
   $("rec-call").textContent = `${t.call.name}(${JSON.stringify(t.call.arguments)})`;
   $("rec-feedback").innerHTML = `<span class="${t.feedback.ok ? "ok" : "bad"}">${t.feedback.ok ? "ok" : "refused"}</span> ${escapeHtml(t.feedback.message)}`;
@@ -292,7 +310,7 @@ function initRecorded() {
   $("refresh").onclick = listEpisodes;
   $("open-episode").onclick = () => $("episodes").value && openEpisode($("episodes").value);
   $("scrub").oninput = showTurn;
-  const branch = (pilot) => send({ type: "branch", path: waa.recorded.path, turn: waa.recorded.turns[Number($("scrub").value) - 1].turn, pilot });
+  const branch = (pilot) => recordedTurn() && send({ type: "branch", path: waa.recorded.path, turn: recordedTurn().turn, pilot });
   $("continue-human").onclick = () => branch("human");
   $("continue-agent").onclick = () => branch($("continue-pilot").value);
   listEpisodes();
