@@ -1,5 +1,8 @@
 """Reports of a run folder, regenerated from ``results.jsonl`` alone (``waa report RUN_DIR``).
 
+A folder without ``results.jsonl`` (the GUI's episodes, branches, ``waa run`` outputs) is
+reported from the traces under it (:mod:`waa.eval.trace_rows`).
+
 Writes ``results.csv``, ``tables.md`` (LIBERO-Pro, robosuite and cost tables, per-task
 success, failures), ``summary.json`` (the aggregates, machine-readable), ``index.html``
 and ``success_by_split.png``.
@@ -12,7 +15,7 @@ from pathlib import Path
 
 from waa.eval.chart import success_chart
 from waa.eval.html_index import render_index
-from waa.eval.results import CSV_FILE, EpisodeRow, read_rows, write_csv
+from waa.eval.results import CSV_FILE, RESULTS_FILE, EpisodeRow, read_rows, write_csv
 from waa.eval.tables import (
     cost_summary,
     cost_table,
@@ -78,9 +81,13 @@ def markdown_report(rows: list[EpisodeRow], label: str) -> str:
 
 def write_reports(run_dir: str | Path) -> list[Path]:
     """(Re)generate every report of a run folder; returns the paths written."""
+    from waa.eval.trace_rows import rows_from_traces
+
     run_dir = Path(run_dir)
-    rows = read_rows(run_dir)
-    label = run_label(run_dir)
+    if not (run_dir / RESULTS_FILE).exists() and run_dir.is_dir() and (traced := rows_from_traces(run_dir)):
+        rows, label = traced, f"traces in {run_dir.name}"
+    else:
+        rows, label = read_rows(run_dir), run_label(run_dir)
     written = [write_csv(rows, run_dir / CSV_FILE)]
     (run_dir / TABLES_FILE).write_text(markdown_report(rows, label), encoding="utf-8")
     (run_dir / SUMMARY_FILE).write_text(json.dumps(summary_record(rows), indent=2), encoding="utf-8")
