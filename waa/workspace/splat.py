@@ -191,13 +191,10 @@ def render_points(
 ) -> PanelRender:
     """Render a (labelled) cloud through ``camera``; see the module docstring."""
     depth, winner = zbuffer_splat(camera, points, config)
-    hit = winner >= 0
-    rgb = np.empty((camera.height, camera.width, 3), np.uint8)
-    rgb[:] = background
-    rgb[hit] = colors[winner[hit]]
-    label = np.full(winner.shape, int(PointLabel.NONE), np.int8)
+    # one gather per image: an empty pixel's winner (-1) picks the appended last row, the background
+    rgb = np.concatenate([np.asarray(colors, np.uint8).reshape(-1, 3), [background]]).astype(np.uint8)[winner]
     if labels is not None:
-        label[hit] = labels[winner[hit]]
+        label = np.append(np.asarray(labels).astype(np.int8), np.int8(PointLabel.NONE))[winner]
     else:
-        label[hit] = int(PointLabel.SCENE)
+        label = np.where(winner >= 0, np.int8(PointLabel.SCENE), np.int8(PointLabel.NONE))
     return PanelRender(camera, rgb, depth, label)
