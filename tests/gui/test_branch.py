@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from tests.gui.conftest import (
@@ -15,6 +17,8 @@ from tests.gui.conftest import (
 from waa.gui.auth import new_token
 from waa.gui.server import GuiServer
 from waa.gui.session import GuiConfig, GuiSession
+from waa.skills.demos import read_demonstrations
+from waa.skills.evolution.teaching import branch_turn
 from waa.traces.reader import EpisodeTrace
 
 
@@ -57,6 +61,10 @@ def test_take_over_a_scripted_episode_then_branch_it_and_finish_by_hand(served, 
     assert back.episode["parent"]["turn"] == taken + 1 and back.episode["parent"]["run_dir"] == str(person.folder)
     assert back.episode["pilot"]["name"] == "scripted" and back.success, [t.call["name"] for t in back.turns]
     assert not any(" @ [" in str(t.call.get("arguments")) for t in back.turns), "the agent's turns are its own"
+    demos = read_demonstrations(served.session.config.out_root, restore=False)
+    correction = next(d for d in demos if Path(d.path).resolve() == person.folder.resolve())
+    attempt, turn = branch_turn(correction, demos)  # what skill evolution's teaching pairs
+    assert Path(attempt.path).resolve() == agent.folder.resolve() and turn == taken
     live = back
 
     page.click("#refresh")
