@@ -319,10 +319,16 @@ def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05) -> Skill:
     point_id, anchor = yield from _locate(p, f"{part} drawer handle")
     out = open_by(body, part, handle, pull)
     yield ("close_gripper", {}, "fingers together to push")
-    quat = handle_grasp_quat(pull)
-    action = yield from _preview(p, point_id, anchor, anchor + standoff * pull, quat, "rehearse facing the handle")
+    # facing the handle; for a low handle, whose front-facing hand would reach into the table,
+    # the hand pointing down with the fingertips in front of the bar
+    down = frame_quat([0.0, 0.0, -1.0], [-pull[1], pull[0], 0.0])
+    for quat in (handle_grasp_quat(pull), down):
+        why = "rehearse facing the handle" + ("" if quat is not down else ", hand pointing down")
+        action = yield from _preview(p, point_id, anchor, anchor + standoff * pull, quat, why)
+        if action is not None:
+            break
     if action is None:
-        raise SkillFailed(f"no feasible pose facing the {part} drawer handle")
+        raise SkillFailed(f"no feasible pose facing the {part} drawer handle (hand facing it or pointing down)")
     yield ("execute_action", {"action_id": action}, f"face the {part} drawer handle")
     pushed = yield from _drag_along(p, -pull, standoff + max(out, 0.0) + 0.02, f"push the {part} drawer shut")
     yield from move(p, pull * 0.04, "horizontal", "back off")
@@ -384,11 +390,14 @@ def turn_knob(
     if not fb.ok:
         raise SkillFailed(f"could not reach the {query}: {fb.message}")
     turn = 1.0 if turn_on else 0.35
-    contact_at, carried = None, 0.0
+    contact_at, carried, refused = None, 0.0, 0
     for _ in range(max_drags):
         before = _angle_about(centre, tcp(p))
         d = tangent_step(centre, tcp(p), radius, sign, 0.025)
         fb = yield ("move_tcp_delta", _drag_args(p, d), f"push the lever {'on' if turn_on else 'off'}")
+        refused = 0 if fb.ok else refused + 1
+        if refused >= 2:  # the same drag refused again: the arm cannot go on round this circle
+            break
         ex = (fb.data or {}).get("execution") or {}
         moved = sign * float(np.angle(np.exp(1j * (_angle_about(centre, tcp(p)) - before))))
         if contact_at is None and (ex.get("stopped_early") or not fb.ok):
@@ -401,6 +410,8 @@ def turn_knob(
     yield ("open_gripper", {}, "reopen")
     if contact_at is None:
         raise SkillFailed(f"the fingertips never met the lever of '{query}'")
+    if carried < 0.5 * turn:
+        raise SkillFailed(f"the lever of '{query}' was carried only {carried:.2f} rad of {turn:.2f}")
     return carried
 
 

@@ -127,7 +127,11 @@ def _place(obj: str, target: str, action: Action = "pick_place") -> Step:
     if rest in ("it", "them", ""):
         rest = ""  # "put the bowl inside": the container named by an earlier step
     relation = _REL[m["rel"]]
-    return Step(action, parse_object(obj), relation, ObjectPhrase(rest) if rest else None, part)  # type: ignore[arg-type]
+    try:
+        target = parse_object(rest) if rest else None  # "on the black bowl in the middle": a look-alike
+    except InstructionParseError:
+        target = ObjectPhrase(rest)
+    return Step(action, parse_object(obj), relation, target, part)  # type: ignore[arg-type]
 
 
 def _clause(c: str) -> list[Step]:

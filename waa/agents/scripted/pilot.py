@@ -17,10 +17,13 @@ import numpy as np
 
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
 from waa.agents.scripted import articulated, push, skills
-from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Step, parse_instruction
+from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Selector, Step, parse_instruction
 from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
 from waa.agents.scripted.strategies import attempt
+
+#: Spatial adjectives that pick one look-alike when they lead a noun ("the right moka pot").
+_SIDE_WORDS = ("left", "right", "front", "back", "middle")
 
 #: Other points of a goal to carry an object over when the first is hemmed in.
 _ALTERNATIVES = {"stove burner": ("stove",)}
@@ -54,6 +57,13 @@ class ScriptedPilot(Pilot):
         self.refused: list[str] = []
         #: The drawer the last step opened, closed or put something into ("... and close it").
         self._drawer = ""
+        #: Fixtures that refused grasp rehearsals touched, in order (a slide clear of them is a strategy).
+        self.grasp_blockers: list[str] = []
+        self._step_start = 0  # len(self.refused) when the current step began
+        #: The instruction's names the scene calls otherwise ("frying pan" -> chefmate_8_frypan_1).
+        self.aliases: dict[str, str] = {}
+        #: The previous pick-and-place step's target ("... and place them in the tray").
+        self._prev_target: ObjectPhrase | None = None
 
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "kind": "scripted expert", "config": vars(self.config)}
@@ -66,6 +76,9 @@ class ScriptedPilot(Pilot):
         self.hand_quat = None
         self.refused = []
         self._drawer = ""
+        self.grasp_blockers = []
+        self.aliases = {}
+        self._prev_target = None
 
     # ------------------------------------------------------------------ turn
     def act(self, view: PilotView) -> PilotAction:
@@ -125,12 +138,13 @@ class ScriptedPilot(Pilot):
     def _step(self, step: Step) -> Skill:
         n, gap = self.config.max_grasp_seeds, self.config.release_gap_m
         what = step.action.replace("_", " ")
+        self._step_start, self.grasp_blockers = len(self.refused), []
         if step.action == "lift":
             q, region = yield from self._resolve(step.obj)
 
-            def pick(region=region, closer=False) -> Skill:
-                if closer:
-                    yield from push.pull_closer(self, q)
+            def pick(region=region, closer=False, clear=False) -> Skill:
+                if closer or clear:
+                    yield from (push.slide_clear(self, q) if clear else push.pull_closer(self, q))
                     region = None
                 yield from skills.grasp(self, q, n, region)
                 return (yield from skills.lift(self, 0.05))
@@ -138,16 +152,21 @@ class ScriptedPilot(Pilot):
             yield from attempt(
                 self,
                 f"lift the {q}",
-                [("grasp and lift", pick), ("pull it closer, then grasp", lambda: pick(None, True))],
+                [
+                    ("grasp and lift", pick),
+                    ("slide it clear of what blocks the hand, then grasp", lambda: pick(None, clear=True)),
+                    ("pull it closer, then grasp", lambda: pick(None, True)),
+                ],
             )
         elif step.action == "pick_place":
             q, region = yield from self._resolve(step.obj)
             target = yield from self._resolve_target(step)
+            self._prev_target = step.target
 
-            def carry(region=region, closer=False) -> Skill:
-                if closer:
+            def carry(region=region, closer=False, clear=False) -> Skill:
+                if closer or clear:
                     self._require_ungrasped(q)
-                    yield from push.pull_closer(self, q)
+                    yield from (push.slide_clear(self, q) if clear else push.pull_closer(self, q))
                     region = None
                 held = yield from skills.grasp(self, q, n, region)
                 return (yield from skills.place(self, q, target, gap, held, _ALTERNATIVES.get(target, ())))
@@ -164,12 +183,15 @@ class ScriptedPilot(Pilot):
             if sel is not None and sel.relation == "in" and sel.part in ("top", "middle", "bottom"):
                 # an object in a drawer: pulling the drawer further out brings it nearer and clear of the cabinet
                 tries.append((f"pull the {sel.part} drawer further out, then grasp", lambda: from_drawer(sel.part)))
+            tries.append(("slide it clear of what blocks the hand, then grasp", lambda: carry(None, clear=True)))
             tries.append(("pull it closer, then grasp", lambda: carry(None, True)))
             into = target.removeprefix("inside of the ").removesuffix(" drawer")
             if into in ("top", "middle", "bottom"):
                 self._drawer = into  # "... and close it"
 
                 def open_then_carry() -> Skill:
+                    if not self._transport_refused():
+                        raise SkillFailed("not tried: it is the grasp, not the way into the drawer, that was refused")
                     yield from articulated.open_drawer(self, into)
                     return (yield from carry(None))
 
@@ -238,8 +260,12 @@ class ScriptedPilot(Pilot):
     def _require_ungrasped(self, q: str) -> None:
         """Bringing an object closer helps only when grasping it failed, not when it was held
         and its destination was out of reach."""
-        if self.refused and "transport" in self.refused[-1]:
+        if self._transport_refused():
             raise SkillFailed(f"not tried: the {q} was held, it is the way to its target that is out of reach")
+
+    def _transport_refused(self) -> bool:
+        """Whether a strategy of this step held the object and found no way to its target."""
+        return any("transport" in r for r in self.refused[self._step_start :])
 
     def _resolve(self, phrase: ObjectPhrase | None) -> Skill:
         """``(query, detection)``: a query naming exactly one object — the phrase itself, or
@@ -247,10 +273,15 @@ class ScriptedPilot(Pilot):
         object's when it is the one detected, else ``None``."""
         if phrase is None:
             raise SkillFailed("the instruction names no object here")
+        if phrase.noun in ("it", "them") and self._prev_target is not None:
+            phrase = self._prev_target  # "stack A on B and place them in the tray": B carries the stack
+        words = phrase.noun.split()
+        if phrase.selector is None and len(words) > 1 and words[0] in _SIDE_WORDS:
+            phrase = ObjectPhrase(" ".join(words[1:]), Selector(words[0]))  # "the left bowl"
         data = yield from skills.detect(self, phrase.noun)
         instances = {i["label"]: i["centroid"] for i in data["instances"] if i["centroid"] is not None}
         if phrase.selector is None or len(instances) <= 1:
-            return (data["label"] if len(instances) > 1 else phrase.noun), data
+            return (data["label"] if len(instances) > 1 else self.aliases.get(phrase.noun, phrase.noun)), data
         anchors = []
         for a in phrase.selector.anchors:
             ad = yield from skills.detect(self, a)
@@ -271,8 +302,16 @@ class ScriptedPilot(Pilot):
             return "top of the cabinet"  # "... on top of it" after closing a drawer: the cabinet's top
         if t is None:  # "... and put it inside": the drawer opened by the previous step
             return f"inside of the {step.part or self._drawer or 'top'} drawer"
-        if step.relation == "front_of":
-            return f"front of the {t.noun}"
+        if step.relation in ("front_of", "right_of", "left_of", "behind"):  # a region of the table beside it
+            side = {"front_of": "front", "right_of": "right", "left_of": "left", "behind": "back"}[step.relation]
+            return f"{side} region of the {t.noun}"
+        shelf = t.noun.split()[-1] == "shelf"
+        if shelf and step.relation == "under":
+            return "bottom region of the shelf"  # the shelf's lower compartment
+        if shelf and step.relation == "on":
+            return "top side of the shelf" if step.part == "top" else "top region of the shelf"
+        if step.relation == "in" and step.part in ("front", "back", "left", "right"):
+            return f"inside of the {step.part} compartment of the {t.noun}"  # a caddy's compartment
         if t.noun == "stove" and step.relation == "on":
             return "stove burner"  # the goal region is the cook region round the burner, not the stove's middle
         q, _ = yield from self._resolve(t)

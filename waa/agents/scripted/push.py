@@ -6,6 +6,7 @@ from ``detect_region``; free sides behind it from the rehearsal's verdicts.
 
 from __future__ import annotations
 
+from collections import Counter
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -145,3 +146,23 @@ def pull_closer(p: ScriptedPilot, obj_query: str, distance: float = 0.12) -> Ski
     if made < 0.03:
         raise SkillFailed(f"cannot bring the {obj_query} closer: {behind}; dragged from inside it moved {made:.3f} m")
     return made
+
+
+def slide_clear(p: ScriptedPilot, obj_query: str, distance: float = 0.08) -> Skill:
+    """Push an object ``distance`` away from the fixture its refused grasps touched (the hand's
+    body meets a cabinet beside it), straight out from the fixture's nearest side."""
+    if not p.grasp_blockers:
+        raise SkillFailed("not tried: no grasp rehearsal was refused for touching something else")
+    blocker = Counter(p.grasp_blockers).most_common(1)[0][0]
+    obj = yield from detect(p, obj_query)
+    fixture = yield from detect(p, blocker)
+    c = np.asarray(obj["centroid"], float)[:2]
+    box = np.asarray(fixture["box"], float)[:, :2]
+    away = c - np.clip(c, box[0], box[1])  # from the fixture's nearest point in plan
+    if np.linalg.norm(away) < 1e-3:  # under or inside its box: away from its centre
+        away = c - np.asarray(fixture["centroid"], float)[:2]
+    away /= max(float(np.linalg.norm(away)), 1e-6)
+    try:
+        return (yield from push_to(p, obj_query, None, shift=(*(away * distance),), tol=0.02, rounds=3))
+    except SkillFailed as e:
+        raise SkillFailed(f"cannot slide the {obj_query} clear of {blocker}: {e}") from None

@@ -1,0 +1,28 @@
+"""Tests of reading an object's scene name off a failed detection's candidate list."""
+
+from waa.agents.scripted.naming import candidates_in, match_candidate
+
+MESSAGE = (
+    "no match for 'frying pan' (words: frying, pan); candidates are: chefmate_8_frypan_1, flat_stove_1, "
+    "flat_stove_1/burner, flat_stove_1/knob, table, white_bowl_1, wooden_two_layer_shelf_1; goal regions "
+    "(say 'region', 'front', 'inside' …): kitchen_table_flat_stove_init_region, flat_stove_1_cook_region"
+)
+
+
+def test_candidates_are_read_up_to_the_goal_regions():
+    """The list ends at the ';' before the goal regions."""
+    names = candidates_in(MESSAGE)
+    assert names[0] == "chefmate_8_frypan_1" and names[-1] == "wooden_two_layer_shelf_1"
+    assert candidates_in("no match for 'x'") == []
+
+
+def test_a_frying_pan_is_the_frypan():
+    """'frying' shares its start with 'frypan' and 'pan' lies inside it."""
+    assert match_candidate("frying pan", candidates_in(MESSAGE)) == "chefmate_8_frypan_1"
+
+
+def test_no_match_when_nothing_or_two_candidates_spell_it():
+    """Nothing spelled, or a tie between two look-alikes: no guess."""
+    assert match_candidate("red mug", candidates_in(MESSAGE)) is None
+    assert match_candidate("bowl", ["white_bowl_1", "black_bowl_2"]) is None
+    assert match_candidate("shelf", candidates_in(MESSAGE)) == "wooden_two_layer_shelf_1"

@@ -1,0 +1,28 @@
+"""Tests of reading refused rehearsals: what the hand touched, and a mere graze of the table."""
+
+from waa.agents.scripted.skills import blockers, grazes_table
+
+GRAZE = (
+    "action_6: TCP target [0.344, 0.044, 0.030] m — NOT executable (target_in_collision): the target pose is in "
+    "collision: gripper0_rightfinger touches living_room_table (within 0.7 mm of the clearance); "
+    "gripper0_leftfinger touches living_room_table (within 0.6 mm of the clearance)"
+)
+CABINET = (
+    "NOT executable (target_in_collision): the target pose is in collision: gripper0_right_gripper touches "
+    "wooden_cabinet_1 (10.8 mm deep); robot0_link6 touches akita_black_bowl_1 (34.6 mm deep)"
+)
+
+
+def test_a_graze_of_the_table_is_told_from_a_collision():
+    """Fingertips within the table's clearance margin, and nothing else: a graze; anything deeper is not."""
+    assert grazes_table(GRAZE) == 0.0
+    assert grazes_table("gripper0_leftfinger touches living_room_table (0.4 mm deep)") == 0.0004
+    assert grazes_table(CABINET) is None
+    assert grazes_table("gripper0_right_gripper touches table (52.3 mm deep)") is None
+    assert grazes_table("out of reach") is None
+
+
+def test_blockers_leave_out_the_object_the_table_and_the_robot():
+    """What the hand met, other than the object it reaches for."""
+    assert blockers(CABINET, "akita_black_bowl_1") == ["wooden_cabinet_1"]
+    assert blockers(GRAZE, "cream_cheese_1") == []

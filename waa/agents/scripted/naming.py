@@ -1,0 +1,52 @@
+"""Reading an object's name off the scene when the instruction calls it something else.
+
+A failed ``detect_region`` lists the scene's candidates ("no match for 'frying pan' ...;
+candidates are: chefmate_8_frypan_1, flat_stove_1, ...;"). :func:`match_candidate` picks the
+one whose name parts spell the query's words ("frying" ~ "fry…", "pan" in "frypan"), as a
+person reading that list would; the pilot then asks for it by that name.
+"""
+
+from __future__ import annotations
+
+import re
+
+
+def candidates_in(message: str) -> list[str]:
+    """The candidate names a failed detection lists (empty when it lists none)."""
+    if "candidates are: " not in message:
+        return []
+    listed = message.split("candidates are: ", 1)[1].split(";", 1)[0]
+    return [c.strip() for c in listed.split(",") if c.strip()]
+
+
+def _word_matches(word: str, token: str) -> bool:
+    if len(word) < 3 or len(token) < 3:
+        return word == token
+    return word in token or token in word or (word[:3] == token[:3] and word[-2:] == token[-2:])
+
+
+def _spelled(word: str, tokens: list[str]) -> bool:
+    """``word`` is one of ``tokens``, contained in one, or shares its start with one (frying ~ frypan)."""
+    return any(_word_matches(word, t) or (len(word) >= 4 and t.startswith(word[:3])) for t in tokens)
+
+
+def match_candidate(query: str, candidates: list[str]) -> str | None:
+    """The candidate that spells the most of ``query``'s words (at least half of them), when one
+    alone does; ``None`` otherwise. Parts (``fixture/part``) only match a query naming the part."""
+    words = [w for w in re.split(r"[^a-z0-9]+", query.lower()) if w and not w.isdigit()]
+    if not words:
+        return None
+    scored = []
+    for c in candidates:
+        tokens = [t for t in re.split(r"[^a-z0-9]+", c.lower()) if t and not t.isdigit()]
+        score = sum(_spelled(w, tokens) for w in words)
+        part = c.split("/", 1)[1] if "/" in c else ""
+        if part and not any(_spelled(w, re.split(r"[^a-z0-9]+", part.lower())) for w in words):
+            continue
+        scored.append((score, c))
+    scored.sort(key=lambda sc: -sc[0])
+    if not scored or 2 * scored[0][0] < len(words) or scored[0][0] == 0:
+        return None
+    if len(scored) > 1 and scored[1][0] == scored[0][0]:
+        return None
+    return scored[0][1]
