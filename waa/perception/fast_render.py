@@ -55,21 +55,55 @@ class FastRGBDRenderer(MujocoRenderer):
     def render_rgbd(self, data: mujoco.MjData, cam: Camera, hidden: frozenset[int] | None = None) -> CameraFrame:
         """Colour (H, W, 3) and metric z-depth (H, W) (``inf`` = nothing hit) of ``cam``;
         ``hidden`` replaces the renderer's own hidden geoms for this frame."""
+        r = self._prepare(data, cam, self.hidden_geoms if hidden is None else hidden)
+        scn = r.scene
+        scn.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        return self._draw(r, cam)
+
+    def _prepare(self, data: mujoco.MjData, cam: Camera, hidden: frozenset[int] = frozenset()) -> mujoco.Renderer:
+        """The renderer of ``cam``'s size with the scene of ``data`` seen through ``cam``, less the
+        ``hidden`` geoms and those wholly outside the view.
+
+        On llvmpipe a frame costs about its triangles (the robot's visual meshes alone have ~170k),
+        so a geom that cannot show is not drawn at all: its type becomes ``mjGEOM_NONE``, which the
+        renderer skips. Without shadows and reflections a geom outside the frustum changes no
+        pixel, so the image is the same.
+        """
         r = self._renderer(cam.width, cam.height)
         r.update_scene(data, camera=-1, scene_option=self._option)
         self._apply_camera(r, cam)
         scn = r.scene
-        scn.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
-        scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-        hidden = self.hidden_geoms if hidden is None else hidden
-        if hidden:
-            geom_type = int(mujoco.mjtObj.mjOBJ_GEOM)
-            for i in range(scn.ngeom):
-                g = scn.geoms[i]
-                if g.objtype == geom_type and g.objid in hidden:
-                    g.rgba[3] = 0.0
-                    g.pos[:] = (0.0, 0.0, -1e3)  # far below the floor, outside every frustum
-        return self._draw(r, cam)
+        geom_type = int(mujoco.mjtObj.mjOBJ_GEOM)
+        slots, ids = [], []
+        for i in range(scn.ngeom):
+            g = scn.geoms[i]
+            if g.objtype == geom_type:
+                slots.append(i)
+                ids.append(g.objid)
+        if slots:
+            ids_a = np.asarray(ids, np.intp)
+            drop = ~self._in_view(data, cam, ids_a)
+            if hidden:
+                drop |= np.isin(ids_a, np.fromiter(hidden, np.intp, len(hidden)))
+            none = mujoco.mjtGeom.mjGEOM_NONE
+            for i in np.asarray(slots)[drop]:
+                scn.geoms[int(i)].type = none
+        return r
+
+    def _in_view(self, data: mujoco.MjData, cam: Camera, geoms: NDArray[np.intp]) -> NDArray[np.bool_]:
+        """Whether each geom's bounding sphere reaches into ``cam``'s frustum (planes: radius 0, kept)."""
+        T = np.linalg.inv(self.T_world_base @ cam.T_base_cam)  # MuJoCo world -> camera (OpenCV axes)
+        p = data.geom_xpos[geoms] @ T[:3, :3].T + T[:3, 3]
+        r = self.model.geom_rbound[geoms]
+        fx, fy, cx, cy = cam.K[0, 0], cam.K[1, 1], cam.K[0, 2], cam.K[1, 2]
+        # inward normals of the four side planes through the optical centre, as (N, 3) rows
+        sides = np.array([[fx, 0.0, cx], [-fx, 0.0, cam.width - cx], [0.0, fy, cy], [0.0, -fy, cam.height - cy]])
+        sides /= np.linalg.norm(sides, axis=1, keepdims=True)
+        near = self.model.vis.map.znear * self.model.stat.extent
+        far = self.model.vis.map.zfar * self.model.stat.extent
+        inside = np.all(p @ sides.T >= -r[:, None], axis=1) & (p[:, 2] + r >= near) & (p[:, 2] - r <= far)
+        return inside | (r <= 0)
 
     def _draw(self, r: mujoco.Renderer, cam: Camera) -> CameraFrame:
         """Draw the prepared scene of ``r`` once and read colour and metric depth back."""
@@ -93,9 +127,7 @@ class FastRGBDRenderer(MujocoRenderer):
     def render_depth_geoms(self, data: mujoco.MjData, cam: Camera) -> tuple[NDArray[np.float32], NDArray[np.int32]]:
         """Metric z-depth (``inf`` = nothing hit) and the geom id per pixel (``-1`` = none) from
         one segmentation draw (``mujoco.Renderer`` needs two: a depth pass and a segmentation pass)."""
-        r = self._renderer(cam.width, cam.height)
-        r.update_scene(data, camera=-1, scene_option=self._option)
-        self._apply_camera(r, cam)
+        r = self._prepare(data, cam)
         scn = r.scene
         flags = (mujoco.mjtRndFlag.mjRND_SEGMENT, mujoco.mjtRndFlag.mjRND_IDCOLOR)
         for f in flags:
