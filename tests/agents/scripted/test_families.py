@@ -20,3 +20,24 @@ def test_flat_plate_goes_on_the_cabinet(tmp_path):
     turns = _calls(res.folder)
     grasps = [t for t in turns if t["call"]["name"] == "propose_grasps"]
     assert grasps and "edge" in grasps[0]["feedback"]["message"]
+
+
+#: LIBERO-90 families the expert solves since the LIBERO-90 coverage run (init 0, commit e473189),
+#: each checked at init 2, which no tuning used (the fixes were read off init-0 traces, checked at init 1).
+LIBERO_90_FAMILIES = [
+    ("libero/90/18", "an object the scene names otherwise: 'frying pan' is chefmate_8_frypan_1"),
+    ("libero/90/47", "a flat box whose grasps graze the table: the same grasp a few mm higher"),
+    ("libero/90/4", "into the top drawer's inside region, then 'close it': the drawer just used"),
+    ("libero/90/37", "a region beside an object: 'to the right of the plate'"),
+    ("libero/90/42", "the shelf's lower compartment: 'under the cabinet shelf'"),
+    ("libero/90/73", "a caddy compartment: 'in the front compartment of the caddy'"),
+    ("libero/90/16", "a look-alike target: 'on the black bowl in the middle'"),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("task", "family"), LIBERO_90_FAMILIES, ids=[t for t, _ in LIBERO_90_FAMILIES])
+def test_libero_90_family(tmp_path, task, family):
+    """One episode per newly solved LIBERO-90 family (see ``LIBERO_90_FAMILIES``), at init 2."""
+    res = run_task(task, 2, ScriptedPilot(), tmp_path / "ep")
+    assert res.success, f"{family}: {res.failure_reason}"

@@ -124,7 +124,7 @@ def _drag_along(p: ScriptedPilot, direction, distance: float, why: str, step: fl
     expresses the largest part of what is left to the goal point, as long as the bound
     allows: a line at an angle to both views then takes one drag per 3 cm of each view's
     share (not two drags per 3 cm of the line), and the views alternate on their own.
-    A drag that moves less than half of what it drew counts as a stall; two end the pull."""
+    A drag that moves less than a quarter of what it drew counts as a stall; two end the pull."""
     d = _unit(direction, "direction")
     start = tcp(p)
     goal = start + distance * d
@@ -140,7 +140,7 @@ def _drag_along(p: ScriptedPilot, direction, distance: float, why: str, step: fl
         args, part = found
         before = tcp(p)
         fb = yield ("move_tcp_delta", args, why)
-        if not fb.ok or np.linalg.norm(tcp(p) - before) < max(0.5 * float(np.linalg.norm(part)), 0.002):
+        if not fb.ok or np.linalg.norm(tcp(p) - before) < max(0.25 * float(np.linalg.norm(part)), 0.003):
             stalls += 1
             if stalls >= 2:
                 break

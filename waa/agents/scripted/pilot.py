@@ -297,7 +297,7 @@ class ScriptedPilot(Pilot):
         t = step.target
         cabinet = t is None or t.noun in ("drawer", "cabinet", "wooden cabinet")
         if cabinet and step.relation == "in" and step.part in ("top", "middle", "bottom"):
-            return f"inside of the {step.part} drawer"  # the drawer's own region, not the top of its box
+            return f"{step.part} drawer"  # the drawer (its top is the rim: carried over it, lowered in)
         if cabinet and step.relation == "on" and step.part == "top":
             return "top of the cabinet"  # "... on top of it" after closing a drawer: the cabinet's top
         if t is None:  # "... and put it inside": the drawer opened by the previous step

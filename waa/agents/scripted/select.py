@@ -61,8 +61,8 @@ def choose_instance(
         return pick(lambda k: _xy_dist(c[k], anchors[0]) - 0.5 * max(0.0, c[k][2] - anchors[0][2]))
     if rel == "center" and scene_center is not None:
         return pick(lambda k: _xy_dist(c[k], scene_center))
-    if rel in ("left", "right"):  # as seen from the robot: +y is its left
-        return pick(lambda k: c[k][1], reverse=rel == "left")
+    if rel in ("left", "right"):  # as the scene camera, facing the robot, sees it: "left" is -y (LIBERO's init regions)
+        return pick(lambda k: c[k][1], reverse=rel == "right")
     if rel in ("front", "back"):  # the robot faces +x: "front" of the table is far side, nearer the viewer
         return pick(lambda k: c[k][0], reverse=rel == "front")
     if rel == "middle":

@@ -1,0 +1,21 @@
+"""Tests of choosing one look-alike from the instruction's spatial words."""
+
+import numpy as np
+
+from waa.agents.scripted.instruction import Selector
+from waa.agents.scripted.select import choose_instance
+
+BOWLS = {"bowl_1": np.array([0.40, -0.13, 0.02]), "bowl_2": np.array([0.40, 0.05, 0.02])}
+
+
+def test_left_and_right_are_the_scene_cameras():
+    """LIBERO's 'left' bowl starts in its left init region, at -y of the robot base (the camera faces the robot)."""
+    assert choose_instance(BOWLS, Selector("left")) == "bowl_1"
+    assert choose_instance(BOWLS, Selector("right")) == "bowl_2"
+
+
+def test_front_is_the_far_side_of_the_table():
+    """'at the front' is the larger x: nearer the scene camera."""
+    cands = {"a": np.array([0.74, 0.15, 0.0]), "b": np.array([0.60, 0.19, 0.0])}
+    assert choose_instance(cands, Selector("front")) == "a"
+    assert choose_instance(cands, Selector("back")) == "b"
