@@ -322,7 +322,7 @@ def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05) -> Skill:
     # facing the handle; for a low handle, whose front-facing hand would reach into the table,
     # the hand pointing down with the fingertips in front of the bar
     down = frame_quat([0.0, 0.0, -1.0], [-pull[1], pull[0], 0.0])
-    for quat in (handle_grasp_quat(pull), down):
+    for quat in (handle_grasp_quat(pull), handle_grasp_quat(pull, flip=True), down):
         why = "rehearse facing the handle" + ("" if quat is not down else ", hand pointing down")
         action = yield from _preview(p, point_id, anchor, anchor + standoff * pull, quat, why)
         if action is not None:
