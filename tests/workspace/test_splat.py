@@ -73,3 +73,37 @@ def test_gap_filling_keeps_silhouette_edges():
     lo, hi = np.floor(uv.min(axis=0)).astype(int) + 2, np.ceil(uv.max(axis=0)).astype(int) - 2
     assert (~raw[lo[1] : hi[1], lo[0] : hi[0]]).any() and filled[lo[1] : hi[1], lo[0] : hi[0]].all()
     assert not filled[: lo[1] - 3].any() and not filled[hi[1] + 3 :].any()
+
+
+def _reference_splat_keys(cam, points, cfg):
+    """Square splats by one scipy minimum filter per splat size (the definition the cascade must meet)."""
+    from scipy.ndimage import minimum_filter
+
+    from waa.workspace.splat import _EMPTY, _INDEX_BITS
+
+    uv, z = cam.project(points)
+    H, W = cam.height, cam.width
+    ok = np.flatnonzero((z > 1e-3) & (uv[:, 0] >= 0) & (uv[:, 0] < W) & (uv[:, 1] >= 0) & (uv[:, 1] < H))
+    size = np.clip(np.ceil(cfg.scale * cam.K[0, 0] * cfg.voxel / z[ok]), cfg.min_size, cfg.max_size).astype(int)
+    key = (np.round(z[ok] * 1e4).astype(np.int64) << _INDEX_BITS) | ok
+    keys = np.full((H, W), _EMPTY, np.int64)
+    for s in np.unique(size):
+        layer = np.full((H, W), _EMPTY, np.int64)
+        sel = size == s
+        np.minimum.at(layer, (uv[ok[sel], 1].astype(int), uv[ok[sel], 0].astype(int)), key[sel])
+        keys = np.minimum(keys, minimum_filter(layer, size=int(s), mode="constant", cval=_EMPTY))
+    return keys
+
+
+def test_splat_cascade_equals_one_square_filter_per_size():
+    """Without gap filling, every pixel's winner is the nearest point whose own square covers it."""
+    rng = np.random.default_rng(1)
+    pts = rng.uniform([-0.15, -0.15, -0.05], [0.15, 0.15, 0.25], size=(3000, 3))
+    cam = Camera.look_at("c", [0.5, 0.2, 0.4], [0.0, 0.0, 0.05], 96, 80, 50.0)
+    for cfg in (SplatConfig(fill_passes=0), SplatConfig(voxel=0.006, max_size=9, fill_passes=0)):
+        keys = _reference_splat_keys(cam, pts, cfg)
+        _, winner = zbuffer_splat(cam, pts, cfg)
+        hit = keys != np.int64(1 << 62)  # the empty key
+        assert hit.mean() > 0.15
+        assert np.array_equal(winner >= 0, hit)
+        assert np.array_equal(winner[hit], keys[hit] & ((1 << 32) - 1))
