@@ -101,20 +101,27 @@ def test_sim_moves_objects_without_rendering(world, sources):
         world.set_state(state)
 
 
-def test_rgbd_reuses_frames_of_the_same_instant_only(world, sources):
-    """A capture of an unchanged state reuses the frames; a moved arm is rendered afresh."""
+@pytest.mark.parametrize("name", ["sim", "rgbd"])
+def test_capture_of_the_same_instant_is_reused(world, sources, name):
+    """A capture of an unchanged state is the previous one; a moved arm or a new gripper
+    command gives a fresh capture."""
     import mujoco
 
-    src = sources["rgbd"]
+    src = sources[name]
     first = src.capture(world)
-    assert src.capture(world).timings.get("reused") == 1.0
+    again = src.capture(world)
+    assert again is first and again.timings.get("reused") == 1.0
     q = world.data.qpos[world.arm_qpos_adr].copy()
+    closed = world._gripper_closed
     try:
         world.data.qpos[world.arm_qpos_adr] = q + 0.01
         mujoco.mj_forward(world.model, world.data)
         moved = src.capture(world)
-        assert "render" in moved.timings
+        assert moved is not first and "reused" not in moved.timings
         assert not np.allclose(moved.robot.tcp_position, first.robot.tcp_position)
+        world._gripper_closed = not closed  # the held-object label depends on the command
+        assert src.capture(world) is not moved
     finally:
+        world._gripper_closed = closed
         world.data.qpos[world.arm_qpos_adr] = q
         mujoco.mj_forward(world.model, world.data)

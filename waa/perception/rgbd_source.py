@@ -29,6 +29,7 @@ from waa.perception.source import (
     PointCloudSource,
     labelled_cloud,
     register_source,
+    state_key,
 )
 from waa.world.camera import Camera
 from waa.world.pointcloud import voxel_indices
@@ -154,7 +155,7 @@ class RGBDSource(PointCloudSource):
         cams = self.cameras(world)
         # the same instant (nothing stepped or moved since the last capture) gives the same
         # frames: a query or proposal turn reuses them instead of rendering again
-        key = np.concatenate([[world.sim_time], world.data.qpos]).tobytes()
+        key = state_key(world)
         if self._last is not None and self._last[0] == key:
             cap = self._last[1]
             cap.timings = {"reused": 1.0, "total": time.perf_counter() - t0}

@@ -31,6 +31,7 @@ from waa.perception.source import (
     PointCloudSource,
     labelled_cloud,
     register_source,
+    state_key,
 )
 from waa.world.camera import Camera
 from waa.world.pointcloud import fuse_frames, ring_cameras, voxel_indices
@@ -86,12 +87,14 @@ class SimSource(PointCloudSource):
         self._fixture_bodies: NDArray[np.intp] | None = None
         self._object_geoms: dict[int, list[int]] = {}
         self._objects: list[ObjectSurface] | None = None
+        self._last: tuple[bytes, Capture] | None = None
 
     def invalidate(self) -> None:
         """Drop every cached part: the next capture renders fixtures and objects again."""
         self._static_key = None
         self._static = None
         self._objects = None
+        self._last = None
 
     def _setup(self, world: SimWorld) -> None:
         cfg = self.config
@@ -128,6 +131,13 @@ class SimSource(PointCloudSource):
         uses = getattr(world, "privileged_uses", None)
         if uses is not None:  # the episode trace must say the cloud came from the simulator
             uses.add("point cloud: sim source (virtual viewpoints; body poses validate its cache and pose objects)")
+        # the same instant (nothing stepped or moved since the last capture) gives the same
+        # cloud: a query or proposal turn hands back the previous capture
+        instant = state_key(world)
+        if self._last is not None and self._last[0] == instant:
+            cap = self._last[1]
+            cap.timings = {"reused": 1.0, "total": time.perf_counter() - t0}
+            return cap
         timings: dict[str, float] = {}
         cfg = self.config
         key = self._scene_key(world)
@@ -161,7 +171,7 @@ class SimSource(PointCloudSource):
         labels = np.concatenate([labels, np.full(len(robot_pts), int(PointLabel.ROBOT), np.int32)])
         timings["label"] = time.perf_counter() - t2
         timings["total"] = time.perf_counter() - t0
-        return Capture(
+        cap = Capture(
             cloud=labelled_cloud(points, colors, labels),
             robot=world.robot_state(),
             pad_positions=self.pad_positions(world),
@@ -169,3 +179,5 @@ class SimSource(PointCloudSource):
             privileged=True,
             timings=timings,
         )
+        self._last = (instant, cap)
+        return cap

@@ -121,6 +121,15 @@ class PointCloudSource(Registered, ABC):
         return labels
 
 
+def state_key(world: SimWorld) -> bytes:
+    """The instant a capture shows: simulated time, joint positions, mocap poses and the gripper
+    command (it decides the held-object label). Equal keys mean nothing stepped or moved, so a
+    query or proposal turn can reuse the previous capture instead of building it again."""
+    d = world.data
+    parts = [[world.sim_time, float(bool(world.gripper_closed))], d.qpos, d.mocap_pos.ravel(), d.mocap_quat.ravel()]
+    return np.concatenate([np.asarray(x, np.float64) for x in parts]).tobytes()
+
+
 def labelled_cloud(points: NDArray, colors: NDArray, labels: NDArray) -> PointCloud:
     """A :class:`PointCloud` carrying :class:`PointLabel` labels."""
     return PointCloud(
