@@ -113,3 +113,23 @@ def test_drag_in_the_global_view_is_refused(world, workspace):
     canvas = workspace.build_canvas(world)
     with pytest.raises(DragNotInContactViewError):
         workspace.drag("vertical", canvas.to_canvas("now", np.array([100.0, 100.0])))
+
+
+def test_unchanged_world_reuses_the_previous_canvas_work(world, workspace):
+    """A second Canvas of the same instant reuses the panels' renders and shows the same image;
+    a moved arm renders afresh."""
+    import mujoco
+
+    first = workspace.build_canvas(world)
+    again = workspace.build_canvas(world)
+    assert workspace.timings["reused"] >= 4  # both camera images and both Contact renders
+    assert np.array_equal(first.image, again.image)
+    q = world.data.qpos[world.arm_qpos_adr].copy()
+    try:
+        world.data.qpos[world.arm_qpos_adr] = q + 0.02
+        mujoco.mj_forward(world.model, world.data)
+        moved = workspace.build_canvas(world)
+        assert workspace.timings["reused"] == 0 and not np.array_equal(moved.image, first.image)
+    finally:
+        world.data.qpos[world.arm_qpos_adr] = q
+        mujoco.mj_forward(world.model, world.data)

@@ -17,7 +17,6 @@ outlines, arrows.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
@@ -32,7 +31,7 @@ from waa.perception.source import Capture, PointCloudSource
 from waa.workspace.canvas import Canvas, Panel, compose_canvas
 from waa.workspace.contact_views import ContactViewConfig, ContactViews, select_contact_views
 from waa.workspace.drag import DragConfig, DragResult, convert_drag
-from waa.workspace.ghost import GhostSpec, draw_ghost, ghost_points
+from waa.workspace.ghost import GhostSpec, blend_ghost, ghost_points, ghost_splat
 from waa.workspace.overlays import (
     Anchor,
     DragArrow,
@@ -43,8 +42,10 @@ from waa.workspace.overlays import (
     draw_tcp_marker,
 )
 from waa.workspace.region import InteractionRegion, interaction_region
+from waa.workspace.reuse import CaptureMemo, array_key, camera_key
 from waa.workspace.shading import ShadingConfig, shade_panel
 from waa.workspace.splat import PanelRender, SplatConfig, render_points, typical_splat_px
+from waa.workspace.stopwatch import Stopwatch
 from waa.world.camera import Camera
 from waa.world.types import CameraFrame
 
@@ -86,6 +87,14 @@ class Overlays:
     arrows: Sequence[DragArrow] = ()
 
 
+def _frozen(pr: PanelRender) -> PanelRender:
+    """``pr`` with read-only arrays: kept renders are shared by later Canvases, never changed."""
+    for a in (pr.rgb, pr.depth, pr.label):
+        if a is not None:
+            a.flags.writeable = False
+    return pr
+
+
 def _frame_panel(frame: CameraFrame, size: int) -> PanelRender:
     """A camera image as a panel at ``size`` (nearest-neighbour depth keeps it exact)."""
     cam = frame.camera.resized(size, size)
@@ -106,16 +115,20 @@ class VisualWorkspace:
         self.timings: dict[str, float] = {}
         self._sim_renderer: FastRGBDRenderer | None = None
         self._sim_model: int | None = None
+        self._memo = CaptureMemo()
+        self._world: SimWorld | None = None
 
     def close(self) -> None:
         if self._sim_renderer is not None:
             self._sim_renderer.close()
             self._sim_renderer = None
         self.source.close()
+        self._memo.clear()
 
     def forget_views(self) -> None:
         """Drop the previous Contact views (a new episode)."""
         self.previous_views = None
+        self._memo.clear()
 
     # ------------------------------------------------------------------ panels
     def _camera_frame(self, world: SimWorld, capture: Capture, name: str) -> CameraFrame:
@@ -128,18 +141,35 @@ class VisualWorkspace:
         s = self.config.panel_size
         return self._sim_renderer.render_rgbd(world.data, world.camera(name, s, s))
 
-    def _splat(self, camera: Camera, capture: Capture, region: InteractionRegion) -> PanelRender:
-        c = capture.cloud
-        cfg = self.config
-        pr = render_points(camera, c.points, c.colors, c.labels, cfg.splat)
-        splat_px = typical_splat_px(camera, pr.depth, cfg.splat)
-        pr.rgb = shade_panel(pr.rgb, pr.depth, pr.label, camera, cfg.shading, region.center, region.radius, splat_px)
-        return pr
+    def _image_panel(self, world: SimWorld, capture: Capture, name: str) -> PanelRender:
+        s = self.config.panel_size
+        key = (name, camera_key(world.camera(name, s, s)))
+        return self._memo.get("image", key, lambda: _frozen(_frame_panel(self._camera_frame(world, capture, name), s)))
 
-    def _decorate(self, pr: PanelRender, capture: Capture, ghost_pts: NDArray | None, ov: Overlays) -> NDArray:
+    def _splat(self, camera: Camera, capture: Capture, region: InteractionRegion) -> PanelRender:
+        def render() -> PanelRender:
+            c = capture.cloud
+            cfg = self.config
+            pr = render_points(camera, self._points32(c.points), c.colors, c.labels, cfg.splat)
+            splat_px = typical_splat_px(camera, pr.depth, cfg.splat)
+            pr.rgb = shade_panel(
+                pr.rgb, pr.depth, pr.label, camera, cfg.shading, region.center, region.radius, splat_px
+            )
+            return _frozen(pr)
+
+        key = (camera_key(camera), array_key(region.center), region.radius)
+        return self._memo.get("contact", key, render)
+
+    def _points32(self, points: NDArray[np.float64]) -> NDArray[np.float32]:
+        # projection runs in single precision: convert the cloud once per capture, not per view
+        return self._memo.get("points32", (), lambda: points.astype(np.float32), count=False)
+
+    def _decorate(self, pr: PanelRender, capture: Capture, ghost: GhostSpec | None, ov: Overlays) -> NDArray:
         rgb = pr.rgb
-        if ghost_pts is not None:
-            rgb = draw_ghost(rgb, pr.depth, pr.camera, ghost_pts)
+        if ghost is not None:
+            key = (ghost, camera_key(pr.camera))
+            gdepth, hit = self._memo.get("ghost_splat", key, lambda: self._ghost_splat(pr, ghost))
+            rgb = blend_ghost(rgb, pr.depth, gdepth, hit)
         img = Image.fromarray(rgb)
         d = ImageDraw.Draw(img)
         for r in ov.regions:
@@ -150,6 +180,14 @@ class VisualWorkspace:
             draw_anchor(d, pr.camera, a)
         draw_tcp_marker(d, pr.camera, capture.robot.tcp_position)
         return np.asarray(img)
+
+    def _ghost_splat(self, pr: PanelRender, ghost: GhostSpec) -> tuple[NDArray, NDArray]:
+        pts = self._memo.get("ghost_points", (ghost,), lambda: self._ghost_points(ghost))
+        return ghost_splat(pr.camera, pts)
+
+    def _ghost_points(self, ghost: GhostSpec) -> NDArray[np.float64]:
+        # every other surface sample: ~4 mm apart, as dense as the ghost's splats need
+        return ghost_points(self._world, self.source.surface, ghost)[::2]
 
     # ------------------------------------------------------------------ the turn
     def build_canvas(
@@ -169,63 +207,52 @@ class VisualWorkspace:
         """
         ov = overlays or Overlays()
         s = self.config.panel_size
-        t0 = time.perf_counter()
-        cap = self.source.capture(world)
-        t1 = time.perf_counter()
+        sw = Stopwatch()
+        self._world = world
+        with sw.stage("capture"):
+            cap = self.source.capture(world)
+        self._memo.begin(cap)
         tcp = cap.robot.tcp_position
-        region = interaction_region(cap.cloud, tcp, target=target, target_points=target_points)
-        t_region = time.perf_counter()
-        g = world.camera(GLOBAL_CAMERA, s, s)
-        views = select_contact_views(region, g, self.previous_views, self.config.contact)
-        t2 = time.perf_counter()
-        panel_times: dict[str, float] = {}
-
-        def timed(name: str, fn):
-            t = time.perf_counter()
-            out = fn()
-            panel_times[f"panel_{name}"] = time.perf_counter() - t
-            return out
-
-        renders: list[tuple[str, str, PanelRender, bool]] = [
-            ("now", "NOW", timed("now", lambda: _frame_panel(self._camera_frame(world, cap, GLOBAL_CAMERA), s)), False),
-            (
-                "contact_front",
-                "Contact Front",
-                timed("contact_front", lambda: self._splat(views.front, cap, region)),
-                True,
-            ),
-            ("contact_side", "Contact Side", timed("contact_side", lambda: self._splat(views.side, cap, region)), True),
+        with sw.stage("region"):
+            region = self._memo.get(
+                "region",
+                (array_key(target), array_key(target_points)),
+                lambda: interaction_region(cap.cloud, tcp, target=target, target_points=target_points),
+            )
+        with sw.stage("select"):
+            prev = self.previous_views
+            views = self._memo.get(
+                "views",
+                (id(region), None if prev is None else (camera_key(prev.front), camera_key(prev.side))),
+                lambda: select_contact_views(region, world.camera(GLOBAL_CAMERA, s, s), prev, self.config.contact),
+            )
+        stages = [
+            ("now", "NOW", lambda: self._image_panel(world, cap, GLOBAL_CAMERA), False),
+            ("contact_front", "Contact Front", lambda: self._splat(views.front, cap, region), True),
+            ("contact_side", "Contact Side", lambda: self._splat(views.side, cap, region), True),
         ]
         if self.config.show_wrist:
-            wrist = timed("wrist", lambda: _frame_panel(self._camera_frame(world, cap, WRIST_CAMERA), s))
-            renders.append(("wrist", "Wrist", wrist, False))
-        t3 = time.perf_counter()
-        # the paper draws the target configuration, arm and hand, in every view
-        ghost = None
-        if ov.ghost is not None:  # every other surface sample: ~4 mm apart, as dense as the ghost's splats need
-            ghost = ghost_points(world, self.source.surface, ov.ghost)[::2]
-        panels = [
-            Panel(name, title, pr.camera, self._decorate(pr, cap, ghost, ov), pr.depth, pr.label, contact)
-            for name, title, pr, contact in renders
-        ]
-        canvas = compose_canvas(
-            panels,
-            columns=2,
-            meta={"source": cap.source, "privileged": cap.privileged, "contact_terms": views.terms},
-        )
-        canvas.tcp = tcp.copy()
-        t4 = time.perf_counter()
+            stages.append(("wrist", "Wrist", lambda: self._image_panel(world, cap, WRIST_CAMERA), False))
+        renders: list[tuple[str, str, PanelRender, bool]] = []
+        with sw.stage("render"):
+            for name, title, make, contact in stages:
+                with sw.stage(f"panel_{name}"):
+                    renders.append((name, title, make(), contact))
+        with sw.stage("overlay_compose"):
+            # the paper draws the target configuration, arm and hand, in every view
+            panels = [
+                Panel(name, title, pr.camera, self._decorate(pr, cap, ov.ghost, ov), pr.depth, pr.label, contact)
+                for name, title, pr, contact in renders
+            ]
+            canvas = compose_canvas(
+                panels,
+                columns=2,
+                meta={"source": cap.source, "privileged": cap.privileged, "contact_terms": views.terms},
+            )
+            canvas.tcp = tcp.copy()
         self.previous_views = views
         self.last_canvas, self.last_capture = canvas, cap
-        self.timings = {
-            "capture": t1 - t0,
-            "region": t_region - t1,
-            "select": t2 - t_region,
-            "render": t3 - t2,
-            "overlay_compose": t4 - t3,
-            "total": t4 - t0,
-            **panel_times,
-        }
+        self.timings = {**sw.total(), "reused": float(len(self._memo.hits))}
         return canvas
 
     def drag(

@@ -48,6 +48,18 @@ def ghost_points(world, surface: RobotSurface, ghost: GhostSpec, hand_only: bool
     )
 
 
+#: Splatting of the ghost's samples (every other surface sample, ~4 mm apart).
+GHOST_SPLAT = SplatConfig(voxel=0.005, max_size=48, fill_passes=1)
+
+
+def ghost_splat(
+    camera: Camera, points: ArrayLike, splat: SplatConfig | None = None
+) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
+    """The ghost's depth (H, W) and coverage (H, W) in ``camera``'s image."""
+    gdepth, winner = zbuffer_splat(camera, np.asarray(points, dtype=np.float64), splat or GHOST_SPLAT)
+    return gdepth, winner >= 0
+
+
 def draw_ghost(
     rgb: NDArray[np.uint8],
     depth: NDArray[np.float32],
@@ -69,9 +81,22 @@ def draw_ghost(
     covering more than ``max_cover`` of the panel (the goal hand right in front of a wrist
     camera) is filled more faintly, in proportion, so the scene behind stays readable.
     """
-    pts = np.asarray(points, dtype=np.float64)
-    gdepth, winner = zbuffer_splat(camera, pts, splat or SplatConfig(voxel=0.005, max_size=48, fill_passes=1))
-    hit = winner >= 0
+    gdepth, hit = ghost_splat(camera, points, splat)
+    return blend_ghost(rgb, depth, gdepth, hit, color, alpha_front, alpha_behind, alpha_outline, max_cover)
+
+
+def blend_ghost(
+    rgb: NDArray[np.uint8],
+    depth: NDArray[np.float32],
+    gdepth: NDArray[np.float32],
+    hit: NDArray[np.bool_],
+    color: tuple[int, int, int] = GHOST_COLOR,
+    alpha_front: float = 0.45,
+    alpha_behind: float = 0.2,
+    alpha_outline: float = 0.9,
+    max_cover: float = 0.35,
+) -> NDArray[np.uint8]:
+    """:func:`draw_ghost` from a splat :func:`ghost_splat` already made."""
     out = rgb.astype(np.float32)
     front = hit & (gdepth <= depth + 0.005)
     behind = hit & ~front
