@@ -26,3 +26,15 @@ def test_no_match_when_nothing_or_two_candidates_spell_it():
     assert match_candidate("red mug", candidates_in(MESSAGE)) is None
     assert match_candidate("bowl", ["white_bowl_1", "black_bowl_2"]) is None
     assert match_candidate("shelf", candidates_in(MESSAGE)) == "wooden_two_layer_shelf_1"
+
+
+def test_the_white_mug_is_not_the_yellow_and_white_one():
+    """A name with a colour the query does not say loses to a plain one; an exact colour match wins."""
+    from waa.agents.scripted.naming import closest_colours, extra_colours
+
+    mugs = ["white_yellow_mug_1", "porcelain_mug_1", "red_coffee_mug_1"]
+    assert extra_colours("white mug", "white_yellow_mug_1") == {"yellow"}
+    assert not extra_colours("yellow and white mug", "white_yellow_mug_1")
+    assert closest_colours("white mug", mugs) == "porcelain_mug_1"
+    assert closest_colours("yellow and white mug", mugs) == "white_yellow_mug_1"
+    assert closest_colours("red mug", mugs) == "red_coffee_mug_1"

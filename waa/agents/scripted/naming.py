@@ -50,3 +50,29 @@ def match_candidate(query: str, candidates: list[str]) -> str | None:
     if len(scored) > 1 and scored[1][0] == scored[0][0]:
         return None
     return scored[0][1]
+
+
+#: Colour words, as the scene's names use them ("white_yellow_mug_1" is the yellow and white mug).
+COLOURS = frozenset("red green blue yellow black white orange purple pink brown grey gray silver gold".split())
+
+
+def _colours(text: str) -> set[str]:
+    return {w for w in re.split(r"[^a-z]+", text.lower()) if w in COLOURS}
+
+
+def extra_colours(query: str, label: str) -> set[str]:
+    """Colours ``label``'s name has that ``query`` does not mention ("white mug" vs white_yellow_mug_1)."""
+    return _colours(label) - _colours(query)
+
+
+def closest_colours(query: str, labels: list[str]) -> str | None:
+    """Of look-alikes, the one whose name's colours are exactly the query's, else one that names
+    no colour (a plain "porcelain" mug is the "white mug" when the other is yellow and white);
+    ``None`` when neither exists."""
+    asked = _colours(query)
+    exact = [lb for lb in labels if _colours(lb) == asked]
+    plain = [lb for lb in labels if not _colours(lb)]
+    for group in (exact, plain):
+        if group:
+            return group[0]
+    return None

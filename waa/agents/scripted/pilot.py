@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
-from waa.agents.scripted import articulated, push, skills
+from waa.agents.scripted import articulated, naming, push, skills
 from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Selector, Step, parse_instruction
 from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
@@ -279,6 +279,15 @@ class ScriptedPilot(Pilot):
         if phrase.selector is None and len(words) > 1 and words[0] in _SIDE_WORDS:
             phrase = ObjectPhrase(" ".join(words[1:]), Selector(words[0]))  # "the left bowl"
         data = yield from skills.detect(self, phrase.noun)
+        if phrase.noun not in self.aliases and naming.extra_colours(phrase.noun, data["label"]):
+            # "white mug" grounded on the yellow-and-white one: list the look-alikes and read their colours
+            alike = yield from skills.detect(self, words[-1])
+            labels = [i["label"] for i in alike["instances"]]
+            labels += [a.split(" (")[0] for a in alike.get("alternatives", [])]
+            pick = naming.closest_colours(phrase.noun, [lb for lb in labels if "/" not in lb])
+            if pick is not None and pick != data["label"]:
+                self.aliases[phrase.noun] = pick
+                data = alike if pick == alike["label"] else (yield from skills.detect(self, pick))
         instances = {i["label"]: i["centroid"] for i in data["instances"] if i["centroid"] is not None}
         if phrase.selector is None or len(instances) <= 1:
             return (data["label"] if len(instances) > 1 else self.aliases.get(phrase.noun, phrase.noun)), data
@@ -304,7 +313,8 @@ class ScriptedPilot(Pilot):
             return f"inside of the {step.part or self._drawer or 'top'} drawer"
         if step.relation in ("front_of", "right_of", "left_of", "behind"):  # a region of the table beside it
             side = {"front_of": "front", "right_of": "right", "left_of": "left", "behind": "back"}[step.relation]
-            return f"{side} region of the {t.noun}"
+            anchor, _ = yield from self._resolve(t)  # by its scene name: "white mug" is porcelain_mug_1
+            return f"{side} region of the {anchor}"
         shelf = t.noun.split()[-1] == "shelf"
         if shelf and step.relation == "under":
             return "bottom region of the shelf"  # the shelf's lower compartment
