@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import atexit
+from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -12,6 +13,7 @@ from numpy.typing import NDArray
 
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.sim_entities import Entity, site_box
+from waa.perception.source import state_key
 from waa.world.camera import Camera
 from waa.world.pointcloud import voxel_indices
 
@@ -65,7 +67,8 @@ _SEGMENTER: list = []  # [(model, renderer)]: one kept, a new model replaces it
 
 
 def _release_segmenter() -> None:
-    """Close the kept renderer."""
+    """Close the kept renderer (and forget the views it rendered)."""
+    _VIEWS.clear()
     if _SEGMENTER:
         _SEGMENTER.pop()[1].close()
 
@@ -83,9 +86,33 @@ def _segmenter(world: SimWorld) -> FastRGBDRenderer:
     return _SEGMENTER[0][1]
 
 
+#: Views kept for reuse: queries on an unchanged scene (detect, then locate, the same view)
+#: render each viewpoint once.
+_KEPT_VIEWS = 8
+_VIEWS: OrderedDict[tuple, SceneView] = OrderedDict()
+
+
 def render_view(oracle: SimOracle, camera: Camera) -> SceneView:
-    """Render ``camera``'s depth and geom segmentation (one draw) and lift every hit pixel."""
+    """Render ``camera``'s depth and geom segmentation (one draw) and lift every hit pixel.
+
+    A view of the same camera at the same instant (:func:`~waa.perception.source.state_key`)
+    is the one rendered before.
+    """
     world = oracle.world
+    pose = (camera.width, camera.height, camera.K.tobytes(), camera.T_base_cam.tobytes())
+    key = (id(world.model), state_key(world), pose)
+    view = _VIEWS.get(key)
+    if view is not None and view.world is world:
+        _VIEWS.move_to_end(key)
+        return view
+    view = _render_view(world, camera)
+    _VIEWS[key] = view
+    while len(_VIEWS) > _KEPT_VIEWS:
+        _VIEWS.popitem(last=False)
+    return view
+
+
+def _render_view(world: SimWorld, camera: Camera) -> SceneView:
     depth, seg = _segmenter(world).render_depth_geoms(world.data, camera)
     seg = seg.reshape(-1)
     points, flat = camera.unproject_depth(depth)
