@@ -72,19 +72,21 @@ class CameraBatch:
 
     def project(self, points: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(uv, depth)`` of base-frame points (N, 3) in every camera: (C, N, 2), (C, N)."""
+        u, v, z = self._uvz(points)
+        return np.stack([u, v], axis=-1), z
+
+    def _uvz(self, points: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray]:
         p = np.asarray(points, dtype=np.float64)
         pc = np.matmul(p[None] - self.t[:, None], self.R)  # row form of R^T (p - t), per camera
         z = pc[..., 2]
         safe = np.where(np.abs(z) < 1e-12, 1e-12, z)
-        uv = np.empty(pc.shape[:2] + (2,))
-        uv[..., 0] = self.K[0, 0] * pc[..., 0] / safe + self.K[0, 2]
-        uv[..., 1] = self.K[1, 1] * pc[..., 1] / safe + self.K[1, 2]
-        return uv, z
+        u = self.K[0, 0] * pc[..., 0] / safe + self.K[0, 2]
+        v = self.K[1, 1] * pc[..., 1] / safe + self.K[1, 2]
+        return u, v, z
 
     def pixels(self, points: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray]:
         """Integer column, row (``-1`` outside the image or behind) and depth: (C, N)."""
-        uv, z = self.project(points)
-        u, v = uv[..., 0], uv[..., 1]
+        u, v, z = self._uvz(points)
         ok = (z > 1e-3) & (u >= 0) & (u < self.width) & (v >= 0) & (v < self.height)
         return np.where(ok, u, -1).astype(np.int64), np.where(ok, v, -1).astype(np.int64), z
 

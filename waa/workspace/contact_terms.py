@@ -12,7 +12,6 @@ from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.ndimage import minimum_filter
 
 from waa.workspace.camera_batch import CameraBatch
 from waa.world.camera import Camera
@@ -38,7 +37,26 @@ def occluder_depth_buffers(
         ok = col >= 0
         cam_idx = np.broadcast_to(np.arange(C)[:, None], col.shape)
         np.minimum.at(zbuf, ((cam_idx * H + row) * W + col)[ok], z[ok])
-    return small, minimum_filter(zbuf.reshape(C, H, W), size=(1, dilate, dilate), mode="nearest")
+    return small, _square_min(zbuf.reshape(C, H, W), dilate)
+
+
+def _square_min(img: NDArray[np.float64], size: int) -> NDArray[np.float64]:
+    """Per image of a stack (C, H, W), the minimum over a ``size`` x ``size`` square, edges
+    repeated: ``scipy.ndimage.minimum_filter(img, (1, size, size), mode="nearest")`` as
+    shifted minimums (several times cheaper on small images)."""
+    if size <= 1:
+        return img.copy()
+    before, after = size // 2, (size - 1) // 2
+    _, H, W = img.shape
+    rows = np.pad(img, ((0, 0), (before, after), (0, 0)), mode="edge")
+    out = rows[:, :H].copy()
+    for k in range(1, size):
+        np.minimum(out, rows[:, k : k + H], out=out)
+    cols = np.pad(out, ((0, 0), (0, 0), (before, after)), mode="edge")
+    out = cols[:, :, :W].copy()
+    for k in range(1, size):
+        np.minimum(out, cols[:, :, k : k + W], out=out)
+    return out
 
 
 def fractions_seen(
