@@ -49,7 +49,12 @@ def surface_below(
 ) -> NDArray[np.bool_]:
     """The top surface under the gripper: ``free`` points in the vertical column of
     ``radius`` below the TCP that lie within ``depth`` of the column's highest point."""
-    col = free & (_sq_dist(points[:, :2], tcp[:2]) < radius**2) & (points[:, 2] < tcp[2])
+    # the exact distance only for points in the column's bounding square (a cheap first cut)
+    near = np.flatnonzero(
+        (np.abs(points[:, 0] - tcp[0]) < radius) & (np.abs(points[:, 1] - tcp[1]) < radius) & (points[:, 2] < tcp[2])
+    )
+    col = np.zeros(len(points), bool)
+    col[near] = free[near] & (_sq_dist(points[near, :2], tcp[:2]) < radius**2)
     if not col.any():
         return col
     top = points[col, 2].max()
@@ -84,7 +89,9 @@ def interaction_region(
         raise ViewSelectionError("the cloud has no labels: build it with a waa.perception source")
     robot = lab == int(PointLabel.ROBOT)
     held = lab == int(PointLabel.HELD)
-    gripper_mask = robot & (_sq_dist(pts, tcp) < gripper_reach**2)
+    gripper_mask = np.zeros(len(pts), bool)
+    robot_idx = np.flatnonzero(robot)
+    gripper_mask[robot_idx] = _sq_dist(pts[robot_idx], tcp) < gripper_reach**2
     if target_points is not None and len(target_points):
         region_pts = np.asarray(target_points, dtype=np.float64)
         region_mask = np.zeros(len(pts), bool)
