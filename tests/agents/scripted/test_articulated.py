@@ -1,4 +1,4 @@
-"""Tests of the articulated-fixture skills' geometry and one drawer-opening episode."""
+"""Tests of the articulated-fixture skills' geometry (drawers, the knob) and drawer episodes."""
 
 from __future__ import annotations
 
@@ -6,14 +6,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from waa.agents.scripted.articulated import (
-    arc_points,
-    frame_quat,
-    handle_grasp_quat,
-    pull_direction,
-    sweep_sign,
-    tangent_step,
-)
+from waa.agents.scripted.articulated import frame_quat, handle_grasp_quat, pull_direction
+from waa.agents.scripted.knob import arc_points, sweep_sign, tangent_step
 
 
 def _axes(q) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Scripted skills for articulated fixtures: drawers and the stove knob.
+"""Scripted skills for drawers (the stove knob is :mod:`~waa.agents.scripted.knob`).
 
 Same contract as :mod:`~waa.agents.scripted.skills`: generators yielding
 ``(tool, arguments, intent)`` and receiving the call's feedback. The geometry they need
@@ -7,10 +7,7 @@ and from the rehearsal tools' feasibility verdicts, never from the simulator.
 
 Drawers are opened with a horizontal grasp of the handle bar: the tool's approach axis
 (+Z) points against the pull direction and the fingers close vertically across the bar,
-then the TCP is dragged out along the pull direction. A knob about a vertical axis is
-turned by sweeping the closed fingertips around its axis at lever height: the lever
-crosses the whole dial, so a sweep in the turning sense meets it wherever it points and
-carries it along (right-handed about +Z = counter-clockwise from above = "on").
+then the TCP is dragged out along the pull direction.
 """
 
 from __future__ import annotations
@@ -21,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
-from waa.agents.scripted.drags import best_drag, drag_for
+from waa.agents.scripted.drags import best_drag
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move, tcp
 
 if TYPE_CHECKING:
@@ -76,22 +73,6 @@ def handle_grasp_quat(pull: ArrayLike, flip: bool = False) -> list[float]:
     such frames, the one with tool +X down (the wrist's usual side); ``flip`` gives the other."""
     z = -_unit(pull, "pull")
     return frame_quat(z, _UP if flip else -_UP)
-
-
-def sweep_sign(turn_on: bool) -> float:
-    """Rotation sense about +Z that turns the knob on (+1: counter-clockwise from above)."""
-    return 1.0 if turn_on else -1.0
-
-
-def arc_points(centre: ArrayLike, radius: float, start: float, sweep: float, step: float) -> list[NDArray]:
-    """Points on a horizontal circle from angle ``start`` through ``sweep`` (rad, signed), at most
-    ``step`` rad apart (the start excluded)."""
-    if radius <= 0 or step <= 0:
-        raise ValueError("radius and step must be positive")
-    c = np.asarray(centre, float)
-    n = max(1, int(np.ceil(abs(sweep) / step)))
-    angles = start + sweep * np.arange(1, n + 1) / n
-    return [c + radius * np.array([np.cos(a), np.sin(a), 0.0]) for a in angles]
 
 
 def _preview(p: ScriptedPilot, point_id: str, anchor, goal, quat, why: str) -> Skill:
@@ -334,89 +315,3 @@ def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05) -> Skill:
     yield from move(p, pull * 0.04, "horizontal", "back off")
     yield from lift(p, 0.06)
     return pushed
-
-
-# ---------------------------------------------------------------------- knob
-def tangent_step(centre: ArrayLike, tcp_pos: ArrayLike, radius: float, sign: float, length: float) -> NDArray:
-    """Horizontal displacement moving ``tcp_pos`` about ``centre`` in the sense ``sign`` (+1:
-    counter-clockwise from above) by ``length``, pulled back onto the circle of ``radius``."""
-    r = np.asarray(tcp_pos, float)[:2] - np.asarray(centre, float)[:2]
-    u = _unit(r, "TCP offset from the knob axis")
-    t = sign * np.array([-u[1], u[0]])
-    d = length * t + (radius - float(np.linalg.norm(r))) * u
-    return np.array([d[0], d[1], 0.0])
-
-
-def _angle_about(centre: NDArray, point: NDArray) -> float:
-    r = np.asarray(point, float)[:2] - centre[:2]
-    return float(np.arctan2(r[1], r[0]))
-
-
-def turn_knob(
-    p: ScriptedPilot,
-    query: str,
-    turn_on: bool,
-    radius: float = 0.035,
-    height: float = 0.037,
-    n_probe: int = 8,
-    max_drags: int = 16,
-) -> Skill:
-    """Push the knob's lever round its vertical axis with the closed fingertips.
-
-    A start beside the lever is found by rehearsal: poses at lever height are probed
-    around the axis, stepping backwards (against the turning sense) from the robot's
-    side until one is collision-free, so the lever lies just ahead. The fingertips then
-    move tangentially; a drag the knob's resistance stops early is a push on the lever,
-    and pushing goes on until the fingertips have carried it ``turn`` rad (on: well past
-    the on threshold; off: into the stop below zero).
-    """
-    region = yield from detect(p, query)
-    box = np.asarray(region["box"], float)
-    centre = np.array([*(0.5 * (box[0, :2] + box[1, :2])), box[0, 2] + height])
-    yield from _allow_contact(p, region, query)
-    point_id, anchor = yield from _locate(p, query)
-    yield ("close_gripper", {}, "fingers together to push the lever")
-    sign = sweep_sign(turn_on)
-    action, start = None, np.pi
-    for k in range(n_probe):
-        start = np.pi - sign * k * (2 * np.pi / n_probe)
-        goal = centre + radius * np.array([np.cos(start), np.sin(start), 0.0])
-        action = yield from _preview(p, point_id, anchor, goal, _DOWN_QUAT, "rehearse a start beside the lever")
-        if action is not None:
-            break
-    if action is None:
-        raise SkillFailed(f"no free spot beside the lever of '{query}'")
-    fb = yield ("execute_action", {"action_id": action}, "fingertips beside the lever")
-    if not fb.ok:
-        raise SkillFailed(f"could not reach the {query}: {fb.message}")
-    turn = 1.0 if turn_on else 0.35
-    contact_at, carried, refused = None, 0.0, 0
-    for _ in range(max_drags):
-        before = _angle_about(centre, tcp(p))
-        d = tangent_step(centre, tcp(p), radius, sign, 0.025)
-        fb = yield ("move_tcp_delta", _drag_args(p, d), f"push the lever {'on' if turn_on else 'off'}")
-        refused = 0 if fb.ok else refused + 1
-        if refused >= 2:  # the same drag refused again: the arm cannot go on round this circle
-            break
-        ex = (fb.data or {}).get("execution") or {}
-        moved = sign * float(np.angle(np.exp(1j * (_angle_about(centre, tcp(p)) - before))))
-        if contact_at is None and (ex.get("stopped_early") or not fb.ok):
-            contact_at = before
-        if contact_at is not None:
-            carried += max(moved, 0.0)
-            if carried >= turn:
-                break
-    yield from lift(p, 0.06)
-    yield ("open_gripper", {}, "reopen")
-    if contact_at is None:
-        raise SkillFailed(f"the fingertips never met the lever of '{query}'")
-    if carried < 0.5 * turn:
-        raise SkillFailed(f"the lever of '{query}' was carried only {carried:.2f} rad of {turn:.2f}")
-    return carried
-
-
-def _drag_args(p: ScriptedPilot, delta) -> dict:
-    args = drag_for(p.view.canvas, p.view.profile, tcp(p), delta, "horizontal")
-    if args is None:
-        raise SkillFailed("no Contact view shows the lever push")
-    return args

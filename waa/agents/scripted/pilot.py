@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
-from waa.agents.scripted import articulated, naming, push, skills
+from waa.agents.scripted import articulated, knob, naming, push, skills
 from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Selector, Step, parse_instruction
 from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
@@ -221,13 +221,13 @@ class ScriptedPilot(Pilot):
                 yield from articulated.close_drawer(self, part)
         elif step.action in ("turn_on", "turn_off"):
             noun = step.obj.noun if step.obj else "stove"
-            on, knob = step.action == "turn_on", f"{noun} knob"
+            on, knob_q = step.action == "turn_on", f"{noun} knob"
             yield from attempt(
                 self,
                 f"{what} the {noun}",
                 [
-                    ("sweep the lever round", lambda: articulated.turn_knob(self, knob, on)),
-                    ("sweep it on a wider circle", lambda: articulated.turn_knob(self, knob, on, radius=0.045)),
+                    ("sweep the lever round", lambda: knob.turn_knob(self, knob_q, on)),
+                    ("sweep it on a wider circle", lambda: knob.turn_knob(self, knob_q, on, radius=0.045)),
                 ],
             )
         elif step.action == "push":
