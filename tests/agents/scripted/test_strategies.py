@@ -68,3 +68,17 @@ def test_no_strategy_is_a_programming_error():
     """An empty strategy list is refused at once."""
     with pytest.raises(ValueError, match="no strategy given"):
         _drive(attempt(_Pilot(), "x", []))
+
+
+def test_on_it_after_turning_the_stove_on_is_the_burner():
+    """'turn on the stove and put the frying pan on it': 'it' is the stove (its burner), not a drawer."""
+    from waa.agents.scripted.instruction import ObjectPhrase, parse_instruction
+    from waa.agents.scripted.pilot import ScriptedPilot
+
+    p = ScriptedPilot()
+    p.reset("turn on the stove and put the frying pan on it")
+    _, put = parse_instruction("turn on the stove and put the frying pan on it")
+    p._prev_target = ObjectPhrase("stove")  # what the turn-on step records
+    with pytest.raises(StopIteration) as stop:
+        next(p._resolve_target(put))
+    assert stop.value.value == "stove burner"

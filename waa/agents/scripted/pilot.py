@@ -221,6 +221,7 @@ class ScriptedPilot(Pilot):
                 yield from articulated.close_drawer(self, part)
         elif step.action in ("turn_on", "turn_off"):
             noun = step.obj.noun if step.obj else "stove"
+            self._prev_target = ObjectPhrase(noun)  # "turn on the stove and put the frying pan on it"
             on, knob_q = step.action == "turn_on", f"{noun} knob"
             yield from attempt(
                 self,
@@ -304,6 +305,8 @@ class ScriptedPilot(Pilot):
 
     def _resolve_target(self, step: Step) -> Skill:
         t = step.target
+        if t is None and step.relation == "on" and step.part != "top" and self._prev_target is not None:
+            t = self._prev_target  # "... put the frying pan on it": what the previous step turned on
         cabinet = t is None or t.noun in ("drawer", "cabinet", "wooden cabinet")
         if cabinet and step.relation == "in" and step.part in ("top", "middle", "bottom"):
             return f"{step.part} drawer"  # the drawer (its top is the rim: carried over it, lowered in)
