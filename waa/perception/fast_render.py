@@ -11,6 +11,7 @@ projection, exactly as ``mujoco.Renderer`` converts it.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -19,6 +20,21 @@ from numpy.typing import NDArray
 from waa.world.camera import Camera
 from waa.world.render import MujocoRenderer
 from waa.world.types import CameraFrame
+
+
+@dataclass
+class _Context:
+    """A GL context (with its MuJoCo render context) shared by every renderer of one model."""
+
+    model: mujoco.MjModel
+    renderer: mujoco.Renderer
+    users: int = 0
+
+
+#: Contexts by model id. Making a context uploads every mesh and texture of the model (seconds
+#: on llvmpipe, for each one); an image smaller than the offscreen buffer is drawn into its corner,
+#: so the sim source, the Canvas and the grounding views of one scene share one.
+_CONTEXTS: dict[int, list[_Context]] = {}
 
 
 class FastRGBDRenderer(MujocoRenderer):
@@ -39,18 +55,52 @@ class FastRGBDRenderer(MujocoRenderer):
     ) -> None:
         super().__init__(model, T_world_base)
         self.hidden_geoms = frozenset(int(g) for g in hidden_geoms)
+        self._held: dict[int, _Context] = {}
 
     def _renderer(self, width: int, height: int) -> mujoco.Renderer:
+        """The model's shared context if its offscreen buffer holds ``width x height`` (any image
+        is drawn into the buffer's corner), else a new shared one large enough."""
+        for ctx in _CONTEXTS.get(id(self.model), []):
+            r = ctx.renderer
+            if ctx.model is self.model and width <= r._mjr_context.offWidth and height <= r._mjr_context.offHeight:
+                break
+        else:
+            ctx = _Context(self.model, self._new_renderer(width, height))
+            _CONTEXTS.setdefault(id(self.model), []).append(ctx)
+        if id(ctx) not in self._held:
+            self._held[id(ctx)] = ctx
+            ctx.users += 1
+        return ctx.renderer
+
+    def _new_renderer(self, width: int, height: int) -> mujoco.Renderer:
         # Without multisampling the depth read back with the colour is exact (the
         # multisample resolve blends depth) and the draw is cheaper; the model's own
         # setting is restored for every other renderer.
+        vis = self.model.vis.global_
+        vis.offwidth = max(vis.offwidth, width)
+        vis.offheight = max(vis.offheight, height)
         quality = self.model.vis.quality
         saved = int(quality.offsamples)
         quality.offsamples = 0
         try:
-            return super()._renderer(width, height)
+            return mujoco.Renderer(self.model, height=vis.offheight, width=vis.offwidth)
         finally:
             quality.offsamples = saved
+
+    def close(self) -> None:
+        """Release the shared contexts this renderer used (the last user closes them)."""
+        for ctx in self._held.values():
+            ctx.users -= 1
+            if ctx.users == 0:
+                _CONTEXTS[id(self.model)].remove(ctx)
+                if not _CONTEXTS[id(self.model)]:
+                    del _CONTEXTS[id(self.model)]
+                # MuJoCo frees GL objects in whichever context is current: make this one current first
+                if ctx.renderer._gl_context is not None:
+                    ctx.renderer._gl_context.make_current()
+                ctx.renderer.close()
+        self._held.clear()
+        super().close()
 
     def render_rgbd(self, data: mujoco.MjData, cam: Camera, hidden: frozenset[int] | None = None) -> CameraFrame:
         """Colour (H, W, 3) and metric z-depth (H, W) (``inf`` = nothing hit) of ``cam``;
@@ -109,10 +159,11 @@ class FastRGBDRenderer(MujocoRenderer):
         """Draw the prepared scene of ``r`` once and read colour and metric depth back."""
         scn = r.scene
         r._gl_context.make_current()
-        mujoco.mjr_render(r._rect, scn, r._mjr_context)
+        rect = mujoco.MjrRect(0, 0, cam.width, cam.height)  # the buffer's lower-left corner
+        mujoco.mjr_render(rect, scn, r._mjr_context)
         rgb = np.empty((cam.height, cam.width, 3), np.uint8)
         zbuf = np.empty((cam.height, cam.width), np.float32)
-        mujoco.mjr_readPixels(rgb, zbuf, r._rect, r._mjr_context)
+        mujoco.mjr_readPixels(rgb, zbuf, rect, r._mjr_context)
         extent = self.model.stat.extent
         near = np.float32(self.model.vis.map.znear * extent)
         far = np.float32(self.model.vis.map.zfar * extent)
