@@ -7,6 +7,10 @@ Runs the scripted pilot on each task and reads every turn's ``timing`` from the 
   called tool's class (:class:`waa.tools.definition.ToolClass`);
 * canvas: the observation that precedes every turn (``observe_s``: state snapshot + Canvas).
 
+CPU figures (less inflated by the load of a shared machine than wall times): the Canvas's own
+(``canvas_cpu_s`` of the trace) and each tool call's, taken around ``Harness.call`` here. They
+are printed on the line before the last, with the load average before and after.
+
 It also prints each episode's success, turns, wall time and simulated seconds (from the
 first turn's recorded state to the last turn's, so the last turn's own motion is not in it).
 The last line is ``median harness ms per turn: query Q | proposal P | execution E | canvas C``.
@@ -21,6 +25,7 @@ import json
 import os
 import statistics
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 DEFAULT_TASKS = [
@@ -41,20 +46,51 @@ def _sim_time(folder: Path, state: str) -> float:
         return float(z["mujoco"][0])
 
 
+@contextmanager
+def tool_cpu(out: list[float]):
+    """Appends the CPU seconds of every ``Harness.call`` made inside the block to ``out``."""
+    from waa.harness.session import Harness
+    from waa.workspace.stopwatch import Stopwatch
+
+    original = Harness.call
+
+    def call(self, name, arguments):
+        sw = Stopwatch()
+        try:
+            return original(self, name, arguments)
+        finally:
+            out.append(sw.total()["cpu"])
+
+    Harness.call = call
+    try:
+        yield
+    finally:
+        Harness.call = original
+
+
 def run_task(task: str, init: int, out: Path) -> dict:
     """One scripted episode; per-class tool times, Canvas times and episode figures."""
     import waa  # noqa: F401  (environment first)
     from waa.agents.pilot import make_pilot
     from waa.episode.loop import run_task as run_episode
 
-    res = run_episode(task, init, make_pilot("scripted"), out)
+    call_cpu: list[float] = []
+    with tool_cpu(call_cpu):
+        res = run_episode(task, init, make_pilot("scripted"), out)
     times: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
+    cpu: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
     records = [json.loads(line) for line in (out / "turns.jsonl").read_text().splitlines()]
+    called = [r for r in records if r["call"].get("status") != "format_error"]  # those ran Harness.call
+    tool_cpu_of = dict(zip(map(id, called), call_cpu, strict=False)) if len(called) == len(call_cpu) else {}
     for rec in records:
         t = rec["timing"]
         times["canvas"].append(t["observe_s"])
+        if "canvas_cpu_s" in t:
+            cpu["canvas"].append(t["canvas_cpu_s"])
         if rec["call"].get("class") in times:
             times[rec["call"]["class"]].append(t["tool_s"])
+            if id(rec) in tool_cpu_of:
+                cpu[rec["call"]["class"]].append(tool_cpu_of[id(rec)])
     sim_s = _sim_time(out, records[-1]["state"]) - _sim_time(out, records[0]["state"]) if records else 0.0
     return {
         "task": task,
@@ -63,6 +99,7 @@ def run_task(task: str, init: int, out: Path) -> dict:
         "wall_s": res.wall_s,
         "sim_s": sim_s,
         "times": times,
+        "cpu": cpu,
     }
 
 
@@ -81,13 +118,19 @@ def main() -> None:
     print("| task | ok | turns | episode wall s | simulated s | query ms | proposal ms | execution ms | canvas ms |")
     print("|---|---|---|---|---|---|---|---|---|")
     pooled: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
+    pooled_cpu: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
     for task in args.tasks:
         r = run_task(task, args.init, base / task.replace("/", "_"))
         for k, v in r["times"].items():
             pooled[k] += v
-        cells = " | ".join(_med_ms(r["times"][k]) for k in (*CLASSES, "canvas"))
+        for k, v in r["cpu"].items():
+            pooled_cpu[k] += v
+        cells = " | ".join(f"{_med_ms(r['times'][k])} ({_med_ms(r['cpu'][k])})" for k in (*CLASSES, "canvas"))
         ok = "yes" if r["success"] else "no"
         print(f"| {task} | {ok} | {r['turns']} | {r['wall_s']:.1f} | {r['sim_s']:.1f} | {cells} |", flush=True)
+    print(f"load average after: {os.getloadavg()[0]:.2f}; cells: median wall ms (CPU ms)")
+    q, p, e, c = (_med_ms(pooled_cpu[k]) for k in (*CLASSES, "canvas"))
+    print(f"median harness CPU ms per turn: query {q} | proposal {p} | execution {e} | canvas {c}")
     q, p, e, c = (_med_ms(pooled[k]) for k in (*CLASSES, "canvas"))
     print(f"median harness ms per turn: query {q} | proposal {p} | execution {e} | canvas {c}")
 
