@@ -161,7 +161,7 @@ class ScriptedPilot(Pilot):
         elif step.action == "pick_place":
             q, region = yield from self._resolve(step.obj)
             target = yield from self._resolve_target(step)
-            self._prev_target = step.target
+            self._prev_target = ObjectPhrase(target)  # by the name it resolved to: a stack's base, not "the right bowl"
 
             def carry(region=region, closer=False, clear=False) -> Skill:
                 if closer or clear:
