@@ -302,11 +302,16 @@ def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05) -> Skill:
     yield ("close_gripper", {}, "fingers together to push")
     # facing the handle; for a low handle, whose front-facing hand would reach into the table,
     # the hand pointing down with the fingertips in front of the bar
-    down = frame_quat([0.0, 0.0, -1.0], [-pull[1], pull[0], 0.0])
-    for quat in (handle_grasp_quat(pull), handle_grasp_quat(pull, flip=True), down):
+    # (closer, and off to either side along the bar when something stands in front of the drawer)
+    along = np.array([-pull[1], pull[0], 0.0])
+    down = frame_quat([0.0, 0.0, -1.0], along)
+    poses = [(handle_grasp_quat(pull), standoff * pull), (handle_grasp_quat(pull, flip=True), standoff * pull)]
+    poses += [(down, gap * pull + side * along) for gap in (standoff, 0.03) for side in (0.0, 0.03, -0.03)]
+    for quat, offset in poses:
         why = "rehearse facing the handle" + ("" if quat is not down else ", hand pointing down")
-        action = yield from _preview(p, point_id, anchor, anchor + standoff * pull, quat, why)
+        action = yield from _preview(p, point_id, anchor, anchor + offset, quat, why)
         if action is not None:
+            standoff = float(offset @ pull)
             break
     if action is None:
         raise SkillFailed(f"no feasible pose facing the {part} drawer handle (hand facing it or pointing down)")
