@@ -9,6 +9,7 @@ offline default pilot, the end-to-end test driver and the demonstrator.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Generator
 from dataclasses import dataclass
 from typing import Any
@@ -316,8 +317,9 @@ class ScriptedPilot(Pilot):
             return f"inside of the {step.part or self._drawer or 'top'} drawer"
         if step.relation in ("front_of", "right_of", "left_of", "behind"):  # a region of the table beside it
             side = {"front_of": "front", "right_of": "right", "left_of": "left", "behind": "back"}[step.relation]
-            anchor, _ = yield from self._resolve(t)  # by its scene name: "white mug" is porcelain_mug_1
-            return f"{side} region of the {anchor}"
+            anchor, _ = yield from self._resolve(t)  # by its scene name's words: "white mug" is porcelain_mug_1
+            words = " ".join(w for w in re.split(r"[_\s]+", anchor) if w and not w.isdigit())
+            return f"{side} region of the {words}"  # (the bare label would ground the object itself)
         shelf = t.noun.split()[-1] == "shelf"
         if shelf and step.relation == "under":
             return "bottom region of the shelf"  # the shelf's lower compartment
