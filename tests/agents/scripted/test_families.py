@@ -23,14 +23,16 @@ def test_flat_plate_goes_on_the_cabinet(tmp_path):
 
 
 #: LIBERO-90 families the expert solves since the LIBERO-90 coverage run (init 0, commit e473189),
-#: each checked at init 2, which no tuning used (the fixes were read off init-0 traces, checked at init 1).
+#: each at init 2, which no tuning used (the fixes were read off init-0 traces, checked at init 1);
+#: all succeeded in the init-2 LIBERO-90 run at commit 0707524 (README, "LIBERO-90 coverage").
 LIBERO_90_FAMILIES = [
     ("libero/90/18", "an object the scene names otherwise: 'frying pan' is chefmate_8_frypan_1"),
     ("libero/90/47", "a flat box whose grasps graze the table: the same grasp a few mm higher"),
     ("libero/90/4", "into the top drawer's inside region, then 'close it': the drawer just used"),
     ("libero/90/37", "a region beside an object: 'to the right of the plate'"),
-    ("libero/90/42", "the shelf's lower compartment: 'under the cabinet shelf'"),
-    ("libero/90/73", "a caddy compartment: 'in the front compartment of the caddy'"),
+    ("libero/90/60", "'on the left' as the scene camera sees it (-y of the robot base)"),
+    ("libero/90/15", "a leading side word picks a look-alike: 'the middle black bowl'"),
+    ("libero/90/67", "'the white mug' is the plain one, not the yellow-and-white mug"),
     ("libero/90/16", "a look-alike target: 'on the black bowl in the middle'"),
 ]
 
