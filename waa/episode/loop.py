@@ -32,6 +32,7 @@ from waa.tools import Feedback
 from waa.traces import EpisodeInfo, EpisodeWriter, write_report
 from waa.world import make_world
 from waa.world.errors import SimulatorError
+from waa.world.gl_context import release_current
 
 
 @dataclass
@@ -201,6 +202,7 @@ def run_episode(
         for closable in (subs, harness, world, pilot):
             if closable is not None:
                 closable.close()
+        release_current()  # kept renderers may draw in another thread next (the GUI's next episode)
     if terminated_by == "internal_error" and _strict():
         raise RuntimeError(f"internal error in the episode (WAA_STRICT): {failure}\n{crash}")
     return EpisodeResult(

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.world.camera import Camera
+from waa.world.gl_context import close_renderer
 from waa.world.render import MujocoRenderer
 from waa.world.types import CameraFrame
 
@@ -95,10 +96,8 @@ class FastRGBDRenderer(MujocoRenderer):
                 _CONTEXTS[id(self.model)].remove(ctx)
                 if not _CONTEXTS[id(self.model)]:
                     del _CONTEXTS[id(self.model)]
-                # MuJoCo frees GL objects in whichever context is current: make this one current first
-                if ctx.renderer._gl_context is not None:
-                    ctx.renderer._gl_context.make_current()
-                ctx.renderer.close()
+                # MuJoCo frees GL objects in whichever context is current: only under this one
+                close_renderer(ctx.renderer)
         self._held.clear()
         super().close()
 

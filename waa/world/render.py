@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.world.camera import Camera
+from waa.world.gl_context import close_renderer
 
 
 @dataclass
@@ -115,10 +116,8 @@ class MujocoRenderer:
 
     def close(self) -> None:
         for r in self._renderers.values():
-            # MuJoCo frees the GL objects in whichever context is current: make this renderer's
-            # own context current first, or another live renderer's framebuffers are freed
-            # (its next frames come back as garbage)
-            if r._gl_context is not None:
-                r._gl_context.make_current()
-            r.close()
+            # MuJoCo frees the GL objects in whichever context is current: only under this
+            # renderer's own, or another live renderer's framebuffers are freed (its next frames
+            # come back as garbage); one another thread holds is left (see waa.world.gl_context)
+            close_renderer(r)
         self._renderers.clear()
