@@ -61,3 +61,19 @@ def test_unknown_held_label_is_an_error(lift_world):
     scene = PlanningScene(lift_world)
     with pytest.raises(ValueError, match="no such object"):
         scene.sync(lift_world, held="teapot")
+
+
+def test_a_joint_pushed_just_past_its_limit_still_plans_from_inside(lift, lift_world):
+    """A contact that pushed a joint slightly past its limit does not freeze the arm: the scene plans
+    from the nearest configuration inside the limits and the next move executes; far past it stays refused."""
+    import mujoco
+
+    from waa.motion.scene import START_LIMIT_SLACK
+
+    adr = lift_world.arm_qpos_adr[6]
+    hi = lift_world.joint_limits[6, 1]
+    for past, ok in ((0.5 * START_LIMIT_SLACK, True), (2 * START_LIMIT_SLACK, False)):
+        lift_world.data.qpos[adr] = hi + past
+        mujoco.mj_forward(lift_world.model, lift_world.data)
+        rep = lift.move_tcp_delta([0.0, 0.0, 0.02])
+        assert rep.executed is ok, rep.message

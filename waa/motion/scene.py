@@ -35,6 +35,11 @@ from waa.motion.config import CollisionConfig
 from waa.motion.errors import UnsupportedWorldError
 from waa.world.protocol import MujocoWorld, missing_members
 
+#: How far (rad) a contact may have pushed a joint past its limit for the scene to plan from
+#: the nearest configuration inside the limits (the controller pulls the joint back in on the
+#: first waypoint); further out, the start stays invalid and motions are refused.
+START_LIMIT_SLACK = 0.05
+
 _LEFT = ("gripper0_leftfinger", "gripper0_finger_joint1_tip")
 _RIGHT = ("gripper0_rightfinger", "gripper0_finger_joint2_tip")
 
@@ -139,8 +144,14 @@ class PlanningScene:
         if self.model.nmocap:
             d.mocap_pos[:] = live_d.mocap_pos
             d.mocap_quat[:] = live_d.mocap_quat
+        q = live_d.qpos[self.arm_qpos_adr].copy()
+        lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
+        over = float(np.max(np.maximum(lo - q, q - hi)))
+        if 0.0 < over <= START_LIMIT_SLACK:  # pushed past a limit by a contact: plan from just inside it
+            q = np.clip(q, lo, hi)
+            d.qpos[self.arm_qpos_adr] = q
         mujoco.mj_kinematics(self.model, d)
-        self._q_sync = live_d.qpos[self.arm_qpos_adr].copy()
+        self._q_sync = q
         R = d.site_xmat[self.site_id].reshape(3, 3)
         pad_mid = d.geom_xpos[self.pad_ids].mean(axis=0)
         self.tcp_offset = R.T @ (pad_mid - d.site_xpos[self.site_id])
