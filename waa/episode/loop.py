@@ -6,9 +6,10 @@ and the turn is appended to the trace before the next one starts: what the pilot
 call made within the turn (main and sub-agents), the call, the feedback, and the simulator
 and session state it started from (so any turn can be branched). The benchmark's own check
 decides success. Whatever ends the episode — success, ``finish_task``, a budget, a pilot or
-endpoint failure, a hand-over to another pilot, a crashed simulator, a bug — is recorded as ``terminated_by`` with the
-reason; nothing escapes as a traceback (except under ``WAA_STRICT=1``, which tests set, where
-an internal error is re-raised after the trace is closed).
+endpoint failure, a hand-over to another pilot, a crashed simulator, a bug — is recorded as
+``terminated_by`` with the reason; nothing escapes as a traceback (except under
+``WAA_STRICT=1``, which tests set, where an internal error is re-raised after the trace is
+closed).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from waa.episode.build import build_harness, build_pilot, pin_skills
 from waa.episode.config import EpisodeConfig
 from waa.harness.snapshot import restore_session, save_session
 from waa.models.errors import ModelError
-from waa.models.transcript import IMAGE_SCHEME, Transcript
+from waa.models.transcript import IMAGE_SCHEME, Transcript, numeric_counters
 from waa.tools import Feedback
 from waa.traces import EpisodeInfo, EpisodeWriter, write_report
 from waa.world import make_world
@@ -318,8 +319,7 @@ def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn, res
 
 def _pilot_counters(usage: dict[str, Any]) -> dict[str, float]:
     """The pilot's own counters (``format_errors``, ``human_turns`` …); model usage comes from the transcript."""
-    counters = {k: v for k, v in usage.items() if isinstance(v, int | float) and not isinstance(v, bool)}
-    return {"format_errors": 0, **counters}
+    return {"format_errors": 0, **numeric_counters(usage)}
 
 
 def _user_text(messages: list[dict[str, Any]]) -> str:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from waa.eval.plan import split_of
 from waa.eval.results import EpisodeRow, usage_fields
+from waa.models.transcript import numeric_counters
 from waa.traces.reader import EpisodeTrace
 from waa.traces.records import EPISODE_FILE
 
@@ -20,7 +21,7 @@ def row_from_trace(trace: EpisodeTrace, root: Path) -> EpisodeRow:
     """The row of one recorded episode (``folder`` relative to ``root``)."""
     ep = trace.episode
     outcome = ep.get("outcome") or {}
-    usage = {k: v for k, v in (ep.get("usage") or {}).items() if isinstance(v, int | float) and not isinstance(v, bool)}
+    usage = numeric_counters(ep.get("usage") or {})
     return EpisodeRow(
         task=ep["task"],
         split=split_of(ep["task"]),

@@ -40,6 +40,7 @@ def run_job(job: dict[str, Any], msg: dict[str, Any]) -> dict[str, Any]:
     from waa.episode.config import EpisodeConfig
     from waa.episode.loop import run_episode
     from waa.eval.results import usage_fields
+    from waa.models.transcript import numeric_counters
 
     folder = Path(job["folder"])
     row: dict[str, Any] = {
@@ -69,7 +70,7 @@ def run_job(job: dict[str, Any], msg: dict[str, Any]) -> dict[str, Any]:
             "wall_s": round(time.time() - t_before, 3),
             "build_s": _build_s(folder, t_before),
         }
-    usage = {k: v for k, v in r.usage.items() if isinstance(v, int | float) and not isinstance(v, bool)}
+    usage = numeric_counters(r.usage)
     return {
         **row,
         "success": r.success,

@@ -288,21 +288,19 @@ class GuiSession:
         Taking over ends the agent's trace at its next turn and continues in a person's branch;
         handing back ends the person's and continues in the agent's (see :class:`SwitchablePilot`).
         """
-        if self.agent is None:
+        p = self.pilot
+        if self.agent is None or not isinstance(p, SwitchablePilot):
             raise GuiError("pause, take over and hand back apply to an agent episode: start one with an agent pilot")
-        t = self.takeover
-        if action == "pause":
-            t.set(paused=True)
-        elif action == "resume":
-            t.set(paused=False)
-        elif action == "take_over":
-            t.set(human=True)
-        elif action == "hand_back":
-            t.set(human=False, paused=False)
-            self.channel.release()
-        else:
+        controls = {
+            "pause": lambda: p.pause(True),
+            "resume": lambda: p.pause(False),
+            "take_over": p.take_over,
+            "hand_back": p.hand_back,
+        }
+        if action not in controls:
             raise GuiError(f"unknown control {action!r}: pause, resume, take_over or hand_back")
-        self.hub.broadcast({"type": "pilot_state", "paused": t.paused, "human": t.human})
+        controls[action]()  # the chain's shared state: a switch under way passes it on
+        self.hub.broadcast({"type": "pilot_state", "paused": p.paused, "human": p.human})
 
     def state(self) -> dict[str, Any]:
         """A summary for ``/api/state`` and tests."""

@@ -139,6 +139,11 @@ class ModelCall:
         return out
 
 
+def numeric_counters(usage: dict[str, Any]) -> dict[str, float]:
+    """The numeric entries of a usage dict (booleans and text left out)."""
+    return {k: v for k, v in usage.items() if isinstance(v, int | float) and not isinstance(v, bool)}
+
+
 class Transcript:
     """The model calls of one span (a turn), in the order they were made."""
 

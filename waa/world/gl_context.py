@@ -4,7 +4,7 @@ EGL lets a context be current in one thread at a time, and a thread that ends ke
 context it had current. Renderers outlive the thread that drew with them (a grounding
 renderer kept for the next episode, the GUI's episode thread followed by another), so a thread
 that has finished an episode lets go of its context (:func:`release_current`), and a renderer
-is freed only after its own context was made current in this thread (:func:`make_current`):
+is freed only after its own context was made current in this thread (:func:`close_renderer`):
 MuJoCo frees GL objects in whichever context is current, so freeing under another would
 corrupt a live renderer's framebuffers.
 """
@@ -15,20 +15,14 @@ import os
 from typing import Any
 
 
-def _egl() -> tuple[Any, Any] | None:
+def release_current() -> None:
+    """Leave no GL context current in this thread (no-op off EGL or before EGL was used)."""
     if os.environ.get("MUJOCO_GL") != "egl":
-        return None
+        return
     from mujoco import egl
     from OpenGL import EGL
 
-    return (egl, EGL) if egl.EGL_DISPLAY is not None else None
-
-
-def release_current() -> None:
-    """Leave no GL context current in this thread (no-op before EGL was used or off EGL)."""
-    found = _egl()
-    if found is not None:
-        egl, EGL = found
+    if egl.EGL_DISPLAY is not None:
         EGL.eglMakeCurrent(egl.EGL_DISPLAY, EGL.EGL_NO_SURFACE, EGL.EGL_NO_SURFACE, EGL.EGL_NO_CONTEXT)
 
 
