@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 Action = Literal["pick_place", "open", "close", "turn_on", "turn_off", "push", "lift", "restack"]
-Relation = Literal["on", "in", "front_of", "left_of", "right_of", "under"]
+Relation = Literal["on", "in", "front_of", "behind", "left_of", "right_of", "under"]
 
 
 class InstructionParseError(ValueError):
@@ -96,7 +96,7 @@ def parse_object(text: str) -> ObjectPhrase:
 
 
 _TARGET = re.compile(
-    r"^(?P<rel>on top of|on the top of|on|in|into|inside|to the front of|to the left of|to the right of|under)"
+    r"^(?P<rel>on top of|on the top of|on|in|into|inside|to the (?:front|back|left|right) of|under)"
     r"(?=\s|$)\s*(?P<rest>.*)$"
 )
 _REL = {
@@ -107,6 +107,7 @@ _REL = {
     "into": "in",
     "inside": "in",
     "to the front of": "front_of",
+    "to the back of": "behind",
     "to the left of": "left_of",
     "to the right of": "right_of",
     "under": "under",
@@ -114,7 +115,9 @@ _REL = {
 
 
 def _place(obj: str, target: str, action: Action = "pick_place") -> Step:
-    target = re.sub(r"^to (?=the (?:front|back|left|right) compartment)", "in ", _clean(target))
+    # "to the <side> ..." names a region beside X, even when a noun follows the side word
+    # ("to the right compartment of the caddy" is the table right of it); "in the ..." names a compartment
+    target = re.sub(r"^to the (front|back|left|right) (?!of\b)[a-z ]+? of ", r"to the \1 of ", _clean(target))
     m = _TARGET.match(target)
     if not m:
         raise InstructionParseError(f"cannot read the placement {target!r}")
