@@ -101,6 +101,30 @@ def test_sim_moves_objects_without_rendering(world, sources):
         world.set_state(state)
 
 
+def test_sim_poses_an_opened_drawer_without_rendering(world, sources):
+    """An opened drawer is posed by its body like an object: no render, and the cloud still
+    agrees with the simulator's depth where the drawer now stands."""
+    src = sources["sim"]
+    src.capture(world)
+    state = world.get_state()
+    cam = world.camera("agentview", 128, 128)
+    try:
+        world.privileged("test: open a drawer").set_joint("wooden_cabinet_1_top_level", -0.14)
+        cap = src.capture(world)
+        assert "render" not in cap.timings and "objects" not in cap.timings
+        truth = world.render(cam).depth
+        c = cap.cloud
+        pr = render_points(cam, c.points, c.colors, c.labels, SplatConfig(scale=1.0, max_size=3))
+    finally:
+        world.set_state(state)
+    closed = world.render(cam).depth
+    moved = np.isfinite(truth) & (np.abs(truth - closed) > 0.02)  # pixels the drawer's motion changed
+    assert moved.sum() > 20
+    seen = moved & np.isfinite(pr.depth)
+    assert seen.mean() / moved.mean() > 0.8
+    assert np.median(np.abs(pr.depth[seen] - truth[seen])) < 0.01
+
+
 @pytest.mark.parametrize("name", ["sim", "rgbd"])
 def test_capture_of_the_same_instant_is_reused(world, sources, name):
     """A capture of an unchanged state is the previous one; a moved arm or a new gripper

@@ -3,10 +3,11 @@
 Depth is perfect and the ring of viewpoints leaves few occlusion holes. The cloud has
 three parts (:mod:`waa.perception.sim_objects`):
 
-* fixtures (table, cabinets, drawers), rendered from the ring with the robot and every
-  movable object hidden; cached and re-rendered only when a fixture moved (a drawer);
-* movable objects, each rendered once on its own and then posed by its body every
-  capture, so a Canvas right after objects moved renders nothing;
+* fixtures (table, cabinet frames, stove), rendered from the ring with the robot and
+  every moving part hidden; cached (re-rendered only if a fixture body itself moved);
+* moving parts — loose objects, drawers, doors, knobs — each rendered once on its own
+  (objects from views around them, articulated parts from the ring) and then posed by
+  its body every capture, so a Canvas right after objects or drawers moved renders nothing;
 * the robot, as dense forward-kinematics surface samples.
 
 Reading body poses is simulator-only information, hence ``privileged = True`` (no
@@ -25,7 +26,7 @@ from numpy.typing import NDArray
 
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.labels import PointLabel
-from waa.perception.sim_objects import ObjectSurface, capture_object, free_bodies, posed_points
+from waa.perception.sim_objects import ObjectSurface, capture_part, is_free, moving_parts, object_cameras, posed_points
 from waa.perception.source import (
     Capture,
     PointCloudSource,
@@ -99,7 +100,7 @@ class SimSource(PointCloudSource):
     def _setup(self, world: SimWorld) -> None:
         cfg = self.config
         center = world.workspace_center()
-        self._object_geoms = free_bodies(world.model, world.robot_geom)
+        self._object_geoms = moving_parts(world.model, world.robot_geom)
         hidden = set(np.flatnonzero(world.robot_geom).tolist())
         for geoms in self._object_geoms.values():
             hidden.update(geoms)
@@ -117,6 +118,11 @@ class SimSource(PointCloudSource):
         self._fixture_bodies = np.array(
             [b for b in range(1, world.model.nbody) if labels[b] != "robot" and b not in carried], dtype=np.intp
         )
+
+    def _part_cameras(self, world: SimWorld, body: int, geoms: list[int], size: int) -> list[Camera]:
+        """Close views around a loose object; the ring for an articulated part, which is seen
+        from where the fixtures are (a drawer's front faces the robot, not the sky)."""
+        return object_cameras(world, body, geoms, size) if is_free(world.model, body) else self._cameras
 
     def _scene_key(self, world: SimWorld) -> bytes:
         d = world.data
@@ -154,16 +160,17 @@ class SimSource(PointCloudSource):
             t1 = time.perf_counter()
             size = max(64, cfg.size // 2)
             self._objects = [
-                capture_object(self._renderer, world, b, gs, size, cfg.voxel) for b, gs in self._object_geoms.items()
+                capture_part(self._renderer, world, b, gs, self._part_cameras(world, b, gs, size), cfg.voxel)
+                for b, gs in self._object_geoms.items()
             ]
             timings["objects"] = time.perf_counter() - t1
         t2 = time.perf_counter()
         pts, cols = self._static
-        parts = [pts, *(posed_points(world, o) for o in self._objects)]
-        scene = np.concatenate(parts)
-        scene_cols = np.concatenate([cols, *(o.colors for o in self._objects)])
-        inside = np.all((scene >= self._bounds[0]) & (scene <= self._bounds[1]), axis=1)
-        scene, scene_cols = scene[inside], scene_cols[inside]
+        moving = np.concatenate([np.zeros((0, 3)), *(posed_points(world, o) for o in self._objects)])
+        moving_cols = np.concatenate([np.zeros((0, 3), np.uint8), *(o.colors for o in self._objects)])
+        inside = np.all((moving >= self._bounds[0]) & (moving <= self._bounds[1]), axis=1)  # fixtures are cropped
+        scene = np.concatenate([pts, moving[inside]])
+        scene_cols = np.concatenate([cols, moving_cols[inside]])
         labels = self.label_points(world, scene, robot_radius=0.0)  # the robot was hidden
         robot_pts = self.surface.points(world.data)
         points = np.concatenate([scene, robot_pts])
