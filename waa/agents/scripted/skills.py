@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from waa.agents.scripted import fit
 from waa.agents.scripted.drags import drag_for
 from waa.agents.scripted.naming import candidates_in, match_candidate
 
@@ -245,7 +246,11 @@ def place(
         held = yield from detect(p, held_query)
     hang = tcp(p)[2] - held["box"][0][2]  # how far the object reaches below the TCP
     grip_off = np.asarray(held["centroid"][:2]) - tcp(p)[:2]
-    first_refusal = ""
+    first_refusal, tries, align_tol = "", TRANSPORT_TRIES, 0.008
+    if "compartment" in target_query and p.hand_quat is not None:
+        # a slot: turn the held object's short side along the slot's narrow side, align it closely
+        slot = yield from detect(p, target_query)
+        tries, align_tol = (*fit.slot_tries(p.hand_quat, slot["box"]), *TRANSPORT_TRIES), 0.004
     for target in (target_query, *alternatives):
         fb = yield ("locate_point", {"query": target}, f"anchor on the {target}")
         if not fb.ok:
@@ -255,7 +260,7 @@ def place(
         point_id = fb.data["point_id"]
         top = anchor[2]
         release_z = top + hang + release_gap
-        fb = yield from _transport_preview(p, point_id, anchor, grip_off, release_z, target)
+        fb = yield from _transport_preview(p, point_id, anchor, grip_off, release_z, target, tries)
         if fb.ok and fb.data.get("feasible"):
             target_query = target
             break
@@ -272,7 +277,7 @@ def place(
             yield from lift(p, 0.04)
             raise SkillFailed(f"the {held_query} slipped out of the fingers during the carry")
         err = anchor[:2] - np.asarray(held["centroid"][:2])
-        if np.linalg.norm(err) < 0.008:
+        if np.linalg.norm(err) < align_tol:
             break
         ok = yield from move(p, [err[0], err[1], 0.0], "horizontal", f"align the {held_query} over the target")
         if not ok:
@@ -286,11 +291,13 @@ def place(
     return True
 
 
-def _transport_preview(p: ScriptedPilot, point_id: str, anchor, grip_off, release_z: float, target: str) -> Skill:
-    """Rehearse carrying the held object over ``anchor`` (higher first, then with the hand turned);
-    returns the first feasible rehearsal's feedback, else the first refused one's."""
+def _transport_preview(
+    p: ScriptedPilot, point_id: str, anchor, grip_off, release_z: float, target: str, tries=TRANSPORT_TRIES
+) -> Skill:
+    """Rehearse carrying the held object over ``anchor`` (``tries``: higher first, then with the hand
+    turned); returns the first feasible rehearsal's feedback, else the first refused one's."""
     first = None
-    for extra, yaw in TRANSPORT_TRIES:
+    for extra, yaw in tries:
         # a yawed hand swings the held object's offset from the TCP with it
         goal_xy = anchor[:2] - _rot_z(yaw)[:2, :2] @ grip_off
         offset = [goal_xy[0] - anchor[0], goal_xy[1] - anchor[1], release_z + extra - anchor[2]]
