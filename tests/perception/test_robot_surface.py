@@ -59,3 +59,23 @@ def test_near_surface_radius():
     pts = np.array([[0.005, 0, 0], [0.02, 0, 0], [1.0, 1.0, 1.0]])
     assert near_surface(pts, surf, 0.01).tolist() == [True, False, False]
     assert not near_surface(pts, surf, 0.0).any()  # radius 0: nothing is near
+
+
+def test_hand_samples_cover_the_mesh_evenly(surface, world):
+    """Almost no spot of the hand's largest mesh is farther than the nominal spacing from a sample
+    (plain uniform samples leave ~3 % of it so: the gaps a splat does not close)."""
+    import mujoco
+    from scipy.spatial import cKDTree
+
+    from waa.perception.robot_surface import _mesh_area, _sample_mesh
+
+    m = world.model
+    hand = [g for g in np.unique(surface.geom_of) if (m.geom(g).name or "").startswith("gripper0_")]
+    g = max(hand, key=lambda g: int(np.sum(surface.geom_of == g)))
+    assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH
+    mesh = int(m.geom_dataid[g])
+    samples = surface.local[surface.geom_of == g]
+    spacing = np.sqrt(_mesh_area(m, mesh) / len(samples))
+    probes = _sample_mesh(m, mesh, 20_000, np.random.default_rng(7))
+    d, _ = cKDTree(samples).query(probes)
+    assert np.mean(d > spacing) < 0.01

@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from waa.perception.errors import PerceptionError
+from waa.world.pointcloud import voxel_indices
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,14 @@ def _sample_mesh(model: mujoco.MjModel, mesh_id: int, n: int, rng: np.random.Gen
     r1, r2 = rng.random(n), rng.random(n)
     s = np.sqrt(r1)  # uniform barycentric sampling
     return (1 - s)[:, None] * a[tri] + (s * (1 - r2))[:, None] * b[tri] + (s * r2)[:, None] * c[tri]
+
+
+def _even_samples(model: mujoco.MjModel, mesh_id: int, area: float, n: int, rng: np.random.Generator) -> NDArray:
+    """About ``n`` samples spread evenly: 4n uniform samples thinned to one per cell of the
+    spacing ``sqrt(area / n)``. Plain uniform samples clump and leave gaps wider than a
+    splat, through which the far side of the hand shows."""
+    dense = _sample_mesh(model, mesh_id, 4 * n, rng)
+    return dense[voxel_indices(dense, float(np.sqrt(area / n)))]
 
 
 def _mesh_area(model: mujoco.MjModel, mesh_id: int) -> float:
@@ -106,8 +115,10 @@ class RobotSurface:
             mesh = int(model.geom_dataid[g])
             is_hand = name.startswith("gripper0_")
             density = cfg.hand_density if is_hand else cfg.arm_density
-            n = int(np.clip(_mesh_area(model, mesh) * density, 16, cfg.max_points_per_geom))
-            local.append(_sample_mesh(model, mesh, n, rng))
+            area = _mesh_area(model, mesh)
+            n = int(np.clip(area * density, 16, cfg.max_points_per_geom))
+            local.append(_even_samples(model, mesh, area, n, rng))
+            n = len(local[-1])
             geom_of.append(np.full(n, g, np.int32))
             colors.append(np.broadcast_to(_geom_color(model, g), (n, 3)))
             hand.append(np.full(n, is_hand))
