@@ -15,6 +15,7 @@ from waa.cli import main
         (["run", "robosuite/lift", "--pilot", "openai"], "needs a model"),
         (["run", "--turn", "3"], "--turn needs --branch"),
         (["canvas", "robosuite/lift", "--source", "lidar"], "unknown point-cloud source 'lidar'"),
+        (["canvas", "robosuite/lift", "--panel-size", "40"], "panel_size must be at least 64 px"),
         (["eval", "--tasks", "robosuite/lift", "--grounding", "oracle"], "unknown grounding backend"),
         (["run", "--branch", "/nonexistent/run", "--turn", "2"], "--branch /nonexistent/run"),
     ],
@@ -48,6 +49,20 @@ def test_config_file_and_flags_give_the_same_document(tmp_path):
     c = tmp_path / "c.json"
     assert main(["run", "--config", str(a), "--max-turns", "9", "--save-config", str(c)]) == 0
     assert json.loads(c.read_text())["harness"]["control"]["max_turns"] == 9
+
+
+def test_panel_size_flag_sets_the_canvas_panels(tmp_path):
+    """`--panel-size` reaches the workspace: `waa canvas` writes panels of that edge."""
+    from PIL import Image
+
+    small, large = tmp_path / "small.png", tmp_path / "large.png"
+    assert main(["canvas", "robosuite/lift", "--panel-size", "96", "--out", str(small)]) == 0
+    assert main(["canvas", "robosuite/lift", "--panel-size", "192", "--out", str(large)]) == 0
+    (ws, hs), (wl, hl) = Image.open(small).size, Image.open(large).size
+    assert wl - ws == 2 * 96 and hl - hs == 2 * 96  # two panels per row and per column
+    doc = tmp_path / "doc.json"
+    assert main(["run", "robosuite/lift", "--panel-size", "512", "--save-config", str(doc)]) == 0
+    assert json.loads(doc.read_text())["harness"]["workspace"]["panel_size"] == 512
 
 
 def test_config_file_and_flags_run_identical_episodes(tmp_path):

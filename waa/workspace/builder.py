@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from PIL import Image, ImageDraw
 
+from waa.config_flags import flag
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.labels import PointLabel
 from waa.perception.source import Capture, PointCloudSource
@@ -61,7 +62,7 @@ class WorkspaceConfig:
     """Panel size (px, square; the paper's panels are about 1024 px wide), the Contact-view
     objective, splatting and shading, the active profile."""
 
-    panel_size: int = 320
+    panel_size: int = field(default=320, metadata=flag("--panel-size", "Canvas panel edge, px (the paper's ~1024)"))
     contact: ContactViewConfig = field(default_factory=ContactViewConfig)
     splat: SplatConfig = field(default_factory=SplatConfig)
     shading: ShadingConfig = field(default_factory=ShadingConfig)
