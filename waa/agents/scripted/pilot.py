@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
-from waa.agents.scripted import articulated, knob, naming, push, skills
+from waa.agents.scripted import articulated, hinge, knob, naming, push, skills
 from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Selector, Step, parse_instruction
 from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
@@ -206,6 +206,12 @@ class ScriptedPilot(Pilot):
             yield from skills.put_aside(self, top, bottom, held, gap)
             held = yield from skills.grasp(self, bottom, n)
             yield from skills.place(self, bottom, top, gap, held)
+        elif step.action in ("open", "close") and self._door_noun(step):
+            noun = self._door_noun(step)
+            skill = hinge.open_door if step.action == "open" else hinge.close_door
+            yield from attempt(
+                self, f"{what} the {noun}", [("swing the door with the fingertips", lambda: skill(self, noun))]
+            )
         elif step.action in ("open", "close"):
             part = step.part or self._drawer or "top"  # "... and close it": the drawer just used
             self._drawer = part
@@ -251,6 +257,17 @@ class ScriptedPilot(Pilot):
             )
         else:
             raise SkillFailed(f"the scripted pilot has no skill for '{step.action}' yet")
+
+    def _door_noun(self, step: Step) -> str:
+        """The noun of a hinged door's body to open or close ("the microwave"; "... and close it" after
+        putting something in it), or "" for a drawer."""
+        phrase = step.obj
+        if phrase is not None and phrase.noun in ("it", "them") and self._prev_target is not None:
+            phrase = self._prev_target
+        noun = phrase.noun if phrase is not None else ""
+        if step.part or not noun or noun.split()[-1] in ("cabinet", "drawer", "it", "them"):
+            return ""
+        return noun
 
     def _again(self, carry: Callable[[], Skill]) -> Skill:
         """Carry once more from a fresh detection, but only after the object slipped out on the way
