@@ -42,3 +42,10 @@ def test_close_the_microwave(tmp_path):
     """'close the microwave' (libero/90/33, init 2, the door open past 90 deg): pushed shut round its hinge."""
     res = run_task("libero/90/33", 2, ScriptedPilot(), tmp_path / "ep")
     assert res.success, res.failure_reason
+
+
+@pytest.mark.slow
+def test_open_the_microwave(tmp_path):
+    """'open the microwave' (libero/90/35, init 2): the handle pulled ajar, then the inner face pushed round."""
+    res = run_task("libero/90/35", 2, ScriptedPilot(), tmp_path / "ep")
+    assert res.success, res.failure_reason

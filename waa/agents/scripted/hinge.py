@@ -188,7 +188,7 @@ def open_door(p: ScriptedPilot, noun: str, goal: float = np.radians(95)) -> Skil
     yield from _allow_contact(p, door, f"{noun} door")
     point_id, anchor = yield from _locate(p, door["label"])
     yield ("close_gripper", {}, "fingers together to push the door")
-    radius = 0.7 * f.length
+    radius = 0.8 * f.length
     angles = [a for a in np.radians(np.arange(60, 0, -4)) if a < f.angle - np.radians(4)]
     a0 = yield from _start(p, f, point_id, anchor, angles, radius, "rehearse the fingertips inside the door")
     if a0 is None:
@@ -202,35 +202,48 @@ def open_door(p: ScriptedPilot, noun: str, goal: float = np.radians(95)) -> Skil
     return swept
 
 
-def _pull_ajar(p: ScriptedPilot, noun: str, door: dict, f: DoorFrame, travel: float = 0.07) -> Skill:
-    """Grip the door (its handle: the grasp candidates' first feasible one) and pull it round its
-    hinge by ``travel`` (m of arc at the grip)."""
-    fb = yield ("propose_grasps", {"region_id": door["region_id"]}, f"grasp candidates for the {noun} door handle")
-    if not fb.ok:
-        raise SkillFailed(f"no grasp candidate of the {noun} door: {fb.message}")
-    for seed in fb.data["seeds"]:
-        pv = yield ("preview_grasp", {"seed_id": seed["seed_id"]}, f"rehearse {seed['seed_id']} on the door")
-        if not pv.ok or not pv.data.get("feasible"):
-            continue
-        ex = yield ("execute_action", {"action_id": pv.data["action_id"]}, f"fingers round the {noun} door handle")
-        if not ex.ok:
-            yield ("open_gripper", {}, "reset after a failed approach")
-            yield from lift(p, 0.05)
-            continue
-        cl = yield ("close_gripper", {}, f"grip the {noun} door handle")
-        if cl.data.get("empty"):
-            yield ("open_gripper", {}, "missed: reopen")
-            yield from lift(p, 0.05)
-            continue
-        radius = float(np.linalg.norm(tcp(p)[:2] - f.hinge[:2]))
-        made = yield from _sweep(p, f, 1.0, f.angle_of(tcp(p)) + travel / radius, f"pull the {noun} door ajar", 5)
-        yield ("open_gripper", {}, "let go of the handle")
-        a = f.angle_of(tcp(p))
-        out = -np.sin(a) * f.closed + np.cos(a) * f.normal  # the ajar door's outward normal
-        yield from _away(p, 0.04 * out[:2])
-        yield from lift(p, 0.08)
-        return made
-    raise SkillFailed(f"none of the {len(fb.data.get('seeds', []))} grasps of the {noun} door was feasible")
+def _pull_ajar(p: ScriptedPilot, noun: str, door: dict, f: DoorFrame, travel: float = 0.1) -> Skill:
+    """Grip the shut door's handle and pull it round the hinge by ``travel`` (m of arc at the grip).
+
+    The handle stands out of the door's front near its free edge: the pads close across it with the
+    hand pointing into the door, its outermost face taken from the door's box (the handle is what
+    stands furthest out), a few lateral offsets from the free edge rehearsed in turn."""
+    box = np.asarray(door["box"], float)
+    corners = np.array([[x, y] for x in box[:, 0] for y in box[:, 1]])
+    outer = float(np.max(corners @ f.normal[:2]))  # the handle's front
+    yield ("open_gripper", {}, "fingers apart to take the handle")
+    yield from _allow_contact(p, door, f"{noun} door")  # (after opening: opening the fingers clears it)
+    point_id, anchor = yield from _locate(p, door["label"])
+    tried = []
+    for inset in (0.025, 0.035, 0.015, 0.045):
+        free = f.point(0.0, f.length - inset, f.hinge[2])
+        grip = free + (outer - 0.006 - float(free[:2] @ f.normal[:2])) * f.normal
+        for closing in (f.closed, -f.closed):
+            quat = frame_quat(-f.normal, closing)
+            action = yield from _preview(p, point_id, anchor, grip, quat, f"rehearse taking the {noun} door handle")
+            if action is None:
+                continue
+            ex = yield ("execute_action", {"action_id": action}, f"fingers round the {noun} door handle")
+            if not ex.ok:
+                tried.append(f"{inset * 100:.1f} cm in: {ex.message}")
+                break
+            cl = yield ("close_gripper", {}, f"grip the {noun} door handle")
+            if cl.data.get("empty"):
+                tried.append(f"{inset * 100:.1f} cm in: the fingers closed on nothing")
+                yield ("open_gripper", {}, "missed: reopen")
+                yield from _away(p, 0.05 * f.normal[:2])
+                break
+            radius = float(np.linalg.norm(tcp(p)[:2] - f.hinge[:2]))
+            until = f.angle_of(tcp(p)) + travel / radius
+            made = yield from _sweep(p, f, 1.0, until, f"pull the {noun} door ajar", 6)
+            yield ("open_gripper", {}, "let go of the handle")
+            yield from _allow_contact(p, door, f"{noun} door")  # backing off may graze it
+            a = f.angle_of(tcp(p))
+            out = -np.sin(a) * f.closed + np.cos(a) * f.normal  # the ajar door's outward normal
+            yield from _away(p, 0.05 * out[:2])
+            yield from lift(p, 0.08)
+            return made
+    raise SkillFailed(f"no grip of the {noun} door handle held ({'; '.join(tried) or 'none feasible'})")
 
 
 def _away(p: ScriptedPilot, delta_xy) -> Skill:
