@@ -8,6 +8,11 @@ from waa.episode.loop import run_task
 #: (task, init, family): each family checked here at a dev init other than the one its fix was read off.
 PLACEMENT_FAMILIES = [
     ("libero/90/78", 2, "a book into a caddy's narrow compartment: the hand turned so the book fits the slot"),
+    (
+        "libero/90/86",
+        2,
+        "a book into a shelf layer under a board: pitched with the hand and pushed in from the open side",
+    ),
     ("libero/90/85", 2, "'to the right compartment of the caddy' is the table right of the caddy"),
 ]
 

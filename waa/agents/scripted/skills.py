@@ -244,6 +244,15 @@ def place(
     the first is feasible (the middle of a stove when its burner is hemmed in)."""
     if held is None:
         held = yield from detect(p, held_query)
+    from waa.agents.scripted import side_place  # (it builds on this module's motions)
+
+    side_refusal, fixture = "", side_place.boarded_fixture(target_query)
+    if fixture is not None:  # a compartment under a board: in from its open side, else from above
+        try:
+            return (yield from side_place.side_place(p, held_query, target_query, fixture, held))
+        except SkillFailed as e:
+            side_refusal = f"; from the side: {e}"
+            held = yield from detect(p, held_query)
     hang = tcp(p)[2] - held["box"][0][2]  # how far the object reaches below the TCP
     grip_off = np.asarray(held["centroid"][:2]) - tcp(p)[:2]
     first_refusal, tries, align_tol = "", TRANSPORT_TRIES, 0.008
@@ -267,7 +276,7 @@ def place(
         first_refusal = first_refusal or fb.message.split(" — ", 1)[-1].split(". The purple")[0]
     else:
         tried = "', '".join((target_query, *alternatives))
-        raise SkillFailed(f"no feasible transport over '{tried}' (the first try: {first_refusal})")
+        raise SkillFailed(f"no feasible transport over '{tried}' (the first try: {first_refusal}){side_refusal}")
     fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, f"carry over the {target_query}")
     # correct the residual in the Contact views: where is the object now?
     for _ in range(3):
