@@ -89,3 +89,12 @@ def test_unknown_instruction_is_refused():
     """An instruction of no known family raises with the unreadable part."""
     with pytest.raises(InstructionParseError, match="juggle"):
         parse_instruction("juggle three oranges")
+
+
+def test_a_stack_to_carry_is_built_at_its_destination():
+    """'stack A on B and place them in C' reads as B into C, then A onto B (no stack is carried)."""
+    first, second = parse_instruction("stack the left bowl on the right bowl and place them in the tray")
+    assert (first.obj.noun, first.relation, first.target.noun) == ("right bowl", "in", "tray")
+    assert (second.obj.noun, second.relation, second.target.noun) == ("left bowl", "on", "right bowl")
+    (only,) = parse_instruction("stack the black bowl at the front on the black bowl in the middle")
+    assert only.relation == "on" and only.target.noun == "black bowl"

@@ -184,4 +184,21 @@ def parse_instruction(text: str) -> list[Step]:
     steps: list[Step] = []
     for p in parts:
         steps.extend(_clause(p))
-    return steps
+    return _stack_at_destination(steps)
+
+
+def _stack_at_destination(steps: list[Step]) -> list[Step]:
+    """"stack A on B and place them in C" as "put B in C, then A on B": the same end state, and
+    no carry of a stack (a bowl with another inside has no rim left for the fingers)."""
+    out: list[Step] = []
+    i = 0
+    while i < len(steps):
+        s, n = steps[i], steps[i + 1] if i + 1 < len(steps) else None
+        stack = s.action == "pick_place" and s.relation == "on" and s.target is not None
+        if stack and n is not None and n.action == "pick_place" and n.obj is not None and n.obj.noun == "them":
+            out += [Step("pick_place", s.target, n.relation, n.target, n.part), s]
+            i += 2
+        else:
+            out.append(s)
+            i += 1
+    return out

@@ -65,6 +65,8 @@ class ScriptedPilot(Pilot):
         self.aliases: dict[str, str] = {}
         #: The previous pick-and-place step's target ("... and place them in the tray").
         self._prev_target: ObjectPhrase | None = None
+        #: Objects that phrases with spatial words were resolved to ("the left bowl" -> akita_black_bowl_1).
+        self._bound: dict[tuple[str, str], str] = {}
 
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "kind": "scripted expert", "config": vars(self.config)}
@@ -80,6 +82,7 @@ class ScriptedPilot(Pilot):
         self.grasp_blockers = []
         self.aliases = {}
         self._prev_target = None
+        self._bound = {}
 
     # ------------------------------------------------------------------ turn
     def act(self, view: PilotView) -> PilotAction:
@@ -297,6 +300,12 @@ class ScriptedPilot(Pilot):
         words = phrase.noun.split()
         if phrase.selector is None and len(words) > 1 and words[0] in _SIDE_WORDS:
             phrase = ObjectPhrase(" ".join(words[1:]), Selector(words[0]))  # "the left bowl"
+        # one phrase names one object all episode, and two phrases two objects: "the left bowl" keeps
+        # its object after "the right bowl" was moved next to it, and is never the right bowl
+        key = (phrase.noun, repr(phrase.selector))
+        if key in self._bound:
+            data = yield from skills.detect(self, self._bound[key])
+            return self._bound[key], data
         data = yield from skills.detect(self, phrase.noun)
         if phrase.noun not in self.aliases and naming.extra_colours(phrase.noun, data["label"]):
             # "white mug" grounded on the yellow-and-white one: list the look-alikes and read their colours
@@ -318,7 +327,9 @@ class ScriptedPilot(Pilot):
         if phrase.selector.relation == "center":
             td = yield from skills.detect(self, "table")
             center = np.asarray(td["centroid"], float)
-        label = choose_instance(instances, phrase.selector, anchors, center)
+        others = {b for k, b in self._bound.items() if k[0] == phrase.noun}
+        free = {k: v for k, v in instances.items() if k not in others} or instances
+        label = self._bound[key] = choose_instance(free, phrase.selector, anchors, center)
         return label, (data if label == data["label"] else None)
 
     def _resolve_target(self, step: Step) -> Skill:
