@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from waa.agents.scripted.fit import FIT_HEIGHTS, closing_yaw_deg, fitting_yaws, slot_tries
+from waa.agents.scripted.fit import FIT_HEIGHTS, SHIFT_M, SHIFTS, closing_yaw_deg, fitting_yaws, slot_tries
 
 
 def _top_down(closing_deg: float) -> list[float]:
@@ -36,9 +36,13 @@ def test_narrow_along_y_and_square_slots():
     assert fitting_yaws(_top_down(10.0), [[0.0, 0.0, 0.0], [0.123, 0.124, 0.1]]) == []
 
 
-def test_slot_tries_pair_each_turn_with_each_height():
-    """Every fitting turn is tried at every fit height, the smaller turn first."""
+def test_slot_tries_shift_across_the_narrow_side_then_rise():
+    """Each fitting turn is tried low at every shift across the narrow side, then higher, centred."""
     box = [[0.0, 0.0, 0.0], [0.05, 0.2, 0.1]]
     tries = slot_tries(_top_down(30.0), box)
-    assert [h for h, _ in tries] == list(FIT_HEIGHTS) * 2
+    assert len(tries) == 2 * (len(SHIFTS) + len(FIT_HEIGHTS) - 1)
+    low = tries[: len(SHIFTS)]
+    assert {h for h, _, _ in low} == {FIT_HEIGHTS[0]}
+    assert [round(dx / SHIFT_M) for _, _, (dx, _) in low] == list(SHIFTS)
+    assert all(dy == 0.0 for _, _, (_, dy) in tries)
     assert abs(tries[0][1]) <= abs(tries[-1][1])

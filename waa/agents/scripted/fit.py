@@ -17,6 +17,9 @@ ELONGATED = 0.75
 #: Extra heights (m) above the release point at which a turned hand is rehearsed.
 FIT_HEIGHTS = (0.05, 0.09)
 
+#: Shifts across the slot's narrow side (multiples of ``SHIFT_M``) tried at the lowest height.
+SHIFTS, SHIFT_M = (0, 1, -1, 2, -2), 0.012
+
 
 def closing_yaw_deg(hand_quat_xyzw) -> float:
     """The angle (deg) of the hand's closing direction (tool +X) in the base x-y plane."""
@@ -41,6 +44,14 @@ def fitting_yaws(hand_quat_xyzw, slot_box) -> list[float]:
     return turns
 
 
-def slot_tries(hand_quat_xyzw, slot_box) -> list[tuple[float, float]]:
-    """``(extra height, hand yaw)`` transport tries for a slot, before the usual ones."""
-    return [(h, y) for y in fitting_yaws(hand_quat_xyzw, slot_box) for h in FIT_HEIGHTS]
+def slot_tries(hand_quat_xyzw, slot_box) -> list[tuple]:
+    """``(extra height, hand yaw, (dx, dy))`` transport tries for a slot, before the usual ones: each
+    fitting turn just above the slot, centred and then shifted across its narrow side (its visible
+    points, hence its anchor, lie towards the walls the camera sees), then higher, centred."""
+    lo, hi = np.asarray(slot_box, float)[:, :2]
+    across = np.array([1.0, 0.0]) if (hi - lo)[0] < (hi - lo)[1] else np.array([0.0, 1.0])
+    out: list[tuple] = []
+    for yaw in fitting_yaws(hand_quat_xyzw, slot_box):
+        out += [(FIT_HEIGHTS[0], yaw, tuple(k * SHIFT_M * across)) for k in SHIFTS]
+        out += [(h, yaw, (0.0, 0.0)) for h in FIT_HEIGHTS[1:]]
+    return out

@@ -25,6 +25,9 @@ if TYPE_CHECKING:
 #: Clearances (m): under the held object, to the compartment's far side, and in front of the opening.
 FLOOR_GAP, BACK_GAP, FRONT_GAP = 0.012, 0.02, 0.015
 
+#: How far (m) inside the opening the held object's middle must be before it is let go.
+MIDDLE_IN = 0.03
+
 #: Room (m) left between the object and a compartment's side walls when it is moved along the opening.
 SIDE_GAP = 0.015
 
@@ -164,10 +167,13 @@ def side_place(p: ScriptedPilot, held_query: str, target_query: str, fixture_que
                 continue
             goal, before = tried
             p.hand_quat = quat
-            pushed = yield from _push_in(p, goal, held_query)
-            if pushed < 0.5 * float((goal - before) @ inward):
+            yield from _push_in(p, goal, held_query)
+            # released only with its middle well inside the opening (else it tips out onto the table)
+            middle = float((tcp(p) + held_rel.mean(axis=0)) @ inward)
+            opening = float(np.min(_corners(slot_box) @ inward))
+            if middle < opening + MIDDLE_IN:
                 yield from _withdraw(p, before, inward_out)
-                refused.append(f"pushed only {pushed * 100:.1f} cm in along {inward.round(2).tolist()}")
+                refused.append(f"pushed in only until its middle was {(middle - opening) * 100:.1f} cm inside")
                 continue
             yield ("open_gripper", {}, f"release the {held_query} in the {target_query}")
             yield from _withdraw(p, before, inward_out)

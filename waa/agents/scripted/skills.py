@@ -269,9 +269,9 @@ def place(
         point_id = fb.data["point_id"]
         top = anchor[2]
         release_z = top + hang + release_gap
-        fb = yield from _transport_preview(p, point_id, anchor, grip_off, release_z, target, tries)
+        fb, shift = yield from _transport_preview(p, point_id, anchor, grip_off, release_z, target, tries)
         if fb.ok and fb.data.get("feasible"):
-            target_query = target
+            target_query, anchor = target, anchor + [shift[0], shift[1], 0.0]  # aligned where it fitted
             break
         first_refusal = first_refusal or fb.message.split(" — ", 1)[-1].split(". The purple")[0]
     else:
@@ -303,12 +303,14 @@ def place(
 def _transport_preview(
     p: ScriptedPilot, point_id: str, anchor, grip_off, release_z: float, target: str, tries=TRANSPORT_TRIES
 ) -> Skill:
-    """Rehearse carrying the held object over ``anchor`` (``tries``: higher first, then with the hand
-    turned); returns the first feasible rehearsal's feedback, else the first refused one's."""
+    """Rehearse carrying the held object over ``anchor`` (``tries``: ``(extra height, hand yaw)``,
+    higher first, then with the hand turned, or ``(extra height, hand yaw, (dx, dy))`` beside the
+    anchor); returns the first feasible rehearsal's feedback and its shift, else the first refused one's."""
     first = None
-    for extra, yaw in tries:
+    for extra, yaw, *beside in tries:
+        shift = np.asarray(beside[0] if beside else (0.0, 0.0), float)
         # a yawed hand swings the held object's offset from the TCP with it
-        goal_xy = anchor[:2] - _rot_z(yaw)[:2, :2] @ grip_off
+        goal_xy = anchor[:2] + shift - _rot_z(yaw)[:2, :2] @ grip_off
         offset = [goal_xy[0] - anchor[0], goal_xy[1] - anchor[1], release_z + extra - anchor[2]]
         args = {"point_id": point_id, "offset_xyz_m": [round(float(v), 4) for v in offset]}
         if yaw:
@@ -318,9 +320,9 @@ def _transport_preview(
         why = f"rehearse carrying over the {target}" + (f", hand turned {yaw:+.0f} deg" if yaw else "")
         fb = yield ("preview_pose", args, why)
         if fb.ok and fb.data.get("feasible"):
-            return fb
+            return fb, shift
         first = first or fb
-    return first
+    return first, np.zeros(2)
 
 
 def lower_to(p: ScriptedPilot, z: float, why: str, tol: float = 0.004, max_drags: int = 6) -> Skill:
