@@ -66,7 +66,7 @@ def test_held_corners_recover_a_turned_book():
 def test_goal_rests_the_object_inside_or_refuses_it():
     """The turned object sits FLOOR_GAP above the floor, short of the far side; one too tall is refused."""
     inward = np.array([0.0, 1.0, 0.0])
-    lying = np.array([[x, y, z] for x in (-0.015, 0.015) for y in (-0.02, 0.12) for z in (-0.055, 0.055)])
+    lying = np.array([[x, y, z] for x in (-0.015, 0.015) for y in (-0.02, 0.12) for z in (-0.04, 0.04)])
     goal = goal_tcp(SLOT, lying, inward)
     placed = lying + goal
     assert placed[:, 2].min() == pytest.approx(SLOT[0, 2] + FLOOR_GAP)
@@ -74,3 +74,6 @@ def test_goal_rests_the_object_inside_or_refuses_it():
     assert SLOT[0, 0] < placed[:, 0].min() and placed[:, 0].max() < SLOT[1, 0]
     upright = lying * [1.0, 1.0, 2.0]
     assert goal_tcp(SLOT, upright, inward) is None
+    nearly = lying * [1.0, 1.0, 1.58]  # 12.6 cm in a 13.1 cm layer: midway up, not FLOOR_GAP above the floor
+    placed = nearly + goal_tcp(SLOT, nearly, inward)
+    assert placed[:, 2].min() - SLOT[0, 2] == pytest.approx(SLOT[1, 2] - placed[:, 2].max())

@@ -32,7 +32,7 @@ MIDDLE_IN = 0.03
 SIDE_GAP = 0.015
 
 #: Thickness (m) allowed for the fixture's top board above its top layer.
-BOARD = 0.008
+BOARD = 0.005
 
 
 def boarded_fixture(target_query: str) -> str | None:
@@ -110,14 +110,16 @@ def held_corners(held_box, tcp_xyz, hand_quat_xyzw, thin: float = 0.035) -> np.n
 
 def goal_tcp(slot_box, held_rel: np.ndarray, inward: np.ndarray) -> np.ndarray | None:
     """Where the TCP goes so that the held object (``held_rel``: its corners relative to the TCP,
-    already turned) rests inside the compartment: just above its floor, centred across, its middle
+    already turned) rests inside the compartment: ``FLOOR_GAP`` above its floor (or midway up when
+    that leaves less room above), centred across, its middle
     at the compartment's middle along ``inward`` but no nearer its far side than ``BACK_GAP``;
     ``None`` when it is taller than the compartment."""
     lo, hi = np.asarray(slot_box, float)
     rlo, rhi = held_rel.min(axis=0), held_rel.max(axis=0)
-    z = lo[2] + FLOOR_GAP - rlo[2]
-    if z + rhi[2] > hi[2] - 0.004:
+    room = hi[2] - lo[2] - (rhi[2] - rlo[2])  # what the object leaves of the compartment's height
+    if room < 0.008:
         return None
+    z = lo[2] + min(FLOOR_GAP, room / 2) - rlo[2]  # a tall object in the middle of the height
     centre = (lo + hi) / 2
     goal = np.array([centre[0], centre[1], z]) - np.append(((rlo + rhi) / 2)[:2], 0.0)
     far = float(np.max(held_rel @ inward))
@@ -143,7 +145,8 @@ def side_place(p: ScriptedPilot, held_query: str, target_query: str, fixture_que
         above = yield from detect(p, target_query.replace("bottom ", "top ", 1))
         slot_box[1, 2] = min(slot_box[1, 2], above["box"][0][2] - 0.002)
     height = slot_box[1, 2] - slot_box[0, 2]
-    rel = held_corners(held["box"], tcp(p), p.hand_quat)
+    hand0 = p.hand_quat  # the grasp's orientation: every turn below starts from it
+    rel = held_corners(held["box"], tcp(p), hand0)
     fb = yield ("locate_point", {"query": target_query}, f"anchor on the {target_query}")
     if not fb.ok:
         raise SkillFailed(f"could not locate '{target_query}': {fb.message}")
@@ -152,14 +155,14 @@ def side_place(p: ScriptedPilot, held_query: str, target_query: str, fixture_que
     for inward_out in open_sides(slot_box, table["centroid"]):
         inward = -inward_out
         tall = rel[:, 2].max() - rel[:, 2].min() > height - 2 * FLOOR_GAP
-        turns = pitched(p.hand_quat, inward) if tall else [Rotation.identity()]
+        turns = pitched(hand0, inward) if tall else [Rotation.identity()]
         for turn in turns:
             held_rel = turn.apply(rel)
             goal = goal_tcp(slot_box, held_rel, inward)
             if goal is None:
                 refused.append(f"the {held_query} is taller than the compartment ({height * 100:.0f} cm)")
                 continue
-            quat = [round(float(v), 5) for v in (turn * Rotation.from_quat(p.hand_quat)).as_quat()]
+            quat = [round(float(v), 5) for v in (turn * Rotation.from_quat(hand0)).as_quat()]
             face = float(np.max(_corners(fixture["box"]) @ inward_out))
             shifts = _lateral_room(slot_box, held_rel, goal, inward)
             tried = yield from _approach(p, point_id, anchor, goal, held_rel, inward_out, face, quat, shifts, refused)
@@ -167,6 +170,17 @@ def side_place(p: ScriptedPilot, held_query: str, target_query: str, fixture_que
                 continue
             goal, before = tried
             p.hand_quat = quat
+            # a pinched object may pivot between the pads as the hand turns: place it as it hangs now
+            now = yield from detect(p, held_query)
+            seen = _corners(now["box"]) - tcp(p)
+            if np.ptp(seen[:, 2]) > np.ptp(held_rel[:, 2]) + 0.01:
+                regoal = goal_tcp(slot_box, seen, inward)
+                if regoal is None:
+                    yield from _withdraw(p, before, inward_out)
+                    refused.append(f"the {held_query} turned in the fingers and no longer fits the height")
+                    continue
+                goal, held_rel = regoal + (goal - goal_tcp(slot_box, held_rel, inward)), seen
+                yield from move(p, [0.0, 0.0, goal[2] - tcp(p)[2]], "vertical", "to the height it fits at now")
             yield from _push_in(p, goal, held_query)
             # released only with its middle well inside the opening (else it tips out onto the table)
             middle = float((tcp(p) + held_rel.mean(axis=0)) @ inward)
@@ -178,6 +192,7 @@ def side_place(p: ScriptedPilot, held_query: str, target_query: str, fixture_que
             yield ("open_gripper", {}, f"release the {held_query} in the {target_query}")
             yield from _withdraw(p, before, inward_out)
             return True
+    p.hand_quat = hand0  # what a top-down retry turns from
     raise SkillFailed("no side of the compartment took the object: " + "; ".join(refused))
 
 
