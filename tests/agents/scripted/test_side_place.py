@@ -74,6 +74,6 @@ def test_goal_rests_the_object_inside_or_refuses_it():
     assert SLOT[0, 0] < placed[:, 0].min() and placed[:, 0].max() < SLOT[1, 0]
     upright = lying * [1.0, 1.0, 2.0]
     assert goal_tcp(SLOT, upright, inward) is None
-    nearly = lying * [1.0, 1.0, 1.58]  # 12.6 cm in a 13.1 cm layer: midway up, not FLOOR_GAP above the floor
+    nearly = lying * [1.0, 1.0, 1.5]  # 12 cm in a 13.1 cm layer: midway up, not FLOOR_GAP above the floor
     placed = nearly + goal_tcp(SLOT, nearly, inward)
     assert placed[:, 2].min() - SLOT[0, 2] == pytest.approx(SLOT[1, 2] - placed[:, 2].max())
