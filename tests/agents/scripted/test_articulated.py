@@ -138,3 +138,42 @@ def test_scripted_pilot_closes_an_open_drawer(tmp_path):
 
     res = run_task("libero/90/0", 4, ScriptedPilot(), tmp_path / "ep")
     assert res.success, res.failure_reason
+
+
+def test_low_handle_push_poses_leave_out_the_facing_hand():
+    """A low handle is not faced with the fingers closing vertically; the last poses reach above the bar."""
+    from waa.agents.scripted.articulated import _push_poses
+
+    pull = np.array([0.0, -1.0, 0.0])
+    high = _push_poses(pull, 0.05, lean=False, low=False)
+    low = _push_poses(pull, 0.05, lean=False, low=True)
+    facing = handle_grasp_quat(pull)
+    assert any(np.allclose(q, facing) for q, _, _ in high)
+    assert not any(np.allclose(q, facing) for q, _, _ in low)
+    assert low[-1][1][2] > 0.02 and "above the handle" in low[-1][2]
+    leaning = _push_poses(pull, 0.05, lean=True, low=True)
+    tool_z = [_axes(q)[:, 2] for q, _, _ in leaning]
+    assert all(z[2] < 0 for z in tool_z) and any(z @ -pull > 0.4 for z in tool_z)  # down, and into the cabinet
+
+
+def test_touched_ranks_what_refused_poses_touch():
+    """Refused push poses name what they touch, most often first, robot and table left out."""
+    from waa.agents.scripted.articulated import _touched
+
+    msgs = [
+        "in collision: gripper0_rightfinger touches akita_black_bowl_1 (8.9 mm deep); robot0_link5 touches wine_rack_1",
+        "in collision: gripper0_leftfinger touches akita_black_bowl_1; gripper0_right_gripper touches table",
+    ]
+    said = _touched(msgs)
+    assert said == "; in the refused poses the hand touches akita_black_bowl_1, the hand touches wine_rack_1"
+    assert _touched([]) == ""
+
+
+@pytest.mark.slow
+def test_scripted_pilot_closes_the_low_bottom_drawer(tmp_path):
+    """'close the bottom drawer' (libero/90/22, init 2, a bowl in front): pushed in with the hand pointing down."""
+    from waa.agents.scripted.pilot import ScriptedPilot
+    from waa.episode.loop import run_task
+
+    res = run_task("libero/90/22", 2, ScriptedPilot(), tmp_path / "ep")
+    assert res.success, res.failure_reason

@@ -228,7 +228,27 @@ class ScriptedPilot(Pilot):
                     ],
                 )
             else:
-                yield from articulated.close_drawer(self, part)
+
+                def clear_then_close() -> Skill:
+                    """Move a loose object the refused push poses touched out of the way, then push."""
+                    loose = [b for b in skills.blockers(self.refused[-1], "") if "cabinet" not in b]
+                    for name in loose[:2]:
+                        try:
+                            held = yield from skills.grasp(self, name, n)
+                        except SkillFailed:
+                            continue
+                        yield from skills.put_aside(self, name, name, held, gap)
+                        return (yield from articulated.close_drawer(self, part))
+                    raise SkillFailed(f"not tried: no loose object to move ({', '.join(loose) or 'none named'})")
+
+                yield from attempt(
+                    self,
+                    f"close the {part} drawer",
+                    [
+                        ("push it shut", lambda: articulated.close_drawer(self, part)),
+                        ("move what stands in front of it aside, then push", clear_then_close),
+                    ],
+                )
         elif step.action in ("turn_on", "turn_off"):
             noun = step.obj.noun if step.obj else "stove"
             self._prev_target = ObjectPhrase(noun)  # "turn on the stove and put the frying pan on it"
