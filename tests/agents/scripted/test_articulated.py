@@ -141,7 +141,7 @@ def test_scripted_pilot_closes_an_open_drawer(tmp_path):
 
 
 def test_low_handle_push_poses_leave_out_the_facing_hand():
-    """A low handle is not faced with the fingers closing vertically; the last poses reach above the bar."""
+    """A low handle is not faced with the fingers closing vertically; its first poses reach above the bar."""
     from waa.agents.scripted.articulated import _push_poses
 
     pull = np.array([0.0, -1.0, 0.0])
@@ -150,7 +150,7 @@ def test_low_handle_push_poses_leave_out_the_facing_hand():
     facing = handle_grasp_quat(pull)
     assert any(np.allclose(q, facing) for q, _, _ in high)
     assert not any(np.allclose(q, facing) for q, _, _ in low)
-    assert low[-1][1][2] > 0.02 and "above the handle" in low[-1][2]
+    assert low[0][1][2] > 0.02 and "above the handle" in low[0][2]
     leaning = _push_poses(pull, 0.05, lean=True, low=True)
     tool_z = [_axes(q)[:, 2] for q, _, _ in leaning]
     assert all(z[2] < 0 for z in tool_z) and any(z @ -pull > 0.4 for z in tool_z)  # down, and into the cabinet

@@ -127,6 +127,8 @@ def _drag_along(p: ScriptedPilot, direction, distance: float, why: str, step: fl
         args, part = found
         before = tcp(p)
         fb = yield ("move_tcp_delta", args, why)
+        if not fb.ok and not fb.moved_robot:
+            break  # refused outright: the same drag from the same state would be refused again
         if not fb.ok or np.linalg.norm(tcp(p) - before) < max(0.25 * float(np.linalg.norm(part)), 0.003):
             stalls += 1
             if stalls >= 2:
@@ -167,13 +169,14 @@ def open_drawer(
     handle, pull = yield from _handle_geometry(p, part)
     yield from _allow_contact(p, handle, f"{part} drawer handle")
     point_id, anchor = yield from _locate(p, f"{part} drawer handle")
-    action = None
+    action, refusals = None, []
     for quat in (handle_grasp_quat(pull), handle_grasp_quat(pull, flip=True)):
         for depth in depths:
             grip = _grip_point(handle, anchor, pull, depth)
-            action = yield from _preview(p, point_id, anchor, grip, quat, f"rehearse gripping the {part} handle")
-            if action is not None:
-                break
+            why = f"rehearse gripping the {part} handle"
+            action = yield from _preview(p, point_id, anchor, grip, quat, why, refusals)
+            if action is not None or "joint_limit" in refusals[-1] or "unreachable" in refusals[-1]:
+                break  # (a few mm deeper or shallower does not bring a joint back inside its limits)
         if action is not None:
             break
     if action is None:
@@ -391,19 +394,20 @@ def _push_poses(pull: NDArray, standoff: float, lean: bool, low: bool) -> list[t
     # down with the fingertips in front of the bar (closer, and off to either side along the bar when
     # something stands in front of the drawer), or above the bar against the drawer's front (over an
     # object standing in front of it)
-    flat = frame_quat(-pull, along)
-    poses = []
-    if not low:
-        poses += [(handle_grasp_quat(pull), standoff * pull, "rehearse facing the handle")]
-        poses += [(handle_grasp_quat(pull, flip=True), standoff * pull, "rehearse facing the handle")]
-    poses += [(flat, standoff * pull + dz * _UP, "rehearse facing the handle, hand flat") for dz in (0.012, 0.024)]
-    poses += [
+    flat = [
+        (frame_quat(-pull, along), standoff * pull + dz * _UP, "rehearse facing the handle, hand flat")
+        for dz in (0.012, 0.024)
+    ]
+    down_poses = [
         (down, gap * pull + side * along, "rehearse facing the handle, hand pointing down")
         for gap in (standoff, 0.03)
         for side in (0.0, 0.03, -0.03)
     ]
-    poses += [
+    above = [
         (down, 0.03 * pull + side * along + 0.025 * _UP, "rehearse the fingertips above the handle, hand pointing down")
         for side in (0.0, 0.03, -0.03)
     ]
-    return poses
+    if low:  # above the bar first: clear of what stands on the table in front, and the longest push
+        return above + down_poses + flat
+    facing = [(handle_grasp_quat(pull, flip=f), standoff * pull, "rehearse facing the handle") for f in (False, True)]
+    return facing + flat + down_poses + above

@@ -216,7 +216,11 @@ class ScriptedPilot(Pilot):
                 self, f"{what} the {noun}", [("swing the door with the fingertips", lambda: skill(self, noun))]
             )
         elif step.action in ("open", "close"):
-            part = step.part or self._drawer or "top"  # "... and close it": the drawer just used
+            named = step.obj.noun.split() if step.obj else []  # "open the top drawer": the part in the noun
+            named = (
+                named[0] if len(named) == 2 and named[1] == "drawer" and named[0] in ("top", "middle", "bottom") else ""
+            )
+            part = step.part or named or self._drawer or "top"  # "... and close it": the drawer just used
             self._drawer = part
             if step.action == "open":
                 yield from attempt(
