@@ -13,6 +13,8 @@ PLACEMENT_FAMILIES = [
         2,
         "a book into a shelf layer under a board: pitched with the hand and pushed in from the open side",
     ),
+    ("libero/90/77", 0, "the back compartment, its anchor off-centre towards the walls seen: rehearsed shifted across"),
+    ("libero/90/88", 1, "a book that may pivot between the pads as the hand pitches: re-measured at the opening"),
     ("libero/90/85", 2, "'to the right compartment of the caddy' is the table right of the caddy"),
 ]
 

@@ -193,7 +193,7 @@ def side_place(p: ScriptedPilot, held_query: str, target_query: str, fixture_que
             yield from _withdraw(p, before, inward_out)
             return True
     p.hand_quat = hand0  # what a top-down retry turns from
-    raise SkillFailed("no side of the compartment took the object: " + "; ".join(refused))
+    raise SkillFailed("no side of the compartment took the object: " + "; ".join(dict.fromkeys(refused)))
 
 
 def _lateral_room(slot_box, held_rel: np.ndarray, goal: np.ndarray, inward: np.ndarray) -> list[np.ndarray]:
