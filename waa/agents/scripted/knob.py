@@ -88,8 +88,11 @@ def turn_knob(
     fb = yield ("execute_action", {"action_id": action}, "fingertips beside the lever")
     if not fb.ok:
         raise SkillFailed(f"could not reach the {query}: {fb.message}")
-    turn = 1.0 if turn_on else 0.35
-    contact_at, carried, refused = None, 0.0, 0
+    # on: well past the on threshold; off: all the way into the stop at zero (it may stand anywhere
+    # up to 2.1 rad on, and only the last few milliradians before the stop count as off), so an off
+    # sweep goes on until the lever stops the fingertips
+    turn = 1.0 if turn_on else 2.2
+    contact_at, carried, refused, held = None, 0.0, 0, 0
     for _ in range(max_drags):
         before = _angle_about(centre, tcp(p))
         d = tangent_step(centre, tcp(p), radius, sign, 0.025)
@@ -105,12 +108,17 @@ def turn_knob(
             carried += max(moved, 0.0)
             if carried >= turn:
                 break
+            held = held + 1 if moved < 0.05 else 0
+            if not turn_on and held >= 2:  # the lever against its stop: off
+                break
     yield from lift(p, 0.06)
     yield ("open_gripper", {}, "reopen")
     if contact_at is None:
         raise SkillFailed(f"the fingertips never met the lever of '{query}'")
-    if carried < 0.5 * turn:
+    if turn_on and carried < 0.5 * turn:
         raise SkillFailed(f"the lever of '{query}' was carried only {carried:.2f} rad of {turn:.2f}")
+    if not turn_on and held < 2:
+        raise SkillFailed(f"the lever of '{query}' was carried {carried:.2f} rad but never came to its stop")
     return carried
 
 
