@@ -64,6 +64,16 @@ def test_rgbd_is_not_privileged_and_keeps_rig_frames(world, sources):
     assert {"agentview", WRIST_CAMERA, "rig_left", "rig_right"} <= set(cap.frames)
 
 
+def test_rgbd_robot_is_its_fk_surface_only(world, sources):
+    """The rig's own measurements of the arm are filtered out: every robot point is an FK sample."""
+    src = sources["rgbd"]
+    cap = src.capture(world)
+    robot = cap.cloud.labels == int(PointLabel.ROBOT)
+    fk = src.surface.points(world.data)
+    assert robot.sum() == len(fk)
+    assert np.allclose(cap.cloud.points[robot], fk)
+
+
 def test_sim_cloud_matches_the_simulator_depth(world, sources):
     """The sim cloud seen through agentview agrees with the simulator's own depth image."""
     cam = world.camera("agentview", 128, 128)

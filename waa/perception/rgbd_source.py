@@ -3,10 +3,10 @@
 The rig is the scene's agentview camera, the wrist camera (``robot0_eye_in_hand``)
 and two RGB-D cameras at fixed poses beside the table (left and right of the
 workspace, looking at it). Their frames are fused into one base-frame cloud; points
-near the robot's FK surface are labelled robot, the robot's own FK samples (its
-meshes at the encoder angles, as a real robot has them) fill in what the cameras miss
-of the arm and gripper, and the held object is grown from between the closed finger
-pads. No simulator-only information is used.
+near the robot's FK surface are filtered out and the robot's own FK samples (its
+meshes at the encoder angles, as a real robot has them) stand for the arm and gripper
+(the usual robot self-filter), and the held object is grown from between the closed
+finger pads. No simulator-only information is used.
 
 Cached between turns: the fixed cameras' calibrations and per-pixel rays, the render
 context and the robot surface samples; the wrist camera is re-calibrated every turn
@@ -167,7 +167,11 @@ class RGBDSource(PointCloudSource):
         pts, cols = pts[idx], cols[idx]
         t2 = time.perf_counter()
         labels = self.label_points(world, pts, self.config.robot_radius)
-        robot = self.surface.points(world.data)  # the arm too: the rig sees it only in patches
+        # self-filter, as real rigs do: the measured robot points are replaced by the FK surface (the
+        # rig sees the arm only in patches, and two interleaved copies of it streak the Contact views)
+        keep = labels != int(PointLabel.ROBOT)
+        pts, cols, labels = pts[keep], cols[keep], labels[keep]
+        robot = self.surface.points(world.data)
         points = np.concatenate([pts, robot])
         colors = np.concatenate([cols, self.surface.colors])
         labels = np.concatenate([labels, np.full(len(robot), int(PointLabel.ROBOT), np.int32)])
