@@ -17,6 +17,9 @@ ELONGATED = 0.75
 #: Extra heights (m) above the release point at which a turned hand is rehearsed.
 FIT_HEIGHTS = (0.05, 0.09)
 
+#: Release poses (m, beside where the walls stopped the lowering) rehearsed in a slot.
+NUDGES = ((0.0, 0.003), (0.0, -0.003), (0.003, 0.0), (-0.003, 0.0), (0.0, 0.006), (0.0, -0.006))
+
 #: Shifts across the slot's narrow side (multiples of ``SHIFT_M``) tried at the lowest height.
 SHIFTS, SHIFT_M = (0, 1, -1, 2, -2), 0.012
 

@@ -294,10 +294,26 @@ def place(
     # how far the object hangs below the hand, seen now (an object held by its edge hangs tilted,
     # and lifting it from the table may not have shown its lowest point)
     release_z = max(release_z, top + tcp(p)[2] - held["box"][0][2] + release_gap)
-    yield from lower_to(p, release_z, f"lower onto the {target_query}")
+    lowered = yield from lower_to(p, release_z, f"lower onto the {target_query}")
+    if not lowered and align_tol < 0.008:
+        yield from _into_slot(p, point_id, anchor, release_z, target_query)
     yield ("open_gripper", {}, f"release the {held_query}")
     yield from lift(p, 0.06)
     return True
+
+
+def _into_slot(p: ScriptedPilot, point_id: str, anchor, release_z: float, target: str) -> Skill:
+    """The slot's walls stopped the lowering a few mm off its centre line (where its visible points
+    put it): rehearse the release pose itself a few mm to either side and go to the first that fits."""
+    here = tcp(p)
+    for dx, dy in fit.NUDGES:
+        off = [here[0] + dx - anchor[0], here[1] + dy - anchor[1], release_z - anchor[2]]
+        args = {"point_id": point_id, "offset_xyz_m": [round(float(v), 4) for v in off]}
+        fb = yield ("preview_pose", args, f"rehearse the release in the {target} {dx * 1000:+.0f}/{dy * 1000:+.0f} mm")
+        if fb.ok and fb.data.get("feasible"):
+            fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, f"down into the {target}")
+            return fb.ok
+    return False
 
 
 def _transport_preview(
