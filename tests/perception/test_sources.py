@@ -64,14 +64,18 @@ def test_rgbd_is_not_privileged_and_keeps_rig_frames(world, sources):
     assert {"agentview", WRIST_CAMERA, "rig_left", "rig_right"} <= set(cap.frames)
 
 
-def test_rgbd_robot_is_its_fk_surface_only(world, sources):
-    """The rig's own measurements of the arm are filtered out: every robot point is an FK sample."""
+def test_rgbd_filters_the_measured_robot(world, sources):
+    """The rig's own measurements of the arm are dropped: no measured point lies within the
+    self-filter radius of the FK samples, which are all in the cloud as robot."""
+    from scipy.spatial import cKDTree
+
     src = sources["rgbd"]
     cap = src.capture(world)
-    robot = cap.cloud.labels == int(PointLabel.ROBOT)
     fk = src.surface.points(world.data)
-    assert robot.sum() == len(fk)
-    assert np.allclose(cap.cloud.points[robot], fk)
+    measured, appended = cap.cloud.points[: -len(fk)], cap.cloud.points[-len(fk) :]
+    assert np.allclose(appended, fk) and np.all(cap.cloud.labels[-len(fk) :] == int(PointLabel.ROBOT))
+    d, _ = cKDTree(fk).query(measured)
+    assert d.min() > src.config.self_filter
 
 
 def test_sim_cloud_matches_the_simulator_depth(world, sources):

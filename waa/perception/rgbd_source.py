@@ -24,6 +24,7 @@ import numpy as np
 
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.labels import PointLabel
+from waa.perception.robot_surface import near_surface
 from waa.perception.source import (
     Capture,
     PointCloudSource,
@@ -55,7 +56,10 @@ class RGBDSourceConfig:
         max_depth: Depth beyond which pixels are dropped (m).
         half_extent: Half size (m) of the box around the table centre that is kept.
         height: Height above the table centre up to which points are kept (m).
-        robot_radius: Observed points this close to the FK surface are robot (m).
+        robot_radius: Observed points this close to the FK surface are labelled robot (m).
+        self_filter: Observed points this close to the FK surface are the robot itself and
+            are dropped; the FK samples stand for it (m). Smaller than ``robot_radius``, so a
+            held object keeps its points next to the fingers.
     """
 
     size: int = 256
@@ -69,10 +73,11 @@ class RGBDSourceConfig:
     half_extent: float = 0.7
     height: float = 1.2
     robot_radius: float = 0.01
+    self_filter: float = 0.005
 
     def __post_init__(self) -> None:
-        if self.size < 16 or self.voxel <= 0 or self.max_depth <= 0 or self.robot_radius < 0:
-            raise ValueError("size >= 16, positive voxel and max_depth, robot_radius >= 0 are required")
+        if self.size < 16 or self.voxel <= 0 or self.max_depth <= 0 or min(self.robot_radius, self.self_filter) < 0:
+            raise ValueError("size >= 16, positive voxel and max_depth, robot_radius, self_filter >= 0 are required")
 
 
 def side_cameras(center: np.ndarray, cfg: RGBDSourceConfig) -> list[Camera]:
@@ -166,12 +171,12 @@ class RGBDSource(PointCloudSource):
         idx = voxel_indices(pts, self.config.voxel)
         pts, cols = pts[idx], cols[idx]
         t2 = time.perf_counter()
-        labels = self.label_points(world, pts, self.config.robot_radius)
+        robot = self.surface.points(world.data)
         # self-filter, as real rigs do: the measured robot points are replaced by the FK surface (the
         # rig sees the arm only in patches, and two interleaved copies of it streak the Contact views)
-        keep = labels != int(PointLabel.ROBOT)
-        pts, cols, labels = pts[keep], cols[keep], labels[keep]
-        robot = self.surface.points(world.data)
+        keep = ~near_surface(pts, robot, self.config.self_filter)
+        pts, cols = pts[keep], cols[keep]
+        labels = self.label_points(world, pts, self.config.robot_radius)
         points = np.concatenate([pts, robot])
         colors = np.concatenate([cols, self.surface.colors])
         labels = np.concatenate([labels, np.full(len(robot), int(PointLabel.ROBOT), np.int32)])
