@@ -180,7 +180,7 @@ def open_drawer(
         if action is not None:
             break
     if action is None:
-        raise SkillFailed(f"no feasible horizontal grasp of the {part} drawer handle")
+        raise SkillFailed(f"no feasible horizontal grasp of the {part} drawer handle{_touched(refusals)}")
     fb = yield ("execute_action", {"action_id": action}, f"fingers around the {part} drawer handle")
     if not fb.ok:
         raise SkillFailed(f"could not reach the {part} drawer handle: {fb.message}")
@@ -208,8 +208,8 @@ def hook_open(p: ScriptedPilot, part: str, travel: float = 0.155) -> Skill:
     if not fb.ok:
         raise SkillFailed(f"no grasp candidate of the {part} drawer handle: {fb.message}")
     point_id, anchor = yield from _locate(p, f"{part} drawer handle")
-    tried = 0
-    for seed in fb.data["seeds"]:
+    tried, seeds = 0, fb.data["seeds"]
+    for seed in seeds:
         fb = yield ("preview_grasp", {"seed_id": seed["seed_id"]}, f"rehearse {seed['seed_id']} on the handle")
         if not fb.ok or not fb.data.get("feasible"):
             continue
@@ -232,7 +232,7 @@ def hook_open(p: ScriptedPilot, part: str, travel: float = 0.155) -> Skill:
         if pulled >= travel - 0.025:
             return pulled
         raise SkillFailed(f"the {part} drawer came out only {pulled:.3f} m")
-    raise SkillFailed(f"none of the {len(fb.data.get('seeds', []))} handle grasps was feasible ({tried} reached)")
+    raise SkillFailed(f"none of the {len(seeds)} handle grasps was feasible ({tried} reached)")
 
 
 def _hook_pull(p: ScriptedPilot, part: str, point_id: str, anchor: NDArray, pull: NDArray, rest: float) -> Skill:

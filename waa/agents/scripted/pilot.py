@@ -222,35 +222,42 @@ class ScriptedPilot(Pilot):
             )
             part = step.part or named or self._drawer or "top"  # "... and close it": the drawer just used
             self._drawer = part
+
+            def clear_then(skill: Callable[[], Skill], refusal: int) -> Skill:
+                """Move a loose object that the ``refusal``-th refusal of this step says the hand touched
+                out of the way, then run ``skill`` again."""
+                said = (
+                    self.refused[self._step_start + refusal] if len(self.refused) > self._step_start + refusal else ""
+                )
+                loose = [b for b in skills.blockers(said, "") if "cabinet" not in b]
+                for name in loose[:2]:
+                    try:
+                        held = yield from skills.grasp(self, name, n)
+                    except SkillFailed:
+                        continue
+                    yield from skills.put_aside(self, name, name, held, gap)
+                    return (yield from skill())
+                raise SkillFailed(f"not tried: no loose object to move ({', '.join(loose) or 'none named'})")
+
             if step.action == "open":
+                grip = lambda: articulated.open_drawer(self, part)  # noqa: E731
                 yield from attempt(
                     self,
                     f"open the {part} drawer",
                     [
-                        ("grip the handle and pull", lambda: articulated.open_drawer(self, part)),
+                        ("grip the handle and pull", grip),
                         ("hook the handle from above and pull", lambda: articulated.hook_open(self, part)),
+                        ("move what stands in the hand's way aside, then grip and pull", lambda: clear_then(grip, 0)),
                     ],
                 )
             else:
-
-                def clear_then_close() -> Skill:
-                    """Move a loose object the refused push poses touched out of the way, then push."""
-                    loose = [b for b in skills.blockers(self.refused[-1], "") if "cabinet" not in b]
-                    for name in loose[:2]:
-                        try:
-                            held = yield from skills.grasp(self, name, n)
-                        except SkillFailed:
-                            continue
-                        yield from skills.put_aside(self, name, name, held, gap)
-                        return (yield from articulated.close_drawer(self, part))
-                    raise SkillFailed(f"not tried: no loose object to move ({', '.join(loose) or 'none named'})")
-
+                shut = lambda: articulated.close_drawer(self, part)  # noqa: E731
                 yield from attempt(
                     self,
                     f"close the {part} drawer",
                     [
-                        ("push it shut", lambda: articulated.close_drawer(self, part)),
-                        ("move what stands in front of it aside, then push", clear_then_close),
+                        ("push it shut", shut),
+                        ("move what stands in front of it aside, then push", lambda: clear_then(shut, 0)),
                     ],
                 )
         elif step.action in ("turn_on", "turn_off"):
