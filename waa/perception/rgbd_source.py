@@ -24,7 +24,7 @@ import numpy as np
 
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.labels import PointLabel
-from waa.perception.robot_surface import near_surface
+from waa.perception.robot_surface import surface_distance, thinning_tolerance
 from waa.perception.source import (
     Capture,
     PointCloudSource,
@@ -174,9 +174,12 @@ class RGBDSource(PointCloudSource):
         robot = self.surface.points(world.data)
         # self-filter, as real rigs do: the measured robot points are replaced by the FK surface (the
         # rig sees the arm only in patches, and two interleaved copies of it streak the Contact views)
-        keep = ~near_surface(pts, robot, self.config.self_filter)
-        pts, cols = pts[keep], cols[keep]
-        labels = self.label_points(world, pts, self.config.robot_radius)
+        cfg = self.config
+        cell = cfg.self_filter / 4.0  # one distance query serves both radii
+        dist = surface_distance(pts, robot, max(cfg.robot_radius, cfg.self_filter), cell)
+        keep = dist > cfg.self_filter + thinning_tolerance(cell)
+        pts, cols, dist = pts[keep], cols[keep], dist[keep]
+        labels = self.label_points(world, pts, robot=dist <= cfg.robot_radius)
         points = np.concatenate([pts, robot])
         colors = np.concatenate([cols, self.surface.colors])
         labels = np.concatenate([labels, np.full(len(robot), int(PointLabel.ROBOT), np.int32)])

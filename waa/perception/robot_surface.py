@@ -209,25 +209,38 @@ class RobotSurface:
 
 def near_surface(points: NDArray[np.float64], surface: NDArray[np.float64], radius: float) -> NDArray[np.bool_]:
     """Which ``points`` lie within ``radius`` of any ``surface`` sample (up to the
-    thinning tolerance of ``0.22 radius``).
+    thinning tolerance of ``0.22 radius``, see :func:`surface_distance`)."""
+    return np.isfinite(surface_distance(points, surface, radius))
 
-    Only points inside the surface's bounding box (grown by ``radius``) are queried,
-    which keeps the cost proportional to the robot's neighbourhood, not the scene.
+
+def surface_distance(
+    points: NDArray[np.float64], surface: NDArray[np.float64], radius: float, cell: float | None = None
+) -> NDArray[np.float64]:
+    """Distance of each of ``points`` to the nearest of the ``surface`` samples thinned to one
+    per ``cell`` voxel (default ``radius / 4``), ``inf`` beyond ``radius`` plus the thinning
+    tolerance ``tol = cell * sqrt(3) / 2``.
+
+    Thinning keeps the tree small; a returned distance ``d`` bounds the exact one ``e`` by
+    ``d - tol <= e <= d``, so no point within ``radius`` is lost. Only points inside the
+    surface's bounding box (grown by the reach) are queried, which keeps the cost
+    proportional to the robot's neighbourhood, not the scene.
     """
-    out = np.zeros(len(points), bool)
+    out = np.full(len(points), np.inf)
     if len(points) == 0 or len(surface) == 0 or radius <= 0:
         return out
-    lo, hi = surface.min(axis=0) - radius, surface.max(axis=0) + radius
+    cell = radius / 4.0 if cell is None else cell
+    reach = radius + thinning_tolerance(cell)
+    lo, hi = surface.min(axis=0) - reach, surface.max(axis=0) + reach
     cand = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
     if len(cand):
-        # one sample per radius/4 voxel keeps the tree small; the radius grows by the
-        # thinning's worst case (half a voxel diagonal) so no point is lost
-        cell = radius / 4.0
         k = np.floor(surface / cell).astype(np.int64)
         k -= k.min(axis=0)
         span = k.max(axis=0) + 1
         _, first = np.unique((k[:, 0] * span[1] + k[:, 1]) * span[2] + k[:, 2], return_index=True)
-        reach = radius + 0.5 * np.sqrt(3.0) * cell
-        dist, _ = cKDTree(surface[first]).query(points[cand], k=1, distance_upper_bound=reach)
-        out[cand] = np.isfinite(dist)
+        out[cand], _ = cKDTree(surface[first]).query(points[cand], k=1, distance_upper_bound=reach)
     return out
+
+
+def thinning_tolerance(cell: float) -> float:
+    """How much farther than the nearest sample a thinned one can be: half a voxel diagonal."""
+    return 0.5 * float(np.sqrt(3.0)) * cell

@@ -110,10 +110,16 @@ class PointCloudSource(Registered, ABC):
         return world.to_base(world.data.geom_xpos[world.pad_geom_ids])
 
     def label_points(
-        self, world: SimWorld, points: NDArray[np.float64], robot_radius: float = 0.01
+        self,
+        world: SimWorld,
+        points: NDArray[np.float64],
+        robot_radius: float = 0.01,
+        robot: NDArray[np.bool_] | None = None,
     ) -> NDArray[np.int32]:
-        """Robot membership from FK geometry, then the held object, else scene."""
-        robot = near_surface(points, self.surface.points(world.data), robot_radius)
+        """Robot membership from FK geometry (or the given ``robot`` mask), then the held object,
+        else scene."""
+        if robot is None:
+            robot = near_surface(points, self.surface.points(world.data), robot_radius)
         held = held_object_mask(points, ~robot, self.pad_positions(world), bool(world.gripper_closed))
         labels = np.full(len(points), int(PointLabel.SCENE), np.int32)
         labels[robot] = int(PointLabel.ROBOT)
