@@ -4,7 +4,15 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from waa.agents.scripted.fit import FIT_HEIGHTS, SHIFT_M, SHIFTS, closing_yaw_deg, fitting_yaws, slot_tries
+from waa.agents.scripted.fit import (
+    FIT_HEIGHTS,
+    SHIFT_M,
+    SHIFTS,
+    closing_yaw_deg,
+    fitting_yaws,
+    slot_tries,
+    square_tries,
+)
 
 
 def _top_down(closing_deg: float) -> list[float]:
@@ -46,3 +54,15 @@ def test_slot_tries_shift_across_the_narrow_side_then_rise():
     assert [round(dx / SHIFT_M) for _, _, (dx, _) in low] == list(SHIFTS)
     assert all(dy == 0.0 for _, _, (_, dy) in tries)
     assert abs(tries[0][1]) <= abs(tries[-1][1])
+
+
+def test_square_slot_tries_align_with_either_side():
+    """A square slot gets turns putting the closing direction along x or y; an elongated one gets none here."""
+    square = [[0.0, 0.0, 0.0], [0.123, 0.124, 0.1]]
+    tries = square_tries(_top_down(30.0), square)
+    turns = [y for _, y, _ in tries]
+    assert turns == sorted(turns, key=abs) and len(set(turns)) == 4
+    for t in set(turns):
+        after = np.radians(30.0 + t)
+        assert min(abs(np.sin(after)), abs(np.cos(after))) < 1e-6
+    assert square_tries(_top_down(30.0), [[0.0, 0.0, 0.0], [0.05, 0.2, 0.1]]) == []

@@ -47,6 +47,17 @@ def fitting_yaws(hand_quat_xyzw, slot_box) -> list[float]:
     return turns
 
 
+def square_tries(hand_quat_xyzw, slot_box) -> list[tuple]:
+    """``(extra height, hand yaw, (0, 0))`` tries for a slot about as wide as it is long, after the
+    usual ones: the closing direction along either side of it (a turned object's diagonal may not
+    fit between its walls), the smaller turn first."""
+    if fitting_yaws(hand_quat_xyzw, slot_box):
+        return []
+    now = closing_yaw_deg(hand_quat_xyzw)
+    turns = sorted({round(_wrap(a - now), 1) for a in (0.0, 90.0, 180.0, -90.0)}, key=abs)
+    return [(h, y, (0.0, 0.0)) for y in turns for h in FIT_HEIGHTS]
+
+
 def slot_tries(hand_quat_xyzw, slot_box) -> list[tuple]:
     """``(extra height, hand yaw, (dx, dy))`` transport tries for a slot, before the usual ones: each
     fitting turn just above the slot, centred and then shifted across its narrow side (its visible

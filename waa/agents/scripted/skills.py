@@ -259,7 +259,12 @@ def place(
     if "compartment" in target_query and p.hand_quat is not None:
         # a slot: turn the held object's short side along the slot's narrow side, align it closely
         slot = yield from detect(p, target_query)
-        tries, align_tol = (*fit.slot_tries(p.hand_quat, slot["box"]), *TRANSPORT_TRIES), 0.004
+        tries = (
+            *fit.slot_tries(p.hand_quat, slot["box"]),
+            *TRANSPORT_TRIES,
+            *fit.square_tries(p.hand_quat, slot["box"]),
+        )
+        align_tol = 0.004
     for target in (target_query, *alternatives):
         fb = yield ("locate_point", {"query": target}, f"anchor on the {target}")
         if not fb.ok:
