@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
-from waa.agents.scripted import articulated, hinge, knob, naming, push, skills
+from waa.agents.scripted import articulated, drawer_close, hinge, knob, naming, push, skills
 from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Selector, Step, parse_instruction
 from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
@@ -251,7 +251,7 @@ class ScriptedPilot(Pilot):
                     ],
                 )
             else:
-                shut = lambda: articulated.close_drawer(self, part)  # noqa: E731
+                shut = lambda: drawer_close.close_drawer(self, part)  # noqa: E731
                 yield from attempt(
                     self,
                     f"close the {part} drawer",
