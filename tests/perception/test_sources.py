@@ -69,13 +69,16 @@ def test_rgbd_filters_the_measured_robot(world, sources):
     self-filter radius of the FK samples, which are all in the cloud as robot."""
     from scipy.spatial import cKDTree
 
+    from waa.perception.robot_surface import thinning_tolerance
+
     src = sources["rgbd"]
     cap = src.capture(world)
     fk = src.surface.points(world.data)
     measured, appended = cap.cloud.points[: -len(fk)], cap.cloud.points[-len(fk) :]
     assert np.allclose(appended, fk) and np.all(cap.cloud.labels[-len(fk) :] == int(PointLabel.ROBOT))
     d, _ = cKDTree(fk).query(measured)
-    assert d.min() > src.config.self_filter
+    cfg = src.config
+    assert d.min() > cfg.self_filter - thinning_tolerance(max(cfg.robot_radius, cfg.self_filter) / 4)
 
 
 def test_sim_cloud_matches_the_simulator_depth(world, sources):

@@ -24,7 +24,7 @@ import numpy as np
 
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.labels import PointLabel
-from waa.perception.robot_surface import surface_distance, thinning_tolerance
+from waa.perception.robot_surface import surface_distance
 from waa.perception.source import (
     Capture,
     PointCloudSource,
@@ -175,9 +175,10 @@ class RGBDSource(PointCloudSource):
         # self-filter, as real rigs do: the measured robot points are replaced by the FK surface (the
         # rig sees the arm only in patches, and two interleaved copies of it streak the Contact views)
         cfg = self.config
-        cell = cfg.self_filter / 4.0  # one distance query serves both radii
-        dist = surface_distance(pts, robot, max(cfg.robot_radius, cfg.self_filter), cell)
-        keep = dist > cfg.self_filter + thinning_tolerance(cell)
+        # one distance query serves both radii; at the robot label's thinning (radius / 4) a
+        # distance is exact to about 2 mm, which is precision enough for the filter
+        dist = surface_distance(pts, robot, max(cfg.robot_radius, cfg.self_filter))
+        keep = dist > cfg.self_filter
         pts, cols, dist = pts[keep], cols[keep], dist[keep]
         labels = self.label_points(world, pts, robot=dist <= cfg.robot_radius)
         points = np.concatenate([pts, robot])

@@ -61,11 +61,12 @@ def _sample_mesh(model: mujoco.MjModel, mesh_id: int, n: int, rng: np.random.Gen
 
 
 def _even_samples(model: mujoco.MjModel, mesh_id: int, area: float, n: int, rng: np.random.Generator) -> NDArray:
-    """About ``n`` samples spread evenly: 4n uniform samples thinned to one per cell of the
-    spacing ``sqrt(area / n)``. Plain uniform samples clump and leave gaps wider than a
-    splat, through which the far side of the hand shows."""
+    """About ``n`` samples spread evenly: 4n uniform samples thinned to one per voxel. Plain
+    uniform samples clump and leave gaps wider than a splat, through which the far side of
+    the hand shows. A surface crosses ~1.1 voxels of edge ``h`` per ``h^2`` of its area, so
+    ``h = sqrt(1.1 area / n)`` keeps about ``n``."""
     dense = _sample_mesh(model, mesh_id, 4 * n, rng)
-    return dense[voxel_indices(dense, float(np.sqrt(area / n)))]
+    return dense[voxel_indices(dense, float(np.sqrt(1.1 * area / n)))]
 
 
 def _mesh_area(model: mujoco.MjModel, mesh_id: int) -> float:
