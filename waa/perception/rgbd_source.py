@@ -171,12 +171,11 @@ class RGBDSource(PointCloudSource):
         idx = voxel_indices(pts, self.config.voxel)
         pts, cols = pts[idx], cols[idx]
         t2 = time.perf_counter()
+        cfg = self.config
         robot = self.surface.points(world.data)
         # self-filter, as real rigs do: the measured robot points are replaced by the FK surface (the
-        # rig sees the arm only in patches, and two interleaved copies of it streak the Contact views)
-        cfg = self.config
-        # one distance query serves both radii; at the robot label's thinning (radius / 4) a
-        # distance is exact to about 2 mm, which is precision enough for the filter
+        # rig sees the arm only in patches, and two interleaved copies of it streak the Contact views);
+        # one distance query serves the filter and the label (exact to ~2 mm at the label's thinning)
         dist = surface_distance(pts, robot, max(cfg.robot_radius, cfg.self_filter))
         keep = dist > cfg.self_filter
         pts, cols, dist = pts[keep], cols[keep], dist[keep]

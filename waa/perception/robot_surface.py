@@ -214,12 +214,10 @@ def near_surface(points: NDArray[np.float64], surface: NDArray[np.float64], radi
     return np.isfinite(surface_distance(points, surface, radius))
 
 
-def surface_distance(
-    points: NDArray[np.float64], surface: NDArray[np.float64], radius: float, cell: float | None = None
-) -> NDArray[np.float64]:
+def surface_distance(points: NDArray[np.float64], surface: NDArray[np.float64], radius: float) -> NDArray[np.float64]:
     """Distance of each of ``points`` to the nearest of the ``surface`` samples thinned to one
-    per ``cell`` voxel (default ``radius / 4``), ``inf`` beyond ``radius`` plus the thinning
-    tolerance ``tol = cell * sqrt(3) / 2``.
+    per ``radius / 4`` voxel, ``inf`` beyond ``radius`` plus the thinning tolerance
+    (:func:`thinning_tolerance`).
 
     Thinning keeps the tree small; a returned distance ``d`` bounds the exact one ``e`` by
     ``d - tol <= e <= d``, so no point within ``radius`` is lost. Only points inside the
@@ -229,16 +227,13 @@ def surface_distance(
     out = np.full(len(points), np.inf)
     if len(points) == 0 or len(surface) == 0 or radius <= 0:
         return out
-    cell = radius / 4.0 if cell is None else cell
+    cell = radius / 4.0
     reach = radius + thinning_tolerance(cell)
     lo, hi = surface.min(axis=0) - reach, surface.max(axis=0) + reach
     cand = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
     if len(cand):
-        k = np.floor(surface / cell).astype(np.int64)
-        k -= k.min(axis=0)
-        span = k.max(axis=0) + 1
-        _, first = np.unique((k[:, 0] * span[1] + k[:, 1]) * span[2] + k[:, 2], return_index=True)
-        out[cand], _ = cKDTree(surface[first]).query(points[cand], k=1, distance_upper_bound=reach)
+        thinned = surface[voxel_indices(surface, cell)]
+        out[cand], _ = cKDTree(thinned).query(points[cand], k=1, distance_upper_bound=reach)
     return out
 
 
