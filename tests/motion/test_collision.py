@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from waa.motion.collision import CollisionChecker, Contact, dense_points, describe_contacts
+from waa.motion.collision import REST_DEPTH, CollisionChecker, Contact, dense_points, describe_contacts
 from waa.motion.ik import IKSolver
 from waa.motion.scene import PlanningScene
 
@@ -115,3 +115,54 @@ def test_dense_points_cover_the_polyline():
     assert np.max(np.abs(np.diff(pts, axis=0))) <= 0.01 + 1e-12
     assert any(np.allclose(p, path[1]) for p in pts)
     assert seg[0] == 0 and set(seg[1:]) == {1, 2} and len(pts) == 1 + 10 + 3
+
+
+@pytest.fixture()
+def holding_cube(lift_world):
+    """A scene holding the cube where it lies (on the table, far below the hand): lowering the
+    arm presses the held cube straight into the table while the hand stays clear of it."""
+    scene = PlanningScene(lift_world)
+    scene.sync(lift_world, held="cube")
+    yield scene
+    scene.sync(lift_world, held=None)
+
+
+def _lowered(scene, lift_world, dz: float) -> np.ndarray:
+    st = lift_world.robot_state()
+    res = IKSolver(scene).solve(st.tcp_position + [0.0, 0.0, dz], tcp_rotation(lift_world), st.joint_positions)
+    assert res.ok, res.message
+    return res.q
+
+
+def test_a_held_object_may_rest_on_its_support_only_with_the_rest_allowance(holding_cube, lift_world):
+    """The held cube 2 mm into the table collides, unless a lowering allows it to rest there."""
+    q = _lowered(holding_cube, lift_world, -0.002)
+    strict = CollisionChecker(holding_cube)
+    assert not strict(q) and all(c.robot_part == "held cube" and c.other == "table" for c in strict.contacts(q))
+    resting = CollisionChecker(holding_cube, rest_depth=REST_DEPTH)
+    assert resting(q) and resting.resting_on(q) == ["table"]
+    assert strict.resting_on(q) == [] and not resting.too_deep_rest(q)
+
+
+def test_a_rest_deeper_than_allowed_collides_and_says_so(holding_cube, lift_world):
+    """Pressed in deeper than the rest depth, the held cube collides, and the checker tells it is a rest too deep."""
+    q = _lowered(holding_cube, lift_world, -(REST_DEPTH + 0.004))
+    resting = CollisionChecker(holding_cube, rest_depth=REST_DEPTH)
+    assert not resting(q) and resting.too_deep_rest(q)
+    assert any(c.depth > REST_DEPTH for c in resting.contacts(q))
+
+
+def test_the_hand_never_rests(scene, lift_world):
+    """Fingers meeting the table are a collision even with the rest allowance (it is the held object's only)."""
+    table_z = lift_world.workspace_center()[2]
+    q = _low_pose(scene, lift_world, table_z + 0.003)
+    resting = CollisionChecker(scene, rest_depth=REST_DEPTH)
+    assert not resting(q) and not resting.too_deep_rest(q) and resting.resting_on(q) == []
+
+
+def test_rest_depth_is_validated(scene):
+    """A negative or centimetre-deep rest allowance is refused with its value."""
+    with pytest.raises(ValueError, match="rest_depth"):
+        CollisionChecker(scene, rest_depth=-0.001)
+    with pytest.raises(ValueError, match="rest_depth"):
+        CollisionChecker(scene, rest_depth=0.02)

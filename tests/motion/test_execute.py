@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from waa.motion.collision import REST_DEPTH
 from waa.motion.errors import NotExecutableError
 from waa.motion.execute import run_plan
 from waa.motion.rehearsal import Plan
@@ -95,3 +96,32 @@ def test_grasped_cube_is_carried_above_the_table(lift, lift_world):
     rep = lift.execute(p)
     assert rep.reached and "table" not in rep.unplanned_contacts
     assert lift_world.privileged("test: cube pose").object_aabb("cube")[0][2] > table_z
+
+
+def test_a_lowered_cube_comes_to_rest_on_the_table(lift, lift_world):
+    """Lowering a grasped cube 3 cm when it hangs 2 cm above the table stops where it rests, and says so;
+    a plain translation refuses the same lowering, and a further rest lowering presses it in no deeper."""
+    cube = lift_world.privileged("test: cube pose").object_pose("cube")[0]
+    lift.execute(lift.propose(cube, approach_distance=0.06, allowed_contacts=("cube",)))
+    assert lift.close_gripper().holding == "cube"
+    assert lift.move_tcp_delta([0.0, 0.0, 0.02]).executed
+    box = lambda: lift_world.privileged("test: cube box").object_aabb("cube")  # noqa: E731
+    lifted = box()[0][2]
+    z0 = lift_world.robot_state().tcp_position[2]
+    plain = lift.move_tcp_delta([0.0, 0.0, -0.03])
+    assert not plain.executed and "held cube touches table" in plain.message
+    rep = lift.move_tcp_delta([0.0, 0.0, -0.03], rest=True)
+    assert rep.executed and "the held cube rests on table" in rep.message, rep.message
+    dropped = z0 - lift_world.robot_state().tcp_position[2]
+    assert 0.01 < dropped < 0.028 and -0.028 < rep.applied[2] < -0.01
+    assert lifted - box()[0][2] > 0.01  # the cube came down with the hand
+    again = lift.move_tcp_delta([0.0, 0.0, -0.03], rest=True)  # resting, it goes down no more than the rest depth
+    assert "rests on table" in again.message and again.applied[2] >= -REST_DEPTH, again.message
+
+
+def test_a_rest_lowering_with_nothing_held_is_an_ordinary_motion(lift, lift_world):
+    """With the hand empty, rest=True changes nothing: a lowering runs as a plain translation."""
+    z0 = lift_world.robot_state().tcp_position[2]
+    rep = lift.move_tcp_delta([0.0, 0.0, -0.02], rest=True)
+    assert rep.executed and "rests" not in rep.message
+    assert lift_world.robot_state().tcp_position[2] == pytest.approx(z0 - 0.02, abs=0.004)

@@ -4,6 +4,10 @@ Proposal tools (preview_pose, preview_grasp, discard_action) only rehearse: the 
 stays where it is. Execution tools move it: execute_action runs a pending plan (and
 only a feasible, unexpired one), move_tcp_delta turns a drag on the last Canvas into a
 bounded TCP displacement, rotate_tcp_delta and the gripper commands act directly.
+
+A drag that lowers a held object may set it down: it is planned with the rest allowance
+(:func:`waa.motion.execute.lower_held`), ends where the object comes to rest on what lies
+below it, and the feedback names that support ("the held bowl rests on wooden_tray_1").
 """
 
 from __future__ import annotations
@@ -92,13 +96,13 @@ def move_tcp_delta(h: Harness, args) -> Feedback:
     except DragError as e:
         return Feedback.refused(f"move_tcp_delta: {e}")
     try:
-        rep = h.motion.move_tcp_delta(drag.delta, allowed_contacts=_allowed(h))
+        rep = h.motion.move_tcp_delta(drag.delta, allowed_contacts=_allowed(h), rest=True)
     except MotionError as e:
         return Feedback.refused(str(e))
     h.last_arrow = DragArrow(tuple(drag.start_xyz), tuple(drag.start_xyz + drag.delta), "drag")
     moved = rep.executed
     msg = (
-        f"drag in {drag.panel} ({args.axis}) -> TCP moved {fmt_vec(drag.delta)} m"
+        f"drag in {drag.panel} ({args.axis}) -> TCP moved {fmt_vec(rep.applied)} m"
         if moved
         else "drag converted but not executed"
     )

@@ -5,13 +5,23 @@ from __future__ import annotations
 import hashlib
 from typing import Any
 
+import numpy as np
 from numpy.typing import ArrayLike
+from scipy.spatial.transform import Rotation
 
 from waa.motion.config import MotionConfig
-from waa.motion.execute import ExecutionReport, execute_proposal
-from waa.motion.local import GripperReport, LocalMotionReport, move_tcp_delta, rotate_tcp_delta, set_gripper
+from waa.motion.execute import ExecutionReport, execute_proposal, lower_held
+from waa.motion.local import (
+    GripperReport,
+    LocalMotionReport,
+    clamp_translation,
+    move_tcp_delta,
+    rotate_tcp_delta,
+    set_gripper,
+)
 from waa.motion.proposal import Proposal
 from waa.motion.rehearsal import Rehearsal
+from waa.motion.validate import as_position
 from waa.world.protocol import MujocoWorld
 
 
@@ -69,10 +79,38 @@ class MotionBackend:
         return execute_proposal(proposal)
 
     def move_tcp_delta(
-        self, delta_xyz_m: ArrayLike, frame: str = "base", allowed_contacts: tuple[str, ...] = ()
+        self,
+        delta_xyz_m: ArrayLike,
+        frame: str = "base",
+        allowed_contacts: tuple[str, ...] = (),
+        rest: bool = False,
     ) -> LocalMotionReport:
-        """Bounded straight TCP translation, orientation kept (moves the robot)."""
+        """Bounded straight TCP translation, orientation kept (moves the robot).
+
+        With ``rest``, a base-frame translation that goes down (at least as much as sideways)
+        while an object is held lowers it onto what lies below (:func:`~waa.motion.execute.lower_held`):
+        it may end with the object resting there, and stops where the object comes to rest."""
+        if rest and frame == "base":
+            d = as_position(delta_xyz_m, "delta_xyz_m")
+            if d[2] < 0 and float(np.hypot(d[0], d[1])) <= -d[2]:
+                rep = self._lower_held(d, tuple(allowed_contacts))
+                if rep is not None:
+                    return rep
         return move_tcp_delta(self.rehearsal, delta_xyz_m, frame, tuple(allowed_contacts))
+
+    def _lower_held(self, d: np.ndarray, allowed: tuple[str, ...]) -> LocalMotionReport | None:
+        r = self.rehearsal
+        st = r.world.robot_state()
+        applied, note = clamp_translation(d, r.config.bounds)  # the same bounds as every translation
+        R = Rotation.from_quat(st.tcp_quat_xyzw).as_matrix()
+        res = lower_held(r, st.tcp_position + applied, R, allowed)
+        if res is None:
+            return None
+        ran = applied * res.fraction
+        msg = "; ".join(x for x in (note, res.message) if x)
+        return LocalMotionReport(
+            res.execution is not None, d.tolist(), ran.tolist(), note, res.feasibility, res.execution, msg
+        )
 
     def rotate_tcp_delta(self, angle_deg: float, allowed_contacts: tuple[str, ...] = ()) -> LocalMotionReport:
         """Bounded rotation about tool +Z, position kept (moves the robot)."""

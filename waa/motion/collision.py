@@ -10,6 +10,13 @@ A :class:`CollisionChecker` answers "is the arm free at ``q``?" for the planner 
   contact already present in the start configuration may persist as long as it does
   not get deeper than at the start (+1 mm), so a gripper resting on something, or a
   just-grasped object still touching the table, can move away but not push through.
+* rest contacts: with ``rest_depth > 0`` (a motion that lowers a held object onto what
+  lies below it), a *held object* may press onto a scene object from above -- an
+  up-facing surface under it, the contact normal within ~78 deg of the vertical -- up to
+  ``rest_depth`` deep, so a bowl can come to rest in a tray instead of hovering a
+  clearance above it. The hand, the fingers and the arm never get this allowance,
+  and a held object meeting something from the side still collides.
+  :meth:`CollisionChecker.resting_on` names what it rests on at a configuration.
 
 Self-collisions of arm links are always collisions; contacts inside the gripper
 (finger vs finger, held object vs the fingers holding it) are not.
@@ -27,6 +34,12 @@ from numpy.typing import ArrayLike
 from waa.motion.scene import PlanningScene
 
 _DEEPEN_TOL = 1e-3  # m a start contact may deepen before it counts
+#: How deep (m) a held object may press onto its support in a lowering motion: a few mm
+#: (the position controller then pushes it down onto the surface; the fingers hold it).
+REST_DEPTH = 0.004
+#: A support faces up: the contact normal's vertical part at least this (within ~78 deg of the
+#: vertical: the slanted inner wall of a bowl takes a nested bowl; a wall's side does not).
+_REST_NZ = 0.2
 
 
 @dataclass(frozen=True)
@@ -73,11 +86,22 @@ class CollisionChecker:
         allowed: Labels the gripper may touch (a grasp target).
         start_q: Configuration whose existing contacts may persist (see module doc);
             ``None`` allows none.
+        rest_depth: How deep (m) a held object may press onto a support below it
+            (see module doc); 0 allows no rest contact.
     """
 
-    def __init__(self, scene: PlanningScene, allowed: Iterable[str] = (), start_q: ArrayLike | None = None) -> None:
+    def __init__(
+        self,
+        scene: PlanningScene,
+        allowed: Iterable[str] = (),
+        start_q: ArrayLike | None = None,
+        rest_depth: float = 0.0,
+    ) -> None:
+        if not (np.isfinite(rest_depth) and 0.0 <= rest_depth <= 0.01):
+            raise ValueError(f"rest_depth must be in [0, 0.01] m, got {rest_depth!r}")
         self.scene = scene
         self.allowed = frozenset(allowed)
+        self.rest_depth = float(rest_depth)
         labels = np.array(scene.labels, dtype=object)
         self._allowed_geom = np.array([lbl in self.allowed for lbl in labels], dtype=bool)
         self._robotish = scene.moving | scene.held_geoms
@@ -102,7 +126,23 @@ class CollisionChecker:
         return s.body_names[int(s.model.geom_bodyid[g])]
 
     def _raw(self, q: ArrayLike) -> list[tuple[Contact, int, float]]:
-        """Every filtered contact at ``q`` as (contact, robot geom id, dist)."""
+        """Every filtered contact at ``q`` as (contact, robot geom id, dist); rest contacts
+        within ``rest_depth`` are left out (see :meth:`_rests`)."""
+        return [(c, g, dist) for c, g, dist, rest in self._all(q) if not (rest and dist >= -self.rest_depth)]
+
+    def _rests(self, i: int, held_geom: int, other: int) -> bool:
+        """Whether contact ``i`` of the scene data is a held object (``held_geom``) on top of a
+        scene geom: its normal (geom1 -> geom2) points down out of the held object, within
+        ~78 deg of the vertical."""
+        s = self.scene
+        if not s.held_geoms[held_geom] or s.labels[other] == "robot":
+            return False
+        nz = float(s.data.contact.frame[i, 2])
+        down = -nz if int(s.data.contact.geom[i, 0]) == held_geom else nz
+        return down >= _REST_NZ
+
+    def _all(self, q: ArrayLike) -> list[tuple[Contact, int, float, bool]]:
+        """Every filtered contact at ``q`` as (contact, robot geom id, dist, is a rest contact)."""
         s = self.scene
         s.set_arm(q)
         mujoco.mj_collision(s.model, s.data)
@@ -113,7 +153,7 @@ class CollisionChecker:
         geoms = s.data.contact.geom[:n]
         dists = s.data.contact.dist[:n]
         out = []
-        for (g1, g2), dist in zip(geoms, dists, strict=True):
+        for i, ((g1, g2), dist) in enumerate(zip(geoms, dists, strict=True)):
             r1, r2 = self._robotish[g1], self._robotish[g2]
             if not (r1 or r2):
                 continue
@@ -125,24 +165,45 @@ class CollisionChecker:
                 in_hand = (s.gripper[g1] or s.held_geoms[g1]) and (s.gripper[g2] or s.held_geoms[g2])
                 if in_hand:
                     continue
-                out.append((Contact(self._part(g1), self._part(g2), -float(dist), True), int(g1), float(dist)))
+                out.append((Contact(self._part(g1), self._part(g2), -float(dist), True), int(g1), float(dist), False))
                 continue
             g, o = (g1, g2) if r1 else (g2, g1)
             if self._allowed_geom[o] and (s.gripper[g] or s.held_geoms[g]):
                 continue
             static_robot = s.labels[o] == "robot"
             other = s.body_names[int(s.model.geom_bodyid[o])] if static_robot else s.labels[o]
-            out.append((Contact(self._part(g), other, -float(dist), static_robot), int(g), float(dist)))
+            rest = self.rest_depth > 0 and self._rests(i, int(g), int(o))
+            out.append((Contact(self._part(g), other, -float(dist), static_robot), int(g), float(dist), rest))
         return out
+
+    def resting_on(self, q: ArrayLike) -> list[str]:
+        """Labels the held object rests on at ``q`` (allowed rest contacts, see module doc)."""
+        if self.rest_depth <= 0:
+            return []
+        return sorted({c.other for c, _, dist, rest in self._all(q) if rest and dist >= -self.rest_depth})
+
+    def too_deep_rest(self, q: ArrayLike) -> bool:
+        """Whether every contact that makes ``q`` invalid is the held object pressing onto a support
+        below it deeper than ``rest_depth`` (a lowering went past where the object comes to rest)."""
+        if self.rest_depth <= 0:
+            return False
+        rests = []
+        for c, g, dist, rest in self._all(q):
+            if (rest and dist >= -self.rest_depth) or self._kept_from_start(g, c.other, dist):
+                continue
+            rests.append(rest)
+        return bool(rests) and all(rests)
+
+    def _kept_from_start(self, g: int, other: str, dist: float) -> bool:
+        start = self._start.get((g, other))
+        return start is not None and dist >= start - _DEEPEN_TOL
 
     def contacts(self, q: ArrayLike) -> list[Contact]:
         """Contacts at ``q`` that make it invalid (allowances applied)."""
         bad = []
         for c, g, dist in self._raw(q):
-            start = self._start.get((g, c.other))
-            if start is not None and dist >= start - _DEEPEN_TOL:
-                continue
-            bad.append(c)
+            if not self._kept_from_start(g, c.other, dist):
+                bad.append(c)
         return bad
 
     def __call__(self, q: ArrayLike) -> bool:

@@ -1,4 +1,9 @@
-"""Executing plans in the :class:`~waa.world.base.World` and reporting what happened."""
+"""Executing plans in the :class:`~waa.world.base.World` and reporting what happened.
+
+:func:`lower_held` is the one motion here that plans as well: a straight lowering of a
+held object that may end with the object pressed onto what lies below it (the rest
+allowance of :mod:`waa.motion.collision`), cut short where it comes to rest.
+"""
 
 from __future__ import annotations
 
@@ -9,11 +14,14 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from waa.motion.cartesian import cartesian_path
+from waa.motion.collision import REST_DEPTH, CollisionChecker
 from waa.motion.config import ExecutionConfig
 from waa.motion.errors import NotExecutableError
+from waa.motion.feasibility import Feasibility, Reason
 from waa.motion.ik import rotation_angle_deg
 from waa.motion.proposal import Proposal
-from waa.motion.rehearsal import Plan
+from waa.motion.rehearsal import Plan, Rehearsal
 from waa.world.protocol import MujocoWorld
 
 
@@ -103,3 +111,78 @@ def execute_proposal(proposal: Proposal) -> ExecutionReport:
         planned.add(proposal.start.held)
     planned |= set(r.checker(()).start_contacts)
     return run_plan(r.world, proposal.plan, proposal.position, proposal.rotation, planned, r.config.execution)
+
+
+_REST_STEP = 0.002  # m between IK waypoints of a lowering: where it is cut short, it is this close to resting
+
+
+@dataclass
+class RestingMotion:
+    """Outcome of :func:`lower_held`.
+
+    Attributes:
+        feasibility: The rehearsal's verdict; when not ok, nothing moved.
+        execution: What happened when it ran (``None`` when nothing ran).
+        resting_on: What the held object rests on at the end of the planned motion.
+        fraction: Share of the requested displacement planned and run (below 1: cut short
+            where the held object comes to rest).
+    """
+
+    feasibility: Feasibility
+    execution: ExecutionReport | None
+    resting_on: list[str]
+    fraction: float
+
+    @property
+    def message(self) -> str:
+        if self.execution is None:
+            return f"nothing moved: {self.feasibility.message}"
+        parts = [self.execution.message]
+        if self.resting_on:
+            held = self.feasibility.details.get("held", "object")
+            short = f", after {self.fraction * 100:.0f}% of the motion" if self.fraction < 1.0 else ""
+            parts.insert(0, f"the held {held} rests on {', '.join(self.resting_on)}{short}")
+        return "; ".join(parts)
+
+
+def lower_held(
+    r: Rehearsal, position: NDArray[np.float64], R: NDArray[np.float64], allowed: tuple[str, ...] = ()
+) -> RestingMotion | None:
+    """Lower the held object in a straight line to the TCP ``position`` (rotation ``R`` kept),
+    letting it come to rest on what lies below: the motion may end with the held object pressed
+    onto a support up to :data:`~waa.motion.collision.REST_DEPTH` deep, and where going on would
+    press it deeper, the motion is cut short at the last waypoint before that. Any other contact
+    (the hand, the arm, the held object meeting something from the side) refuses the motion as
+    usual. Returns ``None`` when nothing is held (the motion is then an ordinary one)."""
+    scene = r.sync(True)
+    if scene.held is None:
+        return None
+    q0 = scene.q_current
+    checker = CollisionChecker(scene, allowed, q0, rest_depth=REST_DEPTH)
+    res = r.config.planner.dense_resolution
+    path = cartesian_path(r.ik, checker, q0, position, R, _REST_STEP, res)
+    held = {"held": scene.held.label}
+    waypoints, fraction = path.waypoints, 1.0
+    if not path.ok:
+        hit = checker.first_invalid(waypoints, res) if path.contacts else None
+        resting = hit is not None and checker.too_deep_rest(waypoints[hit[0]])
+        if resting and hit[0] < 2:  # the first step already presses it in
+            on = checker.resting_on(q0) or sorted({c.other for c in path.contacts})
+            msg = f"the held {scene.held.label} already rests on {', '.join(on)}; lowering it further presses it in"
+            return RestingMotion(Feasibility.failure(path.reason, msg, path.contacts, **held), None, on, 0.0)
+        if not resting:
+            return RestingMotion(Feasibility.failure(path.reason, path.message, path.contacts, **held), None, [], 0.0)
+        waypoints = waypoints[: hit[0]]
+        fraction = (len(waypoints) - 1) / (len(path.waypoints) - 1)
+    end_q = waypoints[-1]
+    on = checker.resting_on(end_q)
+    end_position, end_R = scene.tcp_pose(end_q)
+    timed = r.time_and_check(waypoints, checker)
+    if timed is None:
+        msg = "the timed lowering fails the dense collision re-check"
+        return RestingMotion(Feasibility.failure(Reason.PLANNING_FAILED, msg, **held), None, on, 0.0)
+    plan = Plan(timed.positions, timed.dt, [waypoints], ["cartesian"], True)
+    planned = set(allowed) | set(checker.start_contacts) | set(on) | {scene.held.label}
+    report = run_plan(r.world, plan, end_position, end_R, planned, r.config.execution)
+    feas = Feasibility.success(f"feasible: straight lowering, {plan.duration:.1f} s", **held)
+    return RestingMotion(feas, report, on, fraction)

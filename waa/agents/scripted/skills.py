@@ -299,7 +299,7 @@ def place(
     # how far the object hangs below the hand, seen now (an object held by its edge hangs tilted,
     # and lifting it from the table may not have shown its lowest point)
     release_z = max(release_z, top + tcp(p)[2] - held["box"][0][2] + release_gap)
-    lowered = yield from lower_to(p, release_z, f"lower onto the {target_query}")
+    lowered = yield from settle(p, release_z, release_gap, f"lower onto the {target_query} until it rests there")
     if not lowered and align_tol < 0.008:
         yield from _into_slot(p, point_id, anchor, release_z, target_query)
     yield ("open_gripper", {}, f"release the {held_query}")
@@ -346,9 +346,19 @@ def _transport_preview(
     return first, np.zeros(2)
 
 
+#: How the harness says a lowered object came to rest on something (or already rests on it).
+RESTS = re.compile(r"the held \S+ (?:already )?rests on ")
+
+
+#: How far (m) below the expected contact a settling lowering aims: the detections' heights are
+#: off by millimetres to a centimetre, and the harness cuts the lowering short where it rests.
+SETTLE_BELOW = 0.01
+
+
 def lower_to(p: ScriptedPilot, z: float, why: str, tol: float = 0.004, max_drags: int = 6) -> Skill:
     """Lower the TCP to height ``z``; a step refused (the held object would touch something)
-    is retried at half its length, down to 5 mm: the object then rests just above it."""
+    is retried at half its length, down to 5 mm: the object then rests just above it.
+    Returns True at ``z``, or as soon as the harness says the held object rests on something."""
     frac = 1.0
     for _ in range(max_drags):
         down = z - tcp(p)[2]
@@ -357,10 +367,24 @@ def lower_to(p: ScriptedPilot, z: float, why: str, tol: float = 0.004, max_drags
         step = frac * down
         if abs(step) < 0.005:
             return False
-        ok = yield from move(p, [0.0, 0.0, step], "vertical", why)
-        if not ok:
+        args = drag_for(p.view.canvas, p.view.profile, tcp(p), np.array([0.0, 0.0, step]), "vertical")
+        if args is None:
+            return False
+        fb = yield ("move_tcp_delta", args, why)
+        if RESTS.search(fb.message):
+            return True
+        if not fb.ok:
             frac *= 0.5
     return False
+
+
+def settle(p: ScriptedPilot, release_z: float, release_gap: float, why: str) -> Skill:
+    """Lower the held object until it rests on its support: aimed ``SETTLE_BELOW`` under the height
+    where it would touch (``release_z`` less ``release_gap``), so the lowering ends where the harness
+    finds it resting (or there, when nothing is found under it). Returns whether it rests, or got at
+    least as low as ``release_z``."""
+    ok = yield from lower_to(p, release_z - release_gap - SETTLE_BELOW, why)
+    return ok or bool(tcp(p)[2] <= release_z + 0.004)
 
 
 def put_aside(p: ScriptedPilot, held_query: str, away_from: str, held: dict, release_gap: float = 0.015) -> Skill:
