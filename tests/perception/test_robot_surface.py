@@ -79,3 +79,19 @@ def test_hand_samples_cover_the_mesh_evenly(surface, world):
     probes = _sample_mesh(m, mesh, 20_000, np.random.default_rng(7))
     d, _ = cKDTree(samples).query(probes)
     assert np.mean(d > spacing) < 0.01
+
+
+def test_distance_is_exact_to_the_samples_within_the_radius(surface, world):
+    """The per-geom distance query equals a tree over the posed samples, ``inf`` beyond the radius."""
+    from scipy.spatial import cKDTree
+
+    samples = surface.points(world.data)
+    rng = np.random.default_rng(1)
+    near = samples[rng.choice(len(samples), 3000)] + rng.normal(0.0, 0.006, (3000, 3))
+    far = rng.uniform(samples.min(axis=0) - 0.2, samples.max(axis=0) + 0.2, (3000, 3))
+    points = np.concatenate([near, far])
+    radius = 0.01
+    got = surface.distance(world.data, points, radius)
+    want, _ = cKDTree(samples).query(points, distance_upper_bound=radius)
+    assert np.array_equal(np.isfinite(got), np.isfinite(want)) and np.isfinite(got).sum() > 1000
+    assert np.allclose(got[np.isfinite(got)], want[np.isfinite(want)], atol=1e-9)

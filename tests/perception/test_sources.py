@@ -69,16 +69,30 @@ def test_rgbd_filters_the_measured_robot(world, sources):
     self-filter radius of the FK samples, which are all in the cloud as robot."""
     from scipy.spatial import cKDTree
 
-    from waa.perception.robot_surface import thinning_tolerance
-
     src = sources["rgbd"]
     cap = src.capture(world)
     fk = src.surface.points(world.data)
     measured, appended = cap.cloud.points[: -len(fk)], cap.cloud.points[-len(fk) :]
     assert np.allclose(appended, fk) and np.all(cap.cloud.labels[-len(fk) :] == int(PointLabel.ROBOT))
     d, _ = cKDTree(fk).query(measured)
-    cfg = src.config
-    assert d.min() > cfg.self_filter - thinning_tolerance(max(cfg.robot_radius, cfg.self_filter) / 4)
+    assert d.min() > src.config.self_filter
+
+
+def test_rgbd_side_cameras_see_nothing_through_the_arm(world, sources):
+    """The side cameras, drawn without the arm and masked by its FK surface, keep no pixel where
+    the simulator's own render shows the arm, and lose under 2 % of the rest."""
+    src = sources["rgbd"]
+    cap = src.capture(world)
+    arm = np.zeros(world.model.ngeom, bool)
+    arm[src.surface.geoms] = True
+    for name in ("rig_left", "rig_right"):
+        f = cap.frames[name]
+        true_depth, geoms = src._renderer.render_depth_geoms(world.data, f.camera)
+        on_arm = (geoms >= 0) & arm[np.clip(geoms, 0, None)]
+        rest = ~on_arm & np.isfinite(true_depth)
+        assert on_arm.sum() > 500
+        assert not np.any(on_arm & np.isfinite(f.depth))
+        assert np.mean(~np.isfinite(f.depth[rest])) < 0.02
 
 
 def test_sim_cloud_matches_the_simulator_depth(world, sources):

@@ -24,7 +24,7 @@ import numpy as np
 
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.labels import PointLabel
-from waa.perception.robot_surface import surface_distance
+from waa.perception.robot_mask import mask_robot
 from waa.perception.source import (
     Capture,
     PointCloudSource,
@@ -34,11 +34,13 @@ from waa.perception.source import (
 )
 from waa.world.camera import Camera
 from waa.world.pointcloud import voxel_indices
+from waa.world.types import CameraFrame
 
 if TYPE_CHECKING:
     from waa.world.sim import SimWorld
 
 WRIST_CAMERA = "robot0_eye_in_hand"
+_SIDE_NAMES = ("rig_left", "rig_right")
 
 
 @dataclass(frozen=True)
@@ -84,7 +86,7 @@ def side_cameras(center: np.ndarray, cfg: RGBDSourceConfig) -> list[Camera]:
     """The left and right rig cameras (fixed poses beside the table)."""
     target = center + np.array([0.0, 0.0, 0.08])
     cams = []
-    for name, sign in (("rig_left", 1.0), ("rig_right", -1.0)):
+    for name, sign in zip(_SIDE_NAMES, (1.0, -1.0), strict=True):
         eye = center + np.array([-cfg.side_back, sign * cfg.side_offset, cfg.side_height])
         cams.append(Camera.look_at(name, eye, target, cfg.size, cfg.size, cfg.side_fovy_deg))
     return cams
@@ -136,7 +138,7 @@ class RGBDSource(PointCloudSource):
             ],
             axis=1,
         )
-        rays = np.einsum("ij,nj->ni", cam.T_base_cam[:3, :3], d_cam)
+        rays = np.einsum("ij,nj->ni", cam.T_base_cam[:3, :3], d_cam).astype(np.float32)
         if fixed:
             self._ray_cache[key] = rays
         return rays
@@ -145,15 +147,30 @@ class RGBDSource(PointCloudSource):
         """All frames' valid pixels as base-frame points and colours, cropped to the workspace
         (the same geometry as :meth:`Camera.unproject_depth`, with cached rays)."""
         pts, cols = [], []
+        lo, hi = self._bounds.astype(np.float32)
         for k, f in enumerate(frames):
             depth = f.depth.ravel()
-            ok = np.flatnonzero(np.isfinite(depth) & (depth > 0) & (depth < self.config.max_depth))
+            ok = np.flatnonzero((depth > 0) & (depth < self.config.max_depth))  # inf and nan fail too
+            # single precision is ample here (0.1 mm at 3 m) and halves the memory traffic
             rays = self._rays(f.camera, fixed=k < n_fixed)
-            p = f.camera.position + rays[ok] * depth[ok, None]
-            inside = np.all((p >= self._bounds[0]) & (p <= self._bounds[1]), axis=1)
-            pts.append(p[inside])
+            p = rays[ok] * depth[ok, None] + f.camera.position.astype(np.float32)
+            inside = (p[:, 0] >= lo[0]) & (p[:, 0] <= hi[0]) & (p[:, 1] >= lo[1]) & (p[:, 1] <= hi[1])
+            inside &= (p[:, 2] >= lo[2]) & (p[:, 2] <= hi[2])
+            pts.append(p[inside].astype(np.float64))
             cols.append(f.rgb.reshape(-1, 3)[ok[inside]])
         return np.concatenate(pts), np.concatenate(cols)
+
+    def _frame(self, world: SimWorld, cam: Camera, robot: np.ndarray) -> CameraFrame:
+        """One rig frame. The side cameras' are self-filtered in the image (:mod:`robot_mask`), so
+        they are drawn without the robot's meshes; the agentview and wrist frames are also shown
+        as images, so they keep the robot and are filtered in the cloud."""
+        if cam.name not in _SIDE_NAMES:
+            return self._renderer.render_rgbd(world.data, cam)
+        # only the geoms the FK samples stand for (not the fixed mount, which stays measured)
+        hidden = frozenset(int(g) for g in self.surface.geoms)
+        f = self._renderer.render_rgbd(world.data, cam, hidden=hidden)
+        depth = mask_robot(f.depth, cam, robot, self.surface.spacing, self.config.self_filter)
+        return CameraFrame(cam, f.rgb, depth)
 
     def capture(self, world: SimWorld) -> Capture:
         t0 = time.perf_counter()
@@ -165,18 +182,18 @@ class RGBDSource(PointCloudSource):
             cap = self._last[1]
             cap.timings = {"reused": 1.0, "total": time.perf_counter() - t0}
             return cap
-        frames = [self._renderer.render_rgbd(world.data, c) for c in cams]
+        robot = self.surface.points(world.data)
+        frames = [self._frame(world, c, robot) for c in cams]
         t1 = time.perf_counter()
         pts, cols = self._lift(frames, n_fixed=len(self._fixed))
         idx = voxel_indices(pts, self.config.voxel)
         pts, cols = pts[idx], cols[idx]
         t2 = time.perf_counter()
         cfg = self.config
-        robot = self.surface.points(world.data)
         # self-filter, as real rigs do: the measured robot points are replaced by the FK surface (the
         # rig sees the arm only in patches, and two interleaved copies of it streak the Contact views);
-        # one distance query serves the filter and the label (exact to ~2 mm at the label's thinning)
-        dist = surface_distance(pts, robot, max(cfg.robot_radius, cfg.self_filter))
+        # one distance query serves the filter and the label
+        dist = self.surface.distance(world.data, pts, max(cfg.robot_radius, cfg.self_filter))
         keep = dist > cfg.self_filter
         pts, cols, dist = pts[keep], cols[keep], dist[keep]
         labels = self.label_points(world, pts, robot=dist <= cfg.robot_radius)

@@ -105,6 +105,7 @@ class RobotSurface:
         self.T_base_world = np.asarray(T_base_world, dtype=np.float64)
         rng = np.random.default_rng(cfg.seed)
         local, geom_of, colors, hand = [], [], [], []
+        spacing = 0.0
         for g in np.flatnonzero(robot_geom):
             name = model.geom(g).name or ""
             # visual meshes of moving parts only: collision geoms (group 0) double the
@@ -120,12 +121,15 @@ class RobotSurface:
             n = int(np.clip(area * density, 16, cfg.max_points_per_geom))
             local.append(_even_samples(model, mesh, area, n, rng))
             n = len(local[-1])
+            spacing = max(spacing, float(np.sqrt(area / n)))
             geom_of.append(np.full(n, g, np.int32))
             colors.append(np.broadcast_to(_geom_color(model, g), (n, 3)))
             hand.append(np.full(n, is_hand))
         if not local:
             raise PerceptionError("the robot has no visual mesh geoms to sample")
         self.local = np.concatenate(local)
+        #: Typical distance (m) between neighbouring samples on the sparsest geom.
+        self.spacing = spacing
         self.geom_of = np.concatenate(geom_of)
         self.colors = np.ascontiguousarray(np.concatenate(colors))
         self.is_hand = np.concatenate(hand)
@@ -138,9 +142,16 @@ class RobotSurface:
         self._hand_segs = [k for k, s in enumerate(self._segs) if self.is_hand[s.start]]
         self._recent: OrderedDict[tuple, NDArray[np.float64]] = OrderedDict()
         self._data = mujoco.MjData(model)
+        self._trees: list[cKDTree] | None = None  # per geom, built on first use (see distance)
+        self._spheres: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
 
     def __len__(self) -> int:
         return len(self.local)
+
+    @property
+    def geoms(self) -> NDArray[np.intp]:
+        """Ids of the geoms the samples stand for (the moving parts' visual meshes)."""
+        return self._geoms
 
     def points(self, data: mujoco.MjData, hand_only: bool = False) -> NDArray[np.float64]:
         """Base-frame samples at the (already computed) kinematics of ``data``.
@@ -154,9 +165,7 @@ class RobotSurface:
         if hit is not None:
             self._recent.move_to_end(key)
             return hit.copy()
-        Rb, tb = self.T_base_world[:3, :3], self.T_base_world[:3, 3]
-        R = Rb @ data.geom_xmat[self._seg_geoms].reshape(-1, 3, 3)  # geom -> base rotation, per geom
-        p = data.geom_xpos[self._seg_geoms] @ Rb.T + tb
+        R, p = self._poses(data)
         segs = self._hand_segs if hand_only else range(len(self._segs))
         n = sum(self._segs[k].stop - self._segs[k].start for k in segs)
         out_t = np.empty((3, n))
@@ -172,6 +181,49 @@ class RobotSurface:
         while len(self._recent) > _KEPT_POSES:
             self._recent.popitem(last=False)
         return out.copy()
+
+    def _poses(self, data: mujoco.MjData) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Each sampled geom's rotation (G, 3, 3) and position (G, 3) in the base frame."""
+        Rb, tb = self.T_base_world[:3, :3], self.T_base_world[:3, 3]
+        R = Rb @ data.geom_xmat[self._seg_geoms].reshape(-1, 3, 3)
+        return R, data.geom_xpos[self._seg_geoms] @ Rb.T + tb
+
+    def distance(self, data: mujoco.MjData, points: NDArray[np.float64], radius: float) -> NDArray[np.float64]:
+        """Distance of each of ``points`` (base frame) to the nearest sample at the kinematics of
+        ``data``, ``inf`` beyond ``radius``: the same as :func:`surface_distance` on
+        :meth:`points` with no thinning, so exact to the samples.
+
+        The samples are rigid per geom, so each geom's tree is built once in its own frame and
+        queried with the points near its bounding sphere moved into that frame; a tree of the
+        posed samples would be rebuilt every capture (~25 ms for 70k samples).
+        """
+        out = np.full(len(points), np.inf)
+        if len(points) == 0 or radius <= 0:
+            return out
+        if self._trees is None:
+            self._trees = [cKDTree(self.local[s]) for s in self._segs]
+            centres = np.array([self.local[s].mean(axis=0) for s in self._segs])
+            self._spheres = (
+                centres,
+                np.array(
+                    [np.linalg.norm(self.local[s] - c, axis=1).max() for s, c in zip(self._segs, centres, strict=True)]
+                ),
+            )
+        R, p = self._poses(data)
+        centres = np.einsum("gij,gj->gi", R, self._spheres[0]) + p
+        reach = self._spheres[1] + radius
+        lo, hi = (centres - reach[:, None]).min(axis=0), (centres + reach[:, None]).max(axis=0)
+        cand = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
+        pc = points[cand]
+        # every candidate against every geom's sphere in one product: |x - c|^2 <= reach^2
+        sq = (pc**2).sum(axis=1)[None, :] - 2.0 * (centres @ pc.T) + (centres**2).sum(axis=1)[:, None]
+        inside = sq <= (reach**2)[:, None]
+        for k in np.flatnonzero(inside.any(axis=1)):
+            near = np.flatnonzero(inside[k])
+            d, _ = self._trees[k].query((pc[near] - p[k]) @ R[k], k=1, distance_upper_bound=radius)
+            idx = cand[near]
+            out[idx] = np.minimum(out[idx], d)
+        return out
 
     def points_at(
         self,
