@@ -32,9 +32,11 @@ import statistics
 import time
 from pathlib import Path
 
+import waa  # noqa: F401  (first: it sets one BLAS thread, as the `waa` command runs, before numpy loads BLAS)
+
+# isort: split
 import numpy as np
 
-import waa  # noqa: F401  (environment first)
 from waa.perception.source import make_source
 from waa.workspace.builder import Overlays, VisualWorkspace, WorkspaceConfig
 from waa.workspace.ghost import GhostSpec

@@ -18,9 +18,11 @@ from __future__ import annotations
 import argparse
 import time
 
+import waa  # noqa: F401  (first: it sets one BLAS thread, as the `waa` command runs, before numpy loads BLAS)
+
+# isort: split
 import numpy as np
 
-import waa  # noqa: F401  (sets the rendering / thread environment first)
 from waa.motion import MotionBackend
 from waa.motion.collision import CollisionChecker
 from waa.world import make_world

@@ -13,9 +13,11 @@ import tempfile
 import time
 from pathlib import Path
 
+import waa  # noqa: F401  (first: it sets one BLAS thread, as the `waa` command runs, before numpy loads BLAS)
+
+# isort: split
 import numpy as np
 
-import waa  # noqa: F401  (sets the rendering / thread environment first)
 from waa.tools import Feedback, imagination_registry, main_registry, run_tool, skill_registry
 from waa.traces import EpisodeInfo, EpisodeTrace, EpisodeWriter, write_report
 from waa.workspace.control import ControlContext
