@@ -6,7 +6,9 @@ workspace, looking at it). Their frames are fused into one base-frame cloud; poi
 near the robot's FK surface are filtered out and the robot's own FK samples (its
 meshes at the encoder angles, as a real robot has them) stand for the arm and gripper
 (the usual robot self-filter), and the held object is grown from between the closed
-finger pads. No simulator-only information is used.
+finger pads. The side cameras are filtered in the image instead (:mod:`robot_mask`):
+every pixel the FK robot covers is dropped, so they are drawn without the arm's meshes,
+which would only be filtered out. No simulator-only information is used.
 
 Cached between turns: the fixed cameras' calibrations and per-pixel rays, the render
 context and the robot surface samples; the wrist camera is re-calibrated every turn
