@@ -19,3 +19,15 @@ def test_front_is_the_far_side_of_the_table():
     cands = {"a": np.array([0.74, 0.15, 0.0]), "b": np.array([0.60, 0.19, 0.0])}
     assert choose_instance(cands, Selector("front")) == "a"
     assert choose_instance(cands, Selector("back")) == "b"
+
+
+def test_the_middle_one_is_the_middle_of_every_look_alike():
+    """With the front bowl taken by another phrase, 'the middle bowl' is still the middle of all three, not of the two left."""
+    row = {
+        "front": np.array([0.74, 0.16, 0.0]),
+        "middle": np.array([0.58, 0.20, 0.0]),
+        "back": np.array([0.49, 0.06, 0.0]),
+    }
+    left = {k: v for k, v in row.items() if k != "front"}
+    assert choose_instance(left, Selector("middle"), among=row) == "middle"
+    assert choose_instance(row, Selector("middle")) == "middle"

@@ -67,6 +67,8 @@ class ScriptedPilot(Pilot):
         self._prev_target: ObjectPhrase | None = None
         #: Objects that phrases with spatial words were resolved to ("the left bowl" -> akita_black_bowl_1).
         self._bound: dict[tuple[str, str], str] = {}
+        #: Where each detected object was last seen (label -> centroid), for one the arm now hides.
+        self.seen: dict[str, list[float]] = {}
 
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "kind": "scripted expert", "config": vars(self.config)}
@@ -83,6 +85,7 @@ class ScriptedPilot(Pilot):
         self.aliases = {}
         self._prev_target = None
         self._bound = {}
+        self.seen = {}
 
     # ------------------------------------------------------------------ turn
     def act(self, view: PilotView) -> PilotAction:
@@ -347,7 +350,9 @@ class ScriptedPilot(Pilot):
             if pick is not None and pick != data["label"]:
                 self.aliases[phrase.noun] = pick
                 data = alike if pick == alike["label"] else (yield from skills.detect(self, pick))
-        instances = {i["label"]: i["centroid"] for i in data["instances"] if i["centroid"] is not None}
+        # a look-alike the arm hides now is where it was last seen
+        instances = {i["label"]: i["centroid"] or self.seen.get(i["label"]) for i in data["instances"]}
+        instances = {k: v for k, v in instances.items() if v is not None}
         if phrase.selector is None or len(instances) <= 1:
             return (data["label"] if len(instances) > 1 else self.aliases.get(phrase.noun, phrase.noun)), data
         anchors = []
@@ -360,7 +365,7 @@ class ScriptedPilot(Pilot):
             center = np.asarray(td["centroid"], float)
         others = {b for k, b in self._bound.items() if k[0] == phrase.noun}
         free = {k: v for k, v in instances.items() if k not in others} or instances
-        label = self._bound[key] = choose_instance(free, phrase.selector, anchors, center)
+        label = self._bound[key] = choose_instance(free, phrase.selector, anchors, center, instances)
         return label, (data if label == data["label"] else None)
 
     def _resolve_target(self, step: Step) -> Skill:

@@ -32,6 +32,7 @@ def choose_instance(
     selector: Selector | None,
     anchors: Sequence[NDArray] = (),
     scene_center: NDArray | None = None,
+    among: Mapping[str, NDArray] | None = None,
 ) -> str:
     """The label of the candidate that ``selector`` picks.
 
@@ -40,6 +41,8 @@ def choose_instance(
         selector: The spatial words (``None``: the first candidate).
         anchors: Centroids of the selector's anchor objects, in its order.
         scene_center: Where "the table centre" is (for ``center``).
+        among: Every look-alike, when ``candidates`` leaves some out (those other phrases
+            named): "the middle one" is the middle of them all, not of those left.
     """
     if not candidates:
         raise ValueError("no candidates to choose from")
@@ -66,6 +69,6 @@ def choose_instance(
     if rel in ("front", "back"):  # the robot faces +x: "front" of the table is far side, nearer the viewer
         return pick(lambda k: c[k][0], reverse=rel == "front")
     if rel == "middle":
-        mean = np.mean(list(c.values()), axis=0)
+        mean = np.mean([np.asarray(v, float) for v in (among or c).values()], axis=0)
         return pick(lambda k: _xy_dist(c[k], mean))
     return labels[0]

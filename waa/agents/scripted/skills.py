@@ -54,9 +54,18 @@ def detect(p: ScriptedPilot, query: str) -> Skill:
             again = yield ("detect_region", {"query": name}, f"find the {query}: the scene calls it {name}")
             if again.ok:
                 p.aliases[query] = name
+                _remember(p, again.data)
                 return again.data
         raise SkillFailed(f"could not find '{query}': {fb.message}")
+    _remember(p, fb.data)
     return fb.data
+
+
+def _remember(p: ScriptedPilot, data: dict) -> None:
+    """Note where every instance a detection saw lies (``p.seen``), for when the arm hides it later."""
+    for i in data.get("instances") or ():
+        if i.get("centroid") is not None:
+            p.seen[i["label"]] = i["centroid"]
 
 
 def move(p: ScriptedPilot, delta, axis: str, why: str) -> Skill:
