@@ -262,6 +262,14 @@ def place(
         except SkillFailed as e:
             side_refusal = f"; from the side: {e}"
             held = yield from detect(p, held_query)
+    from waa.agents.scripted import lay_along
+
+    if tcp(p)[2] - held["box"][0][2] >= lay_along.MIN_HANG:  # a long object: laid along a strip, if the goal is one
+        try:
+            return (yield from lay_along.lay_along(p, held_query, target_query, held))
+        except SkillFailed as e:
+            side_refusal += f"; laid along: {e}"
+            held = yield from detect(p, held_query)
     hang = tcp(p)[2] - held["box"][0][2]  # how far the object reaches below the TCP
     grip_off = np.asarray(held["centroid"][:2]) - tcp(p)[:2]
     first_refusal, tries, align_tol = "", TRANSPORT_TRIES, 0.008
