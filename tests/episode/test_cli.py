@@ -79,3 +79,11 @@ def test_config_file_and_flags_run_identical_episodes(tmp_path):
         ep["config"].pop("out")
         runs.append((ep["config"], [(t["call"]["name"], t["call"]["arguments"]) for t in turns]))
     assert runs[0] == runs[1] and len(runs[0][1]) == 3
+
+
+def test_unknown_pilot_option_is_one_error_line(tmp_path, capsys):
+    """A pilot option the pilot does not take is found when the pilot is built: one error line, exit 2."""
+    argv = ["run", "robosuite/lift", "--pilot-option", "nonsense=1", "--out", str(tmp_path / "run")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("waa run: error: pilot.options") and "nonsense" in err and len(err.splitlines()) == 1

@@ -78,7 +78,12 @@ def run_command(args: argparse.Namespace) -> int:
     from waa.episode.loop import run_episode
 
     print(f"waa run {config.task} --init {config.init} --pilot {config.pilot.type} -> {config.folder}", flush=True)
-    return _report(run_episode(config, overwrite=True))
+    try:
+        result = run_episode(config, overwrite=True)
+    except ConfigError as e:  # found while building the episode's parts (e.g. a pilot option it does not take)
+        print(f"waa run: error: {e}", file=sys.stderr)
+        return 2
+    return _report(result)
 
 
 def _branch(args: argparse.Namespace) -> int:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable, Generator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -46,8 +46,9 @@ class ScriptedConfig:
 class ScriptedPilot(Pilot):
     """See the module docstring."""
 
-    def __init__(self, config: ScriptedConfig | None = None) -> None:
-        self.config = config or ScriptedConfig()
+    def __init__(self, config: ScriptedConfig | None = None, **options: Any) -> None:
+        """``options`` override fields of ``config`` (``--pilot-option max_grasp_seeds=6``)."""
+        self.config = replace(config or ScriptedConfig(), **options) if options else config or ScriptedConfig()
         self.view: PilotView | None = None
         self._gen: Generator | None = None
         self._started = False
