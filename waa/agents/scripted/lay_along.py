@@ -4,8 +4,8 @@ A bottle picked up by its neck hangs straight down from the hand. Set upright on
 stands on the cradle's bars and tips over when let go; the rack's goal region is a long, narrow
 strip along its cradle, which takes the bottle lying along it. So the hand is tilted about the
 horizontal axis across the strip until the held object points along the strip (down-slanted,
-its far end away from the robot first), its middle carried over the strip's middle, lowered
-until it rests there, and let go.
+its far end away from the robot first), its middle carried over the strip's middle (a
+centimetre inwards, towards the target's middle), lowered until it rests there, and let go.
 
 The strip is the target's goal region as ``detect_region`` finds it (``top region of the X``);
 nothing here knows racks or bottles: a region at least ``ELONGATION`` times as long as it is
@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from waa.agents.scripted.skills import Skill, SkillFailed, lift, lower_to, tcp
+from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, lower_to, tcp
 
 if TYPE_CHECKING:
     from waa.agents.scripted.pilot import ScriptedPilot
@@ -33,6 +33,13 @@ ELONGATION, MAX_WIDTH = 3.0, 0.05
 TILTS = ((60.0, 0.0), (45.0, 0.0), (60.0, 25.0), (60.0, -25.0), (75.0, 0.0), (45.0, 25.0), (45.0, -25.0))
 #: Heights (m) of the held object's middle above the strip at the carry, lower first.
 RISES = (0.11, 0.14)
+#: How far (m) inside the strip, towards the target's middle, the held object's middle is aimed:
+#: the strip is the goal's edge along the cradle, and what is let go onto it settles inwards.
+INWARD = 0.01
+
+
+class NotLaid(SkillFailed):
+    """The strategy does not apply or found no feasible carry; nothing moved."""
 
 
 def strip_axis(box) -> np.ndarray | None:
@@ -58,22 +65,30 @@ def tilted(hand_quat_xyzw, along: np.ndarray, tilt_deg: float, turn_deg: float) 
 
 
 def lay_along(p: ScriptedPilot, held_query: str, target_query: str, held: dict) -> Skill:
-    """Lay the held object along the target's goal strip; raises :class:`SkillFailed` when the
-    target has no strip, the object is not long, or no tilted carry over the strip is feasible."""
+    """Lay the held object along the target's goal strip; raises :class:`NotLaid` (nothing moved)
+    when the target has no strip, the object is not long, or no tilted carry over the strip is
+    feasible, and :class:`SkillFailed` when the carry ran but did not arrive."""
     if p.hand_quat is None or tcp(p)[2] - held["box"][0][2] < MIN_HANG:
-        raise SkillFailed(f"the {held_query} is not held hanging from one end")
+        raise NotLaid(f"the {held_query} is not held hanging from one end")
     query = f"top region of the {target_query}"
     fb = yield ("detect_region", {"query": query}, f"find the {query}")
     if not fb.ok or "region" not in (fb.data.get("kind", ""), *fb.data.get("label", "").split("_")):
-        raise SkillFailed(f"the {target_query} has no goal region to lay the {held_query} along")
+        raise NotLaid(f"the {target_query} has no goal region to lay the {held_query} along")
     axis = strip_axis(fb.data["box"])
     if axis is None:
-        raise SkillFailed(f"the {query} is not a narrow strip")
+        raise NotLaid(f"the {query} is not a narrow strip")
     centre = np.asarray(fb.data["centroid"], float)
+    try:
+        body = yield from detect(p, target_query)
+    except SkillFailed as e:
+        raise NotLaid(str(e)) from e
+    across = np.array([-axis[1], axis[0], 0.0])
+    side = float(np.dot(np.asarray(body["centroid"], float) - centre, across))
+    centre = centre + INWARD * np.sign(side) * across
     along = axis if float(np.dot(axis[:2], centre[:2])) >= 0 else -axis  # its far end away from the robot
     fb = yield ("locate_point", {"query": query}, f"anchor on the {query}")
     if not fb.ok:
-        raise SkillFailed(f"could not locate the {query}: {fb.message}")
+        raise NotLaid(f"could not locate the {query}: {fb.message}")
     anchor, point_id = np.asarray(fb.data["position"], float), fb.data["point_id"]
     reach = np.asarray(held["centroid"], float) - tcp(p)  # the held object's middle, seen from the hand
     R0 = Rotation.from_quat(p.hand_quat)
@@ -94,7 +109,7 @@ def lay_along(p: ScriptedPilot, held_query: str, target_query: str, held: dict) 
             continue
         break
     else:
-        raise SkillFailed(f"no feasible tilted carry over the {query}")
+        raise NotLaid(f"no feasible tilted carry over the {query}")
     fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, f"carry the {held_query} over the {query}")
     if not fb.ok:
         raise SkillFailed(f"the tilted carry over the {query} did not arrive: {fb.message}")

@@ -267,6 +267,8 @@ def place(
     if tcp(p)[2] - held["box"][0][2] >= lay_along.MIN_HANG:  # a long object: laid along a strip, if the goal is one
         try:
             return (yield from lay_along.lay_along(p, held_query, target_query, held))
+        except lay_along.NotLaid as e:  # nothing moved: the held object's detection still holds
+            side_refusal += f"; laid along: {e}"
         except SkillFailed as e:
             side_refusal += f"; laid along: {e}"
             held = yield from detect(p, held_query)
