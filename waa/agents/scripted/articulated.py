@@ -29,6 +29,7 @@ if TYPE_CHECKING:
 _UP = np.array([0.0, 0.0, 1.0])
 _DOWN_QUAT = [1.0, 0.0, 0.0, 0.0]  # tool +Z pointing straight down, fingers closing along base x
 _PANEL_BEHIND_FRONT = 0.046  # a drawer panel's inner side behind its handle's front face (m)
+_LOW_HANDLE = 0.08  # a handle this high above the cabinet's foot cannot be faced with the fingers closing vertically
 
 
 def _unit(v: ArrayLike, what: str) -> NDArray[np.float64]:
@@ -140,7 +141,7 @@ def _handle_geometry(p: ScriptedPilot, part: str) -> Skill:
     handle = yield from detect(p, f"{part} drawer handle")
     body = yield from detect(p, "cabinet")
     pull = pull_direction(handle["box"], handle["centroid"], body["centroid"])
-    return handle, pull
+    return handle, pull, body
 
 
 def _grip_point(handle: dict, anchor: NDArray, pull: NDArray, depth: float) -> NDArray:
@@ -155,17 +156,23 @@ def _grip_point(handle: dict, anchor: NDArray, pull: NDArray, depth: float) -> N
 def open_drawer(
     p: ScriptedPilot,
     part: str,
-    travel: float = 0.155,
+    travel: float = 0.165,
     depths: tuple[float, ...] = (0.006, 0.0, -0.005),
     min_travel: float | None = None,
 ) -> Skill:
     """Grasp the ``part`` drawer's handle bar horizontally and pull it out by ``travel`` (m).
 
     ``depths``: how far inside the handle's front face the pads close, tried in order (the
-    fingertips must clear the drawer faces above and below). The pull counts when it made
-    ``min_travel`` (default: ``travel`` less 2.5 cm)."""
+    fingertips must clear the drawer faces above and below). The pull counts when the drawer is
+    seen ``min_travel`` open (default: :data:`~waa.agents.scripted.drawer_hook.OPEN_TRAVEL`); a
+    pull the grip slipped in is finished with the fingertips hooked behind the bar."""
     need = travel - 0.025 if min_travel is None else min_travel
-    handle, pull = yield from _handle_geometry(p, part)
+    handle, pull, body = yield from _handle_geometry(p, part)
+    if float(handle["centroid"][2]) - float(np.asarray(body["box"])[0][2]) < _LOW_HANDLE:
+        from waa.agents.scripted.drawer_hook import hook_detected  # (that module builds on this one)
+
+        # the hand is some 20 cm across its fingers: facing a low handle would put it into the table
+        return (yield from hook_detected(p, part, handle, pull, body, min_travel))
     yield from _allow_contact(p, handle, f"{part} drawer handle")
     point_id, anchor = yield from _locate(p, f"{part} drawer handle")
     action, refusals = None, []
@@ -193,16 +200,16 @@ def open_drawer(
     if pulled < need and pulled > 0.05:
         # the hand met something before the drawer was out: finish from inside the drawer
         pulled += yield from _hook_pull(p, part, point_id, anchor, pull, travel - pulled)
-    if pulled < need:
-        raise SkillFailed(f"the {part} drawer came out only {pulled:.3f} m")
-    return pulled
+    from waa.agents.scripted.drawer_hook import verified  # (that module builds on this one)
+
+    return (yield from verified(p, part, pulled, min_travel))
 
 
-def hook_open(p: ScriptedPilot, part: str, travel: float = 0.155) -> Skill:
+def hook_open(p: ScriptedPilot, part: str, travel: float = 0.165) -> Skill:
     """Open the ``part`` drawer when its handle cannot be gripped from the front: take the
     handle's own grasp candidates (from above or the side), pull along the drawer's axis, and
     finish a pull stopped short with the fingertips hooked behind the front panel."""
-    handle, pull = yield from _handle_geometry(p, part)
+    handle, pull, _ = yield from _handle_geometry(p, part)
     fb = yield ("propose_grasps", {"region_id": handle["region_id"]}, f"grasp candidates for the {part} drawer handle")
     if not fb.ok:
         raise SkillFailed(f"no grasp candidate of the {part} drawer handle: {fb.message}")
@@ -228,9 +235,9 @@ def hook_open(p: ScriptedPilot, part: str, travel: float = 0.155) -> Skill:
         yield from lift(p, 0.06)
         if travel - 0.025 > pulled > 0.05:
             pulled += yield from _hook_pull(p, part, point_id, anchor, pull, travel - pulled)
-        if pulled >= travel - 0.025:
-            return pulled
-        raise SkillFailed(f"the {part} drawer came out only {pulled:.3f} m")
+        from waa.agents.scripted.drawer_hook import verified
+
+        return (yield from verified(p, part, pulled))
     raise SkillFailed(f"none of the {len(seeds)} handle grasps was feasible ({tried} reached)")
 
 

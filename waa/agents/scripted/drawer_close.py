@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.agents.scripted.articulated import (
+    _LOW_HANDLE,
     _PANEL_BEHIND_FRONT,
     _UP,
     _allow_contact,
@@ -29,8 +30,6 @@ from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move
 
 if TYPE_CHECKING:
     from waa.agents.scripted.pilot import ScriptedPilot
-
-_LOW_HANDLE = 0.08  # a handle this high above the cabinet's foot cannot be faced with the fingers closing vertically
 
 
 def open_by(body: dict, part: str, handle: dict, pull: NDArray, unknown: float = 0.2) -> float:

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
-from waa.agents.scripted import articulated, drawer_close, hinge, knob, naming, push, skills
+from waa.agents.scripted import articulated, drawer_close, drawer_hook, hinge, knob, naming, push, skills
 from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Selector, Step, parse_instruction
 from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
@@ -250,6 +250,7 @@ class ScriptedPilot(Pilot):
                     f"open the {part} drawer",
                     [
                         ("grip the handle and pull", grip),
+                        ("hook the fingertips behind the handle bar", lambda: drawer_hook.hook_open(self, part)),
                         ("hook the handle from above and pull", lambda: articulated.hook_open(self, part)),
                         ("move what stands in the hand's way aside, then grip and pull", lambda: clear_then(grip, 0)),
                     ],
