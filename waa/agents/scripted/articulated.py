@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from waa.agents.scripted.drags import best_drag
+from waa.agents.scripted.drawer_path import loose_in_way
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move, tcp
 
 if TYPE_CHECKING:
@@ -175,14 +176,15 @@ def open_drawer(
         return (yield from hook_detected(p, part, handle, pull, body, min_travel))
     yield from _allow_contact(p, handle, f"{part} drawer handle")
     point_id, anchor = yield from _locate(p, f"{part} drawer handle")
-    action, refusals = None, []
+    action, refusals, owner = None, [], handle["label"].split("/", 1)[0]
     for quat in (handle_grasp_quat(pull), handle_grasp_quat(pull, flip=True)):
         for depth in depths:
             grip = _grip_point(handle, anchor, pull, depth)
             why = f"rehearse gripping the {part} handle"
             action = yield from _preview(p, point_id, anchor, grip, quat, why, refusals)
-            if action is not None or "joint_limit" in refusals[-1] or "unreachable" in refusals[-1]:
-                break  # (a few mm deeper or shallower does not bring a joint back inside its limits)
+            said = refusals[-1] if action is None else ""
+            if action is not None or "joint_limit" in said or "unreachable" in said or loose_in_way([said], owner):
+                break  # (a few mm deeper or shallower brings no joint back inside its limits, moves nothing aside)
         if action is not None:
             break
     if action is None:

@@ -189,10 +189,11 @@ def hook_open(
         tip = hook_point(handle["box"], pull)
         distance = need - out + 0.02
         end_along = float(tip[:2] @ pull[:2]) + distance + _REACH_OUT
-        if not checked:
-            checked, said = True, []
-            end, quat = tip + distance * pull, hook_quat(pull, _TILTS[0])
-            yield from _preview(p, point_id, anchor, end, quat, "rehearse the hand where the pull ends", said)
+        if not checked:  # the hand halfway and at the end of the pull
+            checked, said, quat = True, [], hook_quat(pull, _TILTS[0])
+            for k in (0.5, 1.0):
+                why = f"rehearse the hand {'where the pull ends' if k == 1 else 'halfway through the pull'}"
+                yield from _preview(p, point_id, anchor, tip + k * distance * pull, quat, why, said)
             if (yield from set_aside(p, loose_in_way(said, owner), pull, end_along, tip)):
                 declared = False  # (opening the fingers cleared the declaration)
         if not declared:
