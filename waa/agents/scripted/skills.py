@@ -103,8 +103,18 @@ def move_to(p: ScriptedPilot, goal, axis: str, why: str, tol: float = 0.004, max
     return bool(np.linalg.norm((goal - tcp(p))[: 2 if axis == "horizontal" else 3]) < 3 * tol)
 
 
-def lift(p: ScriptedPilot, height: float = 0.08) -> Skill:
-    return (yield from move(p, [0.0, 0.0, height], "vertical", f"lift {height * 100:.0f} cm"))
+def lift(p: ScriptedPilot, height: float = 0.08, lowest: float = 0.02) -> Skill:
+    """Lift the TCP ``height``; a lift refused because its top is out of reach (above a far shelf)
+    is tried at half the height, down to ``lowest``: a planned transport can go on from there.
+    Any other refusal (something overhead or beside) ends it."""
+    while True:
+        args = drag_for(p.view.canvas, p.view.profile, tcp(p), np.array([0.0, 0.0, height]), "vertical")
+        if args is None:
+            return False
+        fb = yield ("move_tcp_delta", args, f"lift {height * 100:.0f} cm")
+        if fb.ok or height / 2 < lowest or "out of reach" not in fb.message:
+            return fb.ok
+        height /= 2
 
 
 def grazes_table(message: str) -> float | None:
