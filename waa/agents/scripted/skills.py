@@ -331,9 +331,22 @@ def place(
     lowered = yield from settle(p, release_z, release_gap, f"lower onto the {target_query} until it rests there")
     if not lowered and align_tol < 0.008:
         yield from _into_slot(p, point_id, anchor, release_z, target_query)
+    elif not lowered and tcp(p)[2] > release_z + HIGH_RELEASE:
+        # the hand or arm met something on the way down: go to the release pose itself, the hand turned
+        fb, _ = yield from _transport_preview(p, point_id, anchor, grip_off, release_z, target_query, RELEASE_TRIES)
+        if fb is not None and fb.ok and fb.data.get("feasible"):
+            fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, f"down to the {target_query}")
+            if fb.ok:
+                yield from settle(p, release_z, release_gap, f"lower onto the {target_query} until it rests there")
     yield ("open_gripper", {}, f"release the {held_query}")
     yield from lift(p, 0.06)
     return True
+
+
+#: A lowering that stops this far (m) above the release height lets the object fall too far.
+HIGH_RELEASE = 0.02
+#: Release poses rehearsed then, ``(extra height, hand yaw)``: the hand turned away from what it met.
+RELEASE_TRIES = ((0.0, 45.0), (0.0, -45.0), (0.0, 90.0), (0.0, -90.0))
 
 
 def _into_slot(p: ScriptedPilot, point_id: str, anchor, release_z: float, target: str) -> Skill:
