@@ -69,6 +69,7 @@ def locate_point(h: Harness, args) -> Feedback:
 
 def propose_grasps(h: Harness, args) -> Feedback:
     region = h.references.get(args.region_id, "region").payload
+    h.grasp_target = region.label  # the contact target even when no grasp fits (a hook, a push may touch it)
     try:
         seeds = sample_grasps(region)[: h.config.max_grasp_seeds]
     except PerceptionError as e:

@@ -7,7 +7,8 @@ and from the rehearsal tools' feasibility verdicts, never from the simulator.
 
 Drawers are opened with a horizontal grasp of the handle bar: the tool's approach axis
 (+Z) points against the pull direction and the fingers close vertically across the bar,
-then the TCP is dragged out along the pull direction.
+then the TCP is dragged out along the pull direction. A handle too low for that is hooked
+(:mod:`~waa.agents.scripted.drawer_hook`), which also finishes a pull seen to have slipped.
 """
 
 from __future__ import annotations
@@ -157,7 +158,7 @@ def _grip_point(handle: dict, anchor: NDArray, pull: NDArray, depth: float) -> N
 def open_drawer(
     p: ScriptedPilot,
     part: str,
-    travel: float = 0.165,
+    travel: float = 0.155,
     depths: tuple[float, ...] = (0.006, 0.0, -0.005),
     min_travel: float | None = None,
 ) -> Skill:
@@ -207,7 +208,7 @@ def open_drawer(
     return (yield from verified(p, part, pulled, min_travel))
 
 
-def hook_open(p: ScriptedPilot, part: str, travel: float = 0.165) -> Skill:
+def hook_open(p: ScriptedPilot, part: str, travel: float = 0.155) -> Skill:
     """Open the ``part`` drawer when its handle cannot be gripped from the front: take the
     handle's own grasp candidates (from above or the side), pull along the drawer's axis, and
     finish a pull stopped short with the fingertips hooked behind the front panel."""

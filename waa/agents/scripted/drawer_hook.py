@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from waa.agents.scripted.articulated import _UP, _locate, _preview, _touched, frame_quat, pull_direction
 from waa.agents.scripted.drags import best_drag
-from waa.agents.scripted.drawer_close import _allow_drawer_contact, open_by
+from waa.agents.scripted.drawer_close import open_by
 from waa.agents.scripted.drawer_path import loose_in_way, set_aside
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, tcp
 
@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from waa.agents.scripted.pilot import ScriptedPilot
 
 #: How far out a drawer counts as open (m): LIBERO's cabinets slide 16 cm and count as open past 14.
-OPEN_TRAVEL = 0.148
+OPEN_TRAVEL = 0.145
 _TILTS = (50.0, 60.0, 40.0)  # the hand's lean from pointing straight down, towards the cabinet (deg)
 _GAP = 0.25  # the fingertips this fraction of the handle's depth in front of the drawer face (the gap)
 _RISE = 0.006  # fingertips above the bar's top when the hook pose is rehearsed (it must touch nothing)
@@ -120,13 +120,6 @@ def _pull_hooked(p: ScriptedPilot, pull: NDArray, distance: float, part: str) ->
     return refused
 
 
-def _declare_contact(p: ScriptedPilot, part: str, handle: dict, body: dict) -> Skill:
-    """Declare the cabinet the hand will touch: through the cabinet's own grasp candidates (its
-    label stands for all of its parts), else the handle's or the drawer's."""
-    fb = yield ("propose_grasps", {"region_id": body["region_id"]}, "declare the cabinet as the contact target")
-    return fb.ok or (yield from _allow_drawer_contact(p, part, handle))
-
-
 def _hook_pose(p: ScriptedPilot, part: str, point_id: str, anchor, tip: NDArray, pull: NDArray, refusals) -> Skill:
     """The first feasible pose back along the approach from the hook, over the leans tried:
     ``(action id, approach)``, or ``(None, None)``."""
@@ -196,10 +189,10 @@ def hook_open(
                 yield from _preview(p, point_id, anchor, tip + k * distance * pull, quat, why, said)
             if (yield from set_aside(p, loose_in_way(said, owner), pull, end_along, tip)):
                 declared = False  # (opening the fingers cleared the declaration)
-        if not declared:
-            body = yield from detect(p, "cabinet")
-            declared = yield from _declare_contact(p, part, handle, body)
+        if not declared:  # (asking for its grasps declares it, and its cabinet, as what the hand may touch)
+            yield ("propose_grasps", {"region_id": handle["region_id"]}, f"declare the {part} handle as the contact")
             yield ("close_gripper", {}, "fingers together to hook the handle")
+            declared = True
         action, approach = yield from _hook_pose(p, part, point_id, anchor, tip, pull, refusals)
         if action is None:
             raise SkillFailed(f"no feasible pose to hook the {part} drawer handle{_touched(refusals)}")
