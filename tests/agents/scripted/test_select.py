@@ -22,7 +22,7 @@ def test_front_is_the_far_side_of_the_table():
 
 
 def test_the_middle_one_is_the_middle_of_every_look_alike():
-    """With the front bowl taken by another phrase, 'the middle bowl' is still the middle of all three, not of the two left."""
+    """With the front bowl bound to another phrase, 'the middle bowl' is the middle of all three, not of two."""
     row = {
         "front": np.array([0.74, 0.16, 0.0]),
         "middle": np.array([0.58, 0.20, 0.0]),
