@@ -38,7 +38,7 @@ _RISE = 0.006  # fingertips above the bar's top when the hook pose is rehearsed 
 _BACK = (0.03, 0.045)  # the rehearsed pose back along the approach from the hook pose (m)
 _STEP = 0.028  # along the pull per drag (the harness bounds a drag to 3 cm)
 _PRESS = 0.008  # and down, so the fingertips stay hooked behind the bar
-_REACH_OUT = 0.035  # the leaning fingers reach this far out beyond their tips along the pull (m)
+_REACH_OUT = 0.12  # the leaning hand reaches this far out beyond the fingertips along the pull (m)
 
 
 def hook_quat(pull: ArrayLike, tilt_deg: float) -> list[float]:

@@ -2,8 +2,9 @@
 
 Same contract as :mod:`~waa.agents.scripted.skills`. A bowl standing in front of a low drawer meets
 the fingers before the drawer is out (the planning scene refuses the drag) and the drawer's front
-after that; put a few centimetres aside it still does, so it is carried out along the pull, beyond
-where the hand's pull ends, or to the side away from the drawer when that spot is out of reach.
+after that; put a few centimetres aside it still does, so it is carried beyond what the hand sweeps:
+out along the pull past where the pull ends, or across it past the hand's half width (the hand is as
+wide as the drawer across its fingers), whichever is the shorter carry that a rehearsal allows.
 """
 
 from __future__ import annotations
@@ -18,8 +19,9 @@ from waa.agents.scripted.skills import Skill, SkillFailed, blockers, detect, gra
 if TYPE_CHECKING:
     from waa.agents.scripted.pilot import ScriptedPilot
 
-_CLEAR = 0.04  # the object's near side beyond the end of the hand's pull (m)
-_SHIFT = (0.08, 0.16)  # the least and the most it is carried (m)
+_CLEAR = 0.04  # the object's near side this far clear of what the hand sweeps (m)
+_SHIFT = (0.08, 0.22)  # the least and the most it is carried (m)
+_HAND_HALF = 0.10  # the hand's half width across its fingers: it sweeps this far either side of the drawer's axis
 
 
 def loose_in_way(messages: list[str], fixture: str) -> list[str]:
@@ -36,6 +38,18 @@ def shift_out(box, pull: NDArray, end_along: float) -> float:
     corners = np.array([[x, y] for x in box[:, 0] for y in box[:, 1]])
     near = float(np.min(corners @ pull[:2]))
     return float(np.clip(end_along + _CLEAR - near, *_SHIFT))
+
+
+def shift_side(box, pull: NDArray, axis_point) -> tuple[float, float]:
+    """``(sign, distance)`` across ``pull`` that carries an object (its detection ``box``) away from the
+    drawer's axis (through ``axis_point``) until its near side is ``_CLEAR`` beyond the hand's half width."""
+    box = np.asarray(box, float)
+    across = np.array([-pull[1], pull[0]])
+    corners = np.array([[x, y] for x in box[:, 0] for y in box[:, 1]]) - np.asarray(axis_point, float)[:2]
+    lo, hi = float(np.min(corners @ across)), float(np.max(corners @ across))
+    sign = 1.0 if lo + hi >= 0 else -1.0
+    near = lo if sign > 0 else -hi
+    return sign, float(np.clip(_HAND_HALF + _CLEAR - near, *_SHIFT))
 
 
 def set_aside(p: ScriptedPilot, names: list[str], pull: NDArray, end_along: float, axis_point: NDArray) -> Skill:
@@ -65,9 +79,10 @@ def _carry(p: ScriptedPilot, name: str, region: dict, held: dict, pull, end_alon
     point_id, anchor = fb.data["point_id"], np.asarray(fb.data["position"], float)
     start = np.asarray(region["centroid"], float)
     across = np.array([-pull[1], pull[0], 0.0])
-    side = np.sign(float((start - np.asarray(axis_point, float)) @ across)) or 1.0
     out = shift_out(region["box"], pull, end_along)
-    spots = [start + out * pull, start + out * pull + 0.06 * side * across, start + 0.16 * side * across]
+    sign, side = shift_side(region["box"], pull, axis_point)
+    moves = sorted([(out, out * pull), (side, side * sign * across)], key=lambda m: m[0])
+    spots = [start + d for _, d in moves] + [start + 0.5 * (moves[0][1] + moves[1][1])]
     for spot in spots:
         goal = np.array([spot[0], spot[1], release_z + 0.05])
         off = [round(float(v), 4) for v in goal - anchor]
