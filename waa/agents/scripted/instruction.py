@@ -188,7 +188,7 @@ def parse_instruction(text: str) -> list[Step]:
 
 
 def _stack_at_destination(steps: list[Step]) -> list[Step]:
-    """"stack A on B and place them in C" as "put B in C, then A on B": the same end state, and
+    """ "stack A on B and place them in C" as "put B in C, then A on B": the same end state, and
     no carry of a stack (a bowl with another inside has no rim left for the fingers)."""
     out: list[Step] = []
     i = 0
