@@ -13,3 +13,32 @@ def test_scripted_pilot_options_override_its_config():
         ScriptedPilot(max_grasp_seeds=0)
     with pytest.raises(TypeError, match="nonsense"):
         ScriptedPilot(nonsense=1)
+
+
+def test_fingers_are_tracked_through_the_pilots_own_gripper_calls():
+    """A close_gripper answered marks the fingers closed, an open_gripper answered marks them open."""
+    from waa.tools import Feedback
+
+    p = ScriptedPilot()
+    assert not p.fingers_closed
+    p._last_tool = "close_gripper"
+    p._note_gripper(Feedback(True, "closed on nothing"))
+    assert p.fingers_closed
+    p._last_tool = "detect_region"
+    p._note_gripper(Feedback(True, "region_1"))
+    assert p.fingers_closed
+    p._last_tool = "open_gripper"
+    p._note_gripper(Feedback(True, "opened to 7.8 cm"))
+    assert not p.fingers_closed
+
+
+def test_a_grasp_rehearsal_opens_closed_fingers_first():
+    """With the fingers closed (after a push), the grasp skill opens them before rehearsing a candidate."""
+    from waa.agents.scripted.skills import _rehearsed
+
+    p = ScriptedPilot()
+    p.fingers_closed = True
+    gen = _rehearsed(p, {"seed_id": "seed_3"}, "bowl", [])
+    assert next(gen)[0] == "open_gripper"
+    p.fingers_closed = False
+    assert next(_rehearsed(p, {"seed_id": "seed_3"}, "bowl", []))[0] == "preview_grasp"

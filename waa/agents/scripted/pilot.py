@@ -70,6 +70,9 @@ class ScriptedPilot(Pilot):
         self._bound: dict[tuple[str, str], str] = {}
         #: Where each detected object was last seen (label -> centroid), for one the arm now hides.
         self.seen: dict[str, list[float]] = {}
+        #: Whether the fingers are closed, from this pilot's own gripper calls (episodes start open).
+        self.fingers_closed = False
+        self._last_tool = ""
 
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "kind": "scripted expert", "config": vars(self.config)}
@@ -87,16 +90,25 @@ class ScriptedPilot(Pilot):
         self._prev_target = None
         self._bound = {}
         self.seen = {}
+        self.fingers_closed = False
+        self._last_tool = ""
+
+    def _note_gripper(self, feedback: Any) -> None:
+        """Track the fingers through the answer to the previous gripper call."""
+        if self._last_tool in ("open_gripper", "close_gripper") and feedback is not None and feedback.ok:
+            self.fingers_closed = self._last_tool == "close_gripper"
 
     # ------------------------------------------------------------------ turn
     def act(self, view: PilotView) -> PilotAction:
         self.view = view
+        self._note_gripper(view.feedback)
         try:
             call = next(self._gen) if not self._started else self._gen.send(view.feedback)
             self._started = True
         except StopIteration:
             call = self._final_call()
         tool, args, intent = call
+        self._last_tool = tool
         text = f"OBSERVED: turn {view.turn}. INTENT: {intent}."
         return PilotAction(tool, args, text)
 
@@ -112,10 +124,13 @@ class ScriptedPilot(Pilot):
         try:
             previous = None
             for tool, _, fb in history:
+                self._note_gripper(previous)
                 call = next(self._gen) if previous is None else self._gen.send(previous)
                 previous = fb
                 if call[0] != tool:
                     raise LookupError(call[0])
+                self._last_tool = tool
+            self._note_gripper(previous)
         except (StopIteration, LookupError):
             self.reset(self.instruction)
             return False

@@ -135,6 +135,8 @@ def grazes_table(message: str) -> float | None:
 
 def _rehearsed(p: ScriptedPilot, seed: dict, blocked_by: str, grazing: list[dict]) -> Skill:
     """Rehearse a grasp candidate and move there; returns its hand orientation, or ``None``."""
+    if p.fingers_closed:  # (a push or a hook closed them): closed fingers would land on the object
+        yield ("open_gripper", {}, "open the fingers for the grasp")
     fb = yield ("preview_grasp", {"seed_id": seed["seed_id"]}, f"rehearse {seed['seed_id']}")
     if not fb.ok or not fb.data.get("feasible"):
         p.grasp_blockers.extend(blockers(fb.message, blocked_by))
