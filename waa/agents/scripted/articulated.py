@@ -188,8 +188,11 @@ def open_drawer(
                 break  # (a few mm deeper or shallower brings no joint back inside its limits, moves nothing aside)
         if action is not None:
             break
-    if action is None:
-        raise SkillFailed(f"no feasible horizontal grasp of the {part} drawer handle{_touched(refusals)}")
+    if action is None:  # no grip of it: hook it (that fails with this refusal's reason too)
+        from waa.agents.scripted.drawer_hook import hook_further
+
+        why = f"no feasible horizontal grasp of the {part} drawer handle{_touched(refusals)}"
+        return (yield from hook_further(p, part, travel, min_travel, why))
     fb = yield ("execute_action", {"action_id": action}, f"fingers around the {part} drawer handle")
     if not fb.ok:
         raise SkillFailed(f"could not reach the {part} drawer handle: {fb.message}")

@@ -30,8 +30,10 @@ from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, tcp
 if TYPE_CHECKING:
     from waa.agents.scripted.pilot import ScriptedPilot
 
-#: How far out a drawer counts as open (m): LIBERO's cabinets slide 16 cm and count as open past 14.
-OPEN_TRAVEL = 0.145
+#: How far out a drawer counts as open (m): LIBERO's cabinets slide 16 cm and count as open past 14;
+#: the handles' detections put a drawer 1-2 mm short of its joint.
+OPEN_TRAVEL = 0.143
+_STOP = 0.155  # a pull further out than it stands aims no further than this (LIBERO's cabinets stop at 16 cm)
 _TILTS = (50.0, 60.0, 40.0)  # the hand's lean from pointing straight down, towards the cabinet (deg)
 _GAP = 0.25  # the fingertips this fraction of the handle's depth in front of the drawer face (the gap)
 _RISE = 0.006  # fingertips above the bar's top when the hook pose is rehearsed (it must touch nothing)
@@ -232,3 +234,14 @@ def hook_detected(
     """:func:`hook_open` from detections just made (the handle, its pull and the cabinet)."""
     seen = _seen_open(body, part, handle, pull)
     return (yield from hook_open(p, part, OPEN_TRAVEL if need is None else need, observed=(seen, handle, pull)))
+
+
+def hook_further(p: ScriptedPilot, part: str, travel: float, min_travel: float | None, why: str) -> Skill:
+    """A drawer handle no grip fits (``why``), hooked instead: out to :data:`OPEN_TRAVEL` when
+    ``min_travel`` is ``None``, else ``travel`` further than it stands now, up to its stop."""
+    seen, handle, pull = yield from observe_open(p, part)
+    need = OPEN_TRAVEL if min_travel is None else min((seen or 0.0) + travel, _STOP)
+    try:
+        return (yield from hook_open(p, part, need, observed=(seen, handle, pull)))
+    except SkillFailed as e:
+        raise SkillFailed(f"{why}; hooked instead: {e}") from e
