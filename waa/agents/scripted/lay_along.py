@@ -77,11 +77,13 @@ def lay_along(p: ScriptedPilot, held_query: str, target_query: str, held: dict) 
     axis = strip_axis(fb.data["box"])
     if axis is None:
         raise NotLaid(f"the {query} is not a narrow strip")
-    centre = np.asarray(fb.data["centroid"], float)
+    region, centre = fb.data.get("label", ""), np.asarray(fb.data["centroid"], float)
     try:
         body = yield from detect(p, target_query)
     except SkillFailed as e:
         raise NotLaid(str(e)) from e
+    if not region.startswith(f"{body.get('label', '')}_"):  # the words found another fixture's region
+        raise NotLaid(f"the {query} found {region}, not a region of {body.get('label')}")
     across = np.array([-axis[1], axis[0], 0.0])
     side = float(np.dot(np.asarray(body["centroid"], float) - centre, across))
     centre = centre + INWARD * np.sign(side) * across
