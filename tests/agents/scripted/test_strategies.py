@@ -10,23 +10,28 @@ class _Pilot:
     refused: list[str]
     hand_quat = None
     view = None
+    fingers_closed = False
 
     def __init__(self) -> None:
         self.refused = []
 
 
 def _drive(gen):
-    """Run a skill generator, answering every call with a refusal-free dummy; returns (calls, result)."""
+    """Run a skill generator, answering every call with a refusal-free dummy (gripper calls and drags
+    move the robot); returns (calls, result)."""
 
     class _Fb:
-        ok, data, message = True, {}, ""
+        ok, data, message, moved_robot = True, {}, "", False
+
+    class _Moved(_Fb):
+        moved_robot = True
 
     calls, result = [], None
     try:
         call = next(gen)
         while True:
             calls.append(call[0])
-            call = gen.send(_Fb())
+            call = gen.send(_Moved() if call[0] in ("close_gripper", "move_tcp_delta") else _Fb())
     except StopIteration as stop:
         result = stop.value
     return calls, result
@@ -40,18 +45,37 @@ def _fails(reason):
     return make
 
 
+def _up(p, height):
+    yield ("move_tcp_delta", {}, "up")
+
+
 def _works():
     yield ("close_gripper", {}, "close")
     return "held"
 
 
 def test_next_strategy_runs_after_a_refusal(monkeypatch):
-    """When the first strategy fails, the fingers are opened before the second, whose result is returned."""
-    monkeypatch.setattr("waa.agents.scripted.strategies.lift", lambda p, h: iter(()))
+    """When the first strategy fails having moved nothing, the second runs at once; its result is returned."""
+    monkeypatch.setattr("waa.agents.scripted.strategies.lift", _up)
     p = _Pilot()
     calls, result = _drive(attempt(p, "lift the bowl", [("first", _fails("no grasp")), ("second", _works)]))
-    assert result == "held" and calls == ["detect_region", "open_gripper", "close_gripper"]
+    assert result == "held" and calls == ["detect_region", "close_gripper"]
     assert p.refused == ["lift the bowl — first: no grasp"]
+
+
+def test_a_strategy_that_moved_is_followed_by_the_recovery(monkeypatch):
+    """A refused strategy that closed the fingers is followed by opening them and raising the hand."""
+    monkeypatch.setattr("waa.agents.scripted.strategies.lift", _up)
+    p = _Pilot()
+
+    def closes_then_fails():
+        yield ("close_gripper", {}, "close")
+        p.fingers_closed = True
+        raise SkillFailed("slipped")
+
+    calls, result = _drive(attempt(p, "lift the bowl", [("first", closes_then_fails), ("second", _works)]))
+    assert result == "held"
+    assert calls == ["close_gripper", "open_gripper", "move_tcp_delta", "close_gripper"]
 
 
 def test_all_refused_lists_every_strategy(monkeypatch):
