@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.ndimage import grey_erosion
 
+from waa.workspace.projection import project_points
 from waa.world.camera import Camera
 
 
@@ -36,15 +37,12 @@ def robot_depth(camera: Camera, robot: NDArray[np.float64], spacing: float) -> N
     out = np.full(H * W, np.inf, np.float32)
     if len(robot) == 0:
         return out.reshape(H, W)
-    R = camera.T_base_cam[:3, :3].T.astype(np.float32)
-    t = (R @ camera.T_base_cam[:3, 3].astype(np.float32))[:, None]
-    x, y, z = R @ np.asarray(robot, np.float32).T - t
+    uv, z = project_points(camera, robot, float32=True)
     front = z > 1e-3
     if not front.any():
         return out.reshape(H, W)
-    x, y, z = x[front], y[front], z[front]
-    u = np.floor(camera.K[0, 0] * x / z + camera.K[0, 2]).astype(np.intp)
-    v = np.floor(camera.K[1, 1] * y / z + camera.K[1, 2]).astype(np.intp)
+    uv, z = uv[front], z[front]
+    u, v = np.floor(uv[:, 0]).astype(np.intp), np.floor(uv[:, 1]).astype(np.intp)
     ok = (u >= 0) & (u < W) & (v >= 0) & (v < H)
     np.minimum.at(out, v[ok] * W + u[ok], z[ok])
     size = int(np.clip(np.ceil(camera.K[0, 0] * spacing / float(z.min())), 2, 15))
