@@ -15,6 +15,10 @@ of the same camera (depth + geom segmentation, used here only to measure):
 * holes: the share of pixels inside the robot's and the objects' true silhouettes
   (eroded by 2 px, so anti-aliased rims do not count) where the panel shows nothing, or
   a surface more than 1.5 cm behind the true one (seen through a gap);
+* seen holes (``rgbd`` only): the same share counted only over the object pixels whose true
+  surface point some rig camera measured (a rig frame's pixel, after the self-filter, lifts to
+  within 5 mm of it; eroded by 2 px as well): the rest no rig camera sees, so no renderer
+  could show it from there;
 * contrast: mean luminance difference (0-255) between the robot's rim inside its
   silhouette and the scene surface in the 3 px band just outside it (how well the robot
   stands out from what lies behind it, e.g. a white table).
@@ -78,15 +82,30 @@ def _luma(rgb: np.ndarray) -> np.ndarray:
     return rgb[..., :3].astype(np.float64) @ [0.299, 0.587, 0.114]
 
 
-def readability(world, canvas) -> dict[str, tuple[int, int, list[float]]]:
-    """Hole pixels / silhouette pixels for robot and objects, and the robot's rim contrast, per Contact panel."""
+def seen_by_rig(camera, true_depth: np.ndarray, pixels: np.ndarray, frames, tol: float = 0.005) -> np.ndarray:
+    """Which of ``pixels`` (boolean mask over ``camera``'s image) show a true surface point that some
+    rig frame measured: one of the frames' lifted pixels lies within ``tol`` (m) of it."""
+    from scipy.spatial import cKDTree
+
+    rows, cols = np.nonzero(pixels)
+    pts = camera.unproject(np.column_stack([cols + 0.5, rows + 0.5]), true_depth[rows, cols])
+    measured = np.concatenate([f.camera.unproject_depth(f.depth)[0] for f in frames])
+    dist, _ = cKDTree(measured).query(pts, distance_upper_bound=tol)
+    out = np.zeros_like(pixels)
+    out[rows, cols] = np.isfinite(dist)
+    return out
+
+
+def readability(world, canvas, frames=None) -> dict[str, tuple[int, int, list[float]]]:
+    """Hole pixels / silhouette pixels for robot and objects, and the robot's rim contrast, per Contact
+    panel; with the rig's ``frames`` also ``seen``: holes / pixels over the object surface the rig saw."""
     from scipy.ndimage import binary_dilation, binary_erosion
 
     oracle = SimOracle(world)
     objects = set(oracle.object_names())
     is_object = np.array([lab in objects for lab in world.geom_labels])
     robot_geom = np.asarray(world.robot_geom, bool)
-    out: dict[str, tuple[int, int, list[float]]] = {"robot": (0, 0, []), "object": (0, 0, [])}
+    out: dict[str, tuple[int, int, list[float]]] = {"robot": (0, 0, []), "object": (0, 0, []), "seen": (0, 0, [])}
     for name in CONTACT:
         p = canvas.panel(name)
         true_depth, geoms = oracle.depth_and_geoms(p.camera)
@@ -96,6 +115,11 @@ def readability(world, canvas) -> dict[str, tuple[int, int, list[float]]]:
             sil = binary_erosion(hit & mask[np.where(hit, geoms, 0)], iterations=2)
             holes, total, contrast = out[kind]
             out[kind] = (holes + int((sil & ~shown).sum()), total + int(sil.sum()), contrast)
+            if kind == "object" and frames is not None:
+                # eroded like the silhouettes: the rim of what the rig saw is not a hole either
+                sil = binary_erosion(seen_by_rig(p.camera, true_depth, sil, frames), iterations=2)
+                holes, total, _ = out["seen"]
+                out["seen"] = (holes + int((sil & ~shown).sum()), total + int(sil.sum()), [])
         robot = p.label == 1
         inner = robot & ~binary_erosion(robot, iterations=2)
         outer = binary_dilation(robot, iterations=3) & ~robot & np.isfinite(p.depth)  # scene behind, not void
@@ -147,7 +171,8 @@ def bench_task(task: str, repeats: int, config: WorkspaceConfig, save: Path | No
             row.update({k: statistics.median(v) for k, v in samples.items()})
             if not moved:
                 plain = ws.build_canvas(world)
-                row["read"] = readability(world, plain)
+                frames = list(ws.last_capture.frames.values()) if source == "rgbd" else None
+                row["read"] = readability(world, plain, frames)
                 if save is not None:
                     stem = f"{task.replace('/', '_')}_{source}"
                     plain.save(save / f"{stem}.png", with_calibration=False)
@@ -193,11 +218,12 @@ def main() -> None:
             continue
         rd = r["read"]
         con = rd["robot"][2]
+        seen = f" (seen by the rig {_pct(*rd['seen'][:2])} %)" if rd["seen"][1] else ""
         print(
             f"{r['task']:<26} {r['source']:<5} holes robot {_pct(*rd['robot'][:2])} %, objects "
-            f"{_pct(*rd['object'][:2])} %, contrast {statistics.mean(con) if con else float('nan'):.0f}"
+            f"{_pct(*rd['object'][:2])} %{seen}, contrast {statistics.mean(con) if con else float('nan'):.0f}"
         )
-        for k in ("robot", "object"):
+        for k in ("robot", "object", "seen"):
             a = agg.setdefault(f"{r['source']}_{k}", [0, 0])
             a[0] += rd[k][0]
             a[1] += rd[k][1]
@@ -207,8 +233,10 @@ def main() -> None:
         print(f"{src:<5} over tasks: Canvas median {statistics.median(tot) * 1e3:.0f} ms", end="")
         if f"{src}_robot" in agg:
             hr, ho, con = agg[f"{src}_robot"], agg[f"{src}_object"], agg[f"{src}_contrast"]
+            hs = agg[f"{src}_seen"]
+            seen = f" (seen by the rig {_pct(*hs)} %)" if hs[1] else ""
             print(
-                f"; holes robot {_pct(*hr)} %, objects {_pct(*ho)} %; "
+                f"; holes robot {_pct(*hr)} %, objects {_pct(*ho)} %{seen}; "
                 f"robot contrast {statistics.mean(con) if con else float('nan'):.0f}",
                 end="",
             )

@@ -64,6 +64,17 @@ def test_rgbd_is_not_privileged_and_keeps_rig_frames(world, sources):
     assert {"agentview", WRIST_CAMERA, "rig_left", "rig_right"} <= set(cap.frames)
 
 
+def test_rgbd_points_carry_their_measuring_pixels_footprint(world, sources):
+    """Every rgbd point has a sample spacing: a measured one its pixel's width at its depth (at
+    least a millimetre at these ranges), the FK robot samples none of their own."""
+    cap = sources["rgbd"].capture(world)
+    spacing, robot = cap.cloud.spacing, cap.mask(PointLabel.ROBOT)
+    assert spacing is not None and len(spacing) == len(cap.cloud.points)
+    fk = len(sources["rgbd"].surface.points(world.data))
+    assert (spacing[-fk:] == 0).all() and (spacing[:-fk] > 0.001).all() and (spacing[:-fk] < 0.02).all()
+    assert robot[-fk:].all()
+
+
 def test_rgbd_filters_the_measured_robot(world, sources):
     """The rig's own measurements of the arm are dropped: no measured point lies within the
     self-filter radius of the FK samples, which are all in the cloud as robot."""

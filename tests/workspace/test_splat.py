@@ -107,3 +107,15 @@ def test_splat_cascade_equals_one_square_filter_per_size():
         assert hit.mean() > 0.15
         assert np.array_equal(winner >= 0, hit)
         assert np.array_equal(winner[hit], keys[hit] & ((1 << 32) - 1))
+
+
+def test_per_point_spacing_closes_a_sparsely_measured_surface():
+    """Points sampled sparser than the voxel close their surface when each carries its own spacing."""
+    xs, ys = np.meshgrid(np.arange(-0.1, 0.1, 0.01), np.arange(-0.1, 0.1, 0.01))
+    plane = np.stack([xs.ravel(), ys.ravel(), np.zeros(xs.size)], 1)
+    cam = Camera.look_at("top", [0.0, 0.001, 0.5], [0.0, 0.0, 0.0], 64, 64, 20.0)
+    cfg = SplatConfig(voxel=0.002, scale=1.2, fill_passes=0)
+    mid = (slice(20, 44), slice(20, 44))
+    plain = zbuffer_splat(cam, plane, cfg)[1]
+    spaced = zbuffer_splat(cam, plane, cfg, spacing=np.full(len(plane), 0.01, np.float32))[1]
+    assert (plain[mid] < 0).mean() > 0.3 and (spaced[mid] >= 0).all()

@@ -145,10 +145,11 @@ class RGBDSource(PointCloudSource):
             self._ray_cache[key] = rays
         return rays
 
-    def _lift(self, frames: list, n_fixed: int) -> tuple[np.ndarray, np.ndarray]:
-        """All frames' valid pixels as base-frame points and colours, cropped to the workspace
-        (the same geometry as :meth:`Camera.unproject_depth`, with cached rays)."""
-        pts, cols = [], []
+    def _lift(self, frames: list, n_fixed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """All frames' valid pixels as base-frame points, colours and footprints (the pixel's
+        width at its depth, m: how far apart that camera samples there), cropped to the
+        workspace (the same geometry as :meth:`Camera.unproject_depth`, with cached rays)."""
+        pts, cols, feet = [], [], []
         lo, hi = self._bounds.astype(np.float32)
         for k, f in enumerate(frames):
             depth = f.depth.ravel()
@@ -160,7 +161,8 @@ class RGBDSource(PointCloudSource):
             inside &= (p[:, 2] >= lo[2]) & (p[:, 2] <= hi[2])
             pts.append(p[inside].astype(np.float64))
             cols.append(f.rgb.reshape(-1, 3)[ok[inside]])
-        return np.concatenate(pts), np.concatenate(cols)
+            feet.append(depth[ok[inside]] / np.float32(f.camera.K[0, 0]))
+        return np.concatenate(pts), np.concatenate(cols), np.concatenate(feet)
 
     def _frame(self, world: SimWorld, cam: Camera, robot: np.ndarray) -> CameraFrame:
         """One rig frame. The side cameras' are self-filtered in the image (:mod:`robot_mask`), so
@@ -187,9 +189,9 @@ class RGBDSource(PointCloudSource):
         robot = self.surface.points(world.data)
         frames = [self._frame(world, c, robot) for c in cams]
         t1 = time.perf_counter()
-        pts, cols = self._lift(frames, n_fixed=len(self._fixed))
+        pts, cols, feet = self._lift(frames, n_fixed=len(self._fixed))
         idx = voxel_indices(pts, self.config.voxel)
-        pts, cols = pts[idx], cols[idx]
+        pts, cols, feet = pts[idx], cols[idx], feet[idx]
         t2 = time.perf_counter()
         cfg = self.config
         # self-filter, as real rigs do: the measured robot points are replaced by the FK surface (the
@@ -197,14 +199,16 @@ class RGBDSource(PointCloudSource):
         # one distance query serves the filter and the label
         dist = self.surface.distance(world.data, pts, max(cfg.robot_radius, cfg.self_filter))
         keep = dist > cfg.self_filter
-        pts, cols, dist = pts[keep], cols[keep], dist[keep]
+        pts, cols, dist, feet = pts[keep], cols[keep], dist[keep], feet[keep]
         labels = self.label_points(world, pts, robot=dist <= cfg.robot_radius)
         points = np.concatenate([pts, robot])
         colors = np.concatenate([cols, self.surface.colors])
         labels = np.concatenate([labels, np.full(len(robot), int(PointLabel.ROBOT), np.int32)])
+        # the FK samples are as dense as the renderer's voxel: no footprint of their own
+        feet = np.concatenate([feet, np.zeros(len(robot), np.float32)])
         t3 = time.perf_counter()
         cap = Capture(
-            cloud=labelled_cloud(points, colors, labels),
+            cloud=labelled_cloud(points, colors, labels, feet),
             robot=world.robot_state(),
             pad_positions=self.pad_positions(world),
             frames={f.camera.name: f for f in frames},

@@ -136,10 +136,14 @@ def state_key(world: SimWorld) -> bytes:
     return np.concatenate([np.asarray(x, np.float64) for x in parts]).tobytes()
 
 
-def labelled_cloud(points: NDArray, colors: NDArray, labels: NDArray) -> PointCloud:
-    """A :class:`PointCloud` carrying :class:`PointLabel` labels."""
+def labelled_cloud(points: NDArray, colors: NDArray, labels: NDArray, spacing: NDArray | None = None) -> PointCloud:
+    """A :class:`PointCloud` carrying :class:`PointLabel` labels (and per-point ``spacing``, m, if known)."""
     return PointCloud(
-        np.asarray(points, np.float64), np.asarray(colors, np.uint8), labels.astype(np.int32), LABEL_NAMES
+        np.asarray(points, np.float64),
+        np.asarray(colors, np.uint8),
+        labels.astype(np.int32),
+        LABEL_NAMES,
+        None if spacing is None else np.asarray(spacing, np.float32),
     )
 
 

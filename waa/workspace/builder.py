@@ -151,7 +151,7 @@ class VisualWorkspace:
         def render() -> PanelRender:
             c = capture.cloud
             cfg = self.config
-            pr = render_points(camera, self._points32(c.points), c.colors, c.labels, cfg.splat)
+            pr = render_points(camera, self._points32(c.points), c.colors, c.labels, cfg.splat, spacing=c.spacing)
             splat_px = typical_splat_px(camera, pr.depth, cfg.splat)
             pr.rgb = shade_panel(
                 pr.rgb, pr.depth, pr.label, camera, cfg.shading, region.center, region.radius, splat_px

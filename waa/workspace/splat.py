@@ -1,11 +1,13 @@
 """Z-buffered splat rendering of a labelled point cloud through any calibrated camera.
 
-Each point covers a square of ``s_i = clip(ceil(k f v / z_i), s_min, s_max)`` pixels for
-focal length ``f``, voxel size ``v`` and the point's own depth ``z_i``, so near and far
-surfaces both stay closed. The nearest fragment wins each pixel; the panel keeps that
-fragment's depth and label, which is what drags and overlays read back. A final pass
-fills the gaps that remain inside surfaces: an empty pixel, or one showing a surface far
-behind, that is mostly surrounded by nearer fragments takes the nearest of them.
+Each point covers a square of ``s_i = clip(ceil(k f max(v, d_i) / z_i), s_min, s_max)``
+pixels for focal length ``f``, voxel size ``v``, the point's own sample spacing ``d_i``
+where the cloud knows it (a measuring pixel's footprint: a far camera samples sparser than
+the voxel) and its depth ``z_i``, so near and far, dense and sparse surfaces all stay closed.
+The nearest fragment wins each pixel; the panel keeps that fragment's depth and label,
+which is what drags and overlays read back. A final pass fills the gaps that remain inside
+surfaces: an empty pixel, or one showing a surface far behind, that is mostly surrounded
+by nearer fragments takes the nearest of them.
 """
 
 from __future__ import annotations
@@ -117,6 +119,7 @@ def zbuffer_splat(
     camera: Camera,
     points: NDArray[np.float64],
     config: SplatConfig | None = None,
+    spacing: NDArray[np.float32] | None = None,
 ) -> tuple[NDArray[np.float32], NDArray[np.intp]]:
     """Nearest square splat per pixel, gaps filled.
 
@@ -144,7 +147,8 @@ def zbuffer_splat(
             zq = np.round(z[ids] * 1e4).astype(np.int64)
             key = (zq << _INDEX_BITS) | ids
             zs = z[ids] if cfg.depth_adaptive else np.full(len(ids), np.median(z[ids]))
-            size = np.clip(np.ceil(cfg.scale * camera.K[0, 0] * cfg.voxel / zs), cfg.min_size, cfg.max_size)
+            edge = cfg.voxel if spacing is None else np.maximum(np.float32(cfg.voxel), spacing[ids])
+            size = np.clip(np.ceil(cfg.scale * camera.K[0, 0] * edge / zs), cfg.min_size, cfg.max_size)
             size = size.astype(np.intp)
             lo, hi = int(size.min()), int(size.max())
             rows, cols = uv[ids, 1].astype(np.intp), uv[ids, 0].astype(np.intp)
@@ -188,9 +192,11 @@ def render_points(
     labels: NDArray[np.int32] | None = None,
     config: SplatConfig | None = None,
     background: tuple[int, int, int] = BACKGROUND,
+    spacing: NDArray[np.float32] | None = None,
 ) -> PanelRender:
-    """Render a (labelled) cloud through ``camera``; see the module docstring."""
-    depth, winner = zbuffer_splat(camera, points, config)
+    """Render a (labelled) cloud through ``camera`` (``spacing``: per-point sample spacing, m); see the
+    module docstring."""
+    depth, winner = zbuffer_splat(camera, points, config, spacing)
     # one gather per image: an empty pixel's winner (-1) picks the appended last row, the background
     rgb = np.concatenate([np.asarray(colors, np.uint8).reshape(-1, 3), [background]]).astype(np.uint8)[winner]
     if labels is not None:

@@ -16,19 +16,23 @@ from waa.world.types import CameraFrame
 @dataclass
 class PointCloud:
     """Coloured points in the base frame; ``labels`` (per-point names) only when a
-    privileged source produced them."""
+    privileged source produced them; ``spacing`` (per-point sample spacing in m, e.g. a
+    measuring pixel's footprint) only when a source knows it, so renderers can close the
+    gaps between sparse samples."""
 
     points: NDArray[np.float64]
     colors: NDArray[np.uint8]
     labels: NDArray[np.int32] | None = None
     label_names: list[str] | None = None
+    spacing: NDArray[np.float32] | None = None
 
     def __len__(self) -> int:
         return len(self.points)
 
     def select(self, mask: NDArray[np.bool_]) -> PointCloud:
         labels = None if self.labels is None else self.labels[mask]
-        return PointCloud(self.points[mask], self.colors[mask], labels, self.label_names)
+        spacing = None if self.spacing is None else self.spacing[mask]
+        return PointCloud(self.points[mask], self.colors[mask], labels, self.label_names, spacing)
 
     def write_ply(self, path: str | Path) -> Path:
         """Binary little-endian PLY with x, y, z (float32) and red, green, blue (uint8)."""
