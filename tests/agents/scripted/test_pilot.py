@@ -42,3 +42,34 @@ def test_a_grasp_rehearsal_opens_closed_fingers_first():
     assert next(gen)[0] == "open_gripper"
     p.fingers_closed = False
     assert next(_rehearsed(p, {"seed_id": "seed_3"}, "bowl", []))[0] == "preview_grasp"
+
+
+def _plan(got: list):
+    got.append((yield ("detect_region", {"query": "bowl"}, "find the bowl")))
+    got.append((yield ("detect_region", {"query": "bowl"}, "find the bowl again")))
+    yield ("move_tcp_delta", {"axis": "vertical", "end": [10, 10]}, "lift")
+    yield ("detect_region", {"query": "bowl"}, "find the bowl after the lift")
+
+
+def test_a_repeated_query_before_any_execution_is_answered_from_memory():
+    """The same detect_region asked twice with nothing executed between costs one turn; after an
+    execution it is asked again."""
+    from waa.tools import Feedback
+
+    p, got = ScriptedPilot(), []
+    p._gen = _plan(got)
+    assert p._next_call(None, first=True)[2] == "find the bowl"
+    answer = Feedback(True, "region_1: 'bowl'", {"region_id": "region_1"})
+    assert p._next_call(answer, first=False)[0] == "move_tcp_delta"
+    assert got == [answer, answer]
+    assert p._next_call(Feedback(True, "moved"), first=False)[2] == "find the bowl after the lift"
+
+
+def test_query_reuse_can_be_switched_off():
+    """With ``reuse_queries=False`` every query the plan asks is issued."""
+    from waa.tools import Feedback
+
+    p = ScriptedPilot(reuse_queries=False)
+    p._gen = _plan([])
+    p._next_call(None, first=True)
+    assert p._next_call(Feedback(True, "region_1", {"region_id": "region_1"}), first=False)[2] == "find the bowl again"

@@ -9,6 +9,7 @@ offline default pilot, the end-to-end test driver and the demonstrator.
 
 from __future__ import annotations
 
+import json
 import re
 from collections.abc import Callable, Generator
 from dataclasses import dataclass, replace
@@ -22,12 +23,23 @@ from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase,
 from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
 from waa.agents.scripted.strategies import attempt
+from waa.tools.definition import ToolClass
+from waa.tools.main_tools import main_definitions
 
 #: Spatial adjectives that pick one look-alike when they lead a noun ("the right moka pot").
 _SIDE_WORDS = ("left", "right", "front", "back", "middle")
 
 #: Other points of a goal to carry an object over when the first is hemmed in.
 _ALTERNATIVES = {"stove burner": ("stove",)}
+
+#: Queries whose answer depends only on the scene and their arguments: asked again before anything
+#: was executed, the earlier answer (its ids stay valid) serves instead of another turn.
+_REUSABLE = frozenset({"detect_region", "locate_point"})
+_EXECUTION = frozenset(d.name for d in main_definitions() if d.tool_class is ToolClass.EXECUTION)
+
+
+def _call_key(call: tuple) -> str:
+    return call[0] + json.dumps(call[1], sort_keys=True)
 
 
 @dataclass
@@ -36,6 +48,7 @@ class ScriptedConfig:
 
     max_grasp_seeds: int = 4  # candidates tried before giving up on an object
     release_gap_m: float = 0.015  # held object's bottom above the target surface at release
+    reuse_queries: bool = True  # answer a repeated detect_region / locate_point from memory until something executes
 
     def __post_init__(self) -> None:
         if self.max_grasp_seeds < 1 or not 0.0 <= self.release_gap_m <= 0.1:
@@ -73,6 +86,9 @@ class ScriptedPilot(Pilot):
         #: Whether the fingers are closed, from this pilot's own gripper calls (episodes start open).
         self.fingers_closed = False
         self._last_tool = ""
+        self._last_call: tuple | None = None
+        self._executions = 0  # execution-tool calls issued so far
+        self._answers: dict[str, tuple[int, Any]] = {}  # query -> (executions then, its feedback)
 
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "kind": "scripted expert", "config": vars(self.config)}
@@ -92,6 +108,9 @@ class ScriptedPilot(Pilot):
         self.seen = {}
         self.fingers_closed = False
         self._last_tool = ""
+        self._last_call = None
+        self._executions = 0
+        self._answers = {}
 
     def _note_gripper(self, feedback: Any) -> None:
         """Track the fingers through the answer to the previous gripper call."""
@@ -99,13 +118,30 @@ class ScriptedPilot(Pilot):
             self.fingers_closed = self._last_tool == "close_gripper"
 
     # ------------------------------------------------------------------ turn
+    def _next_call(self, feedback: Any, first: bool) -> tuple:
+        """The plan's next call for the harness, given the answer to the previous one; a repeated
+        query before anything executed is answered from memory (raises ``StopIteration`` at the end)."""
+        self._note_gripper(feedback)
+        last = self._last_call
+        if last is not None and last[0] in _REUSABLE and feedback is not None and feedback.ok:
+            self._answers[_call_key(last)] = (self._executions, feedback)
+        call = next(self._gen) if first else self._gen.send(feedback)
+        while self.config.reuse_queries and call[0] in _REUSABLE:
+            known = self._answers.get(_call_key(call))
+            if known is None or known[0] != self._executions:
+                break
+            call = self._gen.send(known[1])
+        self._last_call, self._last_tool = call, call[0]
+        self._executions += call[0] in _EXECUTION
+        return call
+
     def act(self, view: PilotView) -> PilotAction:
         self.view = view
-        self._note_gripper(view.feedback)
         try:
-            call = next(self._gen) if not self._started else self._gen.send(view.feedback)
+            call = self._next_call(view.feedback, first=not self._started)
             self._started = True
         except StopIteration:
+            self._last_call = None
             call = self._final_call()
         tool, args, intent = call
         self._last_tool = tool
@@ -122,14 +158,12 @@ class ScriptedPilot(Pilot):
         """
         self.view = view
         try:
-            previous = None
+            previous, first = None, True
             for tool, _, fb in history:
-                self._note_gripper(previous)
-                call = next(self._gen) if previous is None else self._gen.send(previous)
-                previous = fb
+                call = self._next_call(previous, first)
+                previous, first = fb, False
                 if call[0] != tool:
                     raise LookupError(call[0])
-                self._last_tool = tool
             self._note_gripper(previous)
         except (StopIteration, LookupError):
             self.reset(self.instruction)
