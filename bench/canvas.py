@@ -17,8 +17,8 @@ of the same camera (depth + geom segmentation, used here only to measure):
   a surface more than 1.5 cm behind the true one (seen through a gap);
 * seen holes (``rgbd`` only): the same share counted only over the object pixels whose true
   surface point some rig camera measured (a rig frame's pixel, after the self-filter, lifts to
-  within 5 mm of it; eroded by 2 px as well): the rest no rig camera sees, so no renderer
-  could show it from there;
+  within 5 mm of it; 2 px off the unseen part, as the silhouettes are eroded): the rest no rig
+  camera sees, so no renderer could show it from there;
 * contrast: mean luminance difference (0-255) between the robot's rim inside its
   silhouette and the scene surface in the 3 px band just outside it (how well the robot
   stands out from what lies behind it, e.g. a white table).
@@ -116,8 +116,10 @@ def readability(world, canvas, frames=None) -> dict[str, tuple[int, int, list[fl
             holes, total, contrast = out[kind]
             out[kind] = (holes + int((sil & ~shown).sum()), total + int(sil.sum()), contrast)
             if kind == "object" and frames is not None:
-                # eroded like the silhouettes: the rim of what the rig saw is not a hole either
-                sil = binary_erosion(seen_by_rig(p.camera, true_depth, sil, frames), iterations=2)
+                # 2 px off the unseen part, as the silhouettes are eroded: the rim of what the rig saw is
+                # not a hole either (the silhouette's own rim is off already)
+                unseen = sil & ~seen_by_rig(p.camera, true_depth, sil, frames)
+                sil = sil & ~binary_dilation(unseen, iterations=2)
                 holes, total, _ = out["seen"]
                 out["seen"] = (holes + int((sil & ~shown).sum()), total + int(sil.sum()), [])
         robot = p.label == 1
