@@ -21,13 +21,13 @@ def test_fingers_are_tracked_through_the_pilots_own_gripper_calls():
 
     p = ScriptedPilot()
     assert not p.fingers_closed
-    p._last_tool = "close_gripper"
+    p._last_call = ("close_gripper", {}, "")
     p._note_gripper(Feedback(True, "closed on nothing"))
     assert p.fingers_closed
-    p._last_tool = "detect_region"
+    p._last_call = ("detect_region", {}, "")
     p._note_gripper(Feedback(True, "region_1"))
     assert p.fingers_closed
-    p._last_tool = "open_gripper"
+    p._last_call = ("open_gripper", {}, "")
     p._note_gripper(Feedback(True, "opened to 7.8 cm"))
     assert not p.fingers_closed
 

@@ -85,8 +85,7 @@ class ScriptedPilot(Pilot):
         self.seen: dict[str, list[float]] = {}
         #: Whether the fingers are closed, from this pilot's own gripper calls (episodes start open).
         self.fingers_closed = False
-        self._last_tool = ""
-        self._last_call: tuple | None = None
+        self._last_call: tuple | None = None  # the call the next feedback answers
         self._executions = 0  # execution-tool calls issued so far
         self._answers: dict[str, tuple[int, Any]] = {}  # query -> (executions then, its feedback)
 
@@ -107,15 +106,15 @@ class ScriptedPilot(Pilot):
         self._bound = {}
         self.seen = {}
         self.fingers_closed = False
-        self._last_tool = ""
         self._last_call = None
         self._executions = 0
         self._answers = {}
 
     def _note_gripper(self, feedback: Any) -> None:
         """Track the fingers through the answer to the previous gripper call."""
-        if self._last_tool in ("open_gripper", "close_gripper") and feedback is not None and feedback.ok:
-            self.fingers_closed = self._last_tool == "close_gripper"
+        tool = self._last_call[0] if self._last_call else ""
+        if tool in ("open_gripper", "close_gripper") and feedback is not None and feedback.ok:
+            self.fingers_closed = tool == "close_gripper"
 
     # ------------------------------------------------------------------ turn
     def _next_call(self, feedback: Any, first: bool) -> tuple:
@@ -131,7 +130,7 @@ class ScriptedPilot(Pilot):
             if known is None or known[0] != self._executions:
                 break
             call = self._gen.send(known[1])
-        self._last_call, self._last_tool = call, call[0]
+        self._last_call = call
         self._executions += call[0] in _EXECUTION
         return call
 
@@ -141,10 +140,8 @@ class ScriptedPilot(Pilot):
             call = self._next_call(view.feedback, first=not self._started)
             self._started = True
         except StopIteration:
-            self._last_call = None
-            call = self._final_call()
+            call = self._last_call = self._final_call()
         tool, args, intent = call
-        self._last_tool = tool
         text = f"OBSERVED: turn {view.turn}. INTENT: {intent}."
         return PilotAction(tool, args, text)
 
