@@ -82,15 +82,19 @@ def _luma(rgb: np.ndarray) -> np.ndarray:
     return rgb[..., :3].astype(np.float64) @ [0.299, 0.587, 0.114]
 
 
-def seen_by_rig(camera, true_depth: np.ndarray, pixels: np.ndarray, frames, tol: float = 0.005) -> np.ndarray:
-    """Which of ``pixels`` (boolean mask over ``camera``'s image) show a true surface point that some
-    rig frame measured: one of the frames' lifted pixels lies within ``tol`` (m) of it."""
+def rig_tree(frames):
+    """A KD-tree over every rig frame's lifted pixels (what the rig measured, after the self-filter)."""
     from scipy.spatial import cKDTree
 
+    return cKDTree(np.concatenate([f.camera.unproject_depth(f.depth)[0] for f in frames]))
+
+
+def seen_by_rig(camera, true_depth: np.ndarray, pixels: np.ndarray, measured, tol: float = 0.005) -> np.ndarray:
+    """Which of ``pixels`` (boolean mask over ``camera``'s image) show a true surface point that the
+    rig measured: one of the lifted rig pixels in ``measured`` (:func:`rig_tree`) lies within ``tol`` (m)."""
     rows, cols = np.nonzero(pixels)
     pts = camera.unproject(np.column_stack([cols + 0.5, rows + 0.5]), true_depth[rows, cols])
-    measured = np.concatenate([f.camera.unproject_depth(f.depth)[0] for f in frames])
-    dist, _ = cKDTree(measured).query(pts, distance_upper_bound=tol)
+    dist, _ = measured.query(pts, distance_upper_bound=tol)
     out = np.zeros_like(pixels)
     out[rows, cols] = np.isfinite(dist)
     return out
@@ -106,6 +110,7 @@ def readability(world, canvas, frames=None) -> dict[str, tuple[int, int, list[fl
     is_object = np.array([lab in objects for lab in world.geom_labels])
     robot_geom = np.asarray(world.robot_geom, bool)
     out: dict[str, tuple[int, int, list[float]]] = {"robot": (0, 0, []), "object": (0, 0, []), "seen": (0, 0, [])}
+    measured = None if frames is None else rig_tree(frames)  # the same for both panels
     for name in CONTACT:
         p = canvas.panel(name)
         true_depth, geoms = oracle.depth_and_geoms(p.camera)
@@ -115,10 +120,10 @@ def readability(world, canvas, frames=None) -> dict[str, tuple[int, int, list[fl
             sil = binary_erosion(hit & mask[np.where(hit, geoms, 0)], iterations=2)
             holes, total, contrast = out[kind]
             out[kind] = (holes + int((sil & ~shown).sum()), total + int(sil.sum()), contrast)
-            if kind == "object" and frames is not None:
+            if kind == "object" and measured is not None:
                 # 2 px off the unseen part, as the silhouettes are eroded: the rim of what the rig saw is
                 # not a hole either (the silhouette's own rim is off already)
-                unseen = sil & ~seen_by_rig(p.camera, true_depth, sil, frames)
+                unseen = sil & ~seen_by_rig(p.camera, true_depth, sil, measured)
                 sil = sil & ~binary_dilation(unseen, iterations=2)
                 holes, total, _ = out["seen"]
                 out["seen"] = (holes + int((sil & ~shown).sum()), total + int(sil.sum()), [])
