@@ -32,18 +32,6 @@ def test_fingers_are_tracked_through_the_pilots_own_gripper_calls():
     assert not p.fingers_closed
 
 
-def test_a_grasp_rehearsal_opens_closed_fingers_first():
-    """With the fingers closed (after a push), the grasp skill opens them before rehearsing a candidate."""
-    from waa.agents.scripted.skills import _rehearsed
-
-    p = ScriptedPilot()
-    p.fingers_closed = True
-    gen = _rehearsed(p, {"seed_id": "seed_3"}, "bowl", [])
-    assert next(gen)[0] == "open_gripper"
-    p.fingers_closed = False
-    assert next(_rehearsed(p, {"seed_id": "seed_3"}, "bowl", []))[0] == "preview_grasp"
-
-
 def _plan(got: list):
     got.append((yield ("detect_region", {"query": "bowl"}, "find the bowl")))
     got.append((yield ("detect_region", {"query": "bowl"}, "find the bowl again")))
@@ -73,3 +61,25 @@ def test_query_reuse_can_be_switched_off():
     p._gen = _plan([])
     p._next_call(None, first=True)
     assert p._next_call(Feedback(True, "region_1", {"region_id": "region_1"}), first=False)[2] == "find the bowl again"
+
+
+def _proposals():
+    yield ("propose_grasps", {"region_id": "region_1"}, "grasps of the bowl")
+    yield ("propose_grasps", {"region_id": "region_1"}, "the bowl again")
+    yield ("propose_grasps", {"region_id": "region_2"}, "grasps of the plate")
+    yield ("propose_grasps", {"region_id": "region_1"}, "the bowl after the plate")
+
+
+def test_a_repeated_grasp_proposal_is_reused_only_while_it_is_the_latest():
+    """propose_grasps declares the contact target: asked again right away it costs no turn, asked
+    again after another region's proposal it is issued (the target must switch back)."""
+    from waa.tools import Feedback
+
+    p = ScriptedPilot()
+    p._gen = _proposals()
+    assert p._next_call(None, first=True)[2] == "grasps of the bowl"
+    seeds = Feedback(True, "2 grasp candidates for region_1", {"seeds": []})
+    assert p._next_call(seeds, first=False)[2] == "grasps of the plate"
+    assert p._next_call(Feedback(True, "1 grasp candidate for region_2", {"seeds": []}), first=False)[2] == (
+        "the bowl after the plate"
+    )

@@ -1,6 +1,6 @@
 """Tests of reading refused rehearsals: what the hand touched, and a mere graze of the table."""
 
-from waa.agents.scripted.skills import blockers, grazes_table
+from waa.agents.scripted.refusals import blockers, grazes_table, prepose_refused
 
 GRAZE = (
     "action_6: TCP target [0.344, 0.044, 0.030] m — NOT executable (target_in_collision): the target pose is in "
@@ -26,3 +26,14 @@ def test_blockers_leave_out_the_object_the_table_and_the_robot():
     """What the hand met, other than the object it reaches for."""
     assert blockers(CABINET, "akita_black_bowl_1") == ["wooden_cabinet_1"]
     assert blockers(GRAZE, "cream_cheese_1") == []
+
+
+def test_a_refusal_at_the_pre_pose_is_told_from_one_at_the_grasp():
+    """Only a rehearsal whose approach failed where it starts reads as refused at the pre-pose."""
+    at_start = (
+        "NOT executable (target_in_collision): the pre-pose 6 cm before the target fails: the target pose is in "
+        "collision: gripper0_right_gripper touches wooden_cabinet_1 (4.5 mm deep)"
+    )
+    assert prepose_refused(at_start)
+    assert not prepose_refused(CABINET)
+    assert not prepose_refused(GRAZE)

@@ -14,7 +14,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from waa.agents.scripted.skills import Skill, SkillFailed, blockers, detect, grasp, lift, move_to, tcp
+from waa.agents.scripted.grasping import grasp
+from waa.agents.scripted.refusals import blockers
+from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move_to, tcp
 
 if TYPE_CHECKING:
     from waa.agents.scripted.pilot import ScriptedPilot

@@ -18,7 +18,18 @@ from typing import Any
 import numpy as np
 
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
-from waa.agents.scripted import articulated, drawer_close, drawer_hook, hinge, knob, naming, push, skills
+from waa.agents.scripted import (
+    articulated,
+    drawer_close,
+    drawer_hook,
+    grasping,
+    hinge,
+    knob,
+    naming,
+    push,
+    refusals,
+    skills,
+)
 from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Selector, Step, parse_instruction
 from waa.agents.scripted.select import choose_instance
 from waa.agents.scripted.skills import Skill, SkillFailed
@@ -33,8 +44,10 @@ _SIDE_WORDS = ("left", "right", "front", "back", "middle")
 _ALTERNATIVES = {"stove burner": ("stove",)}
 
 #: Queries whose answer depends only on the scene and their arguments: asked again before anything
-#: was executed, the earlier answer (its ids stay valid) serves instead of another turn.
-_REUSABLE = frozenset({"detect_region", "locate_point"})
+#: was executed, the earlier answer (its ids stay valid) serves instead of another turn. A
+#: ``propose_grasps`` also declares its region the contact target, so its answer serves only while
+#: it is still the latest one asked.
+_REUSABLE = frozenset({"detect_region", "locate_point", "propose_grasps"})
 _EXECUTION = frozenset(d.name for d in main_definitions() if d.tool_class is ToolClass.EXECUTION)
 
 
@@ -48,7 +61,7 @@ class ScriptedConfig:
 
     max_grasp_seeds: int = 4  # candidates tried before giving up on an object
     release_gap_m: float = 0.015  # held object's bottom above the target surface at release
-    reuse_queries: bool = True  # answer a repeated detect_region / locate_point from memory until something executes
+    reuse_queries: bool = True  # answer a repeated detect / locate / grasp proposal from memory until an execution
 
     def __post_init__(self) -> None:
         if self.max_grasp_seeds < 1 or not 0.0 <= self.release_gap_m <= 0.1:
@@ -88,6 +101,7 @@ class ScriptedPilot(Pilot):
         self._last_call: tuple | None = None  # the call the next feedback answers
         self._executions = 0  # execution-tool calls issued so far
         self._answers: dict[str, tuple[int, Any]] = {}  # query -> (executions then, its feedback)
+        self._proposal = ""  # the latest propose_grasps issued (its region is the contact target)
 
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "kind": "scripted expert", "config": vars(self.config)}
@@ -109,6 +123,7 @@ class ScriptedPilot(Pilot):
         self._last_call = None
         self._executions = 0
         self._answers = {}
+        self._proposal = ""
 
     def _note_gripper(self, feedback: Any) -> None:
         """Track the fingers through the answer to the previous gripper call."""
@@ -129,7 +144,11 @@ class ScriptedPilot(Pilot):
             known = self._answers.get(_call_key(call))
             if known is None or known[0] != self._executions:
                 break
+            if call[0] == "propose_grasps" and _call_key(call) != self._proposal:
+                break
             call = self._gen.send(known[1])
+        if call[0] == "propose_grasps":
+            self._proposal = _call_key(call)
         self._last_call = call
         self._executions += call[0] in _EXECUTION
         return call
@@ -200,7 +219,7 @@ class ScriptedPilot(Pilot):
                 if closer or clear:
                     yield from (push.slide_clear(self, q) if clear else push.pull_closer(self, q))
                     region = None
-                yield from skills.grasp(self, q, n, region)
+                yield from grasping.grasp(self, q, n, region)
                 return (yield from skills.lift(self, 0.05))
 
             yield from attempt(
@@ -222,7 +241,7 @@ class ScriptedPilot(Pilot):
                     self._require_ungrasped(q)
                     yield from (push.slide_clear(self, q) if clear else push.pull_closer(self, q))
                     region = None
-                held = yield from skills.grasp(self, q, n, region)
+                held = yield from grasping.grasp(self, q, n, region)
                 return (yield from skills.place(self, q, target, gap, held, _ALTERNATIVES.get(target, ())))
 
             def from_drawer(part: str) -> Skill:
@@ -255,9 +274,9 @@ class ScriptedPilot(Pilot):
         elif step.action == "restack":
             top, region = yield from self._resolve(step.target)  # currently on top: move it aside first
             bottom, _ = yield from self._resolve(step.obj)
-            held = yield from skills.grasp(self, top, n, region)
+            held = yield from grasping.grasp(self, top, n, region)
             yield from skills.put_aside(self, top, bottom, held, gap)
-            held = yield from skills.grasp(self, bottom, n)
+            held = yield from grasping.grasp(self, bottom, n)
             yield from skills.place(self, bottom, top, gap, held)
         elif step.action in ("open", "close") and self._door_noun(step):
             noun = self._door_noun(step)
@@ -279,10 +298,10 @@ class ScriptedPilot(Pilot):
                 said = (
                     self.refused[self._step_start + refusal] if len(self.refused) > self._step_start + refusal else ""
                 )
-                loose = [b for b in skills.blockers(said, "") if "cabinet" not in b]
+                loose = [b for b in refusals.blockers(said, "") if "cabinet" not in b]
                 for name in loose[:2]:
                     try:
-                        held = yield from skills.grasp(self, name, n)
+                        held = yield from grasping.grasp(self, name, n)
                     except SkillFailed:
                         continue
                     yield from skills.put_aside(self, name, name, held, gap)
@@ -328,7 +347,7 @@ class ScriptedPilot(Pilot):
             target = yield from self._resolve_target(step)
 
             def carry() -> Skill:
-                held = yield from skills.grasp(self, q, n)
+                held = yield from grasping.grasp(self, q, n)
                 return (yield from skills.place(self, q, target, gap, held, _ALTERNATIVES.get(target, ())))
 
             yield from attempt(

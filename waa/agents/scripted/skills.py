@@ -31,14 +31,6 @@ class SkillFailed(Exception):
     """A skill could not reach its goal (the message says where it stopped)."""
 
 
-def blockers(message: str, own: str) -> list[str]:
-    """What a refused rehearsal says the hand touches (``... touches wooden_cabinet_1 (...)``),
-    other than the object ``own`` itself, the table and the robot."""
-    names = re.findall(r"touches ([A-Za-z0-9_]+)", message)
-    robot = ("robot0", "gripper0", "floor")
-    return [n for n in names if n != own and not n.endswith("table") and not n.startswith(robot)]
-
-
 def tcp(p: ScriptedPilot) -> np.ndarray:
     return np.asarray(p.view.canvas.tcp, float)
 
@@ -115,113 +107,6 @@ def lift(p: ScriptedPilot, height: float = 0.08, lowest: float = 0.02) -> Skill:
         if fb.ok or height / 2 < lowest or "out of reach" not in fb.message:
             return fb.ok
         height /= 2
-
-
-def grazes_table(message: str) -> float | None:
-    """How deep (m) a refused rehearsal found the fingers in the table, when that is all it found and
-    no more than a graze: inside the clearance margin (``... touches living_room_table (within 0.7 mm
-    of the clearance)``: 0) or under 3 mm deep (``(0.3 mm deep)``); ``None`` otherwise."""
-    touches = re.findall(r"\S+ touches (\S+) \(([^)]*)\)", message)
-    if not touches:
-        return None
-    deepest = 0.0
-    for what, how in touches:
-        deep = re.fullmatch(r"([0-9.]+) mm deep", how)
-        if not what.endswith("table") or not ("clearance" in how or (deep and float(deep[1]) < 3.0)):
-            return None
-        deepest = max(deepest, float(deep[1]) / 1000 if deep else 0.0)
-    return deepest
-
-
-def _rehearsed(p: ScriptedPilot, seed: dict, blocked_by: str, grazing: list[dict]) -> Skill:
-    """Rehearse a grasp candidate and move there; returns its hand orientation, or ``None``."""
-    if p.fingers_closed:  # (a push or a hook closed them): closed fingers would land on the object
-        yield ("open_gripper", {}, "open the fingers for the grasp")
-    fb = yield ("preview_grasp", {"seed_id": seed["seed_id"]}, f"rehearse {seed['seed_id']}")
-    if not fb.ok or not fb.data.get("feasible"):
-        p.grasp_blockers.extend(blockers(fb.message, blocked_by))
-        graze = grazes_table(fb.message)
-        if graze is not None:
-            grazing.append({**seed, "graze_m": graze})
-        return None
-    quat = fb.data.get("quaternion_xyzw")
-    fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, "move to the grasp")
-    if not fb.ok:
-        yield ("open_gripper", {}, "reset after a failed approach")
-        yield from lift(p, 0.05)
-        return None
-    return quat
-
-
-def _raised(p: ScriptedPilot, query: str, seed: dict, rise: float = 0.004) -> Skill:
-    """A candidate whose fingertips graze the table, ``rise`` higher: planned to a pose above it,
-    then lowered straight down; returns its hand orientation, or ``None``."""
-    fb = yield ("locate_point", {"query": query}, f"anchor on the {query}")
-    if not fb.ok:
-        return None
-    anchor = np.asarray(fb.data["position"], float)
-    goal = np.asarray(seed["position"], float) + [0.0, 0.0, rise]
-    quat = [round(float(v), 5) for v in seed["quaternion_xyzw"]]
-    off = [round(float(v), 4) for v in goal + [0.0, 0.0, 0.06] - anchor]
-    fb = yield (
-        "preview_pose",
-        {"point_id": fb.data["point_id"], "offset_xyz_m": off, "quaternion_xyzw": quat},
-        f"rehearse {seed['seed_id']} {rise * 1000:.0f} mm higher, from above (its fingertips grazed the table)",
-    )
-    if not fb.ok or not fb.data.get("feasible"):
-        return None
-    fb = yield ("execute_action", {"action_id": fb.data["action_id"]}, "above the raised grasp")
-    if not fb.ok:
-        return None
-    ok = yield from move_to(p, goal, "vertical", f"down to the {query}", tol=0.003)
-    return quat if ok else None
-
-
-def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None = None, rounds: int = 3) -> Skill:
-    """Try the grasp candidates of ``query`` (detected now unless ``region`` is its fresh
-    detection) until one holds, and lift it. Returns the held object's region data.
-
-    A grasp that closes on nothing is followed by a fresh detection: when the object has
-    moved (the approach bumped it, or it was settling), the candidates are proposed anew
-    from where it lies now, up to ``rounds`` times. Candidates refused only because the
-    fingertips graze the table (a flat box) are tried again a few millimetres higher."""
-    if region is None:
-        region = yield from detect(p, query)
-    for _ in range(rounds):
-        fb = yield ("propose_grasps", {"region_id": region["region_id"]}, f"grasp candidates for the {query}")
-        if not fb.ok:
-            raise SkillFailed(f"no grasp for '{query}': {fb.message}")
-        moved, grazing, seeds = None, [], fb.data["seeds"][:max_seeds]
-        k = 0
-        while k < len(seeds) + min(len(grazing), 1):
-            if k < len(seeds):
-                grasp_quat = yield from _rehearsed(p, seeds[k], region.get("label", query), grazing)
-            else:
-                grasp_quat = yield from _raised(p, query, grazing[0], 0.004 + grazing[0]["graze_m"])
-            k += 1
-            if grasp_quat is None:
-                continue
-            fb = yield ("close_gripper", {}, f"close on the {query}")
-            if fb.data.get("empty"):
-                yield ("open_gripper", {}, "empty grasp: reopen")
-                yield from lift(p, 0.05)
-                now = yield from detect(p, query)
-                if np.linalg.norm(np.subtract(now["centroid"], region["centroid"])) > 0.01:
-                    moved = now  # it is elsewhere now: propose from where it lies
-                    break
-                continue
-            yield from lift(p, 0.08)
-            p.hand_quat = grasp_quat  # local motions keep it: the orientation the object is held in
-            held = yield from detect(p, query)
-            rose = max(held["box"][0][2] - region["box"][0][2], held["centroid"][2] - region["centroid"][2])
-            if rose < 0.02:  # it stayed on the table (an object held by its edge hangs tilted: its centre rises)
-                yield ("open_gripper", {}, f"the {query} did not come up: release and retry")
-                continue
-            return held
-        if moved is None:
-            break
-        region = moved
-    raise SkillFailed(f"no grasp candidate of '{query}' held")
 
 
 #: (extra height above the release point (m), hand yaw (deg)) tried in order: higher
