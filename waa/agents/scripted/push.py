@@ -31,8 +31,9 @@ def push_to(
     centre (or, with ``target_query`` ``None``, of where ``shift`` (x, y, m) moves it): closed
     fingertips lowered behind it on the far side from the goal (the TCP ``height`` above its
     lowest visible point, so the fingertips meet a low rim and still clear the table), then
-    drags towards the goal, re-aiming from a fresh detection after each round. A slant that
-    found a free side is tried first in the next round."""
+    drags towards the goal, re-aiming from a fresh detection after each round. A side where the
+    lowering stops above the object's top is given up for the next (the wrist leaning over the
+    object, then slanted legs); the one that worked is tried first in the next round."""
     region = yield from detect(p, obj_query)
     yield from _allow_contact(p, region, obj_query)
     if target_query is None:
@@ -46,7 +47,7 @@ def push_to(
         target_id, anchor = yield from _locate(p, target_query)
         goal = anchor
     yield ("close_gripper", {}, "fingers together to push")
-    last, stuck = 0.0, 0
+    last, stuck = (0.0, 0.0), 0
     for _ in range(rounds):
         c = np.asarray(region["centroid"], float)
         box = np.asarray(region["box"], float)
@@ -55,37 +56,21 @@ def push_to(
         if dist < tol:
             return True
         u0 = d / dist
-        action = None
-        # straight at the goal first; when something stands behind the object, a slanted leg
-        # (re-aimed in the next round) from a free side
-        slants = [0.0, 35.0, -35.0, 60.0, -60.0]
-        if last in slants:
-            slants.remove(last)
-            slants.insert(0, last)
-        for slant in slants:
+        # straight at the goal first; when something stands behind the object, the wrist leaning
+        # over the object (away from it), then slanted legs (re-aimed in the next round) from a free side
+        tries = [(0.0, 0.0), (0.0, 30.0), (35.0, 0.0), (-35.0, 0.0), (60.0, 0.0), (-60.0, 0.0)]
+        tries.remove(last)
+        tries.insert(0, last)
+        found = None
+        for slant, lean in tries:
             a = np.radians(slant)
             u = np.array([u0[0] * np.cos(a) - u0[1] * np.sin(a), u0[0] * np.sin(a) + u0[1] * np.cos(a), 0.0])
-            # the object's extent along the push, from its box, plus a finger's half width and a gap
-            reach = 0.5 * float(np.abs(box[1, :2] - box[0, :2]) @ np.abs(u[:2])) + 0.02
-            behind = np.array([*(c[:2] - reach * u[:2]), box[0, 2] + height])
-            q = frame_quat([0.0, 0.0, -1.0], [-u[1], u[0], 0.0])  # the hand's long side across the push
-            action = yield from _preview(p, target_id, anchor, behind + [0, 0, 0.06], q, "rehearse above behind it")
-            if action is not None:
+            if (yield from _behind(p, target_id, anchor, box, c, u, height, lean, obj_query)):
+                found = slant, lean
                 break
-        if action is None:
-            raise SkillFailed(f"no feasible pose behind the {obj_query}")
-        last, leg = slant, dist * max(np.cos(a), 0.3)
-        yield ("execute_action", {"action_id": action}, f"above the far side of the {obj_query}")
-        frac = 1.0
-        for _ in range(4):
-            if abs(tcp(p)[2] - behind[2]) < 0.006:
-                break
-            down = frac * (behind[2] - tcp(p)[2])
-            ok = yield from move(p, [0, 0, down], "vertical", "lower the fingertips to push height")
-            if not ok:
-                frac *= 0.5  # the table is closer under the fingertips than estimated: stop a little higher
-                if frac < 0.25:
-                    break
+        if found is None:
+            raise SkillFailed(f"no feasible pose behind the {obj_query} at push height")
+        last, leg = found, dist * max(np.cos(a), 0.3)
         yield from _drag_along(p, u, leg, f"push the {obj_query} towards the {target_query}")
         yield from lift(p, 0.05)
         region = yield from detect(p, obj_query)
@@ -95,6 +80,38 @@ def push_to(
     c = np.asarray(region["centroid"], float)
     if np.linalg.norm(goal[:2] - c[:2]) >= 2 * tol:
         raise SkillFailed(f"the {obj_query} stopped {np.linalg.norm(goal[:2] - c[:2]):.3f} m from the goal")
+    return True
+
+
+def _behind(p: ScriptedPilot, target_id: str, anchor, box, c, u, height: float, lean: float, what: str) -> Skill:
+    """Closed fingertips down behind the object on the far side from ``u``, the TCP ``height`` above
+    its lowest point; the hand's long side across the push, its wrist leaning ``lean`` degrees
+    towards the push (over the object, away from what stands behind it). False, with the hand
+    left above, when the pose above is refused or the lowering stops above the object's top
+    (a push from there would pass over it)."""
+    # the object's extent along the push, from its box, plus a finger's half width and a gap
+    reach = 0.5 * float(np.abs(box[1, :2] - box[0, :2]) @ np.abs(u[:2])) + 0.02
+    behind = np.array([*(c[:2] - reach * u[:2]), box[0, 2] + height])
+    t = np.radians(lean)
+    q = frame_quat([-u[0] * np.sin(t), -u[1] * np.sin(t), -np.cos(t)], [-u[1], u[0], 0.0])
+    action = yield from _preview(p, target_id, anchor, behind + [0, 0, 0.06], q, "rehearse above behind it")
+    if action is None:
+        return False
+    fb = yield ("execute_action", {"action_id": action}, f"above the far side of the {what}")
+    if not fb.ok:
+        return False
+    frac = 1.0
+    for _ in range(4):
+        if abs(tcp(p)[2] - behind[2]) < 0.006:
+            return True
+        down = frac * (behind[2] - tcp(p)[2])
+        ok = yield from move(p, [0, 0, down], "vertical", "lower the fingertips to push height")
+        if not ok:
+            if tcp(p)[2] > box[1, 2] - 0.005:
+                return False  # stopped above the object: the hand meets something else behind it
+            frac *= 0.5  # the table is closer under the fingertips than estimated: stop a little higher
+            if frac < 0.25:
+                break
     return True
 
 
