@@ -1,9 +1,12 @@
 """Tests of the scripted grasp's rehearsals."""
 
+import json
+
 import pytest
 
 from waa.agents.scripted.grasping import ABOVE, CLOSE_ABOVE, _rehearsed, _retried
 from waa.agents.scripted.pilot import ScriptedPilot
+from waa.episode.loop import run_task
 
 
 def test_a_grasp_rehearsal_opens_closed_fingers_first():
@@ -38,3 +41,16 @@ def test_a_candidate_refused_at_its_pre_pose_is_tried_from_closer_above():
     with pytest.raises(StopIteration) as none_left:
         next(_retried(ScriptedPilot(), "pudding", retry, done))
     assert none_left.value.value is False
+
+
+@pytest.mark.slow
+def test_an_object_beside_a_cabinet_is_lifted_as_far_as_is_free(tmp_path):
+    """'put the chocolate pudding in the top drawer of the cabinet and close it' (init 9, failed before
+    the fix, its trace not read): the lift after the grasp meets the cabinet's upper drawers part of
+    the way up; the pudding is lifted as far as was free and carried on from there."""
+    res = run_task("libero/90/5", 9, ScriptedPilot(), tmp_path / "ep")
+    assert res.success, res.failure_reason
+    rows = [json.loads(line) for line in (res.folder / "turns.jsonl").read_text().splitlines()]
+    lifts = [(r["pilot_output"], r["feedback"]["ok"]) for r in rows if "INTENT: lift" in r["pilot_output"]]
+    first = next(i for i, (_, ok) in enumerate(lifts) if not ok)
+    assert "lift 8 cm" in lifts[first][0] and lifts[first + 1][1] and "lift 8 cm" not in lifts[first + 1][0]

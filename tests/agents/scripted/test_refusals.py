@@ -1,6 +1,8 @@
 """Tests of reading refused rehearsals: what the hand touched, and a mere graze of the table."""
 
-from waa.agents.scripted.refusals import blockers, grazes_table, prepose_refused
+import pytest
+
+from waa.agents.scripted.refusals import blockers, free_part, grazes_table, held_touches, prepose_refused
 
 GRAZE = (
     "action_6: TCP target [0.344, 0.044, 0.030] m — NOT executable (target_in_collision): the target pose is in "
@@ -37,3 +39,23 @@ def test_a_refusal_at_the_pre_pose_is_told_from_one_at_the_grasp():
     assert prepose_refused(at_start)
     assert not prepose_refused(CABINET)
     assert not prepose_refused(GRAZE)
+
+
+def test_what_the_held_object_touches():
+    """The neighbours a refused motion names for the held object, the table and the robot left out."""
+    lift = (
+        "the straight-line motion collides after 0%: held chocolate_pudding_1 touches akita_black_bowl_1 "
+        "(0.4 mm deep); held chocolate_pudding_1 touches akita_black_bowl_1 (0.3 mm deep); "
+        "held chocolate_pudding_1 touches main_table (1.0 mm deep)"
+    )
+    assert held_touches(lift) == ["akita_black_bowl_1"]
+    assert held_touches(CABINET) == []
+
+
+def test_the_free_part_of_a_refused_motion():
+    """How much of a straight-line motion was free before it collided, a margin off; 0 when unsaid."""
+    assert free_part("nothing moved: the straight-line motion collides after 62%: gripper0 touches x") == (
+        pytest.approx(0.52)
+    )
+    assert free_part("the straight-line motion collides after 5%: ...") == 0.0
+    assert free_part(CABINET) == 0.0

@@ -4,7 +4,8 @@ Same contract as :mod:`~waa.agents.scripted.skills`. Two kinds of refused candid
 more try each, planned to a pose above the grasp and then lowered straight down: one whose
 fingertips merely graze the table (a flat box) is tried a few millimetres higher, and one
 refused at its pre-pose (the approach's start meets something overhead, such as a cabinet's
-upper drawers beside the object) is approached from closer above.
+upper drawers beside the object) is approached from closer above. A grasped object whose lift
+is refused because it touches a neighbour is slid away from it first.
 """
 
 from __future__ import annotations
@@ -13,8 +14,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from waa.agents.scripted.refusals import blockers, grazes_table, prepose_refused
-from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move_to
+from waa.agents.scripted.refusals import blockers, free_part, grazes_table, held_touches, prepose_refused
+from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, lift_answer, move, move_to
 
 if TYPE_CHECKING:
     from waa.agents.scripted.pilot import ScriptedPilot
@@ -22,6 +23,10 @@ if TYPE_CHECKING:
 #: Margin (m) added to a table graze's depth when a candidate is raised clear of it: past the
 #: rehearsal's 3 mm clearance, with 1 mm to spare.
 CLEAR_MARGIN = 0.004
+#: How far (m) a just-grasped object is slid away from a neighbour that keeps it from being lifted.
+SLIDE_FREE = 0.02
+#: The lowest lift (m) that still tells a held object from one left on the table (it rises 2 cm).
+LOWEST_LIFT = 0.025
 #: Height (m) above the grasp a candidate is planned to before it is lowered: the usual one, and
 #: the closer one for a candidate whose pre-pose was refused (the grasp approach is 6 cm).
 ABOVE, CLOSE_ABOVE = 0.06, 0.03
@@ -90,6 +95,31 @@ def _retried(p: ScriptedPilot, query: str, retry: dict[str, list], done: set[str
     return False
 
 
+def _lift_held(p: ScriptedPilot, query: str, height: float = 0.08) -> Skill:
+    """Lift a just-grasped object ``height``. When the lift is refused because the held object
+    touches a neighbour (its edge under a bowl's rim), it is slid ``SLIDE_FREE`` along the table
+    away from that neighbour's centre first, then lifted again; when the hand meets something
+    overhead part of the way up (a cabinet's upper drawers), it is lifted as far as was free
+    (at least ``LOWEST_LIFT``: a planned transport goes on from there)."""
+    fb = yield from lift_answer(p, height)
+    if fb is None or fb.ok:
+        return fb is not None
+    touched = held_touches(fb.message)
+    if touched:
+        here = yield from detect(p, query)
+        other = yield from detect(p, touched[0])
+        away = np.asarray(here["centroid"], float)[:2] - np.asarray(other["centroid"], float)[:2]
+        n = float(np.linalg.norm(away))
+        if n < 1e-3:
+            return False
+        yield from move(p, [*(away / n * SLIDE_FREE), 0.0], "horizontal", f"slide the {query} away from {touched[0]}")
+        fb = yield from lift_answer(p, height)
+        if fb is None or fb.ok:
+            return fb is not None
+    part = free_part(fb.message) * height
+    return part >= LOWEST_LIFT and (yield from lift(p, part))
+
+
 def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None = None, rounds: int = 3) -> Skill:
     """Try the grasp candidates of ``query`` (detected now unless ``region`` is its fresh
     detection) until one holds, and lift it. Returns the held object's region data.
@@ -126,7 +156,7 @@ def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None 
                     moved = now  # it is elsewhere now: propose from where it lies
                     break
                 continue
-            yield from lift(p, 0.08)
+            yield from _lift_held(p, query)
             p.hand_quat = grasp_quat  # local motions keep it: the orientation the object is held in
             held = yield from detect(p, query)
             rose = max(held["box"][0][2] - region["box"][0][2], held["centroid"][2] - region["centroid"][2])

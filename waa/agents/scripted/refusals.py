@@ -11,6 +11,7 @@ import re
 
 _TOUCH = re.compile(r"\S+ touches (\S+) \(([^)]*)\)")
 _DEEP = re.compile(r"([0-9.]+) mm deep")
+_AFTER = re.compile(r"the straight-line motion collides after ([0-9.]+)%")
 _PREPOSE = re.compile(r"the pre-pose [0-9.]+ cm before the target fails")
 
 
@@ -42,6 +43,20 @@ def grazes_table(message: str) -> float | None:
     no more than a graze: inside the clearance margin (``... touches living_room_table (within 0.7 mm
     of the clearance)``: 0) or under 3 mm deep (``(0.3 mm deep)``); ``None`` otherwise."""
     return _shallow(message, lambda what: what.endswith("table"), 3.0)
+
+
+def held_touches(message: str) -> list[str]:
+    """What a refused motion says the held object touches (``held chocolate_pudding_1 touches
+    akita_black_bowl_1 (0.4 mm deep)``), the table left out, in order, without repeats."""
+    names = re.findall(r"held \S+ touches ([A-Za-z0-9_]+)", message)
+    return [n for n in dict.fromkeys(names) if not n.endswith("table") and not n.startswith(("robot0", "gripper0"))]
+
+
+def free_part(message: str) -> float:
+    """The share of a refused straight-line motion that was free (``... collides after 62%``),
+    with a step's margin taken off: 0.52; 0 when the message gives none."""
+    m = _AFTER.search(message)
+    return max(float(m[1]) - 10.0, 0.0) / 100.0 if m else 0.0
 
 
 def prepose_refused(message: str) -> bool:

@@ -99,13 +99,19 @@ def lift(p: ScriptedPilot, height: float = 0.08, lowest: float = 0.02) -> Skill:
     """Lift the TCP ``height``; a lift refused because its top is out of reach (above a far shelf)
     is tried at half the height, down to ``lowest``: a planned transport can go on from there.
     Any other refusal (something overhead or beside) ends it."""
+    fb = yield from lift_answer(p, height, lowest)
+    return fb is not None and fb.ok
+
+
+def lift_answer(p: ScriptedPilot, height: float = 0.08, lowest: float = 0.02) -> Skill:
+    """:func:`lift`, returning the last lift's feedback (``None`` when no drag could be drawn)."""
     while True:
         args = drag_for(p.view.canvas, p.view.profile, tcp(p), np.array([0.0, 0.0, height]), "vertical")
         if args is None:
-            return False
+            return None
         fb = yield ("move_tcp_delta", args, f"lift {height * 100:.0f} cm")
         if fb.ok or height / 2 < lowest or "out of reach" not in fb.message:
-            return fb.ok
+            return fb
         height /= 2
 
 
