@@ -31,3 +31,13 @@ def test_the_middle_one_is_the_middle_of_every_look_alike():
     left = {k: v for k, v in row.items() if k != "front"}
     assert choose_instance(left, Selector("middle"), among=row) == "middle"
     assert choose_instance(row, Selector("middle")) == "middle"
+
+
+def test_on_top_of_is_above_the_anchors_top_side():
+    """'the bowl on top of the cabinet' is the look-alike above the cabinet's top side, even when
+    another (in its drawer) lies nearer the cabinet's centre in plan; with none above, the nearest."""
+    top = np.array([0.729, -0.213, 0.215])  # the cabinet's centroid in plan, at its top side
+    cands = {"in_drawer": np.array([0.757, -0.150, 0.181]), "on_top": np.array([0.644, -0.271, 0.247])}
+    assert choose_instance(cands, Selector("on", ("cabinet",)), [top]) == "on_top"
+    low = {"near": np.array([0.70, -0.20, 0.03]), "far": np.array([0.40, 0.10, 0.03])}
+    assert choose_instance(low, Selector("on", ("cabinet",)), [top]) == "near"

@@ -425,7 +425,10 @@ class ScriptedPilot(Pilot):
         anchors = []
         for a in phrase.selector.anchors:
             ad = yield from skills.detect(self, a)
-            anchors.append(np.asarray(ad["centroid"], float))
+            point = np.asarray(ad["centroid"], float)
+            if phrase.selector.relation == "on":  # on top of it: its top side
+                point = np.array([point[0], point[1], float(ad["box"][1][2])])
+            anchors.append(point)
         center = None
         if phrase.selector.relation == "center":
             td = yield from skills.detect(self, "table")

@@ -39,7 +39,8 @@ def choose_instance(
     Args:
         candidates: label -> centroid (base frame) of every look-alike.
         selector: The spatial words (``None``: the first candidate).
-        anchors: Centroids of the selector's anchor objects, in its order.
+        anchors: Centroids of the selector's anchor objects, in its order; for ``on``, the centre
+            of the anchor's top side.
         scene_center: Where "the table centre" is (for ``center``).
         among: Every look-alike, when ``candidates`` leaves some out (those other phrases
             named): "the middle one" is the middle of them all, not of those left.
@@ -60,7 +61,12 @@ def choose_instance(
     if rel in ("next_to", "in") and anchors:
         return pick(lambda k: _xy_dist(c[k], anchors[0]))
     if rel == "on" and anchors:
-        # on top of the anchor: close in plan and higher than it
+        # on top of the anchor (its point: the centre of its top side): the look-alikes above that top
+        # first, the nearest in plan of them (a bowl in the cabinet's drawer is nearer the cabinet's
+        # centre than the bowl on top of it); with none above, close in plan and high
+        above = [k for k in labels if c[k][2] > anchors[0][2]]
+        if above:
+            return sorted(above, key=lambda k: _xy_dist(c[k], anchors[0]))[0]
         return pick(lambda k: _xy_dist(c[k], anchors[0]) - 0.5 * max(0.0, c[k][2] - anchors[0][2]))
     if rel == "center" and scene_center is not None:
         return pick(lambda k: _xy_dist(c[k], scene_center))
