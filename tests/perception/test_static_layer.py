@@ -6,7 +6,7 @@ import pytest
 
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.rgbd_source import RGBDSourceConfig, side_cameras
-from waa.perception.static_layer import StaticLayer, fixed_camera, layerable, static_geoms
+from waa.perception.static_layer import StaticLayer, layerable, static_geoms
 from waa.world import make_world
 
 
@@ -88,11 +88,3 @@ def test_a_translucent_drawn_geom_turns_layering_off(scene):
         assert not StaticLayer(r).enabled
     finally:
         m.geom_rgba[g] = saved
-
-
-def test_a_fixed_camera_is_told_from_one_on_the_robot(scene):
-    """The scene camera hangs on the world, the wrist camera on the arm; an unknown name is not fixed."""
-    world, _ = scene
-    assert fixed_camera(world.model, "agentview")
-    assert not fixed_camera(world.model, "robot0_eye_in_hand")
-    assert not fixed_camera(world.model, "no_such_camera")

@@ -31,12 +31,6 @@ def static_geoms(model: mujoco.MjModel) -> NDArray[np.intp]:
     return np.flatnonzero(welded[model.geom_bodyid]).astype(np.intp)
 
 
-def fixed_camera(model: mujoco.MjModel, name: str) -> bool:
-    """Whether the model's camera ``name`` hangs on a body welded to the world (it never moves)."""
-    cid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
-    return cid >= 0 and int(model.body_weldid[model.cam_bodyid[cid]]) == 0 and model.cam_mode[cid] == 0
-
-
 def layerable(model: mujoco.MjModel, option: mujoco.MjvOption) -> bool:
     """Whether the static and moving geoms of ``model`` may be drawn apart and composited by
     depth: every geom drawn (its group enabled in ``option``) is opaque, and no light moves."""

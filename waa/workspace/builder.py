@@ -29,7 +29,6 @@ from waa.config_flags import flag
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.labels import PointLabel
 from waa.perception.source import Capture, PointCloudSource
-from waa.perception.static_layer import StaticLayer, fixed_camera
 from waa.workspace.canvas import Canvas, Panel, compose_canvas
 from waa.workspace.contact_views import ContactViewConfig, ContactViews, select_contact_views
 from waa.workspace.drag import DragConfig, DragResult, convert_drag
@@ -117,7 +116,6 @@ class VisualWorkspace:
         self.timings: dict[str, float] = {}
         self._sim_renderer: FastRGBDRenderer | None = None
         self._sim_model: int | None = None
-        self._sim_layer: StaticLayer | None = None
         self._memo = CaptureMemo()
         self._world: SimWorld | None = None
 
@@ -135,19 +133,14 @@ class VisualWorkspace:
 
     # ------------------------------------------------------------------ panels
     def _camera_frame(self, world: SimWorld, capture: Capture, name: str) -> CameraFrame:
-        """The source's own image of camera ``name`` when it has one, else the simulator's (one pass;
-        a camera fixed in the world keeps its static scene, :mod:`~waa.perception.static_layer`)."""
+        """The source's own image of camera ``name`` when it has one, else the simulator's (one pass)."""
         if name in capture.frames:
             return capture.frames[name]
         if self._sim_renderer is None or self._sim_model != id(world.model):
-            if self._sim_renderer is not None:
-                self._sim_renderer.close()
             self._sim_renderer = FastRGBDRenderer(world.model, world.T_world_base)
-            self._sim_layer = StaticLayer(self._sim_renderer)
             self._sim_model = id(world.model)
         s = self.config.panel_size
-        draw = self._sim_layer.render_rgbd if fixed_camera(world.model, name) else self._sim_renderer.render_rgbd
-        return draw(world.data, world.camera(name, s, s))
+        return self._sim_renderer.render_rgbd(world.data, world.camera(name, s, s))
 
     def _image_panel(self, world: SimWorld, capture: Capture, name: str) -> PanelRender:
         s = self.config.panel_size
