@@ -10,11 +10,10 @@ finger pads. The side cameras are filtered in the image instead (:mod:`robot_mas
 every pixel the FK robot covers is dropped, so they are drawn without the arm's meshes,
 which would only be filtered out. No simulator-only information is used.
 
-Cached between turns: the fixed cameras' calibrations, per-pixel rays and static-scene
-layers (:mod:`~waa.perception.static_layer`), the render context and the robot surface
-samples; the wrist camera is re-calibrated every turn (it moves). A capture of the very
-same instant (nothing stepped or moved, e.g. after a query or proposal turn) reuses the
-previous frames.
+Cached between turns: the fixed cameras' calibrations and per-pixel rays, the render
+context and the robot surface samples; the wrist camera is re-calibrated every turn
+(it moves). A capture of the very same instant (nothing stepped or moved, e.g. after a
+query or proposal turn) reuses the previous frames.
 """
 
 from __future__ import annotations
@@ -35,7 +34,6 @@ from waa.perception.source import (
     register_source,
     state_key,
 )
-from waa.perception.static_layer import StaticLayer
 from waa.world.camera import Camera
 from waa.world.pointcloud import voxel_indices
 from waa.world.types import CameraFrame
@@ -114,7 +112,6 @@ class RGBDSource(PointCloudSource):
         cfg = self.config
         center = world.workspace_center()
         self._renderer = FastRGBDRenderer(world.model, world.T_world_base)
-        self._layer = StaticLayer(self._renderer)
         self._fixed = [world.camera("agentview", cfg.size, cfg.size), *side_cameras(center, cfg)]
         lo = center - [cfg.half_extent, cfg.half_extent, 0.03]
         hi = center + [cfg.half_extent, cfg.half_extent, cfg.height]
@@ -167,17 +164,15 @@ class RGBDSource(PointCloudSource):
             feet.append(depth[ok[inside]] / np.float32(f.camera.K[0, 0]))
         return np.concatenate(pts), np.concatenate(cols), np.concatenate(feet)
 
-    def _frame(self, world: SimWorld, cam: Camera, robot: np.ndarray, fixed: bool) -> CameraFrame:
+    def _frame(self, world: SimWorld, cam: Camera, robot: np.ndarray) -> CameraFrame:
         """One rig frame. The side cameras' are self-filtered in the image (:mod:`robot_mask`), so
         they are drawn without the robot's meshes; the agentview and wrist frames are also shown
-        as images, so they keep the robot and are filtered in the cloud. A fixed camera's static
-        scene is drawn once (:mod:`static_layer`: the same frame, fewer triangles per turn)."""
-        draw = self._layer.render_rgbd if fixed else self._renderer.render_rgbd
+        as images, so they keep the robot and are filtered in the cloud."""
         if cam.name not in _SIDE_NAMES:
-            return draw(world.data, cam)
+            return self._renderer.render_rgbd(world.data, cam)
         # only the geoms the FK samples stand for (not the fixed mount, which stays measured)
         hidden = frozenset(int(g) for g in self.surface.geoms)
-        f = draw(world.data, cam, hidden=hidden)
+        f = self._renderer.render_rgbd(world.data, cam, hidden=hidden)
         depth = mask_robot(f.depth, cam, robot, self.surface.spacing, self.config.self_filter)
         return CameraFrame(cam, f.rgb, depth)
 
@@ -192,7 +187,7 @@ class RGBDSource(PointCloudSource):
             cap.timings = {"reused": 1.0, "total": time.perf_counter() - t0}
             return cap
         robot = self.surface.points(world.data)
-        frames = [self._frame(world, c, robot, fixed=k < len(self._fixed)) for k, c in enumerate(cams)]
+        frames = [self._frame(world, c, robot) for c in cams]
         t1 = time.perf_counter()
         pts, cols, feet = self._lift(frames, n_fixed=len(self._fixed))
         idx = voxel_indices(pts, self.config.voxel)
