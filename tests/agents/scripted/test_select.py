@@ -41,3 +41,7 @@ def test_on_top_of_is_above_the_anchors_top_side():
     assert choose_instance(cands, Selector("on", ("cabinet",)), [top]) == "on_top"
     low = {"near": np.array([0.70, -0.20, 0.03]), "far": np.array([0.40, 0.10, 0.03])}
     assert choose_instance(low, Selector("on", ("cabinet",)), [top]) == "near"
+    # a stove's box top is its frame (4.7 cm): the bowl on its burner is centred just below it
+    stove = np.array([0.393, -0.107, 0.0469])
+    bowls = {"on_cabinet": np.array([0.671, -0.280, 0.246]), "on_burner": np.array([0.392, -0.135, 0.0449])}
+    assert choose_instance(bowls, Selector("on", ("stove",)), [stove]) == "on_burner"

@@ -14,6 +14,10 @@ from numpy.typing import NDArray
 
 from waa.agents.scripted.instruction import Selector
 
+#: How far (m) below an anchor's top side the centre of an object on it may lie: a top side is uneven
+#: (a stove's box top is its frame, the burner a bowl stands on is lower).
+ON_TOP_TOL = 0.02
+
 
 def segment_distance(p: NDArray, a: NDArray, b: NDArray) -> float:
     """Horizontal distance from ``p`` to the segment ``a``–``b``."""
@@ -61,10 +65,11 @@ def choose_instance(
     if rel in ("next_to", "in") and anchors:
         return pick(lambda k: _xy_dist(c[k], anchors[0]))
     if rel == "on" and anchors:
-        # on top of the anchor (its point: the centre of its top side): the look-alikes above that top
-        # first, the nearest in plan of them (a bowl in the cabinet's drawer is nearer the cabinet's
-        # centre than the bowl on top of it); with none above, close in plan and high
-        above = [k for k in labels if c[k][2] > anchors[0][2]]
+        # on top of the anchor (its point: the centre of its top side): the look-alikes whose centre is
+        # not below that top (within ON_TOP_TOL) first, the nearest in plan of them (a bowl in the
+        # cabinet's drawer is nearer the cabinet's centre than the bowl on top of it); with none, close
+        # in plan and high
+        above = [k for k in labels if c[k][2] > anchors[0][2] - ON_TOP_TOL]
         if above:
             return sorted(above, key=lambda k: _xy_dist(c[k], anchors[0]))[0]
         return pick(lambda k: _xy_dist(c[k], anchors[0]) - 0.5 * max(0.0, c[k][2] - anchors[0][2]))
