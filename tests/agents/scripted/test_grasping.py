@@ -25,8 +25,8 @@ def test_a_candidate_refused_at_its_pre_pose_is_tried_from_closer_above():
     from waa.tools import Feedback
 
     seed = {"seed_id": "seed_2", "position": [0.6, 0.03, 0.011], "quaternion_xyzw": [0.706, 0.7082, 0.0, 0.0]}
-    retry, done = {"table": [], "prepose": [seed]}, set()
-    gen = _retried(ScriptedPilot(), "pudding", retry, done)
+    retry = {"table": [], "prepose": [seed]}
+    gen = _retried(ScriptedPilot(), "pudding", retry)
     assert next(gen)[0] == "locate_point"
     anchor = [0.6, 0.03, 0.016]
     tool, args, _ = gen.send(Feedback(True, "point_9", {"point_id": "point_9", "position": anchor}))
@@ -37,9 +37,9 @@ def test_a_candidate_refused_at_its_pre_pose_is_tried_from_closer_above():
     with pytest.raises(StopIteration) as refused:
         gen.send(Feedback(True, "NOT executable", {"feasible": False}))
     assert refused.value.value is None  # this retry failed: the grasp goes on to the next one
-    assert done == {"prepose"}
+    assert retry == {"table": [], "prepose": []}  # the pre-pose retry is used up
     with pytest.raises(StopIteration) as none_left:
-        next(_retried(ScriptedPilot(), "pudding", retry, done))
+        next(_retried(ScriptedPilot(), "pudding", retry))
     assert none_left.value.value is False
 
 

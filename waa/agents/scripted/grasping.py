@@ -80,18 +80,20 @@ def _from_above(p: ScriptedPilot, query: str, seed: dict, rise: float, above: fl
     return quat if ok else None
 
 
-def _retried(p: ScriptedPilot, query: str, retry: dict[str, list], done: set[str]) -> Skill:
-    """The next one-off retry of a refused candidate (``False`` when none is left)."""
-    if retry["table"] and "table" not in done:
-        done.add("table")
+def _retried(p: ScriptedPilot, query: str, retry: dict[str, list]) -> Skill:
+    """The next one-off retry of a refused candidate, the first of its kind (its kind's list is
+    emptied: each kind is retried once); ``False`` when none is left."""
+    if retry["table"]:
         seed = retry["table"][0]
+        retry["table"].clear()
         rise = CLEAR_MARGIN + seed["graze_m"]
         why = f"{rise * 1000:.0f} mm higher, from above (its fingertips grazed the table)"
         return (yield from _from_above(p, query, seed, rise, ABOVE, why))
-    if retry["prepose"] and "prepose" not in done:
-        done.add("prepose")
+    if retry["prepose"]:
+        seed = retry["prepose"][0]
+        retry["prepose"].clear()
         why = f"from {CLOSE_ABOVE * 100:.0f} cm above (its approach was refused where it starts)"
-        return (yield from _from_above(p, query, retry["prepose"][0], 0.0, CLOSE_ABOVE, why))
+        return (yield from _from_above(p, query, seed, 0.0, CLOSE_ABOVE, why))
     return False
 
 
@@ -136,13 +138,13 @@ def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None 
             raise SkillFailed(f"no grasp for '{query}': {fb.message}")
         moved, seeds = None, fb.data["seeds"][:max_seeds]
         retry: dict[str, list] = {"table": [], "prepose": []}
-        k, done = 0, set()
+        k = 0
         while True:
             if k < len(seeds):
                 grasp_quat = yield from _rehearsed(p, seeds[k], region.get("label", query), retry)
                 k += 1
             else:
-                grasp_quat = yield from _retried(p, query, retry, done)
+                grasp_quat = yield from _retried(p, query, retry)
                 if grasp_quat is False:
                     break
             if grasp_quat is None:
