@@ -61,16 +61,14 @@ def push_to(
         tries = [(0.0, 0.0), (0.0, 30.0), (35.0, 0.0), (-35.0, 0.0), (60.0, 0.0), (-60.0, 0.0)]
         tries.remove(last)
         tries.insert(0, last)
-        found = None
         for slant, lean in tries:
             a = np.radians(slant)
             u = np.array([u0[0] * np.cos(a) - u0[1] * np.sin(a), u0[0] * np.sin(a) + u0[1] * np.cos(a), 0.0])
             if (yield from _behind(p, target_id, anchor, box, c, u, height, lean, obj_query)):
-                found = slant, lean
                 break
-        if found is None:
+        else:
             raise SkillFailed(f"no feasible pose behind the {obj_query} at push height")
-        last, leg = found, dist * max(np.cos(a), 0.3)
+        last, leg = (slant, lean), dist * max(np.cos(a), 0.3)  # the side found: pushed along its u
         yield from _drag_along(p, u, leg, f"push the {obj_query} towards the {target_query}")
         yield from lift(p, 0.05)
         region = yield from detect(p, obj_query)
