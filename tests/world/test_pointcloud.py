@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from waa.world.pointcloud import fuse_frames, read_ply, voxel_indices
+from waa.world.pointcloud import first_per_key, fuse_frames, read_ply, voxel_indices, voxel_keys
 
 
 @pytest.fixture(scope="module")
@@ -52,6 +52,27 @@ def test_voxel_dedup_keeps_one_point_per_voxel():
     """Voxel de-duplication keeps exactly one point per occupied voxel."""
     pts = np.array([[0.001, 0, 0], [0.002, 0, 0], [0.011, 0, 0], [0.0, 0.0, 0.5]])
     assert list(voxel_indices(pts, 0.01)) == [0, 2, 3]
+
+
+def test_voxel_keys_deduplicate_in_parts_as_at_once():
+    """Keeping the first point per voxel in each part, then across the parts, keeps the points
+    that :func:`voxel_indices` keeps of all at once, in the same order."""
+    rng = np.random.default_rng(0)
+    pts = rng.uniform([-0.3, -0.3, 0.0], [0.3, 0.3, 0.2], size=(6000, 3))
+    origin = np.array([-0.31, -0.31, -0.01])
+    kept = []
+    for part in np.array_split(pts, 3):
+        keys = voxel_keys(part, 0.02, origin)
+        kept.append((part[first_per_key(keys)], keys[first_per_key(keys)]))
+    merged = np.concatenate([p for p, _ in kept])[first_per_key(np.concatenate([k for _, k in kept]))]
+    expected = pts[voxel_indices(pts, 0.02)]
+    assert len(expected) < len(pts) and np.array_equal(merged, expected)
+
+
+def test_voxel_keys_refuse_points_below_their_origin():
+    """A point below the origin would share keys with others: refused."""
+    with pytest.raises(ValueError, match="outside"):
+        voxel_keys(np.array([[0.0, 0.0, -0.1]]), 0.01, np.zeros(3))
 
 
 def test_fuse_crops_to_bounds(world):

@@ -72,8 +72,31 @@ def voxel_indices(points: NDArray[np.float64], voxel: float) -> NDArray[np.intp]
     k = np.floor(points / voxel).astype(np.int64)
     k -= k.min(axis=0)
     span = k.max(axis=0) + 1
-    key = (k[:, 0] * span[1] + k[:, 1]) * span[2] + k[:, 2]
-    _, idx = np.unique(key, return_index=True)
+    return first_per_key((k[:, 0] * span[1] + k[:, 1]) * span[2] + k[:, 2])
+
+
+#: Voxels per axis that :func:`voxel_keys` can tell apart (20 bits each).
+KEY_SPAN = 1 << 20
+
+
+def voxel_keys(points: NDArray, voxel: float, origin: NDArray[np.float64]) -> NDArray[np.int64]:
+    """One integer per voxel of edge ``voxel``, on the same grid as :func:`voxel_indices`:
+    keys of separate calls with the same ``origin`` agree, so point sets can be
+    de-duplicated apart (e.g. one per camera, each keeping its first point per voxel) and
+    then together, with the same result as all at once.
+
+    Raises:
+        ValueError: A point lies below ``origin`` or more than ``KEY_SPAN`` voxels beyond it.
+    """
+    k = np.floor(np.asarray(points, np.float64) / voxel).astype(np.int64) - np.floor(origin / voxel).astype(np.int64)
+    if len(k) and (k.min() < 0 or k.max() >= KEY_SPAN):
+        raise ValueError(f"points outside the {KEY_SPAN}-voxel box above origin {origin}")
+    return (k[:, 0] << 40) | (k[:, 1] << 20) | k[:, 2]
+
+
+def first_per_key(keys: NDArray[np.int64]) -> NDArray[np.intp]:
+    """Indices of the first occurrence of every distinct key, sorted."""
+    _, idx = np.unique(keys, return_index=True)
     return np.sort(idx)
 
 
