@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from waa.perception import PointLabel, UnknownSourceError, make_source, source_names
-from waa.perception.rgbd_source import WRIST_CAMERA
+from waa.perception.rgbd_source import WRIST_CAMERA, RGBDSourceConfig
 from waa.workspace.splat import SplatConfig, render_points
 from waa.world import make_world
 
@@ -62,6 +62,33 @@ def test_rgbd_is_not_privileged_and_keeps_rig_frames(world, sources):
     cap = sources["rgbd"].capture(world)
     assert not cap.privileged
     assert {"agentview", WRIST_CAMERA, "rig_left", "rig_right"} <= set(cap.frames)
+
+
+def test_rgbd_render_thread_gives_the_same_cloud(world, sources):
+    """Side cameras drawn and lifted in the render thread give the cloud and frames of one thread."""
+    import mujoco
+
+    one = make_source("rgbd", RGBDSourceConfig(render_threads=1))
+    q = world.data.qpos[world.arm_qpos_adr].copy()
+    try:
+        world.data.qpos[world.arm_qpos_adr] = q + 0.03  # the arm in a pose no other test captured
+        mujoco.mj_forward(world.model, world.data)
+        a, b = one.capture(world), sources["rgbd"].capture(world)
+        assert sources["rgbd"].config.render_threads == 2 and len(a.cloud) > 10_000
+        for attr in ("points", "colors", "labels", "spacing"):
+            assert np.array_equal(getattr(a.cloud, attr), getattr(b.cloud, attr))
+        assert a.frames.keys() == b.frames.keys()
+        assert all(np.array_equal(a.frames[n].depth, b.frames[n].depth) for n in a.frames)
+    finally:
+        one.close()
+        world.data.qpos[world.arm_qpos_adr] = q
+        mujoco.mj_forward(world.model, world.data)
+
+
+def test_rgbd_config_refuses_other_thread_counts():
+    """Only one or two render threads exist."""
+    with pytest.raises(ValueError, match="render_threads must be 1 or 2"):
+        RGBDSourceConfig(render_threads=3)
 
 
 def test_rgbd_points_carry_their_measuring_pixels_footprint(world, sources):

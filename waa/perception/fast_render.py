@@ -46,6 +46,8 @@ class FastRGBDRenderer(MujocoRenderer):
         T_world_base: Robot base pose in MuJoCo's world frame.
         hidden_geoms: Geom ids never drawn (moved out of sight after the scene update),
             e.g. the robot when only the static scene is captured.
+        private: Keep contexts of its own instead of sharing the model's, for a renderer that
+            draws in another thread (:mod:`~waa.perception.render_thread`).
     """
 
     def __init__(
@@ -53,21 +55,30 @@ class FastRGBDRenderer(MujocoRenderer):
         model: mujoco.MjModel,
         T_world_base: NDArray[np.float64],
         hidden_geoms: Sequence[int] = (),
+        private: bool = False,
     ) -> None:
         super().__init__(model, T_world_base)
         self.hidden_geoms = frozenset(int(g) for g in hidden_geoms)
+        self.private = private
         self._held: dict[int, _Context] = {}
+
+    def prepare_context(self, width: int, height: int) -> None:
+        """Make the context that ``width x height`` images are drawn with, if there is none yet."""
+        self._renderer(width, height)
 
     def _renderer(self, width: int, height: int) -> mujoco.Renderer:
         """The model's shared context if its offscreen buffer holds ``width x height`` (any image
-        is drawn into the buffer's corner), else a new shared one large enough."""
-        for ctx in _CONTEXTS.get(id(self.model), []):
+        is drawn into the buffer's corner), else a new shared one large enough; a private
+        renderer looks among, and adds to, its own contexts only."""
+        pool = [*self._held.values()] if self.private else _CONTEXTS.get(id(self.model), [])
+        for ctx in pool:
             r = ctx.renderer
             if ctx.model is self.model and width <= r._mjr_context.offWidth and height <= r._mjr_context.offHeight:
                 break
         else:
             ctx = _Context(self.model, self._new_renderer(width, height))
-            _CONTEXTS.setdefault(id(self.model), []).append(ctx)
+            if not self.private:
+                _CONTEXTS.setdefault(id(self.model), []).append(ctx)
         if id(ctx) not in self._held:
             self._held[id(ctx)] = ctx
             ctx.users += 1
@@ -93,9 +104,10 @@ class FastRGBDRenderer(MujocoRenderer):
         for ctx in self._held.values():
             ctx.users -= 1
             if ctx.users == 0:
-                _CONTEXTS[id(self.model)].remove(ctx)
-                if not _CONTEXTS[id(self.model)]:
-                    del _CONTEXTS[id(self.model)]
+                if not self.private:
+                    _CONTEXTS[id(self.model)].remove(ctx)
+                    if not _CONTEXTS[id(self.model)]:
+                        del _CONTEXTS[id(self.model)]
                 # MuJoCo frees GL objects in whichever context is current: only under this one
                 close_renderer(ctx.renderer)
         self._held.clear()

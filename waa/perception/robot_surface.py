@@ -201,7 +201,6 @@ class RobotSurface:
         if len(points) == 0 or radius <= 0:
             return out
         if self._trees is None:
-            self._trees = [cKDTree(self.local[s]) for s in self._segs]
             centres = np.array([self.local[s].mean(axis=0) for s in self._segs])
             self._spheres = (
                 centres,
@@ -209,6 +208,9 @@ class RobotSurface:
                     [np.linalg.norm(self.local[s] - c, axis=1).max() for s, c in zip(self._segs, centres, strict=True)]
                 ),
             )
+            # the trees last: a capture's render thread may ask at the same time, and sees them
+            # only once the spheres are there
+            self._trees = [cKDTree(self.local[s]) for s in self._segs]
         R, p = self._poses(data)
         centres = np.einsum("gij,gj->gi", R, self._spheres[0]) + p
         reach = self._spheres[1] + radius
