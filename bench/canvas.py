@@ -42,7 +42,7 @@ import waa  # noqa: F401  (first: it sets one BLAS thread, as the `waa` command 
 import numpy as np
 
 from waa.perception.source import make_source
-from waa.workspace.builder import Overlays, VisualWorkspace, WorkspaceConfig
+from waa.workspace.builder import CONTACT_PANELS, Overlays, VisualWorkspace, WorkspaceConfig
 from waa.workspace.ghost import GhostSpec
 from waa.world import make_world
 from waa.world.privileged import SimOracle
@@ -59,7 +59,6 @@ COLUMNS = [
     ("overlay_compose", "ovl+comp"),
     ("total", "CANVAS"),
 ]
-CONTACT = ("contact_front", "contact_side")
 
 
 def nudge_object(world, k: int) -> None:
@@ -111,7 +110,7 @@ def readability(world, canvas, frames=None) -> dict[str, tuple[int, int, list[fl
     robot_geom = np.asarray(world.robot_geom, bool)
     out: dict[str, tuple[int, int, list[float]]] = {"robot": (0, 0, []), "object": (0, 0, []), "seen": (0, 0, [])}
     measured = None if frames is None else rig_tree(frames)  # the same for both panels
-    for name in CONTACT:
+    for name in CONTACT_PANELS:
         p = canvas.panel(name)
         true_depth, geoms = oracle.depth_and_geoms(p.camera)
         hit = geoms >= 0

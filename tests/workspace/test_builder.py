@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from waa.perception.source import make_source
-from waa.workspace.builder import Overlays, VisualWorkspace
+from waa.workspace.builder import Overlays, VisualWorkspace, WorkspaceConfig
 from waa.workspace.contact_terms import horizontal_angle_deg
 from waa.workspace.drag import panel_horizontal
 from waa.workspace.errors import DragNotInContactViewError
@@ -133,3 +133,41 @@ def test_unchanged_world_reuses_the_previous_canvas_work(world, workspace):
     finally:
         world.data.qpos[world.arm_qpos_adr] = q
         mujoco.mj_forward(world.model, world.data)
+
+
+def test_overlapped_panels_equal_panels_made_in_turn(world):
+    """Contact panels splatted in the helper thread beside the camera panels give the Canvas that
+    one thread making every panel in turn gives."""
+    images = []
+    for overlap in (True, False):
+        ws = VisualWorkspace(make_source("sim"), WorkspaceConfig(overlap_panels=overlap))
+        try:
+            images.append(ws.build_canvas(world).image)
+        finally:
+            ws.close()
+    assert np.array_equal(images[0], images[1])
+
+
+def test_a_failed_camera_panel_raises_after_the_helper_is_done(world, monkeypatch):
+    """A camera panel that fails ends the Canvas only once the helper's splats are finished, so
+    nothing writes into the reuse memo after the failed turn."""
+    import time
+
+    ws = VisualWorkspace(make_source("sim"))
+    finished = []
+
+    def slow_splat(camera, capture, region):
+        time.sleep(0.3)
+        finished.append(camera)
+
+    def broken_panel(world, capture, name):
+        raise RuntimeError("camera broke")
+
+    monkeypatch.setattr(ws, "_splat", slow_splat)
+    monkeypatch.setattr(ws, "_image_panel", broken_panel)
+    try:
+        with pytest.raises(RuntimeError, match="camera broke"):
+            ws.build_canvas(world)
+        assert len(finished) == 2
+    finally:
+        ws.close()

@@ -13,11 +13,17 @@ Splat-rendered panels are shaded (:mod:`waa.workspace.shading`: eye-dome lightin
 normals, held-object rim, interaction-region emphasis). Every panel gets the overlays:
 the whole ghost robot (arm and hand) where it projects, TCP marker, anchors, region
 outlines, arrows.
+
+The Contact panels are splatted in a helper thread while this one draws the camera
+panels: MuJoCo's drawing lets go of Python's GIL, so the two overlap (about 40-55 ms of
+a ~220 ms Canvas on two cores). The helper never draws with GL, whose contexts stay in
+the calling thread.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
@@ -55,6 +61,7 @@ if TYPE_CHECKING:
 
 GLOBAL_CAMERA = "agentview"
 WRIST_CAMERA = "robot0_eye_in_hand"
+CONTACT_PANELS = ("contact_front", "contact_side")
 
 
 @dataclass(frozen=True)
@@ -69,6 +76,7 @@ class WorkspaceConfig:
     drag: DragConfig = field(default_factory=DragConfig)
     profile: str = "pixel_xy"
     show_wrist: bool = True
+    overlap_panels: bool = True  # splat the Contact panels in a helper thread (see the module docstring)
 
     def __post_init__(self) -> None:
         if self.panel_size < 64:
@@ -118,8 +126,12 @@ class VisualWorkspace:
         self._sim_model: int | None = None
         self._memo = CaptureMemo()
         self._world: SimWorld | None = None
+        self._helper: ThreadPoolExecutor | None = None
 
     def close(self) -> None:
+        if self._helper is not None:
+            self._helper.shutdown(wait=True)
+            self._helper = None
         if self._sim_renderer is not None:
             self._sim_renderer.close()
             self._sim_renderer = None
@@ -182,6 +194,31 @@ class VisualWorkspace:
         draw_tcp_marker(d, pr.camera, capture.robot.tcp_position)
         return np.asarray(img)
 
+    def _make_panels(
+        self, make: dict[str, Callable[[], PanelRender]], sw: Stopwatch, drawn: bool
+    ) -> dict[str, PanelRender]:
+        """Every panel of ``make``, each timed as ``panel_<name>``: the Contact panels in the helper
+        thread while the camera panels are ``drawn`` here; when they are not (the source's own
+        images), one Contact panel here beside the other (all here without ``overlap_panels``)."""
+
+        def timed(name: str) -> PanelRender:
+            with sw.stage(f"panel_{name}"):
+                return make[name]()
+
+        away = [n for n in make if n in CONTACT_PANELS] if self.config.overlap_panels else []
+        away = away if drawn else away[:1]
+        if not away:
+            return {n: timed(n) for n in make}
+        if self._helper is None:
+            self._helper = ThreadPoolExecutor(max_workers=1, thread_name_prefix="waa-splat")
+        future = self._helper.submit(lambda: {n: timed(n) for n in away})
+        try:
+            made = {n: timed(n) for n in make if n not in away}
+        finally:
+            wait([future])  # never leave the helper writing into the memo after this turn
+        made.update(future.result())
+        return made
+
     def _ghost_splat(self, pr: PanelRender, ghost: GhostSpec) -> tuple[NDArray, NDArray]:
         pts = self._memo.get("ghost_points", (ghost,), lambda: self._ghost_points(ghost))
         return ghost_splat(pr.camera, pts)
@@ -227,18 +264,17 @@ class VisualWorkspace:
                 (id(region), None if prev is None else (camera_key(prev.front), camera_key(prev.side))),
                 lambda: select_contact_views(region, world.camera(GLOBAL_CAMERA, s, s), prev, self.config.contact),
             )
-        stages = [
-            ("now", "NOW", lambda: self._image_panel(world, cap, GLOBAL_CAMERA), False),
-            ("contact_front", "Contact Front", lambda: self._splat(views.front, cap, region), True),
-            ("contact_side", "Contact Side", lambda: self._splat(views.side, cap, region), True),
-        ]
+        make: dict[str, Callable[[], PanelRender]] = {
+            "now": lambda: self._image_panel(world, cap, GLOBAL_CAMERA),
+            "contact_front": lambda: self._splat(views.front, cap, region),
+            "contact_side": lambda: self._splat(views.side, cap, region),
+        }
         if self.config.show_wrist:
-            stages.append(("wrist", "Wrist", lambda: self._image_panel(world, cap, WRIST_CAMERA), False))
-        renders: list[tuple[str, str, PanelRender, bool]] = []
+            make["wrist"] = lambda: self._image_panel(world, cap, WRIST_CAMERA)
         with sw.stage("render"):
-            for name, title, make, contact in stages:
-                with sw.stage(f"panel_{name}"):
-                    renders.append((name, title, make(), contact))
+            made = self._make_panels(make, sw, drawn=not {GLOBAL_CAMERA, WRIST_CAMERA} <= cap.frames.keys())
+        titles = {"now": "NOW", "contact_front": "Contact Front", "contact_side": "Contact Side", "wrist": "Wrist"}
+        renders = [(name, titles[name], made[name], name in CONTACT_PANELS) for name in make]
         with sw.stage("overlay_compose"):
             # the paper draws the target configuration, arm and hand, in every view
             panels = [
