@@ -21,7 +21,9 @@ def test_same_capture_reuses_and_a_new_one_recomputes():
     memo.begin(a)
     assert memo.get("x", (1,), compute) == 1 and memo.hits == ["x"]
     memo.begin(b)
+    assert not memo.has("x", (2,))
     assert memo.get("x", (1,), compute) == 3 and memo.hits == []
+    assert memo.has("x", (1,)) and memo.hits == []  # asking does not count as a hit
 
 
 def test_keys_are_exact():

@@ -154,10 +154,19 @@ class VisualWorkspace:
         s = self.config.panel_size
         return self._sim_renderer.render_rgbd(world.data, world.camera(name, s, s))
 
+    def _image_key(self, world: SimWorld, name: str) -> tuple:
+        s = self.config.panel_size
+        return name, camera_key(world.camera(name, s, s))
+
     def _image_panel(self, world: SimWorld, capture: Capture, name: str) -> PanelRender:
         s = self.config.panel_size
-        key = (name, camera_key(world.camera(name, s, s)))
+        key = self._image_key(world, name)
         return self._memo.get("image", key, lambda: _frozen(_frame_panel(self._camera_frame(world, capture, name), s)))
+
+    def _draws_images(self, world: SimWorld, capture: Capture, names: Sequence[str]) -> bool:
+        """Whether a camera panel of ``names`` will be drawn this turn (neither the source's own
+        image nor kept from the previous Canvas of this capture)."""
+        return any(n not in capture.frames and not self._memo.has("image", self._image_key(world, n)) for n in names)
 
     def _splat(self, camera: Camera, capture: Capture, region: InteractionRegion) -> PanelRender:
         def render() -> PanelRender:
@@ -198,8 +207,8 @@ class VisualWorkspace:
         self, make: dict[str, Callable[[], PanelRender]], sw: Stopwatch, drawn: bool
     ) -> dict[str, PanelRender]:
         """Every panel of ``make``, each timed as ``panel_<name>``: the Contact panels in the helper
-        thread while the camera panels are ``drawn`` here; when they are not (the source's own
-        images), one Contact panel here beside the other (all here without ``overlap_panels``)."""
+        thread while the camera panels are ``drawn`` here; when none is (the source's own images,
+        or kept ones), one Contact panel here beside the other (all here without ``overlap_panels``)."""
 
         def timed(name: str) -> PanelRender:
             with sw.stage(f"panel_{name}"):
@@ -272,7 +281,8 @@ class VisualWorkspace:
         if self.config.show_wrist:
             make["wrist"] = lambda: self._image_panel(world, cap, WRIST_CAMERA)
         with sw.stage("render"):
-            made = self._make_panels(make, sw, drawn=not {GLOBAL_CAMERA, WRIST_CAMERA} <= cap.frames.keys())
+            images = [GLOBAL_CAMERA, WRIST_CAMERA] if self.config.show_wrist else [GLOBAL_CAMERA]
+            made = self._make_panels(make, sw, drawn=self._draws_images(world, cap, images))
         titles = {"now": "NOW", "contact_front": "Contact Front", "contact_side": "Contact Side", "wrist": "Wrist"}
         renders = [(name, titles[name], made[name], name in CONTACT_PANELS) for name in make]
         with sw.stage("overlay_compose"):

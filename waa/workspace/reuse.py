@@ -60,6 +60,10 @@ class CaptureMemo:
         self._entries[k] = value
         return value
 
+    def has(self, kind: str, key: tuple) -> bool:
+        """Whether ``(kind, key)`` is kept (a :meth:`get` would not compute it)."""
+        return (kind, key) in self._entries
+
     def clear(self) -> None:
         self._capture = None
         self._entries.clear()
