@@ -57,3 +57,16 @@ def test_close_ends_the_thread(world):
     assert len(_threads() - before) == 1
     thread.close()
     assert _threads() - before == set()
+
+
+def test_a_thread_without_a_context_is_not_left_behind(world, monkeypatch):
+    """When its context cannot be made, the constructor raises and no worker thread stays."""
+    before = _threads()
+
+    def refuse(self, width, height):
+        raise RuntimeError("no second context")
+
+    monkeypatch.setattr(FastRGBDRenderer, "prepare_context", refuse)
+    with pytest.raises(RuntimeError, match="no second context"):
+        RenderThread(world.model, world.T_world_base, 64)
+    assert _threads() - before == set()

@@ -85,6 +85,36 @@ def test_rgbd_render_thread_gives_the_same_cloud(world, sources):
         mujoco.mj_forward(world.model, world.data)
 
 
+def test_rgbd_capture_that_fails_here_waits_for_the_render_thread(world, sources, monkeypatch):
+    """A frame that fails in the capturing thread ends the capture only once the render thread's
+    frames are done, so nothing reads the world after the capture has returned."""
+    import time
+
+    import mujoco
+
+    src = sources["rgbd"]
+    src.capture(world)  # bound, render thread up
+    done = []
+
+    def frame(renderer, world, cam, robot):
+        if cam.name.startswith("rig_"):
+            time.sleep(0.3)
+            done.append(cam.name)
+        raise RuntimeError(f"{cam.name} failed")
+
+    monkeypatch.setattr(src, "_frame", frame)
+    q = world.data.qpos[world.arm_qpos_adr].copy()
+    try:
+        world.data.qpos[world.arm_qpos_adr] = q - 0.02  # not the instant of the last capture
+        mujoco.mj_forward(world.model, world.data)
+        with pytest.raises(RuntimeError, match="agentview failed"):
+            src.capture(world)
+        assert sorted(done) == ["rig_left", "rig_right"]
+    finally:
+        world.data.qpos[world.arm_qpos_adr] = q
+        mujoco.mj_forward(world.model, world.data)
+
+
 def test_rgbd_config_refuses_other_thread_counts():
     """Only one or two render threads exist."""
     with pytest.raises(ValueError, match="render_threads must be 1 or 2"):

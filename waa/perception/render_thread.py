@@ -37,7 +37,11 @@ class RenderThread:
     def __init__(self, model: mujoco.MjModel, T_world_base: NDArray[np.float64], size: int) -> None:
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="waa-render")
         self._renderer = self._pool.submit(FastRGBDRenderer, model, T_world_base, private=True).result()
-        self._pool.submit(self._renderer.prepare_context, size, size).result()
+        try:
+            self._pool.submit(self._renderer.prepare_context, size, size).result()
+        except BaseException:  # no context (e.g. EGL refused a second one): leave no thread behind
+            self.close()
+            raise
 
     def submit(self, job: Callable[[FastRGBDRenderer], T]) -> Future[T]:
         """Run ``job(renderer)`` in the worker thread; its result or exception comes with the future."""

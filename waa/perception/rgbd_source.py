@@ -21,6 +21,7 @@ against the FK robot in its own thread: the same cloud in about 60 % of the time
 
 from __future__ import annotations
 
+from concurrent.futures import wait
 from dataclasses import dataclass
 from functools import partial
 from typing import TYPE_CHECKING, Any
@@ -234,7 +235,10 @@ class RGBDSource(PointCloudSource):
             if thread is None
             else {k: thread.submit(partial(measure, k=k)) for k, c in enumerate(cams) if c.name in _SIDE_NAMES}
         )
-        here = {k: measure(self._renderer, k) for k in range(len(cams)) if k not in away}
+        try:
+            here = {k: measure(self._renderer, k) for k in range(len(cams)) if k not in away}
+        finally:
+            wait(away.values())  # the thread reads the world: done with it before the caller goes on
         return [away[k].result() if k in away else here[k] for k in range(len(cams))]
 
     def capture(self, world: SimWorld) -> Capture:
