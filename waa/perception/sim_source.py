@@ -16,7 +16,6 @@ object identity ever reaches the labels).
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -34,6 +33,7 @@ from waa.perception.source import (
     register_source,
     state_key,
 )
+from waa.workspace.stopwatch import Stopwatch
 from waa.world.camera import Camera
 from waa.world.pointcloud import fuse_frames, ring_cameras, voxel_indices
 
@@ -131,7 +131,7 @@ class SimSource(PointCloudSource):
         return np.round(pose, 4).tobytes()  # 0.1 mm: settling jitter does not re-render
 
     def capture(self, world: SimWorld) -> Capture:
-        t0 = time.perf_counter()
+        sw = Stopwatch()
         if self._bind(world) or self._renderer is None:
             self._setup(world)
         uses = getattr(world, "privileged_uses", None)
@@ -142,49 +142,44 @@ class SimSource(PointCloudSource):
         instant = state_key(world)
         if self._last is not None and self._last[0] == instant:
             cap = self._last[1]
-            cap.timings = {"reused": 1.0, "total": time.perf_counter() - t0}
+            cap.timings = {"reused": 1.0, "total": sw.total()["total"]}
             return cap
-        timings: dict[str, float] = {}
         cfg = self.config
         key = self._scene_key(world)
         if key != self._static_key or self._static is None:
-            frames = [self._renderer.render_rgbd(world.data, c) for c in self._cameras]
-            t1 = time.perf_counter()
-            cloud, _ = fuse_frames(frames, voxel=None, bounds=self._bounds)
-            idx = voxel_indices(cloud.points, cfg.voxel)
-            self._static = (cloud.points[idx], cloud.colors[idx])
-            self._static_key = key
-            timings["render"] = t1 - t0
-            timings["fuse"] = time.perf_counter() - t1
+            with sw.stage("render"):
+                frames = [self._renderer.render_rgbd(world.data, c) for c in self._cameras]
+            with sw.stage("fuse"):
+                cloud, _ = fuse_frames(frames, voxel=None, bounds=self._bounds)
+                idx = voxel_indices(cloud.points, cfg.voxel)
+                self._static = (cloud.points[idx], cloud.colors[idx])
+                self._static_key = key
         if self._objects is None:
-            t1 = time.perf_counter()
-            size = max(64, cfg.size // 2)
-            self._objects = [
-                capture_part(self._renderer, world, b, gs, self._part_cameras(world, b, gs, size), cfg.voxel)
-                for b, gs in self._object_geoms.items()
-            ]
-            timings["objects"] = time.perf_counter() - t1
-        t2 = time.perf_counter()
-        pts, cols = self._static
-        moving = np.concatenate([np.zeros((0, 3)), *(posed_points(world, o) for o in self._objects)])
-        moving_cols = np.concatenate([np.zeros((0, 3), np.uint8), *(o.colors for o in self._objects)])
-        inside = np.all((moving >= self._bounds[0]) & (moving <= self._bounds[1]), axis=1)  # fixtures are cropped
-        scene = np.concatenate([pts, moving[inside]])
-        scene_cols = np.concatenate([cols, moving_cols[inside]])
-        labels = self.label_points(world, scene, robot_radius=0.0)  # the robot was hidden
-        robot_pts = self.surface.points(world.data)
-        points = np.concatenate([scene, robot_pts])
-        colors = np.concatenate([scene_cols, self.surface.colors])
-        labels = np.concatenate([labels, np.full(len(robot_pts), int(PointLabel.ROBOT), np.int32)])
-        timings["label"] = time.perf_counter() - t2
-        timings["total"] = time.perf_counter() - t0
+            with sw.stage("objects"):
+                size = max(64, cfg.size // 2)
+                self._objects = [
+                    capture_part(self._renderer, world, b, gs, self._part_cameras(world, b, gs, size), cfg.voxel)
+                    for b, gs in self._object_geoms.items()
+                ]
+        with sw.stage("label"):
+            pts, cols = self._static
+            moving = np.concatenate([np.zeros((0, 3)), *(posed_points(world, o) for o in self._objects)])
+            moving_cols = np.concatenate([np.zeros((0, 3), np.uint8), *(o.colors for o in self._objects)])
+            inside = np.all((moving >= self._bounds[0]) & (moving <= self._bounds[1]), axis=1)  # fixtures are cropped
+            scene = np.concatenate([pts, moving[inside]])
+            scene_cols = np.concatenate([cols, moving_cols[inside]])
+            labels = self.label_points(world, scene, robot_radius=0.0)  # the robot was hidden
+            robot_pts = self.surface.points(world.data)
+            points = np.concatenate([scene, robot_pts])
+            colors = np.concatenate([scene_cols, self.surface.colors])
+            labels = np.concatenate([labels, np.full(len(robot_pts), int(PointLabel.ROBOT), np.int32)])
         cap = Capture(
             cloud=labelled_cloud(points, colors, labels),
             robot=world.robot_state(),
             pad_positions=self.pad_positions(world),
             source=self.name,
             privileged=True,
-            timings=timings,
+            timings=sw.total(),
         )
         self._last = (instant, cap)
         return cap
