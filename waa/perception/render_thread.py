@@ -36,7 +36,7 @@ class RenderThread:
 
     def __init__(self, model: mujoco.MjModel, T_world_base: NDArray[np.float64], size: int) -> None:
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="waa-render")
-        self._renderer = self._pool.submit(FastRGBDRenderer, model, T_world_base, private=True).result()
+        self._renderer = FastRGBDRenderer(model, T_world_base, private=True)  # no GL until it draws
         try:
             self._pool.submit(self._renderer.prepare_context, size, size).result()
         except BaseException:  # no context (e.g. EGL refused a second one): leave no thread behind
