@@ -175,12 +175,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     import waa  # noqa: F401  (sets the rendering / threading environment first)
+    from waa.traces.errors import TraceFormatError
     from waa.world.errors import WorldError
 
     args = build_parser().parse_args(argv)
     try:
         return args._run(args)
-    except WorldError as exc:
+    except (WorldError, TraceFormatError) as exc:  # a refused recorded file names itself: 'FILE: reason'
         print(f"waa {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

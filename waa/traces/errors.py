@@ -11,3 +11,11 @@ class TraceFormatError(TraceError):
 
 class TraceWriteError(TraceError):
     """The writer was used wrongly (folder already holds an episode, episode already finished)."""
+
+
+class RecordedDataError(TraceFormatError):
+    """Recorded data (a trace, skill library, dataset, demonstration) refused on reading.
+
+    The message reads ``FILE: reason``: a path that leaves its folder, a file over its size limit, an
+    executable or corrupt format, a value that is not finite.
+    """
