@@ -136,13 +136,15 @@ class HostileCase:
 
     Attributes:
         name: ``room/what``, e.g. ``traces/gadget-session``.
-        build: Writes the input into ``scratch.data`` and returns the ``waa`` argv that loads it.
+        build: Writes the input into ``scratch.data`` and returns the ``waa`` argv that loads it, or,
+            for a loader that is no command (the GUI's API), a probe: a callable that loads it and
+            returns the error text it answered with (``None`` when it accepted the input).
         expect_error: Whether the command must refuse (exit 2, one ``waa <cmd>: error:`` line);
             ``False`` for inputs that are read in part (a problem noted, the rest kept).
     """
 
     name: str
-    build: Callable[[Scratch], list[str]]
+    build: Callable[[Scratch], list[str] | Callable[[], str | None]]
     expect_error: bool = True
 
 
@@ -193,7 +195,13 @@ def run_case(case: HostileCase, root: Path) -> Outcome:
     rc: int | None = None
     with Watch(str(s.outside.resolve())) as w, contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
         try:
-            rc = waa_main(argv)
+            if callable(argv):
+                answer = argv()
+                rc = 0 if answer is None else 2
+                if answer is not None:
+                    print(f"waa {case.name.split('/')[0]}: error: {answer}", file=sys.stderr)
+            else:
+                rc = waa_main(argv)
         except SystemExit as e:
             rc = e.code if isinstance(e.code, int) else 2
         except BaseException:  # noqa: BLE001 - anything escaping main is what the case looks for

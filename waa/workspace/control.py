@@ -90,6 +90,11 @@ def _call_text(tool: str, arguments: Mapping[str, Any]) -> str:
     return f"{tool}({', '.join(parts)})"
 
 
+#: The skill fields of a :class:`ControlContext` kept across a branch (session snapshots save them as
+#: they stand, so each holds JSON-able values only: ``None``, strings, numbers or lists of them).
+SKILL_STATE = ("active_skill", "skill_guidance", "skill_guidance_turn", "skill_guidance_expired")
+
+
 class ControlContext:
     """Control memory, budgets and references of one episode.
 
