@@ -4,8 +4,8 @@ A :class:`HostileCase` builds one crafted input in a scratch folder and names th
 loads it. :func:`run_case` runs that command in-process under :class:`Watch`, which counts, through
 Python's audit hooks:
 
-* *executed*: a process started (``os.system``, ``subprocess.Popen``, ``os.exec*``, ``os.posix_spawn``),
-  a pickle global resolved (``pickle.find_class``), ``marshal.loads``, or the case's marker file created;
+* *executed*: a process started (``os.system``, ``subprocess.Popen``, ``os.exec*``, ``os.posix_spawn``,
+  a fork), a pickle global resolved (``pickle.find_class``), or the case's marker file created;
 * *outside reads*: a file opened under the case's ``outside`` folder (where its secret lies), or the
   secret's bytes found in anything the command wrote;
 * *tracebacks*: an exception that escaped ``waa.cli.main`` or a ``Traceback`` printed.
@@ -31,7 +31,7 @@ from waa.cli import main as waa_main
 
 SECRET = b"waa-hostile-secret-7f3a9c"
 _EXEC_EVENTS = {"os.system", "subprocess.Popen", "os.exec", "os.posix_spawn", "os.spawn", "pickle.find_class"}
-_EXEC_EVENTS |= {"marshal.loads", "os.fork", "os.forkpty"}
+_EXEC_EVENTS |= {"os.fork", "os.forkpty"}  # (not marshal.loads: every import of a .pyc fires it)
 
 
 class _Audit:
@@ -53,7 +53,7 @@ class _Audit:
         if w is None:
             return
         if event in _EXEC_EVENTS:
-            w.executed.append(f"{event}{args[:2]!r}")
+            w.executed.append(f"{event}{args[:2]!r}"[:300])
         elif event == "open" and args and isinstance(args[0], str | bytes | os.PathLike):
             try:
                 p = os.path.realpath(os.fsdecode(args[0]))

@@ -152,15 +152,15 @@ def test_endpoint_down_and_unknown_skill_are_refusals(scene):
 
 def test_a_branch_keeps_the_consulted_skill_and_its_guidance(scene):
     """The session snapshot of a turn carries ACTIVE SKILL and SKILL GUIDANCE, so a branch shows the same context."""
-    from waa.harness.snapshot import restore_session, save_session
+    from waa.harness.snapshot import decode_session, restore_session, save_session
 
     h, lib = scene
     script = Stages([{"state_ids": [], "reference_ids": [], "reason": "text"}], [GOOD_GUIDANCE])
     with FakeOpenAI(script) as srv:
         assert consult(h, lib, script, srv.base_url, {"skill_id": "stack"}).ok
-    data = save_session(h)
+    doc, arrays = save_session(h)
     h.control = ControlContext(h.config.control, h.references)
-    restore_session(h, data)
+    restore_session(h, decode_session(json.loads(json.dumps(doc)), arrays))
     assert h.control.active_skill[0] == "stack" and "finger depth hidden" in h.control.skill_guidance
     text = h.context_text()
     assert lib.get("stack").text in text and "SKILL GUIDANCE (turn " in text and "finger depth hidden" in text

@@ -39,7 +39,12 @@ def test_branch_at_a_middle_turn_restores_the_state_and_finishes(parent, tmp_pat
     assert r.success, r.failure_reason
     branch = EpisodeTrace.open(tmp_path / "branch")
     header = json.loads((tmp_path / "branch" / "episode.json").read_text())
-    assert header["parent"] == {"run_dir": str(parent), "turn": turn, "pilot_resumed": True}
+    assert header["parent"] == {
+        "run_dir": str(parent),
+        "turn": turn,
+        "inherited": "states/inherited.json",
+        "pilot_resumed": True,
+    }
     assert branch[0].turn == turn and branch[0].call["name"] == trace.turn(turn).call["name"]
     world = make_world(TASK, INIT)
     try:

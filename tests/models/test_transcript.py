@@ -23,7 +23,7 @@ def test_images_become_references_and_come_back_exactly(tmp_path):
     assert call.messages[1]["content"][1]["image_url"]["url"] == IMAGE_SCHEME + ref and call.images[ref] == png
     (tmp_path / ref).parent.mkdir()
     (tmp_path / ref).write_bytes(png)
-    assert rebuild_messages(call.messages, tmp_path) == req["messages"]
+    assert rebuild_messages(call.messages, lambda rel: (tmp_path / rel).read_bytes()) == req["messages"]
     assert call.params == {"tool_choice": "auto"} and call.to_record(lambda t: "T1")["tools_ref"] == "T1"
 
 

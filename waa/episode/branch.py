@@ -3,10 +3,12 @@
 The parent's ``episode.json`` holds its whole config, so the harness is rebuilt exactly; the
 world is restored to the simulator state recorded at the start of turn ``N``, the control
 memory is replayed from the parent's turns ``1..N-1`` (the same calls and feedback), and the
-references and Contact-view memory come back from the turn's session snapshot. The parent's
+references and Contact-view memory come back from the turn's session snapshot (a JSON document
+and its arrays, checked field by field: :mod:`waa.harness.snapshot`). The parent's
 turn ``N`` itself is not replayed: the new pilot decides it. The branch is a new trace whose
-``episode.json`` names its parent and turn. This is what the GUI's "continue from here" and
-"take over" run.
+``episode.json`` names its parent and turn, and which keeps the control memory it inherited in
+its own folder, so branching a branch reads only that folder. This is what the GUI's "continue
+from here" and "take over" run.
 """
 
 from __future__ import annotations
@@ -18,7 +20,9 @@ from waa.agents.pilot import Pilot
 from waa.config_codec import ConfigError, set_path
 from waa.episode.config import EpisodeConfig
 from waa.episode.loop import EpisodeResult, Restart, TurnCallback, print_turn, run_episode
+from waa.harness.snapshot import SessionSnapshotError, decode_session
 from waa.tools import Feedback
+from waa.traces.errors import TraceFormatError
 from waa.traces.reader import EpisodeTrace
 
 
@@ -30,7 +34,8 @@ def restart_point(run_dir: str | Path, turn: int) -> tuple[EpisodeConfig, Restar
     branch contributes its own parent's control memory first, so the history is whole.
 
     Raises:
-        ConfigError: If the folder is no episode, the turn is out of range, or it has no recorded state.
+        ConfigError: If the folder is no episode, the turn is out of range, it has no recorded state,
+            or a file it needs is refused (a pickle snapshot, a path out of the folder, a bad field).
     """
     try:
         trace = EpisodeTrace.open(run_dir)
@@ -43,37 +48,75 @@ def restart_point(run_dir: str | Path, turn: int) -> tuple[EpisodeConfig, Restar
         raise ConfigError(f"--turn {turn} is out of range: {run_dir} has turns {first}..{last} ({end})")
     if not trace.episode.get("config", {}).get("harness"):
         raise ConfigError(f"{run_dir} was recorded before episode configs were kept in traces; it cannot be branched")
-    if turn <= last:
-        rec = trace.turn(turn)
-        state, session_rel = trace.load_state(rec), rec.session
-    else:
-        state, session_rel = trace.load_final_state(), trace.episode.get("final_session")
-    if state is None:
-        raise ConfigError(f"turn {turn} of {run_dir} has no recorded simulator state")
-    session = (trace.folder / session_rel).read_bytes() if session_rel else None
-    config = EpisodeConfig.from_dict(trace.episode["config"])
-    return config, Restart(str(Path(run_dir)), turn, state, session, _memory(trace, turn))
+    try:
+        if turn <= last:
+            try:
+                rec = trace.turn(turn)
+            except KeyError as e:  # a line of the parent was unreadable (its problems say why)
+                raise ConfigError(f"{e.args[0]}; problems: {'; '.join(trace.problems[:3]) or 'none'}") from None
+            state, session_rel = trace.load_state(rec), rec.session
+        else:
+            state, session_rel = trace.load_final_state(), trace.episode.get("final_session")
+        if state is None:
+            raise ConfigError(f"turn {turn} of {run_dir} has no recorded simulator state")
+        session = None
+        if session_rel:
+            doc, arrays = trace.load_session(session_rel)
+            try:
+                session = decode_session(doc, arrays)
+            except SessionSnapshotError as e:
+                raise ConfigError(f"{trace.files.name(session_rel)}: {e}") from None
+        memory = _memory(trace, turn)
+        config = EpisodeConfig.from_dict(trace.episode["config"])
+    except TraceFormatError as e:
+        raise ConfigError(str(e)) from None
+    return config, Restart(str(Path(run_dir)), turn, state, session, memory)
+
+
+def _feedback(d: Any, where: str) -> Feedback:
+    if not isinstance(d, dict) or not isinstance(d.get("ok"), bool) or not isinstance(d.get("message"), str):
+        raise TraceFormatError(f"{where}: a feedback record needs ok (true/false) and message (text)")
+    data = d.get("data") or {}
+    if not isinstance(data, dict):
+        raise TraceFormatError(f"{where}: feedback data must be an object")
+    return Feedback(d["ok"], d["message"], data, bool(d.get("moved_robot")))
+
+
+def _call(d: Any, where: str) -> tuple[str, dict[str, Any]]:
+    if not isinstance(d, dict) or not isinstance(d.get("name"), str):
+        raise TraceFormatError(f"{where}: a call record needs a name")
+    arguments = d.get("arguments") or {}
+    if not isinstance(arguments, dict):
+        raise TraceFormatError(f"{where}: call arguments must be an object")
+    return d["name"], arguments
 
 
 def _memory(trace: EpisodeTrace, turn: int) -> list[tuple[str, dict[str, Any], Feedback]]:
-    """``(tool, arguments, feedback)`` of every turn before ``turn``, through the trace's ancestors."""
+    """``(tool, arguments, feedback)`` of every turn before ``turn``: the memory a branch inherited
+    (from its own ``states/inherited.json``), then its own turns. Nothing outside the folder is read."""
     parent = trace.episode.get("parent") or {}
     memory: list[tuple[str, dict[str, Any], Feedback]] = []
     if parent.get("run_dir") and parent.get("turn"):
-        try:
-            memory = _memory(EpisodeTrace.open(parent["run_dir"]), int(parent["turn"]))
-        except Exception as e:
-            raise ConfigError(f"{trace.folder} continues {parent['run_dir']}, which cannot be read: {e}") from None
+        rel = parent.get("inherited")
+        if not rel:
+            raise TraceFormatError(
+                f"{trace.files.name('episode.json')}: a branch recorded before trace format 3 keeps its earlier "
+                "turns in its parent's folder, which is not read; branch from the parent instead"
+            )
+        items = trace.files.read_json(rel, "inherited control memory")
+        if not isinstance(items, list):
+            raise TraceFormatError(f"{trace.files.name(rel)}: must be a list of turns")
+        for i, item in enumerate(items):
+            where = f"{trace.files.name(rel)}[{i}]"
+            if not isinstance(item, dict):
+                raise TraceFormatError(f"{where}: must be an object")
+            name, arguments = _call(item, where)
+            memory.append((name, arguments, _feedback(item.get("feedback"), where)))
     for t in trace.turns:
         if t.turn < turn:
-            fb = t.feedback
-            memory.append(
-                (
-                    t.call["name"],
-                    t.call.get("arguments") or {},
-                    Feedback(fb["ok"], fb["message"], fb.get("data") or {}, fb["moved_robot"]),
-                )
-            )
+            where = f"{trace.files.name('turns.jsonl')}: turn {t.turn}"
+            name, arguments = _call(t.call, where)
+            memory.append((name, arguments, _feedback(t.feedback, where)))
     return memory
 
 

@@ -24,15 +24,16 @@ from typing import Any
 
 from waa.agents.main_prompt import build_messages
 from waa.agents.pilot import Pilot, PilotError, PilotHandover, PilotView
+from waa.config_codec import ConfigError
 from waa.episode.build import build_harness, build_pilot, pin_skills
 from waa.episode.config import EpisodeConfig
-from waa.harness.snapshot import restore_session, save_session
+from waa.harness.snapshot import SessionState, restore_session, save_session
 from waa.models.errors import ModelError
 from waa.models.transcript import IMAGE_SCHEME, Transcript, numeric_counters
 from waa.tools import Feedback
 from waa.traces import EpisodeInfo, EpisodeWriter, write_report
 from waa.world import make_world
-from waa.world.errors import SimulatorError
+from waa.world.errors import SimulatorError, WorldError
 from waa.world.gl_context import release_current
 
 
@@ -63,7 +64,7 @@ class Restart:
         run_dir: The parent episode folder.
         turn: The parent turn the branch replaces (its state is restored, its call is not replayed).
         state: ``World.get_state()`` recorded at the start of that turn.
-        session: The harness session snapshot of that turn (``None`` for traces without one).
+        session: The harness session of that turn, decoded (``None`` for traces without one).
         memory: ``(tool, arguments, feedback)`` of every parent turn before ``turn``, replayed
             into the control context.
     """
@@ -71,8 +72,12 @@ class Restart:
     run_dir: str
     turn: int
     state: dict[str, Any]
-    session: bytes | None
+    session: SessionState | None
     memory: list[tuple[str, dict[str, Any], Feedback]]
+
+    def memory_record(self) -> list[dict[str, Any]]:
+        """The inherited memory as JSON, for the branch's own folder (``states/inherited.json``)."""
+        return [{"name": t, "arguments": a, "feedback": fb.to_record()} for t, a, fb in self.memory]
 
 
 TurnCallback = Callable[[int, str, str, bool], None]
@@ -137,6 +142,8 @@ def run_episode(
     by_role: dict[str, dict[str, float]] = {}
     try:
         harness, subs = build_harness(config, world)
+        if restart is not None:  # before the writer: a state that does not fit writes no episode
+            _restore(world, harness, restart)
         info = EpisodeInfo(
             task=config.task,
             init_index=config.init,
@@ -150,7 +157,7 @@ def run_episode(
         for role, name, privileged in harness.backends():
             writer.note_backend(role, name, privileged=privileged)
         if restart is not None:
-            _restore(world, harness, restart)
+            writer.record_inherited(restart.memory_record())
         pilot.reset(world.instruction)
         feedback = restart.memory[-1][2] if restart and restart.memory else None
         resume = restart.memory if restart else None
@@ -170,6 +177,8 @@ def run_episode(
                 break
     except _Stop as e:
         terminated_by, failure, crash = e.terminated_by, e.reason, e.detail
+    except ConfigError:  # the recorded turn cannot be restored: nothing was written, the caller says why
+        raise
     except SimulatorError as e:
         terminated_by, failure = "simulator_error", str(e)
     except Exception as e:  # a bug: the episode failed, the trace says why
@@ -200,10 +209,7 @@ def run_episode(
             )
             writer.close()
             write_report(out)
-        for closable in (subs, harness, world, pilot):
-            if closable is not None:
-                closable.close()
-        release_current()  # kept renderers may draw in another thread next (the GUI's next episode)
+        _close(subs, harness, world, pilot)
     if terminated_by == "internal_error" and _strict():
         raise RuntimeError(f"internal error in the episode (WAA_STRICT): {failure}\n{crash}")
     return EpisodeResult(
@@ -223,13 +229,30 @@ def run_episode(
     )
 
 
+def _close(*closables: Any) -> None:
+    """Close what the episode built (idempotent), then let kept renderers go."""
+    for c in closables:
+        if c is not None:
+            c.close()
+    release_current()  # kept renderers may draw in another thread next (the GUI's next episode)
+
+
 def _skills_record(harness: Any) -> dict[str, Any] | None:
     agent = getattr(harness, "skills", None) if harness is not None else None
     return agent.library.info.to_record() if agent is not None else None
 
 
 def _restore(world: Any, harness: Any, restart: Restart) -> None:
-    world.set_state(restart.state)
+    """Put the world and the harness where the parent was at ``restart.turn``.
+
+    Raises:
+        ConfigError: If the recorded state does not fit this world (another task, arrays of the
+            wrong size, values that are not finite).
+    """
+    try:
+        world.set_state(restart.state)
+    except (WorldError, ValueError, TypeError, KeyError) as e:
+        raise ConfigError(f"{restart.run_dir}: the state of turn {restart.turn} does not fit the world: {e}") from None
     for tool, arguments, fb in restart.memory:
         harness.control.record_feedback(tool, arguments, fb)
     if restart.session is not None:

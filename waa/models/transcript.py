@@ -25,7 +25,6 @@ import hashlib
 import json
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 IMAGE_SCHEME = "waa-image:"
@@ -64,17 +63,18 @@ def _split_images(messages: list[dict[str, Any]]) -> tuple[list[dict[str, Any]],
     return out, images
 
 
-def rebuild_messages(messages: list[dict[str, Any]], folder: str | Path) -> list[dict[str, Any]]:
+def rebuild_messages(messages: list[dict[str, Any]], read: Callable[[str], bytes]) -> list[dict[str, Any]]:
     """``messages`` with every ``waa-image:`` reference replaced by the ``data:`` URL that was sent.
 
     Args:
         messages: Recorded messages (with image references).
-        folder: The episode folder the references are relative to.
+        read: The bytes of a reference's path (relative to its episode folder); a trace reader passes
+            its folder's resolver, which refuses paths that leave the folder.
     """
     out = copy.deepcopy(messages)
     for part, url in _image_parts(out, IMAGE_SCHEME):
         rel = url[len(IMAGE_SCHEME) :]
-        data = (Path(folder) / rel).read_bytes()
+        data = read(rel)
         mime = _MIME.get(rel.rsplit(".", 1)[-1], "application/octet-stream")
         part["image_url"] = {**part["image_url"], "url": f"data:{mime};base64,{base64.b64encode(data).decode()}"}
     return out

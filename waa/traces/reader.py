@@ -1,51 +1,78 @@
-"""Reading an episode folder back: header, turns, Canvas images and simulator states.
+"""Reading an episode folder back: header, turns, Canvas images, simulator states and session snapshots.
 
-A writer killed mid-write can leave a partial last line in ``turns.jsonl``; it is skipped
-with a warning, as is any other undecodable line, so every finished turn stays readable.
+Every path named inside the folder is resolved by :class:`~waa.traces.recorded.RecordedFolder`
+(inside the folder, no ``..``, no links out, bounded sizes), so a folder from elsewhere can be
+opened, reported and exported without reading anything outside it. A writer killed mid-write can
+leave a partial last line in ``turns.jsonl``; it is skipped with a warning, as is any other
+undecodable line, so every finished turn stays readable.
 """
 
 from __future__ import annotations
 
-import json
 import warnings
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from PIL import Image
 
-from waa.models.transcript import rebuild_messages
-from waa.traces.errors import TraceFormatError
-from waa.traces.records import EPISODE_FILE, TURNS_FILE, TurnRecord
+from waa.models.transcript import image_refs, rebuild_messages
+from waa.traces.errors import RecordedDataError, TraceFormatError
+from waa.traces.recorded import DEFAULT_LIMITS, ReadLimits, RecordedFolder
+from waa.traces.records import EPISODE_FILE, SESSION_ARRAYS_SUFFIX, SESSION_SUFFIX, TURNS_FILE, TurnRecord
 from waa.traces.states import load_state
+
+#: What a turn record's path fields must be (``None`` or a string); checked before anything is resolved.
+_PATH_FIELDS = ("canvas", "state", "session")
 
 
 class TraceWarning(UserWarning):
     """A trace was readable only in part (e.g. a crash left a partial last line)."""
 
 
-def _read_turns(path: Path) -> tuple[list[TurnRecord], list[str]]:
-    if not path.exists():
-        return [], [f"{path.name} is missing; the episode has no turns"]
-    raw = path.read_bytes()
-    lines = raw.split(b"\n")
-    ends_clean = raw.endswith(b"\n") or not raw
-    turns, problems = [], []
-    for i, line in enumerate(lines, start=1):
-        if not line.strip():
-            continue
-        last = i == len(lines)
+def _check_record(d: Any) -> TurnRecord:
+    """A decoded line as a turn record, refusing fields of the wrong type (a crafted or damaged line)."""
+    if not isinstance(d, dict):
+        raise ValueError("not a JSON object")
+    rec = TurnRecord.from_dict(d)
+    if isinstance(rec.turn, bool) or not isinstance(rec.turn, int) or rec.turn < 0:
+        raise ValueError(f"turn must be a non-negative integer, got {rec.turn!r}")
+    for name in _PATH_FIELDS:
+        v = getattr(rec, name)
+        if v is not None and not isinstance(v, str):
+            raise ValueError(f"{name} must be a relative path or null, got {type(v).__name__}")
+    if not isinstance(rec.call, dict) or not isinstance(rec.feedback, dict):
+        raise ValueError("call and feedback must be JSON objects")
+    if rec.input is not None and not (isinstance(rec.input, dict) and isinstance(rec.input.get("messages"), list)):
+        raise ValueError("input must be an object with a messages list")
+    return rec
+
+
+def _read_turns(folder: RecordedFolder) -> tuple[list[TurnRecord], list[str]]:
+    if not folder.exists(TURNS_FILE):
+        return [], [f"{TURNS_FILE} is missing; the episode has no turns"]
+    path = folder.file(TURNS_FILE)
+    ends_clean = path.stat().st_size == 0 or _ends_with_newline(path)
+    turns: list[TurnRecord] = []
+    problems: list[tuple[int, str]] = []
+    last = 0
+    for i, item in folder.read_jsonl(TURNS_FILE, max_lines=folder.limits.turns):
+        last = i
         try:
-            d = json.loads(line.decode("utf-8"))
-            if not isinstance(d, dict):
-                raise ValueError("not a JSON object")
-            turns.append(TurnRecord.from_dict(d))
-        except (ValueError, TypeError, UnicodeDecodeError) as e:
-            if last and not ends_clean:
-                problems.append(f"skipped a partial last line of {path.name} ({len(line)} bytes): the writer stopped")
-            else:
-                problems.append(f"skipped unreadable line {i} of {path.name}: {e}")
-    return turns, problems
+            if isinstance(item, RecordedDataError):
+                raise item
+            turns.append(_check_record(item))
+        except (ValueError, TypeError, RecordedDataError) as e:
+            problems.append((i, f"skipped unreadable line {i} of {TURNS_FILE}: {e}"))
+    partial = f"skipped a partial last line of {TURNS_FILE}: the writer stopped"
+    return turns, [partial if i == last and not ends_clean else text for i, text in problems]
+
+
+def _ends_with_newline(path: Path) -> bool:
+    with open(path, "rb") as f:
+        f.seek(-1, 2)
+        return f.read(1) == b"\n"
 
 
 class EpisodeTrace:
@@ -53,6 +80,7 @@ class EpisodeTrace:
 
     Attributes:
         folder: The episode folder.
+        files: Its resolver: every path named inside the trace is read through it.
         episode: The decoded ``episode.json``.
         turns: Every readable turn, in order.
         problems: What could not be read (also emitted as :class:`TraceWarning`).
@@ -63,28 +91,32 @@ class EpisodeTrace:
         self.episode = episode
         self.turns = turns
         self.problems = problems
+        self.files = RecordedFolder(folder)
 
     @classmethod
-    def open(cls, path: str | Path) -> EpisodeTrace:
+    def open(cls, path: str | Path, limits: ReadLimits = DEFAULT_LIMITS) -> EpisodeTrace:
         """Open an episode folder (or its ``episode.json``).
 
         Raises:
-            TraceFormatError: If ``episode.json`` is missing or not JSON.
+            TraceFormatError: If ``episode.json`` is missing or not a JSON object.
+            RecordedDataError: If the folder names a path that leaves it, or holds more than
+                ``limits.turns`` turns or a file over its size limit.
         """
         folder = Path(path)
         if folder.name == EPISODE_FILE:
             folder = folder.parent
-        ep_path = folder / EPISODE_FILE
-        try:
-            episode = json.loads(ep_path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise TraceFormatError(f"{folder} is not an episode folder: {EPISODE_FILE} is missing") from None
-        except (ValueError, UnicodeDecodeError) as e:
-            raise TraceFormatError(f"{ep_path} is not valid JSON: {e}") from e
-        turns, problems = _read_turns(folder / TURNS_FILE)
+        if not (folder / EPISODE_FILE).exists() and not (folder / EPISODE_FILE).is_symlink():
+            raise TraceFormatError(f"{folder} is not an episode folder: {EPISODE_FILE} is missing")
+        files = RecordedFolder(folder, limits)
+        episode = files.read_json(EPISODE_FILE, "episode header")
+        if not isinstance(episode, dict):
+            raise RecordedDataError(f"{files.name(EPISODE_FILE)}: not a JSON object")
+        turns, problems = _read_turns(files)
         for p in problems:
             warnings.warn(f"{folder}: {p}", TraceWarning, stacklevel=2)
-        return cls(folder, episode, turns, problems)
+        trace = cls(folder, episode, turns, problems)
+        trace.files = files
+        return trace
 
     def __len__(self) -> int:
         return len(self.turns)
@@ -113,22 +145,55 @@ class EpisodeTrace:
         return (self.episode.get("outcome") or {}).get("success")
 
     def canvas_path(self, turn: TurnRecord) -> Path | None:
-        return self.folder / turn.canvas if turn.canvas else None
+        """The real path of a turn's Canvas, inside the folder (``None`` if the turn had none).
+
+        Raises:
+            RecordedDataError: If the recorded path leaves the folder or the file is missing.
+        """
+        return self.files.file(turn.canvas, "Canvas", self.files.limits.image_bytes) if turn.canvas else None
 
     def load_canvas(self, turn: TurnRecord) -> Image.Image | None:
         """The Canvas image of a turn (``None`` if the turn had none)."""
-        p = self.canvas_path(turn)
-        if p is None:
+        if not turn.canvas:
             return None
-        try:
-            with Image.open(p) as im:
-                return im.convert("RGB")
-        except OSError as e:
-            raise TraceFormatError(f"cannot read Canvas of turn {turn.turn} ({p}): {e}") from e
+        return self.files.open_image(turn.canvas, f"Canvas of turn {turn.turn}").convert("RGB")
+
+    def _state(self, rel: Any, what: str) -> dict[str, Any]:
+        if not isinstance(rel, str):
+            raise RecordedDataError(f"{self.files.name(EPISODE_FILE)}: {what} must be a relative path, got {rel!r}")
+        real = self.files.file(rel, what)
+        return load_state(real, self.files.limits)
 
     def load_state(self, turn: TurnRecord) -> dict[str, Any] | None:
         """The simulator snapshot of a turn, for ``World.set_state`` (``None`` if not recorded)."""
-        return load_state(self.folder / turn.state) if turn.state else None
+        return self._state(turn.state, f"simulator state of turn {turn.turn}") if turn.state else None
+
+    def load_final_state(self) -> dict[str, Any] | None:
+        """The simulator state after the last turn (``None`` for an unfinished episode or an older trace)."""
+        rel = self.episode.get("final_state")
+        return self._state(rel, "final simulator state") if rel else None
+
+    def load_session(self, rel: Any) -> tuple[Any, dict[str, np.ndarray]]:
+        """A harness session snapshot: its JSON document and its arrays (decoded by :mod:`waa.harness.snapshot`).
+
+        Raises:
+            RecordedDataError: For a pickle snapshot (refused: only branching needs it), a path that
+                leaves the folder, or a document / array file that does not read.
+        """
+        if not isinstance(rel, str) or not rel.endswith(SESSION_SUFFIX):
+            name = self.files.name(rel) if isinstance(rel, str) else repr(rel)
+            raise RecordedDataError(
+                f"{name}: session snapshots in executable formats (pickle) are no longer read; this folder can "
+                "still be opened, reported and exported, but not branched from"
+            )
+        doc = self.files.read_json(rel, "session snapshot")
+        arrays_rel = rel[: -len(SESSION_SUFFIX)] + SESSION_ARRAYS_SUFFIX
+        arrays = self.files.load_npz(arrays_rel, "session arrays") if self.files.exists(arrays_rel) else {}
+        return doc, arrays
+
+    def image_bytes(self, rel: str) -> bytes:
+        """The bytes of an image the trace names (a ``waa-image:`` reference), checked to decode as one."""
+        return self.files.image_bytes(rel, "recorded image")
 
     def resolve_messages(self, messages: list[dict[str, Any]], images: bool = True) -> list[dict[str, Any]]:
         """Recorded messages as they were sent: system prompts from ``prompts``, images as ``data:`` URLs.
@@ -136,17 +201,29 @@ class EpisodeTrace:
         Args:
             messages: A turn's ``input["messages"]`` or a model call's ``messages``.
             images: Also replace ``waa-image:`` references by the exact bytes (else keep the references).
+
+        Raises:
+            TraceFormatError: For a prompt reference missing from ``episode.json``, a message that is not
+                an object, more image references than the limit, or an image path that leaves the folder.
         """
+        if not isinstance(messages, list) or not all(isinstance(m, dict) for m in messages):
+            raise TraceFormatError(f"{self.folder}: recorded messages must be a list of objects")
         prompts = self.episode.get("prompts") or {}
         out = []
         for m in messages:
             content = m.get("content")
             if isinstance(content, dict) and "$ref" in content:
-                if content["$ref"] not in prompts:
-                    raise TraceFormatError(f"{self.folder}: prompt {content['$ref']} is not in episode.json")
+                if not isinstance(content["$ref"], str) or content["$ref"] not in prompts:
+                    raise TraceFormatError(f"{self.folder}: prompt {content['$ref']!r} is not in episode.json")
                 m = {**m, "content": prompts[content["$ref"]]}
             out.append(m)
-        return rebuild_messages(out, self.folder) if images else out
+        refs = image_refs(out)
+        if len(refs) > self.files.limits.image_refs:
+            raise RecordedDataError(
+                f"{self.files.name(TURNS_FILE)}: {len(refs)} image references in one request, "
+                f"over the limit of {self.files.limits.image_refs}"
+            )
+        return rebuild_messages(out, self.image_bytes) if images else out
 
     def tools(self, ref: str | None) -> list[dict[str, Any]] | None:
         """The ``tools`` list stored under ``ref`` in ``episode.json``."""
@@ -161,8 +238,3 @@ class EpisodeTrace:
         if not turn.input:
             raise TraceFormatError(f"{self.folder}: turn {turn.turn} has no recorded input (trace format < 2)")
         return self.resolve_messages(turn.input["messages"], images)
-
-    def load_final_state(self) -> dict[str, Any] | None:
-        """The simulator state after the last turn (``None`` for an unfinished episode or an older trace)."""
-        rel = self.episode.get("final_state")
-        return load_state(self.folder / rel) if rel else None

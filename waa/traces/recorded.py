@@ -77,9 +77,9 @@ def check_relative(rel: str, what: str = "path") -> PurePosixPath:
         raise RecordedDataError(f"{rel!r}: a {what} may not hold a NUL character")
     p = PurePosixPath(rel.replace("\\", "/"))
     if p.is_absolute() or rel.startswith(("/", "\\")) or (len(rel) > 1 and rel[1] == ":"):
-        raise RecordedDataError(f"{rel}: absolute paths are refused in recorded data (a {what} is relative)")
+        raise RecordedDataError(f"{rel}: an absolute path is refused in recorded data (the {what} must be relative)")
     if ".." in p.parts:
-        raise RecordedDataError(f"{rel}: '..' is refused in recorded data (a {what} stays inside its folder)")
+        raise RecordedDataError(f"{rel}: '..' is refused in recorded data (the {what} must stay inside its folder)")
     return p
 
 
@@ -151,7 +151,10 @@ class RecordedFolder:
             RecordedDataError: If ``rel`` is absolute, holds ``..``, leaves the folder through a
                 link, or (``must_exist``) does not exist.
         """
-        p = check_relative(rel, what)
+        try:
+            p = check_relative(rel, what)
+        except RecordedDataError as e:
+            raise RecordedDataError(f"{self.given}: {e}") from None
         real = Path(os.path.realpath(self.root / p))
         if real != self.root and self.root not in real.parents:
             raise RecordedDataError(f"{self.name(rel)}: a link leading outside {self.given} is refused")

@@ -1,14 +1,32 @@
-"""The record types of a trace: the episode header and one record per turn.
+"""The episode folder format: the header, one record per turn, and the files they name.
 
-Folder layout (all paths inside records are relative to the folder, so it can be moved)::
+This docstring is the format's one description; :data:`TRACE_FORMAT` is its version.
 
-    episode.json          EpisodeInfo + outcome, timings, usage (rewritten atomically)
-    turns.jsonl           one TurnRecord per line, appended and fsynced every turn
-    canvas/turn_0001.png  the Canvas the pilot saw on that turn
-    states/turn_0001.npz  World.get_state() at the start of that turn
-    states/turn_0001.session.pkl  the harness's references and view memory then (for branching)
-    images/<sha>.png      every image sent to a model, byte for byte, by content
-    report.html           written by waa.traces.report
+Folder layout (every path inside a record is relative to the folder, so it can be moved)::
+
+    episode.json                  EpisodeInfo + outcome, timings, usage (rewritten atomically)
+    turns.jsonl                   one TurnRecord per line, appended and fsynced every turn
+    canvas/turn_0001.png          the Canvas the pilot saw on that turn
+    states/turn_0001.npz          World.get_state() at the start of that turn (arrays + a JSON part)
+    states/turn_0001.session.json the harness session then, for branching: references, view memory,
+    states/turn_0001.session.npz  focus, skill state (JSON document + its arrays; waa.harness.snapshot)
+    states/final.npz, final.session.json / .npz   the same after the last turn
+    states/inherited.json         a branch's control memory of the turns before it (its parent's calls)
+    images/<sha>.png              every image sent to a model, byte for byte, by content
+    report.html                   written by waa.traces.report
+
+Everything in the folder is data: JSON (finite numbers only), ``.npz`` read with
+``allow_pickle=False``, PNG / JPEG / WebP images. Readers resolve every path named inside through
+:class:`waa.traces.recorded.RecordedFolder`: relative, no ``..``, no link out of the folder, and
+bounded sizes (:class:`~waa.traces.recorded.ReadLimits`: one JSON line 16 MiB, one image 32 MiB and
+50 MP, one array file 1 GiB uncompressed, 10,000 turns, 256 image references per request).
+
+Versions:
+    1: turns, Canvas, simulator states.
+    2: exact model inputs (``input``, ``model_calls``), ``prompts`` / ``tool_sets`` / ``parent`` in episode.json.
+    3: session snapshots as a JSON document + ``.npz`` (format 2 wrote pickles, which are no longer read:
+       such folders are still opened, reported and exported, but not branched from); a branch keeps
+       the control memory it inherited in ``states/inherited.json`` instead of reading its parent's folder.
 """
 
 from __future__ import annotations
@@ -16,15 +34,19 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
-#: Version of the trace format; bump when a reader would misread older folders.
-#: 2: exact model inputs (``input``, ``model_calls``), ``prompts`` / ``tool_sets`` / ``parent`` in episode.json.
-TRACE_FORMAT = 2
+#: Version of the trace format (see the module docstring); bump when a reader would misread older folders.
+TRACE_FORMAT = 3
 
 EPISODE_FILE = "episode.json"
 TURNS_FILE = "turns.jsonl"
 CANVAS_DIR = "canvas"
 STATES_DIR = "states"
 IMAGES_DIR = "images"
+#: A session snapshot is ``<stem>.session.json`` with its arrays in ``<stem>.session.npz``.
+SESSION_SUFFIX = ".session.json"
+SESSION_ARRAYS_SUFFIX = ".session.npz"
+#: A branch's inherited control memory.
+INHERITED_FILE = "states/inherited.json"
 
 
 @dataclass
@@ -94,7 +116,7 @@ class TurnRecord:
         timing: Seconds per phase, e.g. ``observe_s``, ``canvas_s``, ``pilot_s``, ``tool_s``, ``total_s``.
         usage: Model usage of this turn (token counts, calls).
         state: Relative path of the simulator snapshot ``.npz``, or ``None``.
-        session: Relative path of the harness session snapshot (references, view memory), or ``None``.
+        session: Relative path of the harness session snapshot document (``.session.json``), or ``None``.
         extra: Anything else worth keeping (JSON-able).
     """
 

@@ -16,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from waa.traces.errors import TraceFormatError
+from waa.traces.errors import RecordedDataError, TraceFormatError
 from waa.traces.jsonable import to_jsonable
+from waa.traces.recorded import DEFAULT_LIMITS, ReadLimits, load_npz_file, loads_json
 
 _META = "__json__"
 
@@ -76,12 +77,23 @@ def save_state(state: dict[str, Any], path: str | Path) -> Path:
     return path
 
 
-def load_state(path: str | Path) -> dict[str, Any]:
-    """Read a snapshot written by :func:`save_state` (lists come back as lists)."""
+def load_state(path: str | Path, limits: ReadLimits = DEFAULT_LIMITS) -> dict[str, Any]:
+    """Read a snapshot written by :func:`save_state` (lists come back as lists).
+
+    Raises:
+        TraceFormatError: If the file is not such a snapshot (no pickles are read; sizes are bounded).
+    """
     path = Path(path)
     try:
-        with np.load(path, allow_pickle=False) as z:
-            meta = json.loads(str(z[_META]))
-            return _join(meta, {k: z[k] for k in z.files if k != _META})
-    except (OSError, ValueError, KeyError) as e:
-        raise TraceFormatError(f"cannot read simulator state {path}: {e}") from e
+        arrays = load_npz_file(path, str(path), limits)
+        if _META not in arrays or arrays[_META].dtype.kind != "U" or arrays[_META].ndim != 0:
+            raise RecordedDataError(f"{path}: not a simulator state (its JSON part is missing)")
+        for k, v in arrays.items():
+            if v.dtype.kind == "f" and not np.isfinite(v).all():
+                raise RecordedDataError(f"{path}: {k} holds numbers that are not finite")
+        meta = loads_json(str(arrays[_META]), str(path))
+        if not isinstance(meta, dict):
+            raise RecordedDataError(f"{path}: not a simulator state (its JSON part is not an object)")
+        return _join(meta, {k: v for k, v in arrays.items() if k != _META})
+    except (KeyError, TypeError) as e:
+        raise TraceFormatError(f"{path}: not a simulator state: {type(e).__name__}: {e}") from None

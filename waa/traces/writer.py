@@ -27,6 +27,9 @@ from waa.traces.records import (
     CANVAS_DIR,
     EPISODE_FILE,
     IMAGES_DIR,
+    INHERITED_FILE,
+    SESSION_ARRAYS_SUFFIX,
+    SESSION_SUFFIX,
     STATES_DIR,
     TRACE_FORMAT,
     TURNS_FILE,
@@ -57,6 +60,20 @@ def write_json_atomic(path: Path, obj: Any) -> None:
         os.fsync(f.fileno())
     os.replace(tmp, path)
     _fsync_dir(path.parent)
+
+
+def _write_durable(path: Path, data: bytes) -> None:
+    """Write ``data`` under a temporary name, fsync, then rename: ``path`` is whole or absent."""
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+#: A session snapshot as :func:`waa.harness.snapshot.save_session` makes it: a JSON document and its arrays.
+Session = tuple[dict[str, Any], dict[str, np.ndarray]]
 
 
 def _png_bytes(image: Any) -> bytes:
@@ -206,14 +223,27 @@ class EpisodeWriter:
     def _write_images(self, images: dict[str, bytes]) -> None:
         for rel, data in images.items():
             path = self.folder / rel
-            if path.exists():
-                continue
-            tmp = path.with_name(path.name + ".tmp")
-            with open(tmp, "wb") as f:
-                f.write(data)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
+            if not path.exists():
+                _write_durable(path, data)
+
+    def _write_session(self, stem: str, session: Session) -> str:
+        """``<stem>.session.npz`` (the arrays) first, then the document that names them; returns its path."""
+        doc, arrays = session
+        buf = io.BytesIO()
+        np.savez_compressed(buf, **arrays)
+        _write_durable(self.folder / (stem + SESSION_ARRAYS_SUFFIX), buf.getvalue())
+        rel = stem + SESSION_SUFFIX
+        text = json.dumps(to_jsonable(doc), ensure_ascii=False, allow_nan=False)
+        _write_durable(self.folder / rel, text.encode("utf-8"))
+        return rel
+
+    def record_inherited(self, memory: list[dict[str, Any]]) -> str:
+        """For a branch: the control memory of the turns before it (``states/inherited.json``), kept in its
+        own folder so that reading the branch never reads its parent's."""
+        _write_durable(self.folder / INHERITED_FILE, json.dumps(to_jsonable(memory), allow_nan=False).encode())
+        self.info.parent = {**(self.info.parent or {}), "inherited": INHERITED_FILE}
+        self._write_episode()
+        return INHERITED_FILE
 
     def _call_record(self, call: ModelCall) -> dict[str, Any]:
         self._write_images(call.images)
@@ -233,12 +263,10 @@ class EpisodeWriter:
         self._final_state = rel
         return rel
 
-    def record_final_session(self, session: bytes) -> str:
-        """The harness session after the last turn (``states/final.session.pkl``), for a branch at the next turn."""
-        rel = f"{STATES_DIR}/final.session.pkl"
-        self._write_images({rel: session})
-        self._final_session = rel
-        return rel
+    def record_final_session(self, session: Session) -> str:
+        """The harness session after the last turn (``states/final.session.json``), for a branch at the next turn."""
+        self._final_session = self._write_session(f"{STATES_DIR}/final", session)
+        return self._final_session
 
     def note_resumed(self, resumed: bool) -> None:
         """For a branch: whether the pilot caught up with the parent (else it started afresh)."""
@@ -267,7 +295,7 @@ class EpisodeWriter:
         extra: dict[str, Any] | None = None,
         input: dict[str, Any] | None = None,
         model_calls: list[ModelCall] | None = None,
-        session: bytes | None = None,
+        session: Session | None = None,
     ) -> TurnRecord:
         """Append one turn and make it durable before returning.
 
@@ -282,7 +310,8 @@ class EpisodeWriter:
             started_at: Unix time the turn began (default: now).
             input: The main-agent request (``messages`` with image references, ``tools``, ``rendered``).
             model_calls: Every model call of the turn; their images are written under ``images/``.
-            session: Pickled harness session (references, view memory) at the start of the turn.
+            session: The harness session (references, view memory) at the start of the turn, as
+                ``(document, arrays)`` from :func:`waa.harness.snapshot.save_session`.
         """
         if self._status != "running":
             raise TraceWriteError(f"episode in {self.folder} is {self._status}; no more turns can be added")
@@ -298,10 +327,7 @@ class EpisodeWriter:
         if state is not None:
             state_rel = f"{STATES_DIR}/turn_{n:04d}.npz"
             save_state(state, self.folder / state_rel)
-        session_rel = None
-        if session is not None:
-            session_rel = f"{STATES_DIR}/turn_{n:04d}.session.pkl"
-            self._write_images({session_rel: session})
+        session_rel = self._write_session(f"{STATES_DIR}/turn_{n:04d}", session) if session is not None else None
         calls = [self._call_record(c) for c in model_calls or []]
         if input is not None:
             input = dict(input)

@@ -201,6 +201,20 @@ class References:
         actions = self.valid("action")
         return actions[-1] if actions else None
 
+    @property
+    def next_id(self) -> int:
+        """The number the next record will get."""
+        return self._next
+
+    def records(self) -> list[Reference]:
+        """Every record, valid or not, oldest first."""
+        return list(self._refs.values())
+
+    def restore(self, epoch: int, next_id: int, records: list[Reference]) -> None:
+        """Replace the registry's content (a branch restoring a recorded session)."""
+        self.epoch, self._next = epoch, next_id
+        self._refs = {r.id: r for r in records}
+
     def __contains__(self, ref_id: object) -> bool:
         return ref_id in self._refs
 

@@ -23,6 +23,7 @@ from waa.world.pointcloud import PointCloud, fuse_frames, ring_cameras
 from waa.world.privileged import SimOracle
 from waa.world.registry import TaskSpec, get_task
 from waa.world.render import MujocoRenderer
+from waa.world.state_check import check_state
 from waa.world.types import CameraFrame, GripperResult, Observation, PathResult, RobotState
 
 ARM_DOF = 7
@@ -385,8 +386,10 @@ class SimWorld(World):
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        if state.get("task") != self.task.name:
-            raise WorldError(f"snapshot is of task {state.get('task')!r}, the world runs {self.task.name!r}")
+        if not isinstance(state, dict) or state.get("task") != self.task.name:
+            task = state.get("task") if isinstance(state, dict) else None
+            raise WorldError(f"snapshot is of task {task!r}, the world runs {self.task.name!r}")
+        check_state(state, self.get_state())
         self.sim.set_state_from_flattened(np.asarray(state["mujoco"], dtype=np.float64))
         self.sim.forward()
         self._q_hold = np.asarray(state["q_hold"], dtype=np.float64)
