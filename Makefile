@@ -38,9 +38,11 @@ test: setup-train
 test-all: setup-train
 	$(PY) -m pytest -q -m ""
 
+## Style, formatting and security lint (bandit: medium severity and above; each kept finding has a `# nosec` with its reason).
 lint: setup
 	$(VENV)/bin/ruff check waa tests bench
 	$(VENV)/bin/ruff format --check waa tests bench
+	$(VENV)/bin/bandit -q -r waa -ll
 
 ## Every benchmark script, one after the other (long: the pilot bench runs 90 episodes).
 bench: setup
