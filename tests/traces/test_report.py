@@ -81,3 +81,18 @@ def test_render_report_without_turns(tmp_path, info):
     EpisodeWriter(tmp_path, info).close()
     html = render_report(EpisodeTrace.open(tmp_path))
     assert "<section" not in html and "robosuite/lift" in html
+
+
+def test_a_canvas_path_out_of_the_folder_is_not_shown_and_the_rest_renders(tmp_path, info):
+    """A turn whose Canvas path leaves the folder is reported as refused; nothing outside is embedded."""
+    import json
+
+    (tmp_path / "secret.png").write_bytes(b"not for the report")
+    folder = tmp_path / "ep"
+    _episode(folder, info)
+    lines = (folder / "turns.jsonl").read_text().splitlines()
+    first = json.loads(lines[0])
+    first["canvas"] = "../secret.png"
+    (folder / "turns.jsonl").write_text("\n".join([json.dumps(first), *lines[1:]]) + "\n")
+    page = render_report(EpisodeTrace.open(folder), embed_images=True)
+    assert "Canvas not shown" in page and "is refused" in page and page.count("data:image/png;base64,") == 1

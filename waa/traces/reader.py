@@ -42,8 +42,11 @@ def _check_record(d: Any) -> TurnRecord:
         v = getattr(rec, name)
         if v is not None and not isinstance(v, str):
             raise ValueError(f"{name} must be a relative path or null, got {type(v).__name__}")
-    if not isinstance(rec.call, dict) or not isinstance(rec.feedback, dict):
-        raise ValueError("call and feedback must be JSON objects")
+    for name in ("call", "feedback", "context", "usage", "timing", "extra"):
+        if not isinstance(getattr(rec, name), dict):
+            raise ValueError(f"{name} must be a JSON object")
+    if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in rec.timing.values()):
+        raise ValueError("timing values must be numbers of seconds")
     if rec.input is not None and not (isinstance(rec.input, dict) and isinstance(rec.input.get("messages"), list)):
         raise ValueError("input must be an object with a messages list")
     return rec

@@ -292,7 +292,11 @@ def load_npz_file(path: Path, where: str, limits: ReadLimits = DEFAULT_LIMITS) -
         if total > limits.array_bytes:
             raise RecordedDataError(f"{where}: arrays of {total} bytes, over the limit of {limits.array_bytes}")
         with np.load(path, allow_pickle=False) as z:
-            return {k: z[k] for k in z.files}
+            arrays = {k: z[k] for k in z.files}
+        for k, v in arrays.items():
+            if not isinstance(v, np.ndarray):  # numpy hands back a member that is no .npy as raw bytes
+                raise RecordedDataError(f"{where}: member {k!r} is not an array")
+        return arrays
     except RecordedDataError:
         raise
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as e:

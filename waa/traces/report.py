@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from waa.traces.errors import RecordedDataError
 from waa.traces.reader import EpisodeTrace
 from waa.traces.records import TurnRecord
 
@@ -79,19 +80,24 @@ def _header(trace: EpisodeTrace) -> str:
     return f"<h1>{_e(ep.get('task'))} — {_verdict(out.get('success'))}</h1><table class='h'>{body}</table>"
 
 
-def _image_src(trace: EpisodeTrace, turn: TurnRecord, embed: bool) -> str | None:
-    p = trace.canvas_path(turn)
-    if p is None or not p.exists():
-        return None
-    if embed:
-        return "data:image/png;base64," + base64.b64encode(p.read_bytes()).decode("ascii")
-    return turn.canvas
+def _image_src(trace: EpisodeTrace, turn: TurnRecord, embed: bool) -> tuple[str | None, str]:
+    """``(src, note)``: the Canvas as a relative path or a data URL, or ``None`` with why it is not shown."""
+    if not turn.canvas:
+        return None, "(no Canvas)"
+    try:
+        if embed:
+            data = trace.files.image_bytes(turn.canvas, f"Canvas of turn {turn.turn}")
+            return "data:image/png;base64," + base64.b64encode(data).decode("ascii"), ""
+        trace.canvas_path(turn)
+    except RecordedDataError as e:  # a refused path or a broken image: the rest of the report still renders
+        return None, f"(Canvas not shown: {e})"
+    return turn.canvas, ""
 
 
 def _turn(trace: EpisodeTrace, t: TurnRecord, embed: bool) -> str:
     fb = t.feedback or {}
-    src = _image_src(trace, t, embed)
-    img = f'<img src="{_e(src)}" alt="Canvas of turn {t.turn}">' if src else '<p class="tag">(no Canvas)</p>'
+    src, note = _image_src(trace, t, embed)
+    img = f'<img src="{_e(src)}" alt="Canvas of turn {t.turn}">' if src else f'<p class="tag">{_e(note)}</p>'
     status = '<span class="ok">ok</span>' if fb.get("ok") else '<span class="bad">failed</span>'
     moved = " · robot moved" if fb.get("moved_robot") else ""
     timing = ", ".join(f"{k} {v:.2f}" for k, v in t.timing.items())
