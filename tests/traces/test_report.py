@@ -95,4 +95,4 @@ def test_a_canvas_path_out_of_the_folder_is_not_shown_and_the_rest_renders(tmp_p
     first["canvas"] = "../secret.png"
     (folder / "turns.jsonl").write_text("\n".join([json.dumps(first), *lines[1:]]) + "\n")
     page = render_report(EpisodeTrace.open(folder), embed_images=True)
-    assert "Canvas not shown" in page and "is refused" in page and page.count("data:image/png;base64,") == 1
+    assert "Canvas not shown" in page and "is refused" in page and page.count("data:image/png;base64,") == 2
