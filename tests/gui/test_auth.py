@@ -79,6 +79,21 @@ def test_websocket_needs_the_token_and_the_origin(server):
 
 
 def test_allowed_hosts_for_localhost_cover_both_spellings():
-    """127.0.0.1 and localhost name the same local server; another address only itself."""
+    """127.0.0.1 and localhost name the same local server; an IPv6 address is bracketed; another only itself."""
     assert allowed_hosts("127.0.0.1", 8765) == {"127.0.0.1:8765", "localhost:8765"}
+    assert allowed_hosts("::1", 8765) == {"[::1]:8765", "localhost:8765"}
     assert allowed_hosts("10.0.0.5", 80) == {"10.0.0.5:80"}
+
+
+def test_a_server_on_ipv6_loopback_takes_its_bracketed_host(tmp_path):
+    """Served on ::1, the page loads under http://[::1]:port (the Host header a browser sends)."""
+    session = GuiSession(GuiConfig(out_root=str(tmp_path), runs_root=str(tmp_path)))
+    try:
+        s = GuiServer(session, new_token(), "::1").start()
+    except OSError as e:
+        pytest.skip(f"this machine has no IPv6 loopback: {e}")
+    try:
+        status, _, body = _get(s.url)
+    finally:
+        s.stop()
+    assert s.url.startswith("http://[::1]:") and status == 200 and b"Canvas-GUI" in body

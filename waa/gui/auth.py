@@ -16,6 +16,8 @@ from typing import Any
 from urllib.parse import parse_qs
 
 COOKIE = "waa_token"
+#: The addresses that reach this machine only (``waa gui`` needs ``--allow-remote`` for any other).
+LOOPBACK = frozenset({"127.0.0.1", "::1", "localhost"})
 HEADER = b"x-waa-token"
 
 
@@ -27,9 +29,12 @@ def new_token() -> str:
 def allowed_hosts(host: str, port: int) -> set[str]:
     """``host:port`` spellings a browser on this machine may use for the server."""
     names = {host}
-    if host in ("127.0.0.1", "localhost", "::1", "0.0.0.0"):
+    if host in ("127.0.0.1", "localhost", "0.0.0.0"):
         names |= {"127.0.0.1", "localhost"}
-    return {f"{n}:{port}" for n in names}
+    if host in ("::1", "::"):
+        names |= {"::1", "localhost"}
+    # an IPv6 address is written in brackets in a Host header
+    return {f"[{n}]:{port}" if ":" in n else f"{n}:{port}" for n in names}
 
 
 class AccessGuard:

@@ -1,11 +1,35 @@
-"""``waa gui [TASK] [--init N] [--host 127.0.0.1] [--port P]``: serve the Canvas-GUI and print its URL."""
+"""``waa gui [TASK] [--init N] [--host 127.0.0.1] [--port P]``: serve the Canvas-GUI and print its URL.
+
+By default the GUI listens on this machine only. Any other ``--host`` (anything but ``127.0.0.1``,
+``::1`` or ``localhost``) needs ``--allow-remote``: whoever can reach the address and holds the
+printed token may then pilot the robot and read the runs folder's episodes, so a warning says so.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
-from waa.gui.auth import new_token
+from waa.gui.auth import LOOPBACK, new_token
+
+
+def host_warning(host: str, allow_remote: bool) -> str | None:
+    """The warning to print for listening on ``host``, ``None`` for this machine only.
+
+    Raises:
+        ValueError: For an address other machines may reach, without ``allow_remote``.
+    """
+    if host in LOOPBACK:
+        return None
+    if not allow_remote:
+        raise ValueError(
+            f"--host {host} lets other machines reach the GUI; add --allow-remote to listen there "
+            "(or leave --host out: 127.0.0.1, this machine only)"
+        )
+    return (
+        f"listening on {host}: the access token is the only protection; anyone who can reach this "
+        "address and has the URL may pilot the robot and read the recorded episodes"
+    )
 
 
 def add_gui_args(p: argparse.ArgumentParser) -> None:
@@ -14,6 +38,11 @@ def add_gui_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--init", type=int, default=0, help="init-state index (default 0)")
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
+    p.add_argument(
+        "--allow-remote",
+        action="store_true",
+        help="allow a --host other machines can reach (the access token is then the only protection)",
+    )
     p.add_argument("--port", type=int, default=8765, help="port (default 8765; 0 picks a free one)")
     p.add_argument("--pilot", default="human", help="who starts piloting: human (default) or an agent pilot to watch")
     p.add_argument("--out", default="runs/gui", help="folder for the GUI's episode traces (default runs/gui)")
@@ -34,6 +63,13 @@ def gui_command(args: argparse.Namespace) -> int:
     from waa.world.registry import get_task
 
     try:
+        warning = host_warning(args.host, args.allow_remote)
+    except ValueError as e:
+        print(f"waa gui: error: {e}", file=sys.stderr)
+        return 2
+    if warning:
+        print(f"waa gui: warning: {warning}", file=sys.stderr, flush=True)
+    try:
         get_task(args.task)  # an unknown task is refused before anything is served
         config = GuiConfig(task=args.task, init=args.init, out_root=args.out, runs_root=args.runs)
         harness = HarnessConfig(control=ControlConfig(max_turns=args.max_turns, max_physical_ops=args.max_turns))
@@ -41,8 +77,6 @@ def gui_command(args: argparse.Namespace) -> int:
     except (ValueError, OSError, WorldError) as e:
         print(f"waa gui: error: {e}", file=sys.stderr)
         return 2
-    if args.host not in ("127.0.0.1", "localhost", "::1"):
-        print(f"waa gui: warning: listening on {args.host}: anyone who can reach it and has the token may pilot")
     server.session.start(args.pilot)
     print(f"waa gui {args.task} --init {args.init}: open {server.url}", flush=True)
     print(f"traces go to {args.out}/; Ctrl-C stops the server", flush=True)

@@ -111,8 +111,13 @@ class GuiSession:
     def running(self) -> bool:
         return self.thread is not None and self.thread.is_alive()
 
-    def start(self, pilot: str = "human", task: str | None = None, init: int | None = None, **options: Any) -> Path:
-        """Start a live episode with a person (``human``) or an agent pilot the person may take over from."""
+    def check_start(self, pilot: str = "human", task: str | None = None, init: int | None = None) -> tuple[str, int]:
+        """The task and init a start would use, after checking them and the pilot's name (nothing is stopped).
+
+        Raises:
+            GuiError: For an unknown task or pilot, or a negative init.
+        """
+        from waa.agents.pilot import pilot_names
         from waa.world.errors import WorldError
         from waa.world.registry import get_task
 
@@ -123,6 +128,13 @@ class GuiSession:
             raise GuiError(str(e)) from None
         if init < 0:
             raise GuiError(f"init must be >= 0, got {init}")
+        if pilot not in pilot_names():
+            raise GuiError(f"unknown pilot {pilot!r}: one of {', '.join(pilot_names())}")
+        return task, init
+
+    def start(self, pilot: str = "human", task: str | None = None, init: int | None = None, **options: Any) -> Path:
+        """Start a live episode with a person (``human``) or an agent pilot the person may take over from."""
+        task, init = self.check_start(pilot, task, init)
         out = Path(self.config.out_root) / task.replace("/", "_") / f"init_{init}" / f"{_stamp()}-{pilot}"
 
         base = self.base_harness
