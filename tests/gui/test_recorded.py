@@ -110,6 +110,17 @@ def test_a_canvas_linked_out_or_corrupt_is_refused(runs):
     assert e.value.status == 422
 
 
+def test_a_turns_file_linked_out_is_refused_not_taken_for_missing(runs):
+    """turns.jsonl as a link to a file outside the runs folder refuses the episode (422) instead of reading it."""
+    ep = runs / "lift" / "ep"
+    outside = runs.parent / "outside" / "turns.jsonl"
+    (ep / "turns.jsonl").rename(outside)
+    os.symlink(outside, ep / "turns.jsonl")
+    with pytest.raises(RecordedError, match="a link leading outside") as e:
+        read_episode(runs, "lift/ep")
+    assert e.value.status == 422
+
+
 def test_unreadable_headers_are_refused_in_one_line_and_left_out_of_the_list(runs):
     """An episode.json that is not JSON, or JSON but not an object, is refused (422) and not listed."""
     write_episode(runs / "bad")

@@ -23,3 +23,12 @@ def test_agent_controls_need_an_agent_episode(tmp_path):
     session = GuiSession(GuiConfig(out_root=str(tmp_path)))
     with pytest.raises(GuiError, match="apply to an agent episode"):
         session.control("take_over")
+
+
+def test_check_start_refuses_an_unknown_pilot_without_stopping_anything(tmp_path):
+    """An unknown pilot name is refused with the registered ones listed; the defaults fill task and init."""
+    session = GuiSession(GuiConfig(out_root=str(tmp_path)))
+    with pytest.raises(GuiError, match="unknown pilot 'nobody': one of human, "):
+        session.check_start("nobody")
+    assert session.check_start("scripted", None, None) == (GuiConfig().task, GuiConfig().init)
+    assert not session.running

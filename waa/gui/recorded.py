@@ -146,7 +146,8 @@ def open_episode(runs: RecordedFolder, rel: str) -> RecordedEpisode:
         if not isinstance(episode, dict):
             raise RecordedError(422, f"{folder.name(EPISODE_FILE)}: not a JSON object but {type(episode).__name__}")
         turns, problems = [], []
-        if folder.exists(TURNS_FILE):
+        # a turns file that leads out is refused, not taken for a missing one
+        if folder.path(TURNS_FILE, "turns file", must_exist=False).exists():
             folder.file(TURNS_FILE, "turns file", MAX_TURNS_FILE_BYTES)
             for i, d in folder.read_jsonl(TURNS_FILE, folder.limits.turns):
                 if isinstance(d, Exception):  # not JSON, or a line over the limit: 'FILE: line N: reason'

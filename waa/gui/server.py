@@ -119,7 +119,9 @@ async def _writer(websocket: WebSocket, client: Client) -> None:
 
 
 def _error(kind: str | None, id: Any, message: str) -> dict[str, Any]:
-    return {"type": "error", "request": kind, "id": id, "message": message}
+    """An ``error`` frame: one line (the page shows it as it is), at most 2,000 characters."""
+    line = " ".join(message.split()) or "the request failed"
+    return {"type": "error", "request": kind, "id": id, "message": line[:2000]}
 
 
 async def _handle(session: GuiSession, client: Client, event: dict[str, Any]) -> None:
