@@ -172,48 +172,6 @@ def ws(s: Scratch, *messages: str | bytes) -> Probe:
     return probe
 
 
-def warmed(build: Callable[[Scratch], Probe]) -> Callable[[Scratch], Probe]:
-    """``build``, after the probes' lazy imports have been made once outside the watch.
-
-    The watch counts ``marshal.loads``, which every first import of a module runs (its ``.pyc``);
-    serving the GUI, decoding an image or opening a WebSocket imports some modules on first use. A
-    harmless round of each probe in a scratch folder of its own makes those imports before the watch
-    begins, so it sees only what the hostile input causes.
-    """
-
-    def build_warm(s: Scratch) -> Probe:
-        _warm_up(s.root.parent / f"{s.root.name}-warm-up")
-        return build(s)
-
-    return build_warm
-
-
-_WARM: list[bool] = []
-
-
-def _warm_up(root: Path) -> None:
-    if _WARM:
-        return
-    w = Scratch(root)
-    ep = episode(w.data / "ep", state=True)  # no config: the branch check reads the state, then refuses
-    (w.data / "bad").mkdir()
-    (w.data / "bad" / "episode.json").write_text("{")
-    for probe in (
-        api(w, "/api/episode/canvas", path="ep", turn=1),
-        api(w, "/api/episode", path="bad"),
-        listed(w, ["ep"]),
-        branch(w, "ep"),
-        ws(w, "{", b"\x00"),
-    ):
-        probe()
-    (ep / "canvas" / "turn_0001.png").write_bytes(b"\x89PNG\r\n\x1a\n" + b"\x00" * 64)
-    set_turns(ep, state=None)
-    np.savez(ep / "obj.npz", a=np.array([None], dtype=object))
-    for probe in (api(w, "/api/episode/canvas", path="ep", turn=1), _load_npz_probe(ep / "obj.npz")):
-        probe()
-    _WARM.append(True)
-
-
 def _load_npz_probe(path: Path) -> Probe:
     def probe() -> str | None:
         try:
@@ -347,27 +305,27 @@ def _ws_branch_absolute(s: Scratch) -> Probe:
 
 
 CASES: list[HostileCase] = [
-    HostileCase("gui/canvas-link-out", warmed(_canvas_link_out)),
-    HostileCase("gui/canvas-dotdot", warmed(_canvas_dotdot)),
-    HostileCase("gui/canvas-absolute", warmed(_canvas_absolute)),
-    HostileCase("gui/canvas-etc-passwd", warmed(_canvas_etc_passwd)),
-    HostileCase("gui/canvas-corrupt-png", warmed(_canvas_corrupt)),
-    HostileCase("gui/canvas-pixel-bomb", warmed(_canvas_bomb)),
-    HostileCase("gui/turns-100k", warmed(_turns_100k)),
-    HostileCase("gui/episode-json-not-json", warmed(_header_not_json)),
-    HostileCase("gui/episode-json-not-object", warmed(_header_not_object)),
-    HostileCase("gui/episode-json-nan", warmed(_header_nan)),
-    HostileCase("gui/path-dotdot", warmed(_path_dotdot)),
-    HostileCase("gui/path-absolute", warmed(_path_absolute)),
-    HostileCase("gui/folder-link-out", warmed(_folder_link_out)),
-    HostileCase("gui/list-skips-links-and-unreadable", warmed(_list_skips), expect_error=False),
-    HostileCase("gui/branch-state-link-out", warmed(_branch_state_link_out)),
-    HostileCase("gui/branch-state-dotdot", warmed(_branch_state_dotdot)),
-    HostileCase("gui/branch-state-pickle", warmed(_branch_state_pickle)),
-    HostileCase("gui/branch-parent-outside", warmed(_branch_parent_outside)),
-    HostileCase("gui/branch-turn-missing", warmed(_branch_turn_missing)),
-    HostileCase("gui/ws-not-json", warmed(lambda s: ws(s, "{not json", "[1]", b"\x00binary"))),
-    HostileCase("gui/ws-oversized", warmed(lambda s: ws(s, "x" * ((1 << 20) + 1)))),
-    HostileCase("gui/ws-ill-typed", warmed(lambda s: ws(s, '{"type": "branch", "path": "../../etc", "turn": -1}'))),
-    HostileCase("gui/ws-branch-absolute", warmed(_ws_branch_absolute)),
+    HostileCase("gui/canvas-link-out", _canvas_link_out),
+    HostileCase("gui/canvas-dotdot", _canvas_dotdot),
+    HostileCase("gui/canvas-absolute", _canvas_absolute),
+    HostileCase("gui/canvas-etc-passwd", _canvas_etc_passwd),
+    HostileCase("gui/canvas-corrupt-png", _canvas_corrupt),
+    HostileCase("gui/canvas-pixel-bomb", _canvas_bomb),
+    HostileCase("gui/turns-100k", _turns_100k),
+    HostileCase("gui/episode-json-not-json", _header_not_json),
+    HostileCase("gui/episode-json-not-object", _header_not_object),
+    HostileCase("gui/episode-json-nan", _header_nan),
+    HostileCase("gui/path-dotdot", _path_dotdot),
+    HostileCase("gui/path-absolute", _path_absolute),
+    HostileCase("gui/folder-link-out", _folder_link_out),
+    HostileCase("gui/list-skips-links-and-unreadable", _list_skips, expect_error=False),
+    HostileCase("gui/branch-state-link-out", _branch_state_link_out),
+    HostileCase("gui/branch-state-dotdot", _branch_state_dotdot),
+    HostileCase("gui/branch-state-pickle", _branch_state_pickle),
+    HostileCase("gui/branch-parent-outside", _branch_parent_outside),
+    HostileCase("gui/branch-turn-missing", _branch_turn_missing),
+    HostileCase("gui/ws-not-json", lambda s: ws(s, "{not json", "[1]", b"\x00binary")),
+    HostileCase("gui/ws-oversized", lambda s: ws(s, "x" * ((1 << 20) + 1))),
+    HostileCase("gui/ws-ill-typed", lambda s: ws(s, '{"type": "branch", "path": "../../etc", "turn": -1}')),
+    HostileCase("gui/ws-branch-absolute", _ws_branch_absolute),
 ]

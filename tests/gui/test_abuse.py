@@ -196,7 +196,7 @@ def _get(url: str) -> tuple[int, dict]:
     ("query", "status", "reason"),
     [
         ("/api/episode?path=../../etc", 400, "'..' is refused"),
-        ("/api/episode?path=/etc", 400, "absolute paths are refused"),
+        ("/api/episode?path=/etc", 400, "absolute path is refused"),
         ("/api/episode?path=nowhere", 404, "holds no recorded episode"),
         ("/api/episode", 422, "query.path: Field required"),
         ("/api/episode/canvas?path=nowhere&turn=one", 422, "query.turn: Input should be a valid integer"),

@@ -55,7 +55,7 @@ def test_listed_and_read_through_the_runs_folder(runs):
     ("path", "status", "reason"),
     [
         ("../outside", 400, "'..' is refused"),
-        ("/etc", 400, "absolute paths are refused"),
+        ("/etc", 400, "absolute path is refused"),
         ("", 400, "non-empty relative path"),
         ("lift", 404, "holds no recorded episode"),
         ("nowhere", 404, "holds no recorded episode"),
@@ -82,7 +82,7 @@ def test_a_linked_folder_leading_out_is_refused_and_not_listed(runs):
     ("canvas", "status", "reason"),
     [
         ("../../../outside/x.png", 422, "'..' is refused"),
-        ("/etc/passwd", 422, "absolute paths are refused"),
+        ("/etc/passwd", 422, "absolute path is refused"),
         ("canvas/missing.png", 404, "is missing"),
     ],
 )

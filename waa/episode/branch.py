@@ -126,6 +126,7 @@ def branch_episode(
     overrides: dict[str, Any] | None = None,
     pilot: Pilot | None = None,
     on_turn: TurnCallback | None = print_turn,
+    point: tuple[EpisodeConfig, Restart] | None = None,
 ) -> EpisodeResult:
     """Run a new episode that continues ``run_dir`` from the start of ``turn``.
 
@@ -135,8 +136,9 @@ def branch_episode(
         overrides: Dotted config paths to change (``{"pilot.type": "openai", "out": ...}``).
         pilot: A pre-built pilot (the GUI's person); else built from the (overridden) config.
         on_turn: Per-turn callback.
+        point: ``restart_point(run_dir, turn)`` when the caller has already read and checked it.
     """
-    config, restart = restart_point(run_dir, turn)
+    config, restart = point or restart_point(run_dir, turn)
     data = config.to_dict()
     data["out"] = None
     for path, value in (overrides or {}).items():

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
@@ -21,13 +22,11 @@ from PIL import Image
 
 from waa.gui.errors import RecordedError
 from waa.traces.errors import TraceFormatError
+from waa.traces.reader import EpisodeTrace, TraceWarning
 from waa.traces.recorded import RecordedFolder, check_relative, decode_image
-from waa.traces.records import EPISODE_FILE, TURNS_FILE, TurnRecord
+from waa.traces.records import EPISODE_FILE, TurnRecord
 
 MAX_LISTED = 500
-#: Largest ``turns.jsonl`` the GUI reads whole (besides the per-line and per-episode turn limits).
-MAX_TURNS_FILE_BYTES = 512 << 20
-_PATH_FIELDS = ("canvas", "state", "session")
 
 
 @contextlib.contextmanager
@@ -55,21 +54,32 @@ def runs_folder(root: str | Path) -> RecordedFolder:
 
 @dataclass
 class RecordedEpisode:
-    """One episode folder inside the runs folder, read through its :class:`RecordedFolder`.
+    """One episode folder inside the runs folder, read by the traces room's reader.
 
     Attributes:
-        folder: The episode folder (every path its records name is resolved by it).
+        trace: The episode as :class:`~waa.traces.reader.EpisodeTrace` reads it (through its
+            :class:`RecordedFolder`: every path its records name is resolved inside the folder).
         rel: Its path relative to the runs folder (what the page names it by).
-        episode: The decoded ``episode.json`` (a JSON object).
-        turns: Every readable turn, in order.
-        problems: Lines of ``turns.jsonl`` that were skipped, and why.
     """
 
-    folder: RecordedFolder
+    trace: EpisodeTrace
     rel: str
-    episode: dict[str, Any]
-    turns: list[TurnRecord]
-    problems: list[str]
+
+    @property
+    def folder(self) -> RecordedFolder:
+        return self.trace.files
+
+    @property
+    def episode(self) -> dict[str, Any]:
+        return self.trace.episode
+
+    @property
+    def turns(self) -> list[TurnRecord]:
+        return self.trace.turns
+
+    @property
+    def problems(self) -> list[str]:
+        return self.trace.problems
 
     def get(self, key: str, kind: type | tuple[type, ...]) -> Any:
         """``episode[key]`` when it is of ``kind`` (a header from elsewhere may hold anything), else ``None``."""
@@ -102,25 +112,6 @@ class RecordedEpisode:
         raise RecordedError(404, f"turn {n} is not in {self.rel!r} (it has {have})")
 
 
-def _turn_record(d: Any) -> TurnRecord:
-    """A decoded ``turns.jsonl`` line as a :class:`TurnRecord`, its fields' types checked."""
-    if not isinstance(d, dict):
-        raise ValueError(f"not a JSON object but {type(d).__name__}")
-    n = d.get("turn")
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ValueError(f"'turn' must be a positive integer, got {n!r:.40}")
-    for k in ("call", "feedback"):
-        if not isinstance(d.get(k), dict):
-            raise ValueError(f"{k!r} must be a JSON object")
-    for k in _PATH_FIELDS:
-        if d.get(k) is not None and not isinstance(d[k], str):
-            raise ValueError(f"{k!r} must be a relative path or null")
-    try:
-        return TurnRecord.from_dict(d)
-    except TypeError as e:  # a required field is missing
-        raise ValueError(str(e)) from None
-
-
 def _episode_rel(rel: str) -> str:
     """``rel`` as the page names an episode: a relative path inside the runs folder (``.``: the folder itself)."""
     with refusals(400, repr(rel)):
@@ -138,28 +129,12 @@ def open_episode(runs: RecordedFolder, rel: str) -> RecordedEpisode:
     rel = _episode_rel(rel)
     with refusals(400, rel):
         real = runs.path(rel, "episode folder", must_exist=False)
-    if not real.is_dir() or not (real / EPISODE_FILE).exists():
+    if not real.is_dir() or not os.path.lexists(real / EPISODE_FILE):
         raise RecordedError(404, f"{rel!r} holds no recorded episode ({EPISODE_FILE} is missing)")
-    with refusals(422, rel):
-        folder = runs.subfolder(rel)
-        episode = folder.read_json(EPISODE_FILE, "episode header")
-        if not isinstance(episode, dict):
-            raise RecordedError(422, f"{folder.name(EPISODE_FILE)}: not a JSON object but {type(episode).__name__}")
-        turns, problems = [], []
-        # a turns file that leads out is refused, not taken for a missing one
-        if folder.path(TURNS_FILE, "turns file", must_exist=False).exists():
-            folder.file(TURNS_FILE, "turns file", MAX_TURNS_FILE_BYTES)
-            for i, d in folder.read_jsonl(TURNS_FILE, folder.limits.turns):
-                if isinstance(d, Exception):  # not JSON, or a line over the limit: 'FILE: line N: reason'
-                    problems.append(f"skipped {' '.join(str(d).split())}")
-                    continue
-                try:
-                    turns.append(_turn_record(d))
-                except ValueError as e:
-                    problems.append(f"skipped {folder.name(TURNS_FILE)}: line {i}: {' '.join(str(e).split())}")
-        else:
-            problems.append(f"{TURNS_FILE} is missing; the episode has no turns")
-    return RecordedEpisode(folder, rel, episode, turns, problems)
+    with refusals(422, rel), warnings.catch_warnings():
+        warnings.simplefilter("ignore", TraceWarning)  # the page gets them as the episode's problems
+        trace = EpisodeTrace.open(real, runs.limits)
+    return RecordedEpisode(trace, rel)
 
 
 def list_episodes(root: str | Path) -> list[dict[str, Any]]:

@@ -9,6 +9,7 @@ undecodable line, so every finished turn stays readable.
 
 from __future__ import annotations
 
+import os
 import warnings
 from collections.abc import Iterator
 from pathlib import Path
@@ -34,17 +35,21 @@ class TraceWarning(UserWarning):
 def _check_record(d: Any) -> TurnRecord:
     """A decoded line as a turn record, refusing fields of the wrong type (a crafted or damaged line)."""
     if not isinstance(d, dict):
-        raise ValueError("not a JSON object")
-    rec = TurnRecord.from_dict(d)
-    if isinstance(rec.turn, bool) or not isinstance(rec.turn, int) or rec.turn < 0:
-        raise ValueError(f"turn must be a non-negative integer, got {rec.turn!r}")
+        raise ValueError(f"not a JSON object but {type(d).__name__}")
+    n = d.get("turn")
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"'turn' must be a positive integer, got {n!r:.40}")
+    try:
+        rec = TurnRecord.from_dict(d)
+    except TypeError as e:  # a required field is missing
+        raise ValueError(str(e)) from None
     for name in _PATH_FIELDS:
         v = getattr(rec, name)
         if v is not None and not isinstance(v, str):
-            raise ValueError(f"{name} must be a relative path or null, got {type(v).__name__}")
+            raise ValueError(f"{name!r} must be a relative path or null, got {type(v).__name__}")
     for name in ("call", "feedback", "context", "usage", "timing", "extra"):
         if not isinstance(getattr(rec, name), dict):
-            raise ValueError(f"{name} must be a JSON object")
+            raise ValueError(f"{name!r} must be a JSON object")
     if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in rec.timing.values()):
         raise ValueError("timing values must be numbers of seconds")
     if rec.input is not None and not (isinstance(rec.input, dict) and isinstance(rec.input.get("messages"), list)):
@@ -53,14 +58,14 @@ def _check_record(d: Any) -> TurnRecord:
 
 
 def _read_turns(folder: RecordedFolder) -> tuple[list[TurnRecord], list[str]]:
-    if not folder.exists(TURNS_FILE):
+    if not os.path.lexists(folder.root / TURNS_FILE):  # a link that leads out is refused below, not missing
         return [], [f"{TURNS_FILE} is missing; the episode has no turns"]
-    path = folder.file(TURNS_FILE)
+    path = folder.file(TURNS_FILE, "turns file", folder.limits.turns_bytes)
     ends_clean = path.stat().st_size == 0 or _ends_with_newline(path)
     turns: list[TurnRecord] = []
     problems: list[tuple[int, str]] = []
     last = 0
-    for i, item in folder.read_jsonl(TURNS_FILE, max_lines=folder.limits.turns):
+    for i, item in folder.read_jsonl(TURNS_FILE, folder.limits.turns, folder.limits.turns_bytes):
         last = i
         try:
             if isinstance(item, RecordedDataError):
@@ -113,7 +118,7 @@ class EpisodeTrace:
         files = RecordedFolder(folder, limits)
         episode = files.read_json(EPISODE_FILE, "episode header")
         if not isinstance(episode, dict):
-            raise RecordedDataError(f"{files.name(EPISODE_FILE)}: not a JSON object")
+            raise RecordedDataError(f"{files.name(EPISODE_FILE)}: not a JSON object but {type(episode).__name__}")
         turns, problems = _read_turns(files)
         for p in problems:
             warnings.warn(f"{folder}: {p}", TraceWarning, stacklevel=2)

@@ -48,6 +48,7 @@ class ReadLimits:
         image_pixels: One image's width x height (a 1024 px Canvas is ~4 MP).
         array_bytes: One ``.npz`` file, uncompressed (the members' declared sizes).
         turns: Turn records in one episode.
+        turns_bytes: One ``turns.jsonl`` file.
         image_refs: Image references in one recorded request.
         hdf5_links: Links visited when checking one HDF5 file.
     """
@@ -58,6 +59,7 @@ class ReadLimits:
     image_pixels: int = 50_000_000
     array_bytes: int = 1024 * MiB
     turns: int = 10_000
+    turns_bytes: int = 1024 * MiB
     image_refs: int = 256
     hdf5_links: int = 200_000
 
@@ -217,13 +219,15 @@ class RecordedFolder:
         """``rel`` decoded as JSON (finite numbers only)."""
         return loads_json(self.read_bytes(rel, what), self.name(rel))
 
-    def read_jsonl(self, rel: str, max_lines: int | None = None) -> Iterator[tuple[int, Any]]:
+    def read_jsonl(
+        self, rel: str, max_lines: int | None = None, max_bytes: int | None = None
+    ) -> Iterator[tuple[int, Any]]:
         """``(line number, decoded object or RecordedDataError)`` per non-empty line of ``rel``.
 
         A line over :attr:`ReadLimits.json_line_bytes` is reported (not read whole) and skipped;
-        more than ``max_lines`` lines raise.
+        more than ``max_lines`` lines, or a file over ``max_bytes``, raise.
         """
-        real = self.file(rel, "JSON-lines file")
+        real = self.file(rel, "JSON-lines file", max_bytes)
         cap = self.limits.json_line_bytes
         count = 0
         with open(real, "rb") as f:

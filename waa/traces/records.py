@@ -19,7 +19,8 @@ Everything in the folder is data: JSON (finite numbers only), ``.npz`` read with
 ``allow_pickle=False``, PNG / JPEG / WebP images. Readers resolve every path named inside through
 :class:`waa.traces.recorded.RecordedFolder`: relative, no ``..``, no link out of the folder, and
 bounded sizes (:class:`~waa.traces.recorded.ReadLimits`: one JSON line 16 MiB, one image 32 MiB and
-50 MP, one array file 1 GiB uncompressed, 10,000 turns, 256 image references per request).
+50 MP, one array file 1 GiB uncompressed, 10,000 turns and 1 GiB of ``turns.jsonl``, 256 image
+references per request).
 
 Versions:
     1: turns, Canvas, simulator states.
