@@ -12,6 +12,7 @@ from waa.skills import SkillValidationError, load_skill
 from waa.skills.format import MAX_DESCRIPTION_CHARS, MAX_SECTION_CHARS, REQUIRED_SECTIONS
 from waa.skills.frontmatter import write_marked
 from waa.skills.parse import parse_skill
+from waa.traces.errors import RecordedDataError
 
 
 def problems_of(folder: Path) -> list:
@@ -100,15 +101,15 @@ def test_state_card_missing_image_and_bad_calibration(tmp_path):
 
 
 def test_unreadable_image_is_refused(tmp_path):
-    """A reference image that is not an image is reported, not loaded."""
+    """A reference image that is not an image refuses the skill (recorded data, not an authoring slip), naming it."""
     skill = copy_library(tmp_path) / "stack"
     state = skill / "states" / "stacked"
     (state / "bad.png").write_bytes(b"not a png at all")
-    (state / "cal.json").write_text('{"panel": "now", "rect": [0, 0, 8, 8], "camera": {}}')
+    (state / "cal.json").write_text('{"panel": "now", "rect": [0, 0, 8, 8], "camera": null}')
     ref = {"id": "c", "image": "bad.png", "polarity": "negative", "panel": "now", "calibration": "cal.json"}
     write_marked(state / "STATE.md", {"id": "stacked", "holds": "h", "checks": ["c"], "references": [ref]}, "")
-    (p,) = problems_of(skill)
-    assert p.path == state / "STATE.md" and p.message.startswith("unreadable image bad.png")
+    with pytest.raises(RecordedDataError, match=rf"^{state / 'bad.png'}: not a readable image"):
+        problems_of(skill)
 
 
 def test_name_must_match_folder(tmp_path):

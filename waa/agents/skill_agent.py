@@ -23,17 +23,17 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from PIL import Image
 
 from waa.models.client import ChatBackend
 from waa.models.config import ModelConfig
 from waa.models.errors import ModelError
 from waa.models.prompts import load_prompt
 from waa.models.tool_calls import ModelReply
-from waa.skills import Skill, SkillLibrary, SkillNotFound
+from waa.skills import Skill, SkillLibrary, SkillNotFound, reference_rgb
 from waa.tools import Feedback, run_tool
 from waa.tools.limits import MAX_SKILL_REASON_CHARS, MAX_SKILL_STATEMENT_CHARS, MAX_SKILL_STATEMENTS, MAX_SKILL_STATES
 from waa.tools.registry import SkillToolsConfig, ToolRegistry, skill_registry
+from waa.traces.errors import RecordedDataError
 
 if TYPE_CHECKING:
     from waa.harness.session import Harness
@@ -142,7 +142,7 @@ class SkillAgent:
             c.evidence = {"state_ids": list(ev.state_ids), "reference_ids": list(ev.reference_ids), "reason": ev.reason}
             msgs = self._guidance_messages(skill, question, ev, canvas.image)
             gd = self._stage(c, "guidance", msgs, skill)
-        except (StageFailed, ModelError) as e:
+        except (StageFailed, ModelError, RecordedDataError) as e:  # a reference image refused: read through its folder
             c.status = "failed"
             h.control.set_skill_consultation(skill.name, skill.text, None)
             why = f"the Skill Agent's endpoint failed ({e})" if isinstance(e, ModelError) else str(e)
@@ -251,7 +251,7 @@ class SkillAgent:
         for rid in ev.reference_ids:
             card, r = refs[rid]
             label = f"REFERENCE {r.id} (state {card.id}, {r.polarity}, panel {r.panel}; past episode): {r.caption}"
-            content += [{"type": "text", "text": label}, self.backend.image_part(_load_rgb(r.image))]
+            content += [{"type": "text", "text": label}, self.backend.image_part(reference_rgb(skill, r))]
         content += [{"type": "text", "text": "CURRENT CANVAS:"}, self.backend.image_part(canvas)]
         system = self._system(
             "skill_guidance", max_statements=str(MAX_SKILL_STATEMENTS), max_chars=str(MAX_SKILL_STATEMENT_CHARS)
@@ -322,8 +322,3 @@ def _json_object(text: str) -> dict[str, Any] | None:
     except json.JSONDecodeError:
         return None
     return obj if isinstance(obj, dict) else None
-
-
-def _load_rgb(path: Any) -> np.ndarray:
-    with Image.open(path) as im:
-        return np.asarray(im.convert("RGB"))

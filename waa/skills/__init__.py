@@ -6,6 +6,7 @@ from waa.skills.format import Reference, Skill, StateCard
 from waa.skills.library import LibraryInfo, SkillLibrary, check_library, load_library, resolve, seed_path
 from waa.skills.parse import load_skill
 from waa.skills.problems import Problem
+from waa.skills.recorded import reference_rgb
 
 __all__ = [
     "CaptureError",
@@ -21,6 +22,7 @@ __all__ = [
     "check_library",
     "load_library",
     "load_skill",
+    "reference_rgb",
     "resolve",
     "seed_path",
 ]

@@ -43,6 +43,7 @@ def _skills_args(p: argparse.ArgumentParser) -> None:
 def _skills(args: argparse.Namespace) -> int:
     """Skill libraries: list, show, validate, capture references from traces; segment, learn, history, diff."""
     from waa.models.errors import ModelError
+    from waa.traces.errors import TraceFormatError
 
     try:
         return _COMMANDS[args.skills_command](args)
@@ -51,8 +52,8 @@ def _skills(args: argparse.Namespace) -> int:
             print(p, file=sys.stderr)
         print(f"waa skills {args.skills_command}: {len(e.problems)} problem(s)", file=sys.stderr)
         return 1
-    except (SkillError, ModelError) as e:
-        print(f"waa skills {args.skills_command}: error: {e}", file=sys.stderr)
+    except (SkillError, ModelError, TraceFormatError) as e:  # a refused file names itself: 'FILE: reason'
+        print(f"waa skills {args.skills_command}: error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
 
 

@@ -2,6 +2,10 @@
 
 A file starts with ``---``, the YAML block, ``---``, then Markdown. Lines reported here
 are 1-based lines of the whole file, so a problem can name the exact line to edit.
+
+Files are read through a :class:`~waa.traces.recorded.RecordedFolder` (inside it, bounded) and the
+YAML is plain data: tags, anchors and aliases are refused before it is parsed (``yaml.safe_load``
+alone would refuse ``!!python/...`` tags too, but as a parse problem among others, not as a refusal).
 """
 
 from __future__ import annotations
@@ -13,7 +17,11 @@ from typing import Any
 import yaml
 
 from waa.skills.problems import Problem
+from waa.traces.errors import RecordedDataError
+from waa.traces.recorded import RecordedFolder, finite
 
+#: Deepest nesting of mappings and lists a front matter may have (a skill card needs 4).
+MAX_DEPTH = 16
 #: Path of a value inside the front matter: keys and list indices, e.g. ("references", 0, "image").
 KeyPath = tuple[str | int, ...]
 
@@ -59,29 +67,27 @@ def _node_lines(node: yaml.Node, offset: int, prefix: KeyPath, out: dict[KeyPath
             _node_lines(v, offset, (*prefix, i), out)
 
 
-def _read(path: Path) -> tuple[MarkedFile, str | None]:
-    """A new record of ``path`` and its text (``None``, with the problem recorded, when unreadable)."""
-    f = MarkedFile(path)
-    try:
-        return f, path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        f.problems.append(Problem(path, 0, f"cannot read the file: {e}"))
-        return f, None
+def _read(folder: RecordedFolder, rel: str) -> tuple[MarkedFile, str]:
+    """A new record of ``rel`` inside ``folder`` and its text (bounded, UTF-8, inside the folder)."""
+    return MarkedFile(Path(folder.name(rel))), folder.read_text(rel, "skill file")
 
 
-def read_marked(path: Path) -> MarkedFile:
-    """Read ``path``; problems (unreadable, no front matter, bad YAML) go to ``problems``."""
-    f, text = _read(path)
-    if text is None:
-        return f
+def read_marked(folder: RecordedFolder, rel: str) -> MarkedFile:
+    """Read ``rel`` of ``folder``; problems (no front matter, bad YAML) go to ``problems``.
+
+    Raises:
+        RecordedDataError: If the file leaves the folder, is over the size limit or not UTF-8, or its front
+            matter holds a YAML tag, an anchor or alias, or a number that is not finite.
+    """
+    f, text = _read(folder, rel)
     rows = text.split("\n")
     if not rows or rows[0].strip() != "---":
-        f.problems.append(Problem(path, 1, "the file must start with a '---' line opening the YAML front matter"))
+        f.problems.append(Problem(f.path, 1, "the file must start with a '---' line opening the YAML front matter"))
         f.body = text
         return f
     end = next((i for i in range(1, len(rows)) if rows[i].strip() == "---"), None)
     if end is None:
-        f.problems.append(Problem(path, 1, "the front matter is not closed: add a '---' line after it"))
+        f.problems.append(Problem(f.path, 1, "the front matter is not closed: add a '---' line after it"))
         return f
     f.body = "\n".join(rows[end + 1 :])
     f.body_line = end + 2
@@ -89,27 +95,48 @@ def read_marked(path: Path) -> MarkedFile:
     return f
 
 
-def read_yaml(path: Path) -> MarkedFile:
-    """A plain YAML file (a manifest) read the same way, lines counted from its first line."""
-    f, text = _read(path)
-    if text is not None:
-        _parse_block(f, text, 1)
+def read_yaml(folder: RecordedFolder, rel: str) -> MarkedFile:
+    """A plain YAML file (a manifest) of ``folder`` read the same way, lines counted from its first line."""
+    f, text = _read(folder, rel)
+    _parse_block(f, text, 1)
     return f
+
+
+def _refuse_unsafe(f: MarkedFile, block: str, offset: int) -> None:
+    """Refuse what plain data never needs: tags (``!!python/...`` names code), anchors and aliases (an alias
+    bomb expands exponentially), nesting deeper than :data:`MAX_DEPTH` (the composer recurses)."""
+    depth = 0
+    for event in yaml.parse(block, Loader=yaml.SafeLoader):
+        line = event.start_mark.line + offset
+        tag = getattr(event, "tag", None)
+        if tag is not None:
+            shown = tag.replace("tag:yaml.org,2002:", "!!")
+            raise RecordedDataError(f"{f.path}:{line}: YAML tag {shown!r} is refused: front matter is plain data")
+        if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None) is not None:
+            raise RecordedDataError(f"{f.path}:{line}: YAML anchors and aliases are refused in front matter")
+        if isinstance(event, yaml.CollectionStartEvent):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise RecordedDataError(f"{f.path}:{line}: front matter nested more than {MAX_DEPTH} deep; refused")
+        elif isinstance(event, yaml.CollectionEndEvent):
+            depth -= 1
 
 
 def _parse_block(f: MarkedFile, block: str, offset: int) -> None:
     try:
+        _refuse_unsafe(f, block, offset)
         node = yaml.compose(block, Loader=yaml.SafeLoader)
         data = yaml.safe_load(block)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         line = mark.line + offset if mark is not None else offset
-        f.problems.append(Problem(f.path, line, f"not valid YAML: {getattr(e, 'problem', None) or e}"))
+        why = " ".join(str(getattr(e, "problem", None) or e).split())
+        f.problems.append(Problem(f.path, line, f"not valid YAML: {why}"))
         return
     if not isinstance(data, dict):
         f.problems.append(Problem(f.path, offset, "expected a mapping of 'key: value' lines"))
         return
-    f.data = data
+    f.data = finite(data, str(f.path))
     _node_lines(node, offset, (), f.lines)
 
 

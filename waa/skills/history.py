@@ -28,10 +28,15 @@ from typing import Any
 from waa.skills.errors import SkillError
 from waa.skills.frontmatter import read_yaml
 from waa.skills.library import MANIFEST, content_hash, skill_folders
+from waa.skills.recorded import open_folder
+from waa.traces.errors import RecordedDataError
 
 HISTORY_DIR = ".history"
 VERSIONS_FILE = "versions.jsonl"
 LOCK_FILE = ".lock"
+#: Most versions one history may record.
+MAX_VERSIONS = 10_000
+_RECORD_FIELDS = {"version", "parent", "hash", "created_at", "edit"}
 
 
 class HistoryError(SkillError):
@@ -80,23 +85,49 @@ def snapshot_path(root: Path, version: str) -> Path:
     return _dir(root) / f"v{version}"
 
 
+def _record(obj: Any, where: str) -> VersionRecord:
+    """A decoded line of ``versions.jsonl`` as a record, every field of the kind it must be."""
+    if (
+        not isinstance(obj, dict)
+        or set(obj) - _RECORD_FIELDS
+        or not {"version", "parent", "hash", "created_at"} <= set(obj)
+    ):
+        raise HistoryError(f"{where}: unreadable version record: needs version, parent, hash, created_at, edit")
+    rec = VersionRecord(**obj)
+    if not isinstance(rec.version, str) or not rec.version or not isinstance(rec.hash, str):
+        raise HistoryError(f"{where}: unreadable version record: 'version' and 'hash' must be texts")
+    if rec.parent is not None and not isinstance(rec.parent, str):
+        raise HistoryError(f"{where}: unreadable version record: 'parent' must be a text or null")
+    t = rec.created_at
+    if isinstance(t, bool) or not isinstance(t, int | float) or not 0 <= t < 1e11:
+        raise HistoryError(f"{where}: unreadable version record: 'created_at' must be a Unix time (got {t!r})")
+    if rec.edit is not None and not isinstance(rec.edit, dict):
+        raise HistoryError(f"{where}: unreadable version record: 'edit' must be an object or null")
+    return rec
+
+
 def versions(root: str | Path) -> list[VersionRecord]:
-    """Every recorded version, oldest first (empty for a library without history)."""
-    path = _dir(Path(root)) / VERSIONS_FILE
-    if not path.is_file():
+    """Every recorded version, oldest first (empty for a library without history).
+
+    Raises:
+        HistoryError: For a record that is unreadable or of the wrong shape.
+        RecordedDataError: If the history file leaves the library (a link) or a line is over its limit.
+    """
+    folder = open_folder(root)
+    rel = f"{HISTORY_DIR}/{VERSIONS_FILE}"
+    if not folder.path(rel, "version history", must_exist=False).is_file():
         return []
     out = []
-    for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
-        if line.strip():
-            try:
-                out.append(VersionRecord(**json.loads(line)))
-            except (ValueError, TypeError) as e:
-                raise HistoryError(f"{path}:{i}: unreadable version record: {e}") from e
+    for i, obj in folder.read_jsonl(rel, max_lines=MAX_VERSIONS):
+        if isinstance(obj, RecordedDataError):
+            raise HistoryError(f"unreadable version record: {obj}")
+        out.append(_record(obj, f"{folder.name(rel)}:{i}"))
     return out
 
 
 def live_version(root: Path) -> str:
-    return str(read_yaml(Path(root) / MANIFEST).data.get("version", ""))
+    """The version the live library's manifest names."""
+    return str(read_yaml(open_folder(root), MANIFEST).data.get("version", ""))
 
 
 def _write_records(root: Path, records: list[VersionRecord]) -> None:
@@ -232,8 +263,8 @@ def writing(root: str | Path) -> Iterator[None]:
             break
         except FileExistsError:
             try:
-                pid = int(path.read_text().strip() or 0)
-            except (OSError, ValueError):
+                pid = int(open_folder(root).read_text(f"{HISTORY_DIR}/{LOCK_FILE}", "lock", limit=64).strip() or 0)
+            except (OSError, ValueError, RecordedDataError):
                 pid = 0
             if pid and _alive(pid):
                 raise HistoryError(f"{root} is being written by another process (pid {pid}); wait for it") from None
@@ -257,28 +288,29 @@ def frozen(root: str | Path, version: str | None = None) -> Path:
     known = [r.version for r in records]
     if wanted not in known:
         raise HistoryError(f"no version {wanted!r} in {root}; versions are: {', '.join(known)}")
+    open_folder(root).path(f"{HISTORY_DIR}/v{wanted}", f"snapshot of version {wanted}", must_exist=False)
     return snapshot_path(Path(root), wanted)
 
 
-def _files(folder: Path) -> dict[str, Path]:
-    return {p.relative_to(folder).as_posix(): p for p in sorted(folder.rglob("*")) if p.is_file()}
-
-
 def diff(root: str | Path, v1: str, v2: str) -> str:
-    """Unified diff of the text files of two versions; images and other binaries listed as added/removed/changed."""
-    a, b = frozen(root, v1), frozen(root, v2)
-    fa, fb = _files(a), _files(b)
+    """Unified diff of the text files of two versions; images and other binaries listed as added/removed/changed.
+
+    Both snapshots are read through their folders (links out skipped, every file bounded).
+    """
+    a, b = open_folder(frozen(root, v1)), open_folder(frozen(root, v2))
+    fa, fb = set(a.walk()), set(b.walk())
+    limit = a.limits.image_bytes
     out: list[str] = []
-    for rel in sorted(set(fa) | set(fb)):
-        pa, pb = fa.get(rel), fb.get(rel)
+    for rel in sorted(fa | fb):
+        in_a, in_b = rel in fa, rel in fb
         if rel.endswith((".md", ".yaml", ".json")):
-            ta = pa.read_text(encoding="utf-8").splitlines(keepends=True) if pa else []
-            tb = pb.read_text(encoding="utf-8").splitlines(keepends=True) if pb else []
-            out += difflib.unified_diff(ta, tb, f"v{a.name[1:]}/{rel}", f"v{b.name[1:]}/{rel}")
-        elif pa is None:
+            ta = a.read_text(rel).splitlines(keepends=True) if in_a else []
+            tb = b.read_text(rel).splitlines(keepends=True) if in_b else []
+            out += difflib.unified_diff(ta, tb, f"v{a.given.name[1:]}/{rel}", f"v{b.given.name[1:]}/{rel}")
+        elif not in_a:
             out.append(f"added {rel}\n")
-        elif pb is None:
+        elif not in_b:
             out.append(f"removed {rel}\n")
-        elif pa.read_bytes() != pb.read_bytes():
+        elif a.read_bytes(rel, limit=limit) != b.read_bytes(rel, limit=limit):
             out.append(f"changed {rel}\n")
     return "".join(out)

@@ -23,6 +23,8 @@ from waa.skills.format import SKILL_FILE, Skill
 from waa.skills.frontmatter import read_yaml
 from waa.skills.parse import _Checker, parse_skill
 from waa.skills.problems import Problem
+from waa.skills.recorded import check_tree, open_folder
+from waa.traces.recorded import RecordedFolder
 
 MANIFEST = "library.yaml"
 MANIFEST_FIELDS = ("name", "version", "description")
@@ -52,14 +54,20 @@ def resolve(spec: str | Path | None) -> Path | None:
 
 
 def content_hash(root: Path) -> str:
-    """``sha256:<hex>`` over the relative path and bytes of every file under ``root`` (hidden ones skipped)."""
+    """``sha256:<hex>`` over the relative path and bytes of every file under ``root`` (hidden ones skipped).
+
+    Files are read through the folder (links out of it are skipped, never read) in chunks, in the order of
+    their sorted path parts.
+    """
+    folder = open_folder(root)
     h = hashlib.sha256()
-    for p in sorted(root.rglob("*")):
-        rel = p.relative_to(root)
-        if not p.is_file() or any(part.startswith(".") or part == "__pycache__" for part in rel.parts):
-            continue
-        data = p.read_bytes()
-        h.update(rel.as_posix().encode() + b"\0" + str(len(data)).encode() + b"\0" + data)
+    rels = [r for r in folder.walk() if not any(p.startswith(".") or p == "__pycache__" for p in r.split("/"))]
+    for rel in sorted(rels, key=lambda r: r.split("/")):
+        path = folder.file(rel)
+        h.update(rel.encode() + b"\0" + str(path.stat().st_size).encode() + b"\0")
+        with open(path, "rb") as f:
+            while chunk := f.read(1 << 20):
+                h.update(chunk)
     return "sha256:" + h.hexdigest()
 
 
@@ -83,32 +91,40 @@ def skill_folders(root: Path) -> list[Path]:
 
 
 def check_library(root: Path) -> tuple[dict[str, Any], dict[str, Skill], list[Problem]]:
-    """Manifest, valid skills and every problem of the library at ``root`` (or of one skill folder)."""
+    """Manifest, valid skills and every problem of the library at ``root`` (or of one skill folder).
+
+    Raises:
+        RecordedDataError: If the library holds a link out of it, a file over its limit, or names a path it
+            may not (see :mod:`waa.skills.recorded`); nothing of it is read further.
+    """
     problems: list[Problem] = []
-    if not root.is_dir():
+    if not Path(root).is_dir():
         return {}, {}, [Problem(root, 0, "no such folder")]
-    if (root / SKILL_FILE).is_file():  # a single skill folder
-        s = parse_skill(root, problems)
-        return {"name": root.name, "version": s.version if s else ""}, ({s.name: s} if s else {}), problems
-    manifest: dict[str, Any] = {}
-    mpath = root / MANIFEST
-    if not mpath.is_file():
-        problems.append(Problem(mpath, 0, f"missing {MANIFEST} (name, version, description of the library)"))
-    else:
-        manifest = _manifest(mpath, problems)
-    skills: dict[str, Skill] = {}
-    folders = skill_folders(root)
-    if not folders:
-        problems.append(Problem(root, 0, "the library holds no skill folders"))
-    for folder in folders:
+    folder = open_folder(root)
+    check_tree(folder)
+    if folder.path(SKILL_FILE, must_exist=False).is_file():  # a single skill folder
         s = parse_skill(folder, problems)
+        return {"name": Path(root).name, "version": s.version if s else ""}, ({s.name: s} if s else {}), problems
+    manifest: dict[str, Any] = {}
+    if not folder.path(MANIFEST, must_exist=False).is_file():
+        problems.append(
+            Problem(Path(root) / MANIFEST, 0, f"missing {MANIFEST} (name, version, description of the library)")
+        )
+    else:
+        manifest = _manifest(folder, problems)
+    skills: dict[str, Skill] = {}
+    names = [p.name for p in skill_folders(folder.root)]
+    if not names:
+        problems.append(Problem(root, 0, "the library holds no skill folders"))
+    for name in names:
+        s = parse_skill(folder.subfolder(name), problems)
         if s is not None:
             skills[s.name] = s
     return manifest, skills, problems
 
 
-def _manifest(path: Path, problems: list[Problem]) -> dict[str, Any]:
-    mf = read_yaml(path)
+def _manifest(folder: RecordedFolder, problems: list[Problem]) -> dict[str, Any]:
+    mf = read_yaml(folder, MANIFEST)
     problems += mf.problems
     if mf.problems:
         return {}
@@ -141,6 +157,8 @@ class SkillLibrary:
 
         Raises:
             SkillValidationError: If anything in the library is broken (nothing is loaded then).
+            RecordedDataError: If the library is refused as recorded data (a link out, a file over its
+                limit, a YAML tag, a corrupt image ...; see :mod:`waa.skills.recorded`).
         """
         root = Path(path).resolve()
         manifest, skills, problems = check_library(root)

@@ -1,21 +1,29 @@
-"""Reading and checking skill folders: every problem with its file and line, never a partial skill."""
+"""Reading and checking skill folders: every problem with its file and line, never a partial skill.
+
+Every file is read through the skill folder's :class:`~waa.traces.recorded.RecordedFolder`; what
+it refuses (a path that leaves the skill, a file over its limit, a corrupt image, a calibration
+that is no calibration) raises :class:`~waa.traces.errors.RecordedDataError` and nothing is loaded.
+"""
 
 from __future__ import annotations
 
-import json
+import os
 import re
 from pathlib import Path
 from typing import Any
 
-from PIL import Image
-
 from waa.skills import format as F
+from waa.skills.calibration import calibration_missing
 from waa.skills.errors import SkillValidationError
 from waa.skills.frontmatter import MarkedFile, read_marked
 from waa.skills.problems import Problem
+from waa.skills.recorded import check_tree, open_folder
 from waa.skills.wording import wording_problems
+from waa.traces.errors import RecordedDataError
+from waa.traces.recorded import RecordedFolder, check_relative
 
-ID_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_\-]*$")
+#: An id: also a folder name, so no '/', '.', or trailing newline (``\Z``, not ``$``).
+ID_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_\-]*\Z")
 SKILL_FIELDS = ("name", "description", "when_to_use", "version", "provenance")
 STATE_FIELDS = ("id", "holds", "checks", "references")
 REFERENCE_FIELDS = ("id", "image", "polarity", "panel", "calibration", "caption", "source")
@@ -65,37 +73,22 @@ class _Checker:
         return v
 
 
-def _image_problem(path: Path) -> str | None:
-    if not path.is_file():
-        return f"missing image {path.name}"
-    if path.stat().st_size > F.MAX_IMAGE_BYTES:
-        return f"image {path.name} is {path.stat().st_size} bytes; at most {F.MAX_IMAGE_BYTES}"
+def _named(c: _Checker, skill: RecordedFolder, state_rel: str, rel: str, line: int, what: str) -> str:
+    """The path a card names (``rel``, relative to its state folder ``state_rel``), checked: relative, no ``..``,
+    inside the skill after resolving links; returned relative to the skill.
+
+    Raises:
+        RecordedDataError: ``CARD:LINE: reason`` for an absolute path, a ``..`` or a link out of the skill.
+    """
     try:
-        with Image.open(path) as im:
-            im.verify()
-    except Exception as e:  # PIL raises many types for a damaged file
-        return f"unreadable image {path.name}: {e}"
-    return None
+        joined = f"{state_rel}/{check_relative(rel, what).as_posix()}"
+        skill.path(joined, what, must_exist=False)
+    except RecordedDataError as e:
+        raise RecordedDataError(f"{c.mf.path}:{line}: {e}") from None
+    return joined
 
 
-def _calibration_problem(path: Path) -> str | None:
-    if not path.is_file():
-        return f"missing calibration {path.name}"
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as e:
-        return f"calibration {path.name} is not JSON: {e}"
-    missing = [k for k in ("panel", "rect", "camera") if not isinstance(data, dict) or k not in data]
-    return f"calibration {path.name} lacks {', '.join(missing)}" if missing else None
-
-
-def _inside(folder: Path, rel: Any) -> Path | None:
-    if not isinstance(rel, str) or not rel.strip() or Path(rel).is_absolute() or ".." in Path(rel).parts:
-        return None
-    return folder / rel
-
-
-def _reference(c: _Checker, folder: Path, i: int, raw: Any) -> F.Reference | None:
+def _reference(c: _Checker, skill: RecordedFolder, state_rel: str, i: int, raw: Any) -> F.Reference | None:
     if not isinstance(raw, dict):
         c.add(c.mf.line("references", i), "each reference must be a mapping (id, image, polarity, panel, ...)")
         return None
@@ -104,15 +97,23 @@ def _reference(c: _Checker, folder: Path, i: int, raw: Any) -> F.Reference | Non
     c.unknown_keys(raw, REFERENCE_FIELDS, *p)
     rid = c.ident(raw, "id", *p)
     files: dict[str, Path] = {}
-    for key, check in (("image", _image_problem), ("calibration", _calibration_problem)):
-        path = _inside(folder, raw.get(key))
-        if path is None:
-            c.add(c.mf.line(*p, key), f"{key!r} must be a path relative to {folder.name}/ (got {raw.get(key)!r})")
+    for key, what in (("image", "reference image"), ("calibration", "calibration")):
+        value, line = raw.get(key), c.mf.line(*p, key)
+        if not isinstance(value, str) or not value.strip():
+            c.add(line, f"{key!r} must be a path relative to {c.mf.path.parent.name}/ (got {value!r})")
             continue
-        why = check(path)
-        if why:
-            c.add(c.mf.line(*p, key), why)
-        files[key] = path
+        rel = _named(c, skill, state_rel, value, line, what)
+        if not skill.path(rel, what, must_exist=False).exists():
+            c.add(line, f"missing {key} {value}")
+            continue
+        if key == "image":
+            with skill.open_image(rel, what):
+                pass  # decoded within the limits, or refused
+        else:
+            missing = calibration_missing(skill.read_json(rel, what), skill.name(rel))
+            if missing:
+                c.add(line, f"calibration {value} lacks {', '.join(missing)}")
+        files[key] = Path(skill.name(rel))
     polarity = raw.get("polarity")
     if polarity not in F.POLARITIES:
         c.add(c.mf.line(*p, "polarity"), f"'polarity' must be one of {', '.join(F.POLARITIES)} (got {polarity!r})")
@@ -127,29 +128,36 @@ def _reference(c: _Checker, folder: Path, i: int, raw: Any) -> F.Reference | Non
     return F.Reference(rid, files["image"], str(polarity), panel, files["calibration"], caption, dict(source))
 
 
-def _open(folder: Path, name: str, kind: str, problems: list[Problem]) -> tuple[MarkedFile, _Checker, dict, int] | None:
-    """The front-matter file ``name`` of a ``kind`` folder with its checker; ``None`` (problems added) if unusable."""
-    path = folder / name
-    if not path.is_file():
-        problems.append(Problem(folder, 0, f"a {kind} folder needs a {name}"))
+def _open(
+    skill: RecordedFolder, rel: str, kind: str, problems: list[Problem]
+) -> tuple[MarkedFile, _Checker, dict, int] | None:
+    """The front-matter file ``rel`` of a ``kind`` folder with its checker; ``None`` (problems added) if unusable."""
+    if not skill.path(rel, kind, must_exist=False).is_file():
+        where = Path(skill.name(rel)).parent
+        problems.append(Problem(where, 0, f"a {kind} folder needs a {Path(rel).name}"))
         return None
-    mf = read_marked(path)
+    mf = read_marked(skill, rel)
     problems += mf.problems
     if mf.problems:
         return None
     return mf, _Checker(mf, problems), mf.data, len(problems)
 
 
-def parse_state(folder: Path, problems: list[Problem]) -> F.StateCard | None:
-    """One state card; ``None`` (with problems added) when it is broken."""
-    opened = _open(folder, F.STATE_FILE, "state", problems)
+def parse_state(skill: RecordedFolder, name: str, problems: list[Problem]) -> F.StateCard | None:
+    """The state card ``states/<name>`` of ``skill``; ``None`` (with problems added) when it is broken.
+
+    Raises:
+        RecordedDataError: When the card or a file it names is refused (see :mod:`waa.skills.recorded`).
+    """
+    state_rel = f"{F.STATES_DIR}/{name}"
+    opened = _open(skill, f"{state_rel}/{F.STATE_FILE}", "state", problems)
     if opened is None:
         return None
     mf, c, d, n0 = opened
     c.unknown_keys(d, STATE_FIELDS)
     sid = c.ident(d, "id")
-    if sid and sid != folder.name:
-        c.add(mf.line("id"), f"id {sid!r} must equal the folder name {folder.name!r}")
+    if sid and sid != name:
+        c.add(mf.line("id"), f"id {sid!r} must equal the folder name {name!r}")
     holds = c.text(d, "holds", F.MAX_HOLDS_CHARS)
     checks_raw = d.get("checks")
     checks: list[str] = []
@@ -173,7 +181,7 @@ def parse_state(folder: Path, problems: list[Problem]) -> F.StateCard | None:
     if len(refs_raw) > F.MAX_REFERENCES_PER_STATE:
         c.add(mf.line("references"), f"{len(refs_raw)} references; at most {F.MAX_REFERENCES_PER_STATE}")
     for i, raw in enumerate(refs_raw):
-        r = _reference(c, folder, i, raw)
+        r = _reference(c, skill, state_rel, i, raw)
         if r is not None:
             refs.append(r)
     for ln, msg in wording_problems(holds + "\n" + "\n".join(checks)):
@@ -226,16 +234,23 @@ def _sections(c: _Checker) -> dict[str, str]:
     return out
 
 
-def parse_skill(folder: Path, problems: list[Problem]) -> F.Skill | None:
-    """One skill folder; ``None`` (with problems added) when anything in it is broken."""
-    opened = _open(folder, F.SKILL_FILE, "skill", problems)
+def parse_skill(folder: Path | RecordedFolder, problems: list[Problem]) -> F.Skill | None:
+    """One skill folder; ``None`` (with problems added) when anything in it is broken.
+
+    Raises:
+        RecordedDataError: When a file of the skill, or a path one of them names, is refused (see
+            :mod:`waa.skills.recorded`); nothing of the skill is returned then.
+    """
+    skill = folder if isinstance(folder, RecordedFolder) else open_folder(folder)
+    opened = _open(skill, F.SKILL_FILE, "skill", problems)
     if opened is None:
         return None
     mf, c, d, n0 = opened
     c.unknown_keys(d, SKILL_FIELDS)
     name = c.ident(d, "name")
-    if name and name != folder.name:
-        c.add(mf.line("name"), f"name {name!r} must equal the folder name {folder.name!r}")
+    folder_name = skill.given.name
+    if name and name != folder_name:
+        c.add(mf.line("name"), f"name {name!r} must equal the folder name {folder_name!r}")
     description = c.text(d, "description", F.MAX_DESCRIPTION_CHARS)
     when = c.text(d, "when_to_use", F.MAX_WHEN_CHARS)
     version = d.get("version")
@@ -249,26 +264,31 @@ def parse_skill(folder: Path, problems: list[Problem]) -> F.Skill | None:
         c.add(mf.line("when_to_use"), msg)
     sections = _sections(c)
     states: dict[str, F.StateCard] = {}
-    sdir = folder / F.STATES_DIR
-    if sdir.exists():
-        subs = sorted(p for p in sdir.iterdir() if p.is_dir())
+    if skill.path(F.STATES_DIR, "states folder", must_exist=False).is_dir():
+        subs = state_names(skill)
+        sdir = Path(skill.name(F.STATES_DIR))
         if len(subs) > F.MAX_STATES:
             problems.append(Problem(sdir, 0, f"{len(subs)} states; at most {F.MAX_STATES}"))
         seen: dict[str, Path] = {}
-        for sub in subs:
-            card = parse_state(sub, problems)
+        for sub in subs[: F.MAX_STATES]:
+            card = parse_state(skill, sub, problems)
             if card is None:
                 continue
             states[card.id] = card
+            here = sdir / sub / F.STATE_FILE
             for r in card.references:
                 if r.id in seen:
-                    problems.append(
-                        Problem(sub / F.STATE_FILE, 0, f"reference id {r.id!r} is also used in {seen[r.id]}")
-                    )
-                seen[r.id] = sub / F.STATE_FILE
+                    problems.append(Problem(here, 0, f"reference id {r.id!r} is also used in {seen[r.id]}"))
+                seen[r.id] = here
     if len(problems) > n0:
         return None
-    return F.Skill(name, description, when, str(version), dict(provenance), sections, mf.body, states, folder)
+    return F.Skill(name, description, when, str(version), dict(provenance), sections, mf.body, states, skill.given)
+
+
+def state_names(skill: RecordedFolder) -> list[str]:
+    """Names of the state folders under ``states/`` (links out of the skill refused)."""
+    sdir = skill.path(F.STATES_DIR, "states folder")
+    return sorted(e.name for e in os.scandir(sdir) if skill.path(f"{F.STATES_DIR}/{e.name}").is_dir())
 
 
 def load_skill(folder: str | Path) -> F.Skill:
@@ -276,9 +296,12 @@ def load_skill(folder: str | Path) -> F.Skill:
 
     Raises:
         SkillValidationError: With every problem found; nothing is returned half-checked.
+        RecordedDataError: When a file of the skill, or a path one of them names, is refused.
     """
     problems: list[Problem] = []
-    skill = parse_skill(Path(folder), problems)
+    rf = open_folder(folder)
+    check_tree(rf)
+    skill = parse_skill(rf, problems)
     if problems or skill is None:
         raise SkillValidationError(f"skill {folder}", problems)
     return skill

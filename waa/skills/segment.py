@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -222,9 +223,19 @@ def segmentation_record(demo: Demonstration, segments: list[Segment]) -> dict[st
 
 
 def write_segments(path: Path, record: dict[str, Any]) -> Path:
-    """Write ``record`` as JSON atomically (a reader sees the old file or the new one)."""
+    """Write ``record`` as JSON atomically (a reader sees the old file or the new one).
+
+    The default ``path`` lies inside the demonstration's folder, which came from elsewhere: the temporary
+    file is created fresh (``mkstemp``: never through an existing name or link) and renamed over ``path``,
+    which replaces a link there rather than writing through it.
+    """
     path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(record, indent=2, ensure_ascii=False), encoding="utf-8")
-    os.replace(tmp, path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(json.dumps(record, indent=2, ensure_ascii=False))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
     return path

@@ -5,6 +5,9 @@ call it made. With ``restore`` every state is restored in a fresh world of the s
 the TCP pose and finger opening (proprioception) and the privileged contacts and supports.
 The state after the last turn is not recorded; when that turn moved the robot, one *partial*
 frame is added from its feedback (gripper state and opening only).
+
+Every file a turn names (Canvas, state) is resolved inside the episode folder
+(:mod:`waa.skills.demos.episode`); a refused one makes the whole episode a :class:`DemoError`.
 """
 
 from __future__ import annotations
@@ -13,12 +16,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from PIL import Image
 
+from waa.skills.demos.episode import open_episode
 from waa.skills.demos.errors import DemoError
 from waa.skills.demos.sim_probe import PRIVILEGED_PURPOSE, StateProbe
 from waa.skills.demos.types import DemoFrame, Demonstration
-from waa.traces import EpisodeTrace, TraceFormatError
+from waa.traces import TraceFormatError
+from waa.traces.errors import RecordedDataError
+from waa.traces.recorded import RecordedFolder, finite
 
 _GRIPPER_TOOLS = {"close_gripper": True, "open_gripper": False}
 
@@ -47,15 +52,15 @@ def _after_last(frame: DemoFrame) -> DemoFrame | None:
     return DemoFrame(frame.index + 1, gripper_closed=closed, gripper_opening=opening, partial=True)
 
 
-def _loader(folder: Path):
+def _loader(folder: RecordedFolder):
     def load(frame: DemoFrame) -> np.ndarray | None:
         if not frame.image:
             return None
         try:
-            with Image.open(folder / frame.image) as im:
+            with folder.open_image(frame.image, "Canvas") as im:
                 return np.asarray(im.convert("RGB"))
-        except OSError as e:
-            raise DemoError(f"cannot read the Canvas of frame {frame.index} ({folder / frame.image}): {e}") from e
+        except RecordedDataError as e:
+            raise DemoError(f"cannot read the Canvas of frame {frame.index}: {e}") from None
 
     return load
 
@@ -72,9 +77,10 @@ def read_trace(folder: str | Path, restore: bool = True) -> Demonstration:
     """
     folder = Path(folder)
     try:
-        trace = EpisodeTrace.open(folder)
+        episode = open_episode(folder)
     except TraceFormatError as e:
-        raise DemoError(str(e)) from e
+        raise DemoError(str(e)) from None
+    trace = episode.trace
     if not trace.turns:
         raise DemoError(f"{folder} has no readable turns: nothing to learn from")
     ep = trace.episode
@@ -93,13 +99,18 @@ def read_trace(folder: str | Path, restore: bool = True) -> Demonstration:
     frames: list[DemoFrame] = []
     try:
         for t in trace.turns:
+            if t.canvas:
+                episode.folder.path(t.canvas, "Canvas", must_exist=False)  # inside (read when a role looks at it)
             f = DemoFrame(t.turn, action=_action(t.call, t.feedback), image=t.canvas)
-            f.calibration = (t.extra or {}).get("canvas_calibration") or (t.extra or {}).get("canvas_panels")
+            cal = (t.extra or {}).get("canvas_calibration") or (t.extra or {}).get("canvas_panels")
+            f.calibration = (
+                finite(cal, f"{folder}: turn {t.turn} Canvas calibration") if isinstance(cal, dict) else None
+            )
             data = (t.feedback or {}).get("data") or {}
             if isinstance(data.get("opening_m"), int | float):
                 f.action["opening_m"] = float(data["opening_m"])
             if t.state:
-                state = trace.load_state(t)
+                state = episode.state(t)
                 f.gripper_closed = bool(state.get("gripper_closed")) if "gripper_closed" in state else None
                 if probe is not None:
                     proprio, f.privileged = probe.read(state)
@@ -107,7 +118,7 @@ def read_trace(folder: str | Path, restore: bool = True) -> Demonstration:
                     f.gripper_opening = proprio["gripper_opening"]
             frames.append(f)
     except TraceFormatError as e:
-        raise DemoError(str(e)) from e
+        raise DemoError(str(e)) from None
     finally:
         if probe is not None:
             probe.close()
@@ -126,5 +137,5 @@ def read_trace(folder: str | Path, restore: bool = True) -> Demonstration:
         success=trace.success,
         privileged_sources=sources,
         parent=ep.get("parent"),
-        image_loader=_loader(folder),
+        image_loader=_loader(episode.folder),
     )

@@ -21,7 +21,9 @@ from waa.skills.evolution.edits import EditProposal, StateProposal
 from waa.skills.format import MAX_IMAGE_BYTES, REQUIRED_SECTIONS, SKILL_FILE, STATE_FILE, STATES_DIR, Skill
 from waa.skills.frontmatter import read_marked, read_yaml, write_marked
 from waa.skills.library import MANIFEST, check_library
+from waa.skills.parse import state_names
 from waa.skills.problems import Problem
+from waa.skills.recorded import check_tree, open_folder
 
 _IMAGE_MAX_SIDE = 768
 
@@ -115,10 +117,15 @@ def _write_state(folder: Path, sp: StateProposal, demo: Demonstration, used: set
 
 def _used_ids(skill_dir: Path, replaced: set[str]) -> set[str]:
     out: set[str] = set()
-    for card in (skill_dir / STATES_DIR).glob(f"*/{STATE_FILE}"):
-        if card.parent.name in replaced:
+    skill = open_folder(skill_dir)
+    if not skill.path(STATES_DIR, "states folder", must_exist=False).is_dir():
+        return out
+    for name in state_names(skill):
+        rel = f"{STATES_DIR}/{name}/{STATE_FILE}"
+        if name in replaced or not skill.path(rel, "state card", must_exist=False).is_file():
             continue
-        for r in read_marked(card).data.get("references") or []:
+        refs = read_marked(skill, rel).data.get("references") or []
+        for r in refs if isinstance(refs, list) else []:
             if isinstance(r, dict):
                 out.add(str(r.get("id")))
     return out
@@ -142,8 +149,10 @@ def stage_edit(
         provenance: Recorded in the skill's front matter (source, demonstration, frames ...).
         existing: The skill being revised or retired.
     """
+    live_folder = open_folder(live)
+    check_tree(live_folder)  # the copy below follows links: none may lead outside
     copy_library(live, staged)
-    manifest = read_yaml(live / MANIFEST).data
+    manifest = dict(read_yaml(live_folder, MANIFEST).data)
     version = next_version(str(manifest.get("version", "0")))
     manifest["version"] = version
     (staged / MANIFEST).write_text(yaml.safe_dump(manifest, sort_keys=False, allow_unicode=True), encoding="utf-8")

@@ -136,14 +136,15 @@ def main(argv: list[str] | None = None) -> int:
     """Run one evolution subcommand without the rest of ``waa`` (``python -m waa.skills.evolution.cli``)."""
     from waa.models.errors import ModelError
     from waa.skills.errors import SkillError
+    from waa.traces.errors import TraceFormatError
 
     p = argparse.ArgumentParser(prog="waa skills")
     add_parsers(p.add_subparsers(dest="skills_command", required=True))
     args = p.parse_args(argv)
     try:
         return COMMANDS[args.skills_command](args)
-    except (SkillError, ModelError) as e:
-        print(f"waa skills {args.skills_command}: error: {e}", file=sys.stderr)
+    except (SkillError, ModelError, TraceFormatError) as e:
+        print(f"waa skills {args.skills_command}: error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
 
 

@@ -18,9 +18,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-from PIL import Image
-
 from waa.models.client import ChatBackend
 from waa.models.errors import EndpointError
 from waa.models.prompts import load_prompt
@@ -32,8 +29,9 @@ from waa.skills.evolution.config import EvolutionConfig
 from waa.skills.evolution.edits import EditProposal, check_proposal
 from waa.skills.evolution.evidence import frame_parts
 from waa.skills.evolution.replies import Conversation
-from waa.skills.format import Skill
+from waa.skills.format import Reference, Skill
 from waa.skills.library import SkillLibrary
+from waa.skills.recorded import reference_rgb
 
 
 @dataclass
@@ -90,14 +88,16 @@ def _words(text: str) -> set[str]:
     return {w for w in re.findall(r"[a-z]{4,}", text.lower())}
 
 
-def related_references(library: SkillLibrary, cand: KnowledgeCandidate, limit: int) -> list[tuple[str, Path, str]]:
-    """Reference images of the skills closest in words to the candidate: (label, image path, caption)."""
+def related_references(
+    library: SkillLibrary, cand: KnowledgeCandidate, limit: int
+) -> list[tuple[str, Skill, Reference]]:
+    """Reference images of the skills closest in words to the candidate: (label, skill, reference)."""
     words = _words(f"{cand.title} {cand.applies_when}")
     ranked = sorted(library.skills.values(), key=lambda s: -len(words & _words(f"{s.name} {s.description}")))
     out = []
     for s in ranked:
         for rid, (_card, ref) in s.references().items():
-            out.append((f"{s.name}/{rid} ({ref.polarity})", ref.image, ref.caption))
+            out.append((f"{s.name}/{rid} ({ref.polarity})", s, ref))
     return out[:limit]
 
 
@@ -122,10 +122,9 @@ def _editor_content(cand, demo, library, backend, cfg) -> list[dict[str, Any]]:
     )
     parts: list[dict[str, Any]] = [{"type": "text", "text": head}]
     parts += frame_parts(demo, cand.source_frames[: cfg.max_evidence_images], backend, label="SOURCE FRAME")
-    for label, path, caption in related_references(library, cand, cfg.max_reference_images):
-        with Image.open(path) as im:
-            img = np.asarray(im.convert("RGB"))
-        parts += [{"type": "text", "text": f"REFERENCE {label}: {caption}"}, backend.image_part(img)]
+    for label, skill, ref in related_references(library, cand, cfg.max_reference_images):
+        img = reference_rgb(skill, ref)  # read through the skill's folder, as every library file is
+        parts += [{"type": "text", "text": f"REFERENCE {label}: {ref.caption}"}, backend.image_part(img)]
     return parts
 
 
