@@ -71,14 +71,22 @@ def check_tree(folder: RecordedFolder) -> None:
 
 
 def relative_to(folder: RecordedFolder, path: Path) -> str:
-    """``path`` (a real path inside ``folder``) as the relative path ``folder`` reads it by.
+    """``path`` (under the folder as given, or under its real path) as the relative path ``folder`` reads it by.
+
+    The path is taken apart by name first, not resolved, so that a link in it is still there for the folder
+    to check (and refuse when it leads out).
 
     Raises:
-        RecordedDataError: If ``path`` does not lie inside ``folder``.
+        RecordedDataError: If ``path`` does not lie under ``folder``.
     """
-    real = Path(os.path.realpath(path))
+    for base in (folder.given, folder.root):
+        try:
+            return Path(path).relative_to(base).as_posix()
+        except ValueError:
+            continue
+    parent = Path(os.path.realpath(Path(path).parent))  # the folder given through another spelling of its path
     try:
-        return real.relative_to(folder.root).as_posix()
+        return (parent.relative_to(folder.root) / Path(path).name).as_posix()
     except ValueError:
         raise RecordedDataError(f"{path}: not inside {folder.given}; refused") from None
 

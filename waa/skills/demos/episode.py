@@ -36,6 +36,19 @@ class RecordedEpisode:
     folder: RecordedFolder
     trace: EpisodeTrace
 
+    def named(self, turn: TurnRecord, rel: str, what: str) -> str:
+        """``rel`` (a path ``turn`` names) checked to stay inside the folder; the refusal names the turn.
+
+        Raises:
+            RecordedDataError: ``.../turns.jsonl: turn N: reason`` for an absolute path, a ``..`` or a link out.
+        """
+        try:
+            check_relative(rel, what)
+            self.folder.path(rel, what, must_exist=False)
+        except RecordedDataError as e:
+            raise RecordedDataError(f"{self.folder.name(TURNS_FILE)}: turn {turn.turn}: {e}") from None
+        return rel
+
     def canvas(self, turn: TurnRecord) -> Image.Image | None:
         """The Canvas of ``turn`` as RGB (``None`` if it recorded none).
 
@@ -44,14 +57,14 @@ class RecordedEpisode:
         """
         if not turn.canvas:
             return None
-        with self.folder.open_image(turn.canvas, "Canvas") as im:
+        with self.folder.open_image(self.named(turn, turn.canvas, "Canvas"), "Canvas") as im:
             return im.convert("RGB")
 
     def canvas_sidecar(self, turn: TurnRecord) -> Any | None:
         """The calibration JSON beside the Canvas of ``turn`` (``canvas/turn_NNNN.json``), if there is one."""
         if not turn.canvas:
             return None
-        rel = check_relative(turn.canvas, "Canvas").with_suffix(".json").as_posix()
+        rel = Path(self.named(turn, turn.canvas, "Canvas")).with_suffix(".json").as_posix()
         if not self.folder.path(rel, "Canvas calibration", must_exist=False).is_file():
             return None
         return self.folder.read_json(rel, "Canvas calibration")
@@ -60,7 +73,7 @@ class RecordedEpisode:
         """The simulator snapshot of ``turn`` (``None`` if not recorded), its arrays' declared size bounded."""
         if not turn.state:
             return None
-        real = self.folder.file(turn.state, "simulator state")
+        real = self.folder.file(self.named(turn, turn.state, "simulator state"), "simulator state")
         where = self.folder.name(turn.state)
         try:
             with zipfile.ZipFile(real) as z:
