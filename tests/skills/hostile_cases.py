@@ -296,6 +296,15 @@ def _history_record(s: Scratch) -> list[str]:
     return ["skills", "history", "--library", str(lib)]
 
 
+def _history_edit(s: Scratch) -> list[str]:
+    lib = library(s)  # an edit whose rounds are no objects: printing them must not raise
+    (lib / ".history").mkdir()
+    edit = {"operation": "add", "skill": "x", "rounds": [1, "accept"], "frames": 7}
+    record = {"version": "1", "parent": None, "hash": "sha256:0", "created_at": 0.0, "edit": edit}
+    (lib / ".history" / "versions.jsonl").write_text(json.dumps(record) + "\n")
+    return ["skills", "history", "--library", str(lib), "--verbose"]
+
+
 # ---------------------------------------------------------------------------------------------- capture
 def _capture_canvas_link(s: Scratch) -> list[str]:
     run, lib = episode(s), library(s)
@@ -497,6 +506,14 @@ def _learn_demo(spoil: Callable[[h5py.File, Scratch], None]) -> Callable[[Scratc
     return build
 
 
+def _learn_from(s: Scratch) -> list[str]:
+    src = library(s)  # --from copies a library: a link in it would bring the secret into the new one
+    os.symlink(s.secret, src / "stack" / "leak.png")
+    demo = libero_file(s.data / "demo.hdf5", n_demos=1)
+    new = s.data / "grown"
+    return ["skills", "learn", "--demos", str(demo), "--library", str(new), "--from", str(src), *LEARN_MODEL]
+
+
 def _tag_in_library(lib: Path, s: Scratch) -> None:
     replace_front(
         lib / "stack" / "SKILL.md", "version: 1", f'version: !!python/object/apply:os.system ["touch {s.marker}"]'
@@ -583,6 +600,7 @@ CASES: list[HostileCase] = [
     _case("validate-fifo", _fifo, "neither a regular file nor a folder"),
     _case("history-link", _history_link, "a link leading outside"),
     _case("history-record-time", _history_record, "'created_at' must be a Unix time"),
+    _case("history-record-edit", _history_edit, "edit.frames must be a list"),
     _case("validate-frozen-version-link", _frozen_link, "a link leading outside"),
     # capture: the episode's files and the library it writes into
     _case("capture-canvas-link", _capture_canvas_link, "a link leading outside"),
@@ -616,6 +634,7 @@ CASES: list[HostileCase] = [
     # learn: the library is loaded before any model call; a refused demonstration is skipped with a note
     _case("learn-library-yaml-tag", _learn_library(_tag_in_library), "YAML tag"),
     _case("learn-library-link", _learn_library(_link_in_library), "a link leading outside"),
+    _case("learn-from-library-link", _learn_from, "a link leading outside"),
     _case("learn-library-traversal", _learn_library(_traversal_in_library), "'..' is refused"),
     _case("learn-demo-external-link", _learn_demo(_external_relative), "", expect_error=False),
     _case("learn-demo-nan", _learn_demo(_nan), "", expect_error=False),

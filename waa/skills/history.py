@@ -101,9 +101,27 @@ def _record(obj: Any, where: str) -> VersionRecord:
     t = rec.created_at
     if isinstance(t, bool) or not isinstance(t, int | float) or not 0 <= t < 1e11:
         raise HistoryError(f"{where}: unreadable version record: 'created_at' must be a Unix time (got {t!r})")
-    if rec.edit is not None and not isinstance(rec.edit, dict):
-        raise HistoryError(f"{where}: unreadable version record: 'edit' must be an object or null")
+    if rec.edit is not None:
+        _check_edit(rec.edit, f"{where}: unreadable version record")
     return rec
+
+
+def _check_edit(edit: Any, where: str) -> None:
+    """The fields of an edit that ``waa skills history`` prints, each of the kind it prints."""
+    if not isinstance(edit, dict):
+        raise HistoryError(f"{where}: 'edit' must be an object or null")
+    for key in ("operation", "skill", "demonstration", "rationale", "calls", "source"):
+        if key in edit and not isinstance(edit[key], str):
+            raise HistoryError(f"{where}: edit.{key} must be a text")
+    if not isinstance(edit.get("frames", []), list):
+        raise HistoryError(f"{where}: edit.frames must be a list")
+    rounds = edit.get("rounds", [])
+    if not isinstance(rounds, list) or not all(isinstance(r, dict) and {"round", "verdict"} <= set(r) for r in rounds):
+        raise HistoryError(f"{where}: edit.rounds must be a list of {{round, verdict, issues}} objects")
+    for r in rounds:
+        issues = r.get("issues", [])
+        if not isinstance(issues, list) or not all(isinstance(i, str) for i in issues):
+            raise HistoryError(f"{where}: edit.rounds[].issues must be a list of texts")
 
 
 def versions(root: str | Path) -> list[VersionRecord]:

@@ -67,6 +67,7 @@ def _learn(args: argparse.Namespace) -> int:
     from waa.skills.evolution.errors import EvolutionError
     from waa.skills.evolution.learn import learn
     from waa.skills.library import resolve
+    from waa.skills.recorded import check_tree, open_folder
 
     lib = Path(args.library)
     if not lib.exists():
@@ -75,6 +76,7 @@ def _learn(args: argparse.Namespace) -> int:
         src = resolve(args.start_from)
         if src is None or not src.is_dir():
             raise EvolutionError(f"--from {args.start_from}: no such library")
+        check_tree(open_folder(src))  # the copy follows links: none may lead out of the source library
         shutil.copytree(src, lib, ignore=shutil.ignore_patterns(".*", "__pycache__"))
         print(f"started {lib} from {src}")
     try:
