@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from waa.skills.recorded import finite_in
 from waa.traces.errors import RecordedDataError
-from waa.traces.recorded import finite
 
 REQUIRED = ("panel", "rect", "camera")
 CAMERA_FIELDS = ("name", "width", "height", "K", "T_base_cam")
@@ -72,7 +72,7 @@ def calibration_missing(data: Any, where: str) -> list[str]:
     """
     if not isinstance(data, dict):
         raise RecordedDataError(f"{where}: a calibration must be a JSON object (got {type(data).__name__})")
-    finite(data, where)
+    finite_in(data, where)
     if "panel" in data and not isinstance(data["panel"], str):
         raise RecordedDataError(f"{where}: 'panel' must be a text (got {data['panel']!r})")
     if "rect" in data:

@@ -25,9 +25,9 @@ from waa.skills.format import POLARITIES, SKILL_FILE, STATE_FILE, STATES_DIR
 from waa.skills.frontmatter import read_marked, write_marked
 from waa.skills.parse import ID_PATTERN, parse_skill, state_names
 from waa.skills.problems import Problem
-from waa.skills.recorded import check_tree, open_folder
+from waa.skills.recorded import check_tree, finite_in, open_folder
 from waa.traces.errors import RecordedDataError
-from waa.traces.recorded import RecordedFolder, finite
+from waa.traces.recorded import RecordedFolder
 
 
 @dataclass(frozen=True)
@@ -77,7 +77,7 @@ def turn_calibration(episode: RecordedEpisode, record: Any) -> dict[str, Any]:
     if cal:
         if not isinstance(cal, dict):
             raise CaptureError(f"turn {record.turn} of {episode.folder.given}: the Canvas calibration is no object")
-        return finite(cal, f"{episode.folder.given}: turn {record.turn} Canvas calibration")
+        return finite_in(cal, f"{episode.folder.given}: turn {record.turn} Canvas calibration")
     raise CaptureError(
         f"turn {record.turn} of {episode.folder.given} has no Canvas calibration (neither extra.canvas_calibration "
         f"in turns.jsonl nor {record.canvas and Path(record.canvas).with_suffix('.json')}); "

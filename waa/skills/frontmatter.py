@@ -17,8 +17,9 @@ from typing import Any
 import yaml
 
 from waa.skills.problems import Problem
+from waa.skills.recorded import finite_in
 from waa.traces.errors import RecordedDataError
-from waa.traces.recorded import RecordedFolder, finite
+from waa.traces.recorded import RecordedFolder
 
 #: Deepest nesting of mappings and lists a front matter may have (a skill card needs 4).
 MAX_DEPTH = 16
@@ -136,7 +137,7 @@ def _parse_block(f: MarkedFile, block: str, offset: int) -> None:
     if not isinstance(data, dict):
         f.problems.append(Problem(f.path, offset, "expected a mapping of 'key: value' lines"))
         return
-    f.data = finite(data, str(f.path))
+    f.data = finite_in(data, f"{f.path}: front matter")
     _node_lines(node, offset, (), f.lines)
 
 

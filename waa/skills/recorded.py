@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from waa.skills.format import MAX_IMAGE_BYTES, Reference, Skill
 from waa.traces.errors import RecordedDataError
-from waa.traces.recorded import ReadLimits, RecordedFolder
+from waa.traces.recorded import ReadLimits, RecordedFolder, finite
 
 MiB = 1 << 20
 
@@ -68,6 +69,14 @@ def check_tree(folder: RecordedFolder) -> None:
             raise RecordedDataError(f"{folder.given}: more than {MAX_LIBRARY_FILES} files; refused")
         if total > MAX_LIBRARY_BYTES:
             raise RecordedDataError(f"{folder.given}: more than {MAX_LIBRARY_BYTES} bytes of files; refused")
+
+
+def finite_in(value: Any, where: str) -> Any:
+    """``value`` unchanged if every number in it is finite; the refusal reads ``WHERE: key.path: nan is not ...``."""
+    try:
+        return finite(value, "")
+    except RecordedDataError as e:
+        raise RecordedDataError(f"{where}: {str(e).lstrip('.:').strip()}") from None
 
 
 def relative_to(folder: RecordedFolder, path: Path) -> str:

@@ -14,9 +14,10 @@ from typing import Any
 
 from PIL import Image
 
+from waa.skills.recorded import finite_in
 from waa.traces.errors import RecordedDataError
 from waa.traces.reader import EpisodeTrace
-from waa.traces.recorded import RecordedFolder, check_relative, finite
+from waa.traces.recorded import RecordedFolder, check_relative
 from waa.traces.records import EPISODE_FILE, TURNS_FILE, TurnRecord
 from waa.traces.states import load_state
 
@@ -84,7 +85,7 @@ class RecordedEpisode:
             raise RecordedDataError(
                 f"{where}: arrays of {total} bytes, over the limit of {self.folder.limits.array_bytes}"
             )
-        return finite(load_state(real), where)
+        return finite_in(load_state(real), where)
 
 
 def open_episode(path: str | Path) -> RecordedEpisode:

@@ -21,9 +21,10 @@ from waa.skills.demos.episode import open_episode
 from waa.skills.demos.errors import DemoError
 from waa.skills.demos.sim_probe import PRIVILEGED_PURPOSE, StateProbe
 from waa.skills.demos.types import DemoFrame, Demonstration
+from waa.skills.recorded import finite_in
 from waa.traces import TraceFormatError
 from waa.traces.errors import RecordedDataError
-from waa.traces.recorded import RecordedFolder, finite
+from waa.traces.recorded import RecordedFolder
 
 _GRIPPER_TOOLS = {"close_gripper": True, "open_gripper": False}
 
@@ -104,7 +105,7 @@ def read_trace(folder: str | Path, restore: bool = True) -> Demonstration:
             f = DemoFrame(t.turn, action=_action(t.call, t.feedback), image=t.canvas)
             cal = (t.extra or {}).get("canvas_calibration") or (t.extra or {}).get("canvas_panels")
             f.calibration = (
-                finite(cal, f"{folder}: turn {t.turn} Canvas calibration") if isinstance(cal, dict) else None
+                finite_in(cal, f"{folder}: turn {t.turn} Canvas calibration") if isinstance(cal, dict) else None
             )
             data = (t.feedback or {}).get("data") or {}
             if isinstance(data.get("opening_m"), int | float):
