@@ -47,7 +47,7 @@ def test_generated_escaping_paths_are_refused_at_their_line(tmp_path_factory, na
     lib = _library(tmp_path_factory.mktemp("lib"))
     card = reference(lib, **({"image": name} if key == "image" else {"cal": name}))
     line = line_of(card, f"{key}:")
-    with pytest.raises(RecordedDataError, match=rf"^{card}:{line}: .*(absolute paths are|'\.\.' is) refused"):
+    with pytest.raises(RecordedDataError, match=rf"^{card}:{line}: .*(absolute path is|'\.\.' is) refused"):
         parse_skill(lib / "stack", [])
 
 

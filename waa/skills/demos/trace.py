@@ -101,7 +101,7 @@ def read_trace(folder: str | Path, restore: bool = True) -> Demonstration:
     try:
         for t in trace.turns:
             if t.canvas:
-                episode.named(t, t.canvas, "Canvas")  # inside the folder (read when a role looks at it)
+                episode.canvas_path(t)  # inside the folder (read when a role looks at it)
             f = DemoFrame(t.turn, action=_action(t.call, t.feedback), image=t.canvas)
             cal = (t.extra or {}).get("canvas_calibration") or (t.extra or {}).get("canvas_panels")
             f.calibration = (
