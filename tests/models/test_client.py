@@ -24,9 +24,7 @@ def sequence(*answers: Answer):
 def test_native_tool_call_and_usage_from_server():
     """A native tool call is parsed; usage equals what the server reported, and cost follows the prices."""
     with FakeOpenAI(lambda r: completion("OBSERVED: x", [("open_gripper", "{}")], 1234, 56)) as srv:
-        b = ChatBackend(
-            ModelConfig(model="m", base_url=srv.base_url, price_input_per_mtok=2.0, price_output_per_mtok=8.0)
-        )
+        b = ChatBackend(ModelConfig(model="m", base_url=srv.base_url, price_in=2.0, price_out=8.0))
         r = b.complete(MSG, [{"type": "function", "function": {"name": "open_gripper", "parameters": {}}}])
         assert [c.name for c in r.calls] == ["open_gripper"] and r.calls[0].source == "native"
         assert r.usage["input_tokens"] == 1234 and r.usage["output_tokens"] == 56
@@ -132,7 +130,8 @@ def test_api_key_resolution(monkeypatch):
         ModelConfig(model="q", api_key_env="MY_KEY").resolve_api_key()
     monkeypatch.setenv("MY_KEY", "k")
     assert ModelConfig(model="q", api_key_env="MY_KEY").resolve_api_key() == "k"
-    assert "api_key" not in ModelConfig(model="q", api_key="secret").describe()
+    described = ModelConfig(model="q", api_key_env="MY_KEY").describe()  # the variable's name, never its value
+    assert [k for k in described if "key" in k] == ["api_key_env"] and "k" not in described.values()
     monkeypatch.delenv("WAA_MODEL", raising=False)
     with pytest.raises(ModelConfigError, match="WAA_MODEL"):
         ModelConfig.from_env(None)

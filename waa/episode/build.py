@@ -1,8 +1,10 @@
 """Live objects from the episode config: the pilot, the harness and its sub-agents.
 
 The config is pure data; this is the one place that turns it into a pilot, a harness bound
-to a world, the Imagination Agent (the main model unless another is named) and the grounding
-model — so ``waa run``, ``waa eval`` workers, branches and the GUI build episodes the same way.
+to a world, the Imagination Agent, the grounding model and the skill library's consultation
+(Skill Agent or inline) — each on its role's endpoint (``models.<role>``, the main one unless the
+role names its own) — so ``waa run``, ``waa eval`` workers, branches and the GUI build episodes the
+same way.
 """
 
 from __future__ import annotations
@@ -89,13 +91,20 @@ def pin_skills(config: EpisodeConfig) -> EpisodeConfig:
     for key, want, have in (("version", s.version, info.version), ("hash", s.hash, info.hash)):
         if want is not None and str(want) != have:
             raise ConfigError(f"skills.{key}: the document pins {want}, but {info.path} has {have}")
-    if config.models.for_role("skill") is None:
-        raise ConfigError("--skills needs a model for the Skill Agent: pass --skill-model NAME or --model NAME")
+    if s.mode == "agent" and config.models.for_role("skill") is None:
+        raise ConfigError(_NO_SKILL_MODEL)
     return replace(config, skills=replace(s, name=info.name, version=info.version, hash=info.hash))
 
 
+_NO_SKILL_MODEL = (
+    "--skills needs a model for the Skill Agent: pass --skill-model NAME or --model NAME (or --skill-mode inline)"
+)
+
+
 def build_skill_agent(config: EpisodeConfig):
-    """The Skill Agent over the library ``config.skills`` names (``None`` without one).
+    """What serves ``consult_mmskill`` over the library ``config.skills`` names: the Skill Agent
+    (``mode: agent``) or :class:`~waa.agents.skill_inline.InlineSkills` (``mode: inline``, no model);
+    ``None`` without a library.
 
     Raises:
         ConfigError: A broken library (every problem listed), one other than the pinned
@@ -118,15 +127,19 @@ def build_skill_agent(config: EpisodeConfig):
                 f"skills.{key}: the document pins {want}, but {info.path} has {have}; "
                 f"drop skills.{key} or restore the library"
             )
+    if s.mode == "inline":
+        from waa.agents.skill_inline import InlineSkills
+
+        return InlineSkills(library, s.max_reference_images)
     model = config.models.for_role("skill")
     if model is None:
-        raise ConfigError("--skills needs a model for the Skill Agent: pass --skill-model NAME or --model NAME")
+        raise ConfigError(_NO_SKILL_MODEL)
     return SkillAgent(library, model, SkillAgentConfig(s.max_reference_images, s.max_turns))
 
 
 def _imagination_model(config: EpisodeConfig):
-    """The Imagination Agent's endpoint: named explicitly, or the main model when a model pilots."""
+    """The Imagination Agent's endpoint: a model named for it, or the main model when a model pilots."""
     m = config.models
-    if m.imagination_model is not None or config.pilot.type == "openai":
+    if m.imagination.model is not None or config.pilot.type == "openai":
         return m.for_role("imagination")
     return None

@@ -10,16 +10,19 @@ skill library — lives in one nested dataclass tree. It is written whole into e
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, make_dataclass, replace
 from typing import Any
 
 from waa.config_codec import ConfigError, from_dict, to_dict
 from waa.config_flags import flag
 from waa.harness.config import HarnessConfig
-from waa.models.config import IMAGE_FORMATS, ModelConfig
+from waa.models.config import IMAGE_FORMATS, ModelConfig, upgrade_models
 
 #: ``--imagination-model none`` turns the Imagination Agent off.
 OFF = "none"
+
+#: How a consulted skill reaches the main agent: through the Skill Agent, or inline in its own context.
+SKILL_MODES = ("agent", "inline")
 
 
 @dataclass(frozen=True)
@@ -49,92 +52,148 @@ class PilotConfig:
             )
 
 
-@dataclass(frozen=True)
-class EndpointConfig:
-    """Settings shared by every model endpoint of the episode (main, Imagination, grounding, skills).
+#: Every model role, as the document names it (``models.<role>``) and as flags spell it (``--<role>-model``).
+ROLES = ("main", "imagination", "grounding", "skill", "learner", "editor", "reviewer")
 
-    Attributes:
-        base_url: OpenAI-compatible endpoint ending in ``/v1`` (``None``: ``$WAA_BASE_URL``, else OpenAI).
-        api_key_env: Variable holding the API key (default: ``WAA_API_KEY``, then ``GEMINI_``/``OPENAI_API_KEY``).
-        timeout_s: Per-call timeout, seconds.
-        max_retries: Retries on 429 / 5xx / timeouts / unusable answers.
-        backoff_s: First retry delay (doubled per retry) when the server names none.
-        image_format: Canvas encoding sent to models.
-        image_max_side: Downscale the Canvas to this longer side (px); ``None`` keeps it.
-        temperature: Sampling temperature (``None``: the endpoint's default).
-        max_tokens: Most output tokens per reply.
-        price_in: USD per million input tokens (cost accounting).
-        price_out: USD per million output tokens.
+
+@dataclass(frozen=True)
+class MainEndpoint(ModelConfig):
+    """The main agent's endpoint (``models.main``), also what every other role falls back to.
+
+    A :class:`~waa.models.config.ModelConfig` whose fields carry the shared flags (``--model``,
+    ``--base-url``, ``--timeout`` …); the fields it leaves ``None`` take the defaults of
+    :data:`waa.models.config.DEFAULTS`.
     """
 
-    base_url: str | None = field(default=None, metadata=flag("--base-url", "endpoint URL (else $WAA_BASE_URL)"))
-    api_key_env: str | None = field(default=None, metadata=flag("--api-key-env", "variable holding the API key"))
-    timeout_s: float = field(default=120.0, metadata=flag("--timeout", "per-call timeout, s"))
-    max_retries: int = field(default=4, metadata=flag("--max-retries", "retries on 429/5xx/timeouts"))
-    backoff_s: float = 1.0
-    image_format: str = field(default="png", metadata=flag("--image-format", "Canvas encoding", choices=IMAGE_FORMATS))
-    image_max_side: int | None = field(default=None, metadata=flag("--image-max-side", "downscale the Canvas (px)"))
+    model: str | None = field(default=None, metadata=flag("--model", "main agent's model (else $WAA_MODEL)"))
+    base_url: str | None = field(
+        default=None, metadata=flag("--base-url", "main agent's endpoint URL (else $WAA_BASE_URL; OpenAI)")
+    )
+    api_key_env: str | None = field(
+        default=None, metadata=flag("--api-key-env", "variable holding the main agent's API key")
+    )
+    timeout_s: float | None = field(default=None, metadata=flag("--timeout", "per-call timeout, s (default 120)"))
+    max_retries: int | None = field(
+        default=None, metadata=flag("--max-retries", "retries on 429/5xx/timeouts (default 4)")
+    )
     temperature: float | None = field(default=None, metadata=flag("--temperature", "sampling temperature"))
-    max_tokens: int | None = 4096
+    max_tokens: int | None = field(
+        default=None, metadata=flag("--max-tokens", "most output tokens per reply (default 4096; 0: no limit)")
+    )
+    image_format: str | None = field(
+        default=None, metadata=flag("--image-format", "Canvas encoding (default png)", choices=IMAGE_FORMATS)
+    )
+    image_max_side: int | None = field(default=None, metadata=flag("--image-max-side", "downscale the Canvas (px)"))
     price_in: float | None = field(default=None, metadata=flag("--price-in", "USD per million input tokens"))
     price_out: float | None = field(default=None, metadata=flag("--price-out", "USD per million output tokens"))
 
 
+def _role_endpoint(role: str, who: str, model_help: str = "") -> type[ModelConfig]:
+    """The endpoint type of ``models.<role>``: a :class:`ModelConfig` whose identity fields carry the role's
+    flags ``--<role>-model``, ``--<role>-base-url`` and ``--<role>-api-key-env`` (flags are read off the
+    field metadata of the nested type, so each role needs its own subclass; the fields are the same)."""
+    p = f"--{role}-"
+    cls = make_dataclass(
+        f"{role.capitalize()}Endpoint",
+        [
+            (
+                "model",
+                str | None,
+                field(default=None, metadata=flag(p + "model", model_help or f"{who}'s model (default: --model)")),
+            ),
+            (
+                "base_url",
+                str | None,
+                field(default=None, metadata=flag(p + "base-url", f"{who}'s endpoint URL (default: --base-url)")),
+            ),
+            (
+                "api_key_env",
+                str | None,
+                field(
+                    default=None,
+                    metadata=flag(p + "api-key-env", f"variable holding {who}'s key (default: as --api-key-env)"),
+                ),
+            ),
+        ],
+        bases=(ModelConfig,),
+        frozen=True,
+    )
+    cls.__module__ = __name__
+    cls.__doc__ = (
+        f"{who}'s endpoint (``models.{role}``): a ModelConfig whose ``None`` fields are the main endpoint's "
+        "(see :meth:`ModelConfig.over`)."
+    )
+    return cls
+
+
+ImaginationEndpoint = _role_endpoint(
+    "imagination", "the Imagination Agent", "the Imagination Agent's model (default: --model; none = off)"
+)
+GroundingEndpoint = _role_endpoint("grounding", "VLM grounding (--grounding vlm)")
+SkillEndpoint = _role_endpoint("skill", "the Skill Agent")
+
+
 @dataclass(frozen=True)
 class ModelsConfig:
-    """Which model serves each role. A role's ``None`` falls back to ``model``; ``"none"`` turns it off.
+    """The endpoint of every model role (no secrets: a key is named by its variable).
+
+    Each role is one :class:`~waa.models.config.ModelConfig`. What a role leaves ``None`` is the
+    main endpoint's (:meth:`ModelConfig.over`), so a role without an endpoint of its own talks to
+    the main one; ``model: none`` turns a role off (the Imagination Agent, say). The paper's student
+    evaluation replaces the main agent only: ``--base-url STUDENT --model S --imagination-base-url
+    TEACHER --imagination-model T --skill-base-url TEACHER ...``.
 
     Attributes:
-        model: The main agent's model (also the default of every other role).
-        imagination_model: Imagination Agent (default: the main model when a model pilots).
-        grounding_model: ``--grounding vlm`` (default: the main model).
-        skill_model: Skill Agent (default: the main model).
-        endpoint: Shared endpoint settings.
+        main: The main agent (``waa run --pilot openai``); the fallback of every other role.
+        imagination: The Imagination Agent (on by default when a model pilots).
+        grounding: ``--grounding vlm``.
+        skill: The Skill Agent (both stages).
+        learner: The skill Learner (``waa skills learn``, which reads these three from ``--config FILE``
+            and its own flags ``--learner-model``, ``--editor-base-url`` …).
+        editor: The skill Editor.
+        reviewer: The skill Reviewer.
     """
 
-    model: str | None = field(default=None, metadata=flag("--model", "model name (else $WAA_MODEL)"))
-    imagination_model: str | None = field(
-        default=None, metadata=flag("--imagination-model", "Imagination Agent's model (default: --model; none = off)")
-    )
-    grounding_model: str | None = field(default=None, metadata=flag("--grounding-model", "model of --grounding vlm"))
-    skill_model: str | None = field(default=None, metadata=flag("--skill-model", "Skill Agent's model"))
-    endpoint: EndpointConfig = field(default_factory=EndpointConfig)
+    main: MainEndpoint = field(default_factory=MainEndpoint)
+    imagination: ImaginationEndpoint = field(default_factory=ImaginationEndpoint)
+    grounding: GroundingEndpoint = field(default_factory=GroundingEndpoint)
+    skill: SkillEndpoint = field(default_factory=SkillEndpoint)
+    # the evolution roles run in `waa skills learn`, which declares their flags itself (none on `waa run`)
+    learner: ModelConfig = field(default_factory=ModelConfig)
+    editor: ModelConfig = field(default_factory=ModelConfig)
+    reviewer: ModelConfig = field(default_factory=ModelConfig)
 
     def with_env(self) -> ModelsConfig:
-        """Fill ``model`` / ``base_url`` from ``$WAA_MODEL`` / ``$WAA_BASE_URL`` so the document is explicit."""
-        ep = self.endpoint
-        if ep.base_url is None and os.environ.get("WAA_BASE_URL"):
-            ep = replace(ep, base_url=os.environ["WAA_BASE_URL"])
-        return replace(self, model=self.model or os.environ.get("WAA_MODEL") or None, endpoint=ep)
+        """Fill main's ``model`` / ``base_url`` from ``$WAA_MODEL`` / ``$WAA_BASE_URL`` so the document is explicit."""
+        m = self.main
+        model = m.model or os.environ.get("WAA_MODEL") or None
+        base_url = m.base_url or os.environ.get("WAA_BASE_URL") or None
+        return replace(self, main=replace(m, model=model, base_url=base_url))
+
+    def endpoint(self, role: str) -> ModelConfig:
+        """The document's entry of ``role`` as written (``None`` fields not yet taken from main).
+
+        Raises:
+            ConfigError: For a role that does not exist.
+        """
+        if role not in ROLES:
+            raise ConfigError(f"no model role {role!r}; roles are: {', '.join(ROLES)}")
+        return getattr(self, role)
 
     def name_for(self, role: str) -> str | None:
-        """The model name serving ``role`` (``main``, ``imagination``, ``grounding``, ``skill``), or ``None``."""
-        own = {"main": self.model, "imagination": self.imagination_model, "grounding": self.grounding_model}
-        name = own.get(role, getattr(self, f"{role}_model", None))
-        if name == OFF:
-            return None
-        return name or self.model
+        """The model name serving ``role`` (one of :data:`ROLES`), or ``None`` (none named, or ``none``)."""
+        name = self.endpoint(role).model or self.main.model
+        return None if name == OFF else name
 
     def for_role(self, role: str) -> ModelConfig | None:
-        """The endpoint config of ``role`` (``None`` when no model serves it)."""
+        """The resolved endpoint of ``role`` (``None`` when no model serves it): its own settings over main's,
+        the rest defaults."""
         name = self.name_for(role)
         if not name:
             return None
-        ep = self.endpoint
-        return ModelConfig(
-            model=name,
-            base_url=ep.base_url,
-            api_key_env=ep.api_key_env,
-            timeout_s=ep.timeout_s,
-            max_retries=ep.max_retries,
-            backoff_s=ep.backoff_s,
-            image_format=ep.image_format,
-            image_max_side=ep.image_max_side,
-            temperature=ep.temperature,
-            max_tokens=ep.max_tokens,
-            price_input_per_mtok=ep.price_in,
-            price_output_per_mtok=ep.price_out,
-        )
+        own = self.endpoint(role)
+        merged = own if role == "main" else replace(own, model=name).over(self.main)
+        return ModelConfig(**{f.name: getattr(merged, f.name) for f in fields(ModelConfig)}).resolved()
 
 
 @dataclass(frozen=True)
@@ -146,7 +205,11 @@ class SkillsConfig:
         name: The library's name (filled in from its manifest when the episode starts).
         version: The library's version; when given, a library with another version is refused.
         hash: The library's content hash; when given, a library with other content is refused.
-        max_reference_images: Most reference images one Skill Agent evidence selection may ask for.
+        mode: ``agent``: ``consult_mmskill`` runs the Skill Agent (evidence selection, then scene-specific
+            guidance; the reference images stay in its context). ``inline``: no Skill Agent; the main agent
+            receives the skill's text and its reference images itself.
+        max_reference_images: Most reference images one consultation may bring: what one Skill Agent evidence
+            selection may ask for, or how many the main agent is shown inline.
         max_turns: Replies per Skill Agent stage (first + corrections) before a consultation fails.
     """
 
@@ -154,6 +217,14 @@ class SkillsConfig:
     name: str | None = None
     version: str | None = None
     hash: str | None = None
+    mode: str = field(
+        default="agent",
+        metadata=flag(
+            "--skill-mode",
+            "agent: a Skill Agent interprets the skill; inline: the main agent reads it",
+            choices=SKILL_MODES,
+        ),
+    )
     max_reference_images: int = field(default=4, metadata=flag("--skill-max-images", "reference images per consult"))
     max_turns: int = field(default=2, metadata=flag("--skill-max-turns", "Skill Agent replies per stage"))
 
@@ -166,6 +237,8 @@ class SkillsConfig:
             raise ConfigError("skills.version / skills.hash pin a library, but skills.path is none")
         if self.hash is not None and not str(self.hash).startswith("sha256:"):
             raise ConfigError(f"skills.hash must look like sha256:<hex>, got {self.hash!r}")
+        if self.mode not in SKILL_MODES:
+            raise ConfigError(f"skills.mode must be one of {', '.join(SKILL_MODES)}, got {self.mode!r}")
         if self.max_reference_images < 0:
             raise ConfigError(f"skills.max_reference_images must be >= 0, got {self.max_reference_images}")
         if self.max_turns < 1:
@@ -213,11 +286,18 @@ class EpisodeConfig:
         if self.pilot.type == "openai" and not self.models.name_for("main"):
             raise ConfigError("--pilot openai needs a model: pass --model NAME or set WAA_MODEL")
         if self.harness.grounding == "vlm" and not self.models.name_for("grounding"):
-            raise ConfigError("--grounding vlm needs a model: pass --grounding-model or --model NAME")
+            raise ConfigError("--grounding vlm needs a model: pass --grounding-model NAME or --model NAME")
 
     def to_dict(self) -> dict[str, Any]:
         return to_dict(self)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> EpisodeConfig:
+        """The document ``data`` (an older ``models`` section is read too, see
+        :func:`waa.models.config.upgrade_models`)."""
+        if isinstance(data, dict) and "models" in data:
+            try:
+                data = {**data, "models": upgrade_models(data["models"])}
+            except ValueError as e:
+                raise ConfigError(str(e)) from None
         return from_dict(cls, data)

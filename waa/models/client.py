@@ -33,6 +33,7 @@ _RETRY_STATUS = {408, 409, 429}
 
 def encode_image(image: NDArray[np.uint8], config: ModelConfig) -> str:
     """A ``data:`` URL of ``image`` (H, W, 3) in the configured format and size."""
+    config = config.filled()
     img = Image.fromarray(np.asarray(image, dtype=np.uint8))
     if config.image_max_side and max(img.size) > config.image_max_side:
         s = config.image_max_side / max(img.size)
@@ -121,7 +122,7 @@ class ChatBackend:
     the usage or the error.
 
     Args:
-        config: Endpoint, limits and image settings.
+        config: Endpoint, limits and image settings (settings it leaves ``None`` take their defaults).
         role: Who this backend speaks for in traces (``main``, ``imagination``, ``grounding`` ...).
         sleep: Waiting function between attempts (injectable for tests).
         client: A pre-built ``openai.OpenAI`` client (tests); built from ``config`` otherwise.
@@ -134,7 +135,7 @@ class ChatBackend:
         sleep: Callable[[float], None] = time.sleep,
         client: Any | None = None,
     ) -> None:
-        self.config = config
+        self.config = config.resolved()
         self.role = role
         self._sleep = sleep
         self.meter = UsageMeter()
@@ -142,9 +143,9 @@ class ChatBackend:
             import openai
 
             client = openai.OpenAI(
-                api_key=config.resolve_api_key(),
-                base_url=config.base_url,
-                timeout=config.timeout_s,
+                api_key=self.config.resolve_api_key(),
+                base_url=self.config.base_url,
+                timeout=self.config.timeout_s,
                 max_retries=0,
             )
         self.client = client
@@ -196,7 +197,7 @@ class ChatBackend:
                 kw["tool_choice"] = c.tool_choice
         if c.temperature is not None:
             kw["temperature"] = c.temperature
-        if c.max_tokens is not None:
+        if c.max_tokens:  # 0: no limit sent
             kw["max_tokens"] = c.max_tokens
         return kw
 

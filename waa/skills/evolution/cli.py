@@ -7,9 +7,15 @@
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import sys
+from dataclasses import replace
 from pathlib import Path
+from typing import Any
+
+#: The evolution roles, each with its own endpoint (``models.<role>`` of an episode document).
+EVOLUTION_ROLES = {"learner": "Learner", "editor": "Editor", "reviewer": "Reviewer"}
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -24,11 +30,22 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     learn.add_argument("--demos", nargs="+", required=True, help="episode folders, .hdf5 files or folders holding them")
     learn.add_argument("--library", required=True, help="library folder (grown in place; every edit a new version)")
     learn.add_argument("--from", dest="start_from", help="create --library from this library first (e.g. seed)")
-    learn.add_argument("--model", help="model of the Learner and the Editor (else $WAA_MODEL)")
-    learn.add_argument("--reviewer-model", help="model of the Reviewer (default: --model)")
-    learn.add_argument("--editor-model", help="model of the Editor (default: --model)")
-    learn.add_argument("--base-url", help="OpenAI-compatible endpoint (else $WAA_BASE_URL)")
-    learn.add_argument("--api-key-env", help="variable holding the API key")
+    learn.add_argument(
+        "--config",
+        metavar="FILE",
+        help="episode document whose models.main / learner / editor / reviewer name the endpoints; flags override",
+    )
+    learn.add_argument("--model", help="model of every role that names none (else $WAA_MODEL)")
+    learn.add_argument(
+        "--base-url", help="OpenAI-compatible endpoint of every role that names none (else $WAA_BASE_URL)"
+    )
+    learn.add_argument("--api-key-env", help="variable holding the API key of that endpoint")
+    for role, who in EVOLUTION_ROLES.items():
+        learn.add_argument(f"--{role}-model", help=f"model of the {who} (default: --model)")
+        learn.add_argument(f"--{role}-base-url", help=f"endpoint of the {who} (default: --base-url)")
+        learn.add_argument(
+            f"--{role}-api-key-env", help=f"variable holding the {who}'s key (default: as --api-key-env)"
+        )
     learn.add_argument("--max-rounds", type=int, default=3, help="Editor <-> Reviewer rounds before deferring (K)")
     learn.add_argument("--no-restore", action="store_true", help="do not restore trace states in a simulator")
     hist = sub.add_parser("history", help="every version of a library with what changed and from which evidence")
@@ -61,7 +78,6 @@ def _segment(args: argparse.Namespace) -> int:
 
 def _learn(args: argparse.Namespace) -> int:
     from waa.models.client import ChatBackend
-    from waa.models.config import ModelConfig
     from waa.models.errors import ModelError
     from waa.skills.evolution.config import EvolutionConfig
     from waa.skills.evolution.errors import EvolutionError
@@ -78,19 +94,15 @@ def _learn(args: argparse.Namespace) -> int:
         shutil.copytree(src, lib, ignore=shutil.ignore_patterns(".*", "__pycache__"))
         print(f"started {lib} from {src}")
     try:
-        main = ModelConfig.from_env(args.model, args.base_url, args.api_key_env)
-        editor = ModelConfig.from_env(args.editor_model or main.model, args.base_url, args.api_key_env)
-        reviewer = ModelConfig.from_env(args.reviewer_model or main.model, args.base_url, args.api_key_env)
-        for cfg in (main, editor, reviewer):
+        endpoints = learn_endpoints(args)
+        for cfg in endpoints.values():
             cfg.resolve_api_key()
     except ModelError as e:
         raise EvolutionError(str(e)) from e
     summary = learn(
         args.demos,
         lib,
-        ChatBackend(main, role="learner"),
-        ChatBackend(editor, role="editor"),
-        ChatBackend(reviewer, role="reviewer"),
+        *(ChatBackend(endpoints[role], role=role) for role in EVOLUTION_ROLES),
         EvolutionConfig(max_rounds=args.max_rounds),
         restore=not args.no_restore,
     )
@@ -100,6 +112,47 @@ def _learn(args: argparse.Namespace) -> int:
             if o.status == "deferred":
                 print(f"  deferred ({r.name}): {o.reason}")
     return 0
+
+
+def learn_endpoints(args: argparse.Namespace) -> dict[str, Any]:
+    """The resolved endpoint (:class:`~waa.models.config.ModelConfig`) of each evolution role.
+
+    Like an episode's roles: a role's own flags, then its ``models.<role>`` entry in ``--config``; what
+    it leaves unset is the main endpoint's (``--model`` / ``--base-url`` / ``--api-key-env``, then
+    ``models.main``, then ``$WAA_MODEL`` / ``$WAA_BASE_URL``), by :meth:`ModelConfig.over`.
+
+    Raises:
+        ModelConfigError: A document that does not parse, or no model for a role.
+    """
+    from waa.config_codec import ConfigError, from_dict, load_file
+    from waa.models.config import ModelConfig, upgrade_models
+    from waa.models.errors import ModelConfigError
+
+    section: Any = {}
+    if getattr(args, "config", None):
+        try:
+            section = upgrade_models(load_file(args.config).get("models") or {})
+        except ConfigError as e:
+            raise ModelConfigError(str(e)) from None
+
+    def entry(role: str, **flags: str | None) -> ModelConfig:
+        try:
+            doc = from_dict(ModelConfig, section.get(role) or {}, f"models.{role}")
+        except ConfigError as e:
+            raise ModelConfigError(f"{args.config}: {e}") from None
+        return replace(doc, **{k: v for k, v in flags.items() if v is not None})
+
+    main = entry("main", model=args.model, base_url=args.base_url, api_key_env=args.api_key_env)
+    main = replace(
+        main,
+        model=main.model or os.environ.get("WAA_MODEL") or None,
+        base_url=main.base_url or os.environ.get("WAA_BASE_URL") or None,
+    )
+    out = {}
+    for role in EVOLUTION_ROLES:
+        flags = {k: getattr(args, f"{role}_{k}", None) for k in ("model", "base_url", "api_key_env")}
+        out[role] = entry(role, **flags).over(main).resolved()
+    return out
 
 
 def _history(args: argparse.Namespace) -> int:
