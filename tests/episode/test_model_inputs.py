@@ -6,7 +6,8 @@ from itertools import count
 import pytest
 
 from tests.agents.openai_server import Answer, FakeOpenAI, completion, error
-from waa.episode import EndpointConfig, EpisodeConfig, ModelsConfig, PilotConfig, run_episode
+from waa.episode import EpisodeConfig, ModelsConfig, PilotConfig, run_episode
+from waa.episode.config import MainEndpoint
 from waa.harness import HarnessConfig
 from waa.traces import EpisodeTrace
 from waa.workspace.control import ControlConfig
@@ -20,8 +21,7 @@ def model_episode(url: str, out, max_turns: int, timeout_s: float = 30.0) -> Epi
         pilot=PilotConfig("openai"),
         harness=HarnessConfig(control=ControlConfig(max_turns=max_turns)),
         models=ModelsConfig(
-            model="test-model",
-            endpoint=EndpointConfig(base_url=url, timeout_s=timeout_s, max_retries=3, backoff_s=0.01),
+            main=MainEndpoint(model="test-model", base_url=url, timeout_s=timeout_s, max_retries=3, backoff_s=0.01),
         ),
     )
 

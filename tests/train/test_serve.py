@@ -62,7 +62,7 @@ def test_served_model_pilots_an_episode(server, tiny_model, tmp_path):
     )
     assert r.returncode == 0, r.stderr[-2000:]
     doc = json.loads(cfg.read_text())
-    doc["models"]["endpoint"]["max_tokens"] = 32  # random weights never stop on their own
+    doc["models"]["main"]["max_tokens"] = 32  # random weights never stop on their own
     cfg.write_text(json.dumps(doc))
     r = run_waa("run", "--config", str(cfg), "--out", str(out))
     assert r.returncode == 1, r.stdout[-2000:] + r.stderr[-2000:]  # a failed episode, not a crash
