@@ -92,11 +92,13 @@ def text_of(request: dict[str, Any]) -> str:
 
 
 class FakeOpenAI:
-    """The server; ``base_url`` for the SDK, ``requests`` as received (decoded JSON)."""
+    """The server; ``base_url`` for the SDK, ``requests`` as received (decoded JSON), ``keys`` the bearer
+    token of each request (in the same order)."""
 
     def __init__(self, responder: Callable[[dict[str, Any]], Answer]) -> None:
         self.responder = responder
         self.requests: list[dict[str, Any]] = []
+        self.keys: list[str] = []
         self.errors: list[str] = []
         outer = self
 
@@ -107,6 +109,7 @@ class FakeOpenAI:
             def do_POST(self) -> None:
                 n = int(self.headers.get("content-length", 0))
                 req = json.loads(self.rfile.read(n))
+                outer.keys.append(self.headers.get("authorization", "").removeprefix("Bearer "))
                 outer.requests.append(req)
                 try:
                     ans = outer.responder(req)
