@@ -67,7 +67,7 @@ def test_an_episode_consults_a_skill_and_the_guidance_expires(library, tmp_path)
             "robosuite/lift",
             out,
             pilot={"type": "openai"},
-            models={"model": "main-test", "imagination_model": "none", "endpoint": {"base_url": srv.base_url}},
+            models={"main": {"model": "main-test", "base_url": srv.base_url}, "imagination": {"model": "none"}},
             skills={"path": str(library)},
         )
         result = run_episode(cfg, on_turn=None, overwrite=True)
@@ -148,3 +148,41 @@ def test_pinning_validates_the_library_before_anything_runs(library, tmp_path, c
     argv = ["eval", "--suite", "robosuite", "--skills", str(bad), "--model", "m", "--pilot", "openai", "--dry-run"]
     assert main([*argv, "--out", str(tmp_path / "ev")]) == 2
     assert "missing library.yaml" in capsys.readouterr().err
+
+
+def test_zero_shot_offers_no_skill_function_and_no_skill_prompt(tmp_path):
+    """--skills none (the default): consult_mmskill is neither offered nor described, the prompt has no skill
+    section, and a model calling it anyway is told there is no such tool."""
+    requests: list[dict] = []
+
+    def responder(req: dict):
+        requests.append(req)
+        step = (
+            ("consult_mmskill", {"skill_id": "pick_place"})
+            if len(requests) == 1
+            else ("finish_task", {"success": False})
+        )
+        return completion("OBSERVED: x\nINTENT: y", [step])
+
+    out = tmp_path / "ep"
+    with FakeOpenAI(responder) as srv:
+        cfg = config(
+            "robosuite/lift",
+            out,
+            pilot={"type": "openai"},
+            models={"main": {"model": "main-test", "base_url": srv.base_url}, "imagination": {"model": "none"}},
+            skills={"path": "none"},
+        )
+        result = run_episode(cfg, on_turn=None, overwrite=True)
+    assert result.turns == 2 and result.skills is None
+    for req in requests:
+        assert "consult_mmskill" not in {t["function"]["name"] for t in req["tools"]}
+        system = req["messages"][0]["content"]
+        assert "consult_mmskill" not in system and "SKILL" not in system.upper()
+    first = text_of(requests[0])  # before the model tried: nothing of skills anywhere in the request
+    assert "consult_mmskill" not in first and "SKILL" not in first.upper()
+    assert "There is no tool named 'consult_mmskill'" in text_of(requests[1])
+    trace = EpisodeTrace.open(out)
+    assert "consult_mmskill" not in {
+        t["function"]["name"] for t in trace.tools(trace.turn(1).model_calls[0]["tools_ref"])
+    }

@@ -91,3 +91,44 @@ def test_privileged_backends_are_named(harness):
     backends = {(role, name): priv for role, name, priv in harness.backends()}
     assert backends[("grounding", "sim")] is True
     assert backends[("planning_scene", "sim")] is True
+
+
+class _Skills:
+    """The least a skill provider needs: a catalogue and a consult handler."""
+
+    def catalogue(self) -> str:
+        return "- pick_place: pick a thing up and put it down"
+
+    def consult(self, h, args):
+        from waa.tools import Feedback
+
+        return Feedback(True, f"consulted {args.skill_id}")
+
+
+def test_consult_mmskill_is_offered_only_with_a_skill_library():
+    """Without skills the function is not in the tool set (a call to it is an unknown tool); enabling skills adds
+    it and keeps what was bound before (the Imagination Agent)."""
+    from waa.tools import Feedback
+
+    world = make_world("robosuite/lift", 2)
+    h = Harness(world)
+    try:
+        assert "consult_mmskill" not in h.registry and "imagine_action" in h.registry
+        assert "consult_mmskill" not in {t["function"]["name"] for t in h.registry.openai_tools()}
+        _, fb = h.call("consult_mmskill", {"skill_id": "pick_place"})
+        assert not fb.ok and "There is no tool named 'consult_mmskill'" in fb.message
+        assert h.skill_catalogue() == "" and h.skill_images() == []
+
+        class Imagination:
+            def imagine(self, harness, args):
+                return Feedback(True, "imagined")
+
+        h.enable_imagination(Imagination())
+        h.enable_skills(_Skills())
+        assert "consult_mmskill" in h.registry and h.registry.unbound() == []
+        assert h.call("consult_mmskill", {"skill_id": "pick_place"})[1].message == "consulted pick_place"
+        assert h.call("imagine_action", {"instruction": "look"})[1].message == "imagined"
+        assert h.skill_mode() == "agent"
+    finally:
+        h.close()
+        world.close()

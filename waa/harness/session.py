@@ -15,7 +15,7 @@ from waa.models.coordinates import get_profile
 from waa.motion import MotionBackend
 from waa.perception.grounding import make_grounding
 from waa.perception.source import make_source
-from waa.tools import Feedback, MainToolsConfig, ToolCall, main_registry, run_tool
+from waa.tools import Feedback, MainToolsConfig, ToolCall, ToolRegistry, main_registry, run_tool
 from waa.workspace.builder import Overlays, VisualWorkspace
 from waa.workspace.canvas import Canvas
 from waa.workspace.control import ControlContext
@@ -26,6 +26,9 @@ from waa.world.protocol import MujocoWorld
 
 # Outlines are drawn from a subsample: enough for a hull, cheap to project.
 _REGION_OUTLINE_POINTS = 400
+
+#: The main agent's function served by the skill library.
+SKILL_TOOL = "consult_mmskill"
 
 
 class Harness:
@@ -51,10 +54,7 @@ class Harness:
         self.references = References()
         self.control = ControlContext(c.control, self.references)
         self.profile = get_profile(c.profile)
-        self.registry = main_registry(MainToolsConfig(finish_task=c.finish_task))
-        for name, fn in {**QUERY_HANDLERS, **ACTION_HANDLERS}.items():
-            if name in self.registry:
-                self.registry.bind(name, partial(fn, self))
+        self.registry = self._main_registry(skills=False)
         #: What the Contact views centre on: the latest located point / detected region.
         self.focus_point: np.ndarray | None = None
         self.focus_points: np.ndarray | None = None
@@ -64,6 +64,23 @@ class Harness:
         self.agent_verdict: bool | None = None
         self.last_arrow: DragArrow | None = None
         self.canvas: Canvas | None = None
+        #: What serves ``consult_mmskill`` (a Skill Agent, inline skills), ``None`` without a skill library.
+        self.skills: Any | None = None
+
+    def _main_registry(self, skills: bool) -> ToolRegistry:
+        """The pilot's tools with the handlers of this harness. ``consult_mmskill`` is offered only with a skill
+        library (``skills``): a zero-shot run neither sees the function nor a refusal to call it."""
+        full = main_registry(MainToolsConfig(finish_task=self.config.finish_task))
+        defs = [d for d in full if skills or d.name != SKILL_TOOL]
+        reg = ToolRegistry(full.name, defs)
+        for name in reg.names():  # the "not configured" answers of imagine_action / consult_mmskill
+            handler = full.handler(name)
+            if handler is not None:
+                reg.bind(name, handler)
+        for name, fn in {**QUERY_HANDLERS, **ACTION_HANDLERS}.items():
+            if name in reg:
+                reg.bind(name, partial(fn, self))
+        return reg
 
     # ------------------------------------------------------------------ sub-agents
     def enable_imagination(self, agent: Any) -> None:
@@ -74,17 +91,34 @@ class Harness:
         self.registry.bind("imagine_action", partial(agent.imagine, self))
 
     def enable_skills(self, agent: Any) -> None:
-        """Serve ``consult_mmskill`` with ``agent`` (anything with ``consult(harness, args) -> Feedback`` and
-        ``catalogue() -> str``, e.g. :class:`waa.agents.skill_agent.SkillAgent`) instead of the refusal."""
+        """Offer ``consult_mmskill``, served by ``agent`` (anything with ``consult(harness, args) -> Feedback`` and
+        ``catalogue() -> str``: :class:`waa.agents.skill_agent.SkillAgent`, or
+        :class:`waa.agents.skill_inline.InlineSkills`, which also has ``images(skill_id, ids)``)."""
         if not callable(getattr(agent, "consult", None)) or not callable(getattr(agent, "catalogue", None)):
             raise TypeError(f"a Skill Agent needs consult(harness, args) and catalogue(), got {type(agent).__name__}")
-        self.registry.bind("consult_mmskill", partial(agent.consult, self))
+        if SKILL_TOOL not in self.registry:
+            old, self.registry = self.registry, self._main_registry(skills=True)
+            for name in old.names():  # keep what was bound since (the Imagination Agent)
+                self.registry.bind(name, old.handler(name))
+        self.registry.bind(SKILL_TOOL, partial(agent.consult, self))
         self.skills = agent
 
     def skill_catalogue(self) -> str:
         """``- name: description`` per available skill, or ``""`` when no library is configured."""
-        skills = getattr(self, "skills", None)
-        return skills.catalogue() if skills is not None else ""
+        return self.skills.catalogue() if self.skills is not None else ""
+
+    def skill_mode(self) -> str:
+        """How a consulted skill reaches the pilot: ``agent`` (Skill Agent guidance) or ``inline``."""
+        return getattr(self.skills, "mode", "agent")
+
+    def skill_images(self) -> list[Any]:
+        """The labelled reference images of the active inline skill the pilot sees before the Canvas
+        (``[]`` in agent mode, where reference images stay in the Skill Agent's context)."""
+        ids, active = self.control.skill_references, self.control.active_skill
+        images = getattr(self.skills, "images", None)
+        if not ids or active is None or not callable(images):
+            return []
+        return images(active[0], list(ids))
 
     # ------------------------------------------------------------------ backends
     def backends(self) -> list[tuple[str, str, bool]]:
