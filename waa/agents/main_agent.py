@@ -88,7 +88,8 @@ class OpenAIPilot(Pilot):
         self._note, self._last_intent, self.format_errors = "", "", 0
 
     def act(self, view: PilotView) -> PilotAction:
-        messages = build_messages(view, self.backend.image_part(view.image), self._note, self._last_intent)
+        b = self.backend
+        messages = build_messages(view, b.image_part(view.image), self._note, self._last_intent, b.image_part)
         reply = self.backend.complete(messages, view.tools, role="main")
         action = self._interpret(reply)
         bad = _malformed(action, reply, view)

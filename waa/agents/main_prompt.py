@@ -8,15 +8,25 @@ trace is SFT data as it stands, and a branch can hand any turn to a model.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
 
 from waa.agents.pilot import PilotView
 from waa.models.prompts import load_prompt
 
+#: The skill-mode block of the system prompt per ``skills.mode``.
+_SKILL_PROMPTS = {"agent": "skill_mode", "inline": "skill_inline"}
 
-def skills_section(catalogue: str) -> str:
-    """The skill catalogue and skill-mode rules for the system prompt (``""`` without a library)."""
-    return load_prompt("skill_mode", catalogue=catalogue.strip()) + "\n" if catalogue.strip() else ""
+
+def skills_section(catalogue: str, mode: str = "agent") -> str:
+    """The skill catalogue and the rules of skill ``mode`` for the system prompt (``""`` without a library:
+    a zero-shot run is told nothing about skills)."""
+    if not catalogue.strip():
+        return ""
+    return load_prompt(_SKILL_PROMPTS[mode], catalogue=catalogue.strip()) + "\n"
 
 
 def system_prompt(view: PilotView) -> str:
@@ -25,30 +35,51 @@ def system_prompt(view: PilotView) -> str:
         "main",
         profile_name=view.profile.name,
         coordinate_text=view.coordinate_text,
-        skills_section=skills_section(getattr(view, "skills", "")),
+        skills_section=skills_section(view.skills, view.skill_mode),
     )
     return re.sub(r"\n{3,}", "\n\n", text)  # no gap where the skills section is empty
 
 
-def user_text(view: PilotView, note: str = "", last_intent: str = "") -> str:
-    """The text part of the turn's user message."""
+def user_text(view: PilotView, note: str = "", last_intent: str = "", references: int = 0) -> str:
+    """The text part of the turn's user message (``references``: reference images placed before the Canvas)."""
     parts = [f"TASK: {view.instruction}", view.context]
     if last_intent:
         parts.append(f"YOUR PREVIOUS INTENT: {last_intent}")
     if note:
         parts.append(f"FORMAT NOTE: {note}")
-    parts.append("The latest Canvas follows. Reply with OBSERVED / INTENT and exactly one function call.")
+    if references:
+        parts.append(
+            f"{references} REFERENCE image(s) of the active skill follow, from past episodes (not this scene), "
+            "then the latest Canvas. Reply with OBSERVED / INTENT and exactly one function call."
+        )
+    else:
+        parts.append("The latest Canvas follows. Reply with OBSERVED / INTENT and exactly one function call.")
     return "\n".join(parts)
 
 
 def build_messages(
-    view: PilotView, image_part: dict[str, Any], note: str = "", last_intent: str = ""
+    view: PilotView,
+    image_part: dict[str, Any],
+    note: str = "",
+    last_intent: str = "",
+    encode: Callable[[NDArray[np.uint8]], dict[str, Any]] | None = None,
 ) -> list[dict[str, Any]]:
-    """The whole request of one turn: system prompt + one user message (text + the latest Canvas)."""
-    return [
-        {"role": "system", "content": system_prompt(view)},
-        {
-            "role": "user",
-            "content": [{"type": "text", "text": user_text(view, note, last_intent)}, image_part],
-        },
-    ]
+    """The whole request of one turn: system prompt + one user message (text, the inline skill's reference
+    images when there are any, then the latest Canvas).
+
+    Args:
+        view: What the pilot is given this turn.
+        image_part: The Canvas as a content part.
+        note: A format note about the previous reply.
+        last_intent: The pilot's own previous INTENT line.
+        encode: Turns a reference image into a content part; without it ``view.skill_images`` are left out
+            (the request then is what a pilot without inline references sees).
+    """
+    refs = view.skill_images if encode is not None else []
+    content: list[dict[str, Any]] = [{"type": "text", "text": user_text(view, note, last_intent, len(refs))}]
+    for r in refs:
+        content += [{"type": "text", "text": f"REFERENCE {r.label}"}, encode(r.image)]
+    if refs:
+        content.append({"type": "text", "text": "LATEST CANVAS (the current scene):"})
+    content.append(image_part)
+    return [{"role": "system", "content": system_prompt(view)}, {"role": "user", "content": content}]

@@ -35,6 +35,19 @@ class PilotHandover(Exception):
         self.to = to
 
 
+@dataclass(frozen=True)
+class SkillImage:
+    """A skill's reference image the main agent is shown itself (inline skill mode).
+
+    Attributes:
+        label: What it is, as written above the image (reference id, state, polarity, panel, caption).
+        image: The image (H, W, 3).
+    """
+
+    label: str
+    image: NDArray[np.uint8]
+
+
 @dataclass
 class PilotView:
     """What a pilot is given each turn.
@@ -49,6 +62,9 @@ class PilotView:
         tools: The function schemas (OpenAI ``tools`` format).
         feedback: Answer to the previous call (``None`` on the first turn).
         skills: The skill catalogue (``- name: description`` lines), ``""`` without a skill library.
+        skill_mode: How a consulted skill reaches the pilot: ``agent`` (a Skill Agent's guidance) or
+            ``inline`` (its text and reference images in the pilot's own context).
+        skill_images: The reference images of the active inline skill, shown before the Canvas.
     """
 
     turn: int
@@ -60,6 +76,8 @@ class PilotView:
     tools: list[dict[str, Any]]
     feedback: Feedback | None = None
     skills: str = ""
+    skill_mode: str = "agent"
+    skill_images: list[SkillImage] = field(default_factory=list)
 
     @property
     def image(self) -> NDArray[np.uint8]:

@@ -6,14 +6,22 @@
    their reference ids and the current Canvas; *no* reference image. The agent must call
    ``select_skill_evidence`` (at most 2 states, a bounded number of images, each belonging to a
    chosen state, a reason of at most 240 characters). Choosing no image is allowed.
-2. **guidance** (role ``skill_guidance``): the chosen state cards, exactly the chosen reference
-   images (labelled) and the current Canvas last. The agent must call ``report_skill_guidance``.
+2. **guidance** (role ``skill_guidance``): the task, the question, the latest feedback, the skill text
+   (which the main agent also receives, so the guidance need not repeat it), the chosen state cards,
+   exactly the chosen reference images (labelled) and the current Canvas last. The agent must call
+   ``report_skill_guidance``.
 
 A malformed reply (no call, several, the wrong function, arguments out of bounds, unknown ids)
 is answered inside the stage with what was wrong, for at most ``max_turns`` replies per stage;
 then the consultation fails and the main agent is told so, never an exception. The main agent
 receives the skill text verbatim (as ACTIVE SKILL in its control context) and the guidance
-(which expires at its next physical operation); reference images stay in this context.
+(which expires when the scene or the pending action it was given for changes); reference images
+stay in this context.
+
+:class:`InlineSkills` is the paper's inline alternative (``skills.mode: inline``): no Skill Agent and
+no model call; ``consult_mmskill`` hands the main agent the skill text and up to
+``max_reference_images`` of its reference images, which it then sees before every Canvas until
+another skill is consulted.
 """
 
 from __future__ import annotations
@@ -66,6 +74,7 @@ class Consultation:
 
     skill: str
     question: str
+    mode: str = "agent"
     status: str = "running"
     evidence: dict[str, Any] | None = None
     guidance: dict[str, Any] | None = None
@@ -76,6 +85,7 @@ class Consultation:
         return {
             "skill": self.skill,
             "question": self.question,
+            "mode": self.mode,
             "status": self.status,
             "evidence": self.evidence,
             "guidance": self.guidance,
@@ -140,7 +150,7 @@ class SkillAgent:
         try:
             ev = self._stage(c, "evidence", self._evidence_messages(h, skill, question, canvas.image), skill)
             c.evidence = {"state_ids": list(ev.state_ids), "reference_ids": list(ev.reference_ids), "reason": ev.reason}
-            msgs = self._guidance_messages(skill, question, ev, canvas.image)
+            msgs = self._guidance_messages(h, skill, question, ev, canvas.image)
             gd = self._stage(c, "guidance", msgs, skill)
         except (StageFailed, ModelError) as e:
             c.status = "failed"
@@ -218,11 +228,8 @@ class SkillAgent:
         return {"role": "system", "content": text}
 
     def _evidence_messages(self, h: Harness, skill: Skill, question: str, canvas: np.ndarray) -> list[dict]:
-        latest = h.control.memory[-1].message if h.control.memory else "none yet"
         lines = [
-            f"TASK OF THE MAIN AGENT: {h.world.instruction}",
-            f"CONSULTATION QUESTION: {question}",
-            f"LATEST FEEDBACK: {' '.join(latest.split())[:300]}",
+            *_situation(h, question),
             "SKILL TEXT:",
             skill.text,
             "STATE CARDS:",
@@ -238,11 +245,13 @@ class SkillAgent:
         user = [{"type": "text", "text": "\n".join(lines)}, self.backend.image_part(canvas)]
         return [system, {"role": "user", "content": user}]
 
-    def _guidance_messages(self, skill: Skill, question: str, ev: Any, canvas: np.ndarray) -> list[dict]:
+    def _guidance_messages(self, h: Harness, skill: Skill, question: str, ev: Any, canvas: np.ndarray) -> list[dict]:
         refs = skill.references()
         lines = [
-            f"CONSULTATION QUESTION: {question}",
+            *_situation(h, question),
             f"SKILL: {skill.name}: {skill.description}",
+            "SKILL TEXT (the main agent receives it too; do not repeat it):",
+            skill.text,
             f"YOUR EVIDENCE CHOICE: {ev.reason}",
             "CHOSEN STATE CARDS:",
             *(_card_lines(skill, ev.state_ids, with_refs=False) or ["(none)"]),
@@ -257,6 +266,16 @@ class SkillAgent:
             "skill_guidance", max_statements=str(MAX_SKILL_STATEMENTS), max_chars=str(MAX_SKILL_STATEMENT_CHARS)
         )
         return [system, {"role": "user", "content": content}]
+
+
+def _situation(h: Harness, question: str) -> list[str]:
+    """The task, the question and the latest feedback: what both stages judge the skill against."""
+    latest = h.control.memory[-1].message if h.control.memory else "none yet"
+    return [
+        f"TASK OF THE MAIN AGENT: {h.world.instruction}",
+        f"CONSULTATION QUESTION: {question}",
+        f"LATEST FEEDBACK: {' '.join(latest.split())[:300]}",
+    ]
 
 
 def _check_evidence(skill: Skill, a: Any, chosen: list[Any]) -> Feedback:

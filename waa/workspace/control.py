@@ -92,7 +92,14 @@ def _call_text(tool: str, arguments: Mapping[str, Any]) -> str:
 
 #: The skill fields of a :class:`ControlContext` kept across a branch (session snapshots save them as
 #: they stand, so each holds JSON-able values only: ``None``, strings, numbers or lists of them).
-SKILL_STATE = ("active_skill", "skill_guidance", "skill_guidance_turn", "skill_guidance_expired")
+SKILL_STATE = (
+    "active_skill",
+    "skill_guidance",
+    "skill_guidance_turn",
+    "skill_guidance_expired",
+    "skill_guidance_basis",
+    "skill_references",
+)
 
 
 class ControlContext:
@@ -120,10 +127,16 @@ class ControlContext:
         self.skill_guidance: str | None = None
         #: ``(skill id, full text)`` of the skill last consulted, shown verbatim until replaced.
         self.active_skill: tuple[str, str] | None = None
-        #: Turn whose consultation produced ``skill_guidance`` (guidance expires at a physical operation).
+        #: Turn whose consultation produced scene-specific ``skill_guidance`` (``None``: guidance that stays
+        #: until replaced, as the inline skill note).
         self.skill_guidance_turn: int | None = None
         #: Why the last guidance is gone (shown until the next consultation).
         self.skill_guidance_expired: str | None = None
+        #: The state scene-specific guidance was given for, ``[epoch, pending action id]`` (see
+        #: :meth:`guidance_basis`); the guidance expires as soon as the state differs.
+        self.skill_guidance_basis: list[int | str | None] | None = None
+        #: Reference ids of the active skill whose images the main agent sees itself (inline skill mode).
+        self.skill_references: list[str] | None = None
 
     @property
     def turns(self) -> int:
@@ -135,25 +148,47 @@ class ControlContext:
         return self._clock() - self._t0
 
     def record(self, tool: str, arguments: Mapping[str, Any], ok: bool, message: str, moved_robot: bool) -> MemoryEntry:
-        """Append one turn's call and feedback; a call that moved the robot starts a new epoch."""
+        """Append one turn's call and feedback; a call that moved the robot starts a new epoch, and skill
+        guidance given for another state than the one now expires."""
         entry = MemoryEntry(self.turns + 1, tool, dict(arguments), bool(ok), message, bool(moved_robot))
         self.memory.append(entry)
         if entry.moved_robot:
             self.physical_ops += 1
             self.references.advance()
-            self._expire_skill_guidance(entry)
+        self._expire_skill_guidance(entry)
         return entry
 
+    def guidance_basis(self) -> list[int | str | None]:
+        """The observation and control state scene-specific guidance is tied to: ``[epoch, pending action id]``.
+
+        The epoch counts physical operations (the robot or an object moved: the Canvas is another scene);
+        the pending action is the proposal drawn as the ghost in every view (a new, discarded, executed or
+        imagined proposal is another plan to judge).
+        """
+        pending = self.references.pending_action()
+        return [self.references.epoch, pending.id if pending is not None else None]
+
     def _expire_skill_guidance(self, entry: MemoryEntry) -> None:
-        # guidance describes the scene it was given for; a physical operation changes that scene
+        # guidance describes the scene and plan it was given for; it must not outlive either
         if self.skill_guidance is None or self.skill_guidance_turn is None:
             return
+        basis = self.skill_guidance_basis
+        now = self.guidance_basis()
+        if basis is not None and list(basis) == now and not entry.moved_robot:
+            return
+        if basis is None and not entry.moved_robot:
+            return  # a state saved without its basis: only a physical operation is known to change the scene
+        if entry.moved_robot or (basis is not None and basis[0] != now[0]):
+            why = "moved the robot"
+        else:
+            before, after = basis[1] or "none", now[1] or "none"
+            why = f"changed the pending action ({before} -> {after})"
         skill = self.active_skill[0] if self.active_skill else "the skill"
         self.skill_guidance_expired = (
             f"the guidance for {skill} from turn {self.skill_guidance_turn} expired when turn {entry.turn} "
-            f"({entry.tool}) moved the robot; call consult_mmskill again for advice on the new scene"
+            f"({entry.tool}) {why}; call consult_mmskill again for advice on the current scene"
         )
-        self.skill_guidance = self.skill_guidance_turn = None
+        self.skill_guidance = self.skill_guidance_turn = self.skill_guidance_basis = None
 
     def record_feedback(self, tool: str, arguments: Mapping[str, Any], feedback: Any) -> MemoryEntry:
         """:meth:`record` from any object with ``ok``, ``message`` and ``moved_robot`` (a tools Feedback)."""
@@ -164,13 +199,24 @@ class ControlContext:
         self.skill_guidance = text
 
     def set_skill_consultation(self, skill_id: str, text: str, guidance: str | None) -> None:
-        """A consultation's result: the skill text (kept until another skill is consulted) and the
-        scene-specific guidance (``None`` when the consultation failed), which expires at the next
-        physical operation."""
+        """A Skill Agent consultation's result: the skill text (kept until another skill is consulted) and the
+        scene-specific guidance (``None`` when the consultation failed), which expires when the state it was
+        given for changes (:meth:`guidance_basis`)."""
         self.active_skill = (skill_id, text)
         self.skill_guidance = guidance
         self.skill_guidance_turn = self.turns + 1 if guidance is not None else None
+        self.skill_guidance_basis = self.guidance_basis() if guidance is not None else None
         self.skill_guidance_expired = None
+        self.skill_references = None
+
+    def set_inline_skill(self, skill_id: str, text: str, note: str, reference_ids: list[str]) -> None:
+        """An inline consultation: the skill text and ``reference_ids`` (whose images the main agent is shown
+        with every Canvas) stay until another skill is consulted; ``note`` says what they are. Nothing in it is
+        about the current scene, so nothing expires."""
+        self.active_skill = (skill_id, text)
+        self.skill_guidance = note
+        self.skill_guidance_turn = self.skill_guidance_basis = self.skill_guidance_expired = None
+        self.skill_references = list(reference_ids)
 
     def budget_exhausted(self) -> str | None:
         """Why the episode must stop now, or ``None`` while every budget has room."""
@@ -215,11 +261,12 @@ class ControlContext:
             lines.append(self.active_skill[1])
         if self.skill_guidance and self.skill_guidance_turn is not None:
             lines.append(
-                f"SKILL GUIDANCE (turn {self.skill_guidance_turn}, valid until the next physical operation): "
-                f"{self.skill_guidance}"
+                f"SKILL GUIDANCE (turn {self.skill_guidance_turn}, for the scene and pending action of then; it "
+                f"expires when either changes): {self.skill_guidance}"
             )
         elif self.skill_guidance:
-            lines.append(f"SKILL GUIDANCE: {self.skill_guidance}")
+            label = "SKILL REFERENCES (inline)" if self.skill_references is not None else "SKILL GUIDANCE"
+            lines.append(f"{label}: {self.skill_guidance}")
         elif self.skill_guidance_expired:
             lines.append(f"SKILL GUIDANCE: expired: {self.skill_guidance_expired}")
         return "\n".join(lines)
@@ -257,4 +304,6 @@ class ControlContext:
             "active_skill": self.active_skill[0] if self.active_skill else None,
             "skill_guidance_turn": self.skill_guidance_turn,
             "skill_guidance_expired": self.skill_guidance_expired,
+            "skill_guidance_basis": self.skill_guidance_basis,
+            "skill_references": self.skill_references,
         }
