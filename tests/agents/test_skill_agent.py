@@ -164,3 +164,63 @@ def test_a_branch_keeps_the_consulted_skill_and_its_guidance(scene):
     assert h.control.active_skill[0] == "stack" and "finger depth hidden" in h.control.skill_guidance
     text = h.context_text()
     assert lib.get("stack").text in text and "SKILL GUIDANCE (turn " in text and "finger depth hidden" in text
+
+
+def test_stage_two_sees_the_task_the_latest_feedback_and_the_skill_text(scene):
+    """The guidance stage is given what the shared prompt refers to: the skill text and the workspace's latest
+    feedback (and the task), besides the chosen evidence and the Canvas."""
+    h, lib = scene
+    ev = {"state_ids": ["grasped"], "reference_ids": [], "reason": "text suffices"}
+    script = Stages([ev], [GOOD_GUIDANCE])
+    with FakeOpenAI(script) as srv:
+        agent = SkillAgent(lib, ModelConfig(model="skill-test", base_url=srv.base_url, max_retries=0))
+        h.enable_skills(agent)
+        h.control = ControlContext(h.config.control, h.references)
+        _, located = h.call("locate_point", {"query": "red cube"})
+        _, fb = h.call("consult_mmskill", {"skill_id": "pick_place"})
+        agent.close()
+    assert fb.ok, fb.message
+    (s2,) = script.requests[GUIDANCE]
+    t2 = text_of(s2)
+    latest = " ".join(located.message.split())[:300]
+    assert f"LATEST FEEDBACK: {latest}" in t2 and lib.get("pick_place").text in t2
+    assert f"TASK OF THE MAIN AGENT: {h.world.instruction}" in t2
+
+
+def test_guidance_expires_when_the_scene_or_the_pending_action_changes(scene):
+    """Guidance lasts through looking (queries) but not past a new proposal, a discarded one or a motion; the
+    context says which turn and call ended it and why."""
+    h, lib = scene
+    ev = {"state_ids": [], "reference_ids": [], "reason": "text"}
+    script = Stages([ev], [GOOD_GUIDANCE])
+    with FakeOpenAI(script) as srv:
+        agent = SkillAgent(lib, ModelConfig(model="skill-test", base_url=srv.base_url, max_retries=0))
+        h.enable_skills(agent)
+        h.control = ControlContext(h.config.control, h.references)
+        for a in h.references.valid("action"):
+            h.references.discard(a.id)
+
+        def consult() -> None:
+            assert h.call("consult_mmskill", {"skill_id": "stack"})[1].ok
+            assert h.control.skill_guidance is not None and "SKILL GUIDANCE (turn" in h.context_text()
+
+        consult()
+        _, fb = h.call("locate_point", {"query": "red cube"})  # looking changes neither scene nor plan
+        assert fb.ok and h.control.skill_guidance is not None
+        point = fb.data["point_id"]
+        _, fb = h.call("preview_pose", {"point_id": point, "offset_xyz_m": [0.0, 0.0, 0.15]})
+        action, turn = fb.data["action_id"], h.control.turns
+        assert h.control.skill_guidance is None
+        expired = h.control.skill_guidance_expired
+        assert f"expired when turn {turn} (preview_pose) changed the pending action (none -> {action})" in expired
+        assert f"SKILL GUIDANCE: expired: the guidance for stack from turn {turn - 2}" in h.context_text()
+        consult()
+        assert h.control.skill_guidance_basis == [h.references.epoch, action]
+        h.call("discard_action", {"action_id": action})
+        assert f"(discard_action) changed the pending action ({action} -> none)" in h.control.skill_guidance_expired
+        consult()
+        _, fb = h.call("rotate_tcp_delta", {"angle_deg": 3})
+        assert fb.moved_robot and h.control.skill_guidance is None
+        assert f"turn {h.control.turns} (rotate_tcp_delta) moved the robot" in h.control.skill_guidance_expired
+        agent.close()
+    assert len(script.requests[GUIDANCE]) == 3
