@@ -144,3 +144,32 @@ def test_max_tokens_renamed_once_when_the_model_asks():
         r = backend(srv.base_url, []).complete(MSG)
     assert r.text == "ok" and "max_tokens" in srv.requests[0] and "max_tokens" not in srv.requests[1]
     assert srv.requests[1]["max_completion_tokens"] == 4096
+
+
+def test_a_role_over_main_takes_what_it_leaves_unset():
+    """over(): main's settings fill a role's gaps, except main's key variable for another URL and main's prices
+    for another model; resolved() fills the defaults and insists on a model."""
+    main = ModelConfig(model="s", base_url="http://a/v1", api_key_env="A_KEY", timeout_s=7, price_in=1, price_out=2)
+    same = ModelConfig().over(main)
+    assert (same.model, same.api_key_env, same.timeout_s, same.price_in) == ("s", "A_KEY", 7, 1)
+    other = ModelConfig(model="t", base_url="http://b/v1").over(main).resolved()
+    assert (other.base_url, other.api_key_env, other.timeout_s, other.price_in) == ("http://b/v1", None, 7, None)
+    assert (other.max_retries, other.max_tokens, other.image_format) == (4, 4096, "png")
+    with pytest.raises(ModelConfigError, match="no model name: pass --model NAME"):
+        ModelConfig(base_url="http://b/v1").resolved()
+    with pytest.raises(ModelConfigError, match=r"max_tokens must be >= 16 \(or 0 for no limit\), got 8"):
+        ModelConfig(max_tokens=8)
+
+
+def test_max_tokens_zero_sends_no_limit():
+    """max_tokens 0 leaves the field out of the request; unset sends the default 4096."""
+    seen: list[dict] = []
+
+    def responder(req: dict):
+        seen.append(req)
+        return completion("ok")
+
+    with FakeOpenAI(responder) as srv:
+        ChatBackend(ModelConfig(model="m", base_url=srv.base_url, max_tokens=0)).complete(MSG)
+        ChatBackend(ModelConfig(model="m", base_url=srv.base_url)).complete(MSG)
+    assert "max_tokens" not in seen[0] and seen[1]["max_tokens"] == 4096
