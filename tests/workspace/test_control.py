@@ -95,7 +95,8 @@ def test_skill_guidance_expires_at_the_next_physical_operation():
     ctx.record("consult_mmskill", {"skill_id": "stack"}, True, "guidance", False)
     ctx.record("locate_point", {"query": "plate"}, True, "point_1", False)
     text = ctx.render()
-    assert "SKILL GUIDANCE (turn 2, valid until the next physical operation): applicable; rim hidden" in text
+    line = "SKILL GUIDANCE (turn 2, for the scene and pending action of then; it expires when either changes): "
+    assert line + "applicable; rim hidden" in text
     assert "SKILL stack text" in text
     ctx.record("close_gripper", {}, True, "closed", True)
     text = ctx.render()

@@ -99,19 +99,22 @@ def _role_endpoint(role: str, who: str, model_help: str = "") -> type[ModelConfi
             (
                 "model",
                 str | None,
-                field(default=None, metadata=flag(p + "model", model_help or f"{who}'s model (default: --model)")),
+                field(default=None, metadata=flag(p + "model", model_help or f"model of {who} (default: --model)")),
             ),
             (
                 "base_url",
                 str | None,
-                field(default=None, metadata=flag(p + "base-url", f"{who}'s endpoint URL (default: --base-url)")),
+                field(default=None, metadata=flag(p + "base-url", f"endpoint URL of {who} (default: --base-url)")),
             ),
             (
                 "api_key_env",
                 str | None,
                 field(
                     default=None,
-                    metadata=flag(p + "api-key-env", f"variable holding {who}'s key (default: as --api-key-env)"),
+                    metadata=flag(
+                        p + "api-key-env",
+                        f"variable holding the key of {who} (default: --api-key-env when at main's URL)",
+                    ),
                 ),
             ),
         ],
@@ -120,16 +123,16 @@ def _role_endpoint(role: str, who: str, model_help: str = "") -> type[ModelConfi
     )
     cls.__module__ = __name__
     cls.__doc__ = (
-        f"{who}'s endpoint (``models.{role}``): a ModelConfig whose ``None`` fields are the main endpoint's "
+        f"The endpoint of {who} (``models.{role}``): a ModelConfig whose ``None`` fields are the main endpoint's "
         "(see :meth:`ModelConfig.over`)."
     )
     return cls
 
 
 ImaginationEndpoint = _role_endpoint(
-    "imagination", "the Imagination Agent", "the Imagination Agent's model (default: --model; none = off)"
+    "imagination", "the Imagination Agent", "model of the Imagination Agent (default: --model; none = off)"
 )
-GroundingEndpoint = _role_endpoint("grounding", "VLM grounding (--grounding vlm)")
+GroundingEndpoint = _role_endpoint("grounding", "the grounding VLM (--grounding vlm)")
 SkillEndpoint = _role_endpoint("skill", "the Skill Agent")
 
 

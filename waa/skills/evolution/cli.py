@@ -44,7 +44,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
         learn.add_argument(f"--{role}-model", help=f"model of the {who} (default: --model)")
         learn.add_argument(f"--{role}-base-url", help=f"endpoint of the {who} (default: --base-url)")
         learn.add_argument(
-            f"--{role}-api-key-env", help=f"variable holding the {who}'s key (default: as --api-key-env)"
+            f"--{role}-api-key-env", help=f"variable holding the {who}'s key (default: --api-key-env when at its URL)"
         )
     learn.add_argument("--max-rounds", type=int, default=3, help="Editor <-> Reviewer rounds before deferring (K)")
     learn.add_argument("--no-restore", action="store_true", help="do not restore trace states in a simulator")
