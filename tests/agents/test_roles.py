@@ -139,3 +139,31 @@ def test_skill_learning_roles_each_talk_to_their_own_endpoint(tmp_path, monkeypa
     recorded = [json.loads(line) for line in (lib / edit["calls"]).read_text().splitlines() if line.strip()]
     where = {(c["role"], c["base_url"]) for c in recorded}
     assert where == {("learner", a.base_url), ("editor", b.base_url), ("reviewer", b.base_url)}
+
+
+def test_learn_reads_the_evolution_endpoints_from_an_episode_document(tmp_path):
+    """`waa skills learn --config FILE` takes models.main / learner / editor / reviewer from the document (an older
+    one too); its flags override the document; a role elsewhere does not borrow main's key variable."""
+    import argparse
+
+    from waa.config_codec import dump_file
+    from waa.episode import EpisodeConfig
+    from waa.skills.evolution.cli import add_parsers, learn_endpoints
+
+    parser = argparse.ArgumentParser()
+    add_parsers(parser.add_subparsers())
+    doc = {"models": {"main": {"model": "m", "base_url": "http://a/v1", "api_key_env": "A_KEY"}}}
+    doc["models"]["reviewer"] = {"model": "r", "base_url": "http://b/v1"}
+    path = dump_file(EpisodeConfig.from_dict(doc), tmp_path / "episode.yaml")
+    argv = ["learn", "--demos", "x", "--library", "y", "--config", str(path), "--editor-model", "e"]
+    got = learn_endpoints(parser.parse_args(argv))
+    where = {role: (c.model, c.base_url, c.api_key_env) for role, c in got.items()}
+    assert where == {
+        "learner": ("m", "http://a/v1", "A_KEY"),
+        "editor": ("e", "http://a/v1", "A_KEY"),
+        "reviewer": ("r", "http://b/v1", None),
+    }
+    old = tmp_path / "old.json"
+    old.write_text(json.dumps({"models": {"model": "m0", "endpoint": {"base_url": "http://old/v1"}}}))
+    got = learn_endpoints(parser.parse_args(["learn", "--demos", "x", "--library", "y", "--config", str(old)]))
+    assert {(c.model, c.base_url) for c in got.values()} == {("m0", "http://old/v1")}
