@@ -28,8 +28,10 @@ from waa.config_codec import ConfigError
 from waa.episode.build import build_harness, build_pilot, pin_skills
 from waa.episode.config import EpisodeConfig
 from waa.harness.snapshot import SessionState, restore_session, save_session
+from waa.models.client import image_part
+from waa.models.config import ModelConfig
 from waa.models.errors import ModelError
-from waa.models.transcript import IMAGE_SCHEME, Transcript, numeric_counters
+from waa.models.transcript import IMAGE_SCHEME, Transcript, numeric_counters, split_images
 from waa.tools import Feedback
 from waa.traces import EpisodeInfo, EpisodeWriter, write_report
 from waa.world import make_world
@@ -81,6 +83,9 @@ class Restart:
 
 
 TurnCallback = Callable[[int, str, str, bool], None]
+
+#: How the request a model would have been sent is encoded for non-model pilots: lossless, full size.
+_RENDERED = ModelConfig(model="rendered", image_format="png")
 
 
 class _Stop(Exception):
@@ -259,9 +264,12 @@ def _restore(world: Any, harness: Any, restart: Restart) -> None:
         restore_session(harness, restart.session)
 
 
-def _rendered_input(view: PilotView, canvas_rel: str) -> dict[str, Any]:
+def _rendered_input(view: PilotView, canvas_rel: str) -> tuple[dict[str, Any], dict[str, bytes]]:
+    """The request a model would have been sent in this state, and the images it names besides the Canvas
+    (an inline skill's reference images, stored under ``images/`` like those a model was sent)."""
     image = {"type": "image_url", "image_url": {"url": IMAGE_SCHEME + canvas_rel}}
-    return {"messages": build_messages(view, image), "tools": view.tools, "rendered": True}
+    messages, images = split_images(build_messages(view, image, encode=lambda im: image_part(im, _RENDERED)))
+    return {"messages": messages, "tools": view.tools, "rendered": True}, images
 
 
 def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn, resume=None) -> Feedback:
@@ -283,6 +291,8 @@ def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn, res
         tools=harness.registry.openai_tools(),
         feedback=feedback,
         skills=harness.skill_catalogue(),
+        skill_mode=harness.skill_mode(),
+        skill_images=harness.skill_images(),
     )
     seen_context = harness.control.snapshot()
     sw["observe_s"], t = time.monotonic() - t, time.monotonic()
@@ -308,11 +318,12 @@ def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn, res
             call, feedback = harness.call(action.name, action.arguments)
         sw["tool_s"] = time.monotonic() - t
     main = next((c for c in transcript.calls if c.role == "main"), None)
+    rendered_images: dict[str, bytes] = {}
     if main is not None:
         request = {"messages": main.messages, "tools": main.tools or [], "rendered": False}
         prompt = _user_text(main.messages)
     else:
-        request = _rendered_input(view, writer.canvas_rel())
+        request, rendered_images = _rendered_input(view, writer.canvas_rel())
         prompt = _user_text(request["messages"])
     turn_usage = transcript.usage_by_role()
     for role, u in turn_usage.items():
@@ -332,6 +343,7 @@ def _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn, res
         usage={**_pilot_counters(action.usage), **_usage_totals(turn_usage)},
         input=request,
         model_calls=transcript.calls,
+        images=rendered_images,
         session=session,
         extra={"planner_seed": seed, "canvas_calibration": canvas.calibration()},
     )

@@ -351,13 +351,15 @@ def _reference(r: _Reader, v: Any, w: str) -> Reference:
                      r.int(d, "turn", w, True), status, r.str(d, "status_note", w))  # fmt: skip
 
 
-def _skill_value(x: Any) -> bool:
-    """Whether ``x`` is a value a skill field may hold: null, a string, a finite number, a list of strings."""
+def _scalar(x: Any) -> bool:
     if x is None or isinstance(x, str):
         return True
-    if isinstance(x, int | float) and not isinstance(x, bool):
-        return bool(np.isfinite(x))
-    return isinstance(x, list) and all(isinstance(s, str) for s in x)
+    return isinstance(x, int | float) and not isinstance(x, bool) and bool(np.isfinite(x))
+
+
+def _skill_value(x: Any) -> bool:
+    """Whether ``x`` is a value a skill field may hold: null, a string, a finite number, or a list of those."""
+    return _scalar(x) or (isinstance(x, list) and all(_scalar(v) for v in x))
 
 
 def _skill(r: _Reader, v: Any) -> dict[str, Any]:
@@ -366,8 +368,8 @@ def _skill(r: _Reader, v: Any) -> dict[str, Any]:
     for k in SKILL_STATE:
         x = d.get(k)
         if not _skill_value(x):
-            raise r.fail(f"skill.{k}", f"must be null, a string, a finite number or a list of strings, got {x!r}")
-        out[k] = tuple(x) if isinstance(x, list) else x  # (skill id, text) pairs travel as JSON lists
+            raise r.fail(f"skill.{k}", f"must be null, a string, a finite number or a list of them, got {x!r:.80}")
+        out[k] = tuple(x) if isinstance(x, list) else x  # tuples and lists travel as JSON lists
     return out
 
 

@@ -51,7 +51,8 @@ def _image_parts(messages: list[dict[str, Any]], scheme: str) -> Iterator[tuple[
                 yield part, url
 
 
-def _split_images(messages: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], dict[str, bytes]]:
+def split_images(messages: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], dict[str, bytes]]:
+    """``messages`` with every ``data:`` image replaced by a ``waa-image:`` reference, and the bytes by reference."""
     out, images = copy.deepcopy(messages), {}
     for part, url in _image_parts(out, "data:"):
         header, _, b64 = url.partition(",")
@@ -115,7 +116,7 @@ class ModelCall:
     @classmethod
     def sent(cls, role: str, model: str, base_url: str | None, request: dict[str, Any]) -> ModelCall:
         """The record of ``request`` (the keyword arguments given to ``chat.completions.create``)."""
-        messages, images = _split_images(request["messages"])
+        messages, images = split_images(request["messages"])
         params = {k: v for k, v in request.items() if k not in ("messages", "tools", "model")}
         return cls(role, model, base_url, messages, request.get("tools"), params, images=images)
 

@@ -295,6 +295,7 @@ class EpisodeWriter:
         extra: dict[str, Any] | None = None,
         input: dict[str, Any] | None = None,
         model_calls: list[ModelCall] | None = None,
+        images: dict[str, bytes] | None = None,
         session: Session | None = None,
     ) -> TurnRecord:
         """Append one turn and make it durable before returning.
@@ -310,6 +311,7 @@ class EpisodeWriter:
             started_at: Unix time the turn began (default: now).
             input: The main-agent request (``messages`` with image references, ``tools``, ``rendered``).
             model_calls: Every model call of the turn; their images are written under ``images/``.
+            images: Further images ``input`` names by ``waa-image:`` reference (a rendered request's).
             session: The harness session (references, view memory) at the start of the turn, as
                 ``(document, arrays)`` from :func:`waa.harness.snapshot.save_session`.
         """
@@ -329,6 +331,7 @@ class EpisodeWriter:
             save_state(state, self.folder / state_rel)
         session_rel = self._write_session(f"{STATES_DIR}/turn_{n:04d}", session) if session is not None else None
         calls = [self._call_record(c) for c in model_calls or []]
+        self._write_images(images or {})
         if input is not None:
             input = dict(input)
             if "tools" in input:
