@@ -1,10 +1,19 @@
-"""The ``waa`` command. Each subcommand is a thin wrapper over a room's function."""
+"""The ``waa`` command. Each subcommand is a thin wrapper over a room's function.
+
+Every flag answers a value it cannot use with one line, ``waa CMD: error: ...``, and exit code 2,
+before any work starts: its type (:mod:`waa.config_flags`: bounds, path kinds, registry names)
+refuses it when parsed, or the command's checks raise one of :func:`user_errors`, which
+:func:`main` reports (``tests/test_cli_bad_flags.py`` gives every flag bad values).
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 from collections.abc import Callable, Sequence
+from typing import NoReturn
+
+from waa.config_flags import IntArg, LookupArg, PathArg, importable_module
 
 Command = Callable[[argparse.Namespace], int]
 _COMMANDS: dict[str, tuple[Callable[[argparse.ArgumentParser], None], Command]] = {}
@@ -20,8 +29,44 @@ def command(name: str, add_args: Callable[[argparse.ArgumentParser], None]):
     return deco
 
 
+def one_line(exc: BaseException) -> str:
+    """The message of ``exc`` on one line (a message that spans lines is joined with '; ')."""
+    text = exc.args[0] if isinstance(exc, KeyError) and type(exc).__str__ is KeyError.__str__ and exc.args else exc
+    return "; ".join(line.strip() for line in str(text).splitlines() if line.strip()) or type(exc).__name__
+
+
+def _task(name: str) -> str:
+    from waa.world import get_task
+
+    return get_task(name).name
+
+
+def _suite(name: str) -> str:
+    from waa.world import all_tasks
+
+    all_tasks(name)  # an unknown suite lists the suites
+    return name
+
+
+#: Flag types shared by the subcommands: names checked against the registries when the flag is parsed.
+TASK = LookupArg(_task, "a task name (see `waa tasks`)")
+SUITE = LookupArg(_suite, "a suite or suite prefix (see `waa tasks`)")
+MODULE = LookupArg(importable_module, "an importable module")
+
+
+def _pilot(name: str) -> str:
+    from waa.agents.pilot import PILOTS
+
+    PILOTS.get(name)  # an unknown pilot lists the pilots
+    return name
+
+
+#: A registered pilot (for a command that imports no third-party pilot modules first).
+PILOT = LookupArg(_pilot, "a pilot: scripted | openai | human")
+
+
 def _tasks_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--suite", help="only this suite, e.g. libero_pro/spatial_swap, libero_pro, robosuite")
+    p.add_argument("--suite", type=SUITE, help="only this suite, e.g. libero_pro/spatial_swap, libero_pro, robosuite")
 
 
 @command("tasks", _tasks_args)
@@ -38,18 +83,34 @@ def _tasks(args: argparse.Namespace) -> int:
 
 
 def _snapshot_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("task", help="registry name, e.g. libero_pro/spatial_swap/3 (see `waa tasks`)")
-    p.add_argument("--init", type=int, default=0, help="init-state index (default 0)")
-    p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--size", type=int, default=256, help="image size in pixels (square)")
-    p.add_argument("--cameras", nargs="*", help="scene cameras to render (default: all standard ones)")
+    p.add_argument("task", type=TASK, help="registry name, e.g. libero_pro/spatial_swap/3 (see `waa tasks`)")
+    p.add_argument("--init", type=IntArg(0), default=0, help="init-state index (default 0)")
+    p.add_argument("--out", required=True, type=PathArg("dir", output=True), help="output folder")
+    p.add_argument("--size", type=IntArg(16, 4096), default=256, help="image size in pixels (square, 16..4096)")
+    p.add_argument(
+        "--cameras", nargs="*", choices=SCENE_CAMERAS, help="scene cameras to render (default: all standard ones)"
+    )
+
+
+#: Cameras the benchmarks' scenes have (LIBERO's add galleryview); a scene without one says so when built.
+SCENE_CAMERAS = (
+    "agentview",
+    "robot0_eye_in_hand",
+    "frontview",
+    "sideview",
+    "birdview",
+    "robot0_robotview",
+    "galleryview",
+)
 
 
 @command("snapshot", _snapshot_args)
 def _snapshot(args: argparse.Namespace) -> int:
     """Write a PNG per camera and the scene point cloud (PLY) of a task's init state."""
+    from waa.world import get_task
     from waa.world.snapshot import write_snapshot
 
+    get_task(args.task).check_init_index(args.init)  # before the output folder is made or a scene built
     for p in write_snapshot(args.task, args.init, args.out, args.cameras, args.size):
         print(p)
     return 0
@@ -63,7 +124,13 @@ def _canvas_args(p: argparse.ArgumentParser) -> None:
     from waa.episode.cli import add_episode_flags
 
     add_episode_flags(p, skip=_CANVAS_SKIP)
-    p.add_argument("--out", dest="png", default="canvas.png", help="output PNG (a .json calibration goes beside it)")
+    p.add_argument(
+        "--out",
+        dest="png",
+        default="canvas.png",
+        type=PathArg("file", output=True),
+        help="output PNG (a .json calibration goes beside it)",
+    )
     p.add_argument("--preview", action="store_true", help="draw a sample proposal's ghost")
 
 
@@ -73,17 +140,14 @@ def _canvas(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from waa.config_codec import ConfigError
-    from waa.episode.cli import episode_document
+    from waa.episode.cli import check_startable, episode_document
     from waa.episode.config import EpisodeConfig
     from waa.workspace.snapshot import write_canvas
 
-    try:
-        cfg = EpisodeConfig.from_dict(episode_document(args))
-        if not cfg.task:
-            raise ConfigError("name a task, e.g. robosuite/lift (see `waa tasks`)")
-    except ConfigError as e:
-        print(f"waa canvas: error: {e}", file=sys.stderr)
-        return 2
+    cfg = EpisodeConfig.from_dict(episode_document(args))
+    if not cfg.task:
+        raise ConfigError("name a task, e.g. robosuite/lift (see `waa tasks`)")
+    check_startable(cfg)
     h = cfg.harness
     print(write_canvas(cfg.task, cfg.init, h.source, Path(args.png), args.preview, h.workspace))
     return 0
@@ -163,8 +227,17 @@ def _gui(args: argparse.Namespace) -> int:
     return gui_command(args)
 
 
+class Parser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose refusal is one line, ``waa CMD: error: ...`` (no usage block before it);
+    its subcommands' parsers are of this class too."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="waa", description="World Action Agent harness")
+    """The ``waa`` parser with every registered subcommand (and their subcommands)."""
+    parser = Parser(prog="waa", description="World Action Agent harness")
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (add_args, fn) in _COMMANDS.items():
         p = sub.add_parser(name, help=(fn.__doc__ or "").strip().splitlines()[0], description=fn.__doc__)
@@ -173,21 +246,62 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    import waa  # noqa: F401  (sets the rendering / threading environment first)
-    from waa.traces.errors import TraceFormatError
+def command_path(parser: argparse.ArgumentParser, args: argparse.Namespace) -> str:
+    """The subcommand chain ``args`` was parsed for: ``run``, ``skills validate``, ``sft export``."""
+    names: list[str] = []
+    while True:
+        subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        chosen = getattr(args, subs[0].dest, None) if subs else None
+        if chosen is None:
+            return " ".join(names)
+        names.append(chosen)
+        parser = subs[0].choices[chosen]
+
+
+def user_errors() -> tuple[type[BaseException], ...]:
+    """The project's errors that mean "this input cannot be used": bad settings, unknown names,
+    refused files. Each carries a message for the person at the command line; anything else
+    (a bug) keeps its traceback. Imported only when an exception is being matched."""
+    from waa.config_codec import ConfigError
+    from waa.eval.errors import EvalError
+    from waa.gui.errors import GuiError
+    from waa.models.errors import ModelError
+    from waa.skills.errors import SkillError
+    from waa.traces.errors import TraceError
+    from waa.train.errors import TrainError
     from waa.world.errors import WorldError
 
-    args = build_parser().parse_args(argv)
+    return (ConfigError, EvalError, GuiError, ModelError, SkillError, TraceError, TrainError, WorldError)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``waa``; returns the exit code: one line ``waa CMD: error: ...`` and 2 for any input it cannot use.
+
+    The parser refuses what a flag's type or choices refuse (:class:`Parser`: one line, no usage);
+    the project's errors raised later (:func:`user_errors`: a config value, a refused recorded file,
+    an unknown task) are caught here. A bug is no such error and keeps its traceback.
+    """
+    import waa  # noqa: F401  (sets the rendering / threading environment first)
+
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # the parser printed its one error line (or the --help text)
+        return e.code if isinstance(e.code, int) else (0 if e.code is None else 2)
+    name = command_path(parser, args)
     try:
         return args._run(args)
-    except (WorldError, TraceFormatError) as exc:  # a refused recorded file names itself: 'FILE: reason'
-        print(f"waa {args.command}: error: {exc}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
-        print(f"waa {args.command}: interrupted", file=sys.stderr)
+        print(f"waa {name}: interrupted", file=sys.stderr)
         return 130
+    except user_errors() as exc:  # a refused recorded file names itself: 'FILE: reason'
+        print(f"waa {name}: error: {one_line(exc)}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # `python -m waa.cli`: the subcommands of other rooms register into the module `waa.cli`, which is
+    # not this `__main__` copy of it; run that module's main so that every subcommand is there.
+    from waa.cli import main as _main
+
+    sys.exit(_main())

@@ -17,7 +17,7 @@ from waa.cli import main
         (["canvas", "robosuite/lift", "--source", "lidar"], "unknown point-cloud source 'lidar'"),
         (["canvas", "robosuite/lift", "--panel-size", "40"], "panel_size must be at least 64 px"),
         (["eval", "--tasks", "robosuite/lift", "--grounding", "oracle"], "unknown grounding backend"),
-        (["run", "--branch", "/nonexistent/run", "--turn", "2"], "--branch /nonexistent/run"),
+        (["run", "--branch", "/nonexistent/run", "--turn", "2"], "--branch: /nonexistent/run does not exist"),
     ],
 )
 def test_invalid_flags_are_one_error_line(argv, match, capsys):
@@ -82,8 +82,10 @@ def test_config_file_and_flags_run_identical_episodes(tmp_path):
 
 
 def test_unknown_pilot_option_is_one_error_line(tmp_path, capsys):
-    """A pilot option the pilot does not take is found when the pilot is built: one error line, exit 2."""
+    """A pilot option the pilot does not take is found before the episode starts: one error line, exit 2."""
     argv = ["run", "robosuite/lift", "--pilot-option", "nonsense=1", "--out", str(tmp_path / "run")]
     assert main(argv) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.startswith("waa run: error: pilot.options") and "nonsense" in err and len(err.splitlines()) == 1
+    out, err = capsys.readouterr()
+    err = err.strip()
+    assert err.startswith("waa run: error: --pilot-option nonsense=1:") and len(err.splitlines()) == 1
+    assert not out and not (tmp_path / "run").exists()

@@ -18,4 +18,4 @@ def test_unknown_task_and_bad_init_are_refused_before_serving(capsys):
     assert main(["gui", "robosuite/lfit", "--port", "0"]) == 2
     assert "unknown task 'robosuite/lfit'" in capsys.readouterr().err
     assert main(["gui", "robosuite/lift", "--init", "-1", "--port", "0"]) == 2
-    assert "init must be >= 0" in capsys.readouterr().err
+    assert "argument --init: expected an integer >= 0, got '-1'" in capsys.readouterr().err

@@ -24,5 +24,8 @@ def test_errors_exit_2_with_a_message(tmp_path, capsys):
     assert "unknown family" in capsys.readouterr().err
     assert main(["train", "--dataset", str(tmp_path), "--base-model", str(tmp_path), "--out", str(tmp_path / "a")]) == 2
     assert "not a `waa sft export` folder" in capsys.readouterr().err
-    assert main(["train", "--dataset", "d", "--base-model", "m", "--out", "o", "--max-steps", "0"]) == 2
-    assert "max_steps" in capsys.readouterr().err
+    assert (
+        main(["train", "--dataset", str(tmp_path), "--base-model", str(tmp_path), "--out", "o", "--max-steps", "0"])
+        == 2
+    )
+    assert "argument --max-steps: expected -1 or an integer >= 1, got '0'" in capsys.readouterr().err

@@ -13,7 +13,10 @@ from dataclasses import replace
 from typing import Any
 
 from waa.config_codec import ConfigError, load_file, set_path, to_dict
-from waa.config_flags import add_flags, flag_overrides
+from waa.config_flags import IntArg, PathArg, add_flags, check_flags, flag_overrides
+
+#: ``--config FILE``: an episode (or eval) config document.
+CONFIG_FILE = PathArg("file", suffixes=(".json", ".yaml", ".yml"))
 
 
 def add_episode_flags(p: argparse.ArgumentParser, skip: tuple[str, ...] = ()) -> None:
@@ -24,20 +27,79 @@ def add_episode_flags(p: argparse.ArgumentParser, skip: tuple[str, ...] = ()) ->
 
 
 def episode_overrides(args: argparse.Namespace) -> dict[str, Any]:
-    """The episode flags the user gave, as dotted paths (``--pilot-option k=v`` as a mapping)."""
-    from waa.eval.config import parse_pilot_options
+    """The episode flags the user gave, as dotted paths, each checked by its config class.
+
+    Raises:
+        ConfigError: For a value its config class refuses, naming the flag (``--max-turns 0: ...``).
+    """
+    from waa.episode.config import EpisodeConfig
 
     out = flag_overrides(args)
-    if "pilot.options" in out:
-        out["pilot.options"] = parse_pilot_options(out["pilot.options"])
+    check_flags(EpisodeConfig, out)
     return out
 
 
+def check_startable(config: Any) -> None:
+    """Refuse what would only fail once the episode is being built: an unknown task, an init index
+    the task does not have, a pilot option the pilot does not take. Nothing expensive is built.
+
+    Raises:
+        ConfigError: Naming the flag to change.
+    """
+    from waa.world import WorldError, get_task
+
+    if config.task:
+        try:
+            get_task(config.task).check_init_index(config.init)
+        except WorldError as e:
+            raise ConfigError(str(e)) from None
+    _check_pilot_options(config)
+
+
+def _check_pilot_options(config: Any) -> None:
+    """The pilot's options against its constructor: by its signature, or (a built-in pilot taking
+    ``**options``, all cheap to build) by building it once; a third-party pilot taking ``**options``
+    is checked where the episode builds it."""
+    import inspect
+
+    from waa.agents.pilot import PILOTS
+    from waa.episode.build import build_pilot
+
+    cls = PILOTS.get(config.pilot.type)
+    try:
+        params = inspect.signature(cls).parameters
+    except (TypeError, ValueError):  # no introspectable signature: the episode's build checks it
+        return
+    shown = ", ".join(f"{k}={v}" for k, v in config.pilot.options.items())
+    if any(p.kind is p.VAR_KEYWORD for p in params.values()):
+        if cls.__module__ in PILOTS.builtin:
+            try:
+                build_pilot(config).close()
+            except (TypeError, ValueError) as e:  # an option it does not take (ConfigError), or a bad value
+                raise ConfigError(f"--pilot-option {shown}: {str(e).removeprefix('pilot.options: ')}") from None
+        return
+    takes = [n for n, p in params.items() if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    unknown = sorted(set(config.pilot.options) - set(takes))
+    if unknown:
+        raise ConfigError(
+            f"--pilot-option {', '.join(unknown)}: the {config.pilot.type} pilot takes no such option; "
+            f"its options are: {', '.join(takes) or 'none'}"
+        )
+
+
 def add_run_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--config", metavar="FILE", help="episode config document (.json / .yaml); flags override it")
-    p.add_argument("--branch", metavar="RUN_DIR", help="continue a recorded episode (with --turn N)")
-    p.add_argument("--turn", type=int, help="with --branch: the recorded turn to continue from (its state is restored)")
-    p.add_argument("--save-config", metavar="FILE", help="write the resolved config document here and exit")
+    p.add_argument(
+        "--config", metavar="FILE", type=CONFIG_FILE, help="episode config document (.json / .yaml); flags override it"
+    )
+    p.add_argument(
+        "--branch", metavar="RUN_DIR", type=PathArg("dir"), help="continue a recorded episode (with --turn N)"
+    )
+    p.add_argument(
+        "--turn", type=IntArg(1), help="with --branch: the recorded turn to continue from (its state is restored)"
+    )
+    p.add_argument(
+        "--save-config", metavar="FILE", type=PathArg("file", output=True), help="write the resolved config and exit"
+    )
     add_episode_flags(p)
 
 
@@ -71,6 +133,7 @@ def run_command(args: argparse.Namespace) -> int:
             print(dump_file(config, args.save_config))
             return 0
         config.check_runnable()
+        check_startable(config)
         config = pin_skills(config)  # a broken skill library is reported here, before anything is built
     except ConfigError as e:
         print(f"waa run: error: {e}", file=sys.stderr)

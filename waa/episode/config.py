@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from waa.config_codec import ConfigError, from_dict, to_dict
-from waa.config_flags import flag
+from waa.config_flags import FloatArg, IntArg, PathArg, env_var_arg, flag, url_arg
 from waa.harness.config import HarnessConfig
 from waa.models.config import IMAGE_FORMATS, ModelConfig
 
@@ -67,13 +67,21 @@ class EndpointConfig:
         price_out: USD per million output tokens.
     """
 
-    base_url: str | None = field(default=None, metadata=flag("--base-url", "endpoint URL (else $WAA_BASE_URL)"))
-    api_key_env: str | None = field(default=None, metadata=flag("--api-key-env", "variable holding the API key"))
-    timeout_s: float = field(default=120.0, metadata=flag("--timeout", "per-call timeout, s"))
+    base_url: str | None = field(
+        default=None, metadata=flag("--base-url", "endpoint URL (else $WAA_BASE_URL)", type=url_arg())
+    )
+    api_key_env: str | None = field(
+        default=None, metadata=flag("--api-key-env", "variable holding the API key", type=env_var_arg())
+    )
+    timeout_s: float = field(
+        default=120.0, metadata=flag("--timeout", "per-call timeout, s", type=FloatArg(0, lo_open=True))
+    )
     max_retries: int = field(default=4, metadata=flag("--max-retries", "retries on 429/5xx/timeouts"))
     backoff_s: float = 1.0
     image_format: str = field(default="png", metadata=flag("--image-format", "Canvas encoding", choices=IMAGE_FORMATS))
-    image_max_side: int | None = field(default=None, metadata=flag("--image-max-side", "downscale the Canvas (px)"))
+    image_max_side: int | None = field(
+        default=None, metadata=flag("--image-max-side", "downscale the Canvas (px, >= 64)", type=IntArg(64))
+    )
     temperature: float | None = field(default=None, metadata=flag("--temperature", "sampling temperature"))
     max_tokens: int | None = 4096
     price_in: float | None = field(default=None, metadata=flag("--price-in", "USD per million input tokens"))
@@ -150,7 +158,10 @@ class SkillsConfig:
         max_turns: Replies per Skill Agent stage (first + corrections) before a consultation fails.
     """
 
-    path: str | None = field(default=None, metadata=flag("--skills", "skill library: PATH | seed | none"))
+    path: str | None = field(
+        default=None,
+        metadata=flag("--skills", "skill library: PATH | seed | none", type=PathArg("dir", specials=("seed", "none"))),
+    )
     name: str | None = None
     version: str | None = None
     hash: str | None = None
@@ -188,7 +199,10 @@ class EpisodeConfig:
 
     task: str = field(default="", metadata=flag("task", "registry name, e.g. robosuite/lift", True, nargs="?"))
     init: int = field(default=0, metadata=flag("--init", "init-state index"))
-    out: str | None = field(default=None, metadata=flag("--out", "episode folder (default runs/<task>/init_<N>)"))
+    out: str | None = field(
+        default=None,
+        metadata=flag("--out", "episode folder (default runs/<task>/init_<N>)", type=PathArg("dir", output=True)),
+    )
     pilot: PilotConfig = field(default_factory=PilotConfig)
     harness: HarnessConfig = field(default_factory=HarnessConfig)
     models: ModelsConfig = field(default_factory=ModelsConfig)

@@ -12,47 +12,80 @@ import sys
 EVAL_SKIP = ("task", "init", "out")
 
 
+def _ray_address(text: str) -> str:
+    """``auto``, ``local``, or ``[ray://]HOST:PORT``."""
+    host, sep, port = text.removeprefix("ray://").rpartition(":")
+    if text in ("auto", "local") or (sep and host and port.isdigit() and 0 < int(port) < 65536):
+        return text
+    raise ValueError(f"expected auto, local or HOST:PORT (e.g. 10.0.0.5:6379), got {text!r}")
+
+
 def add_eval_args(p: argparse.ArgumentParser) -> None:
+    from waa.cli import MODULE, SUITE, TASK
+    from waa.config_flags import FloatArg, IntArg, LookupArg, PathArg
+    from waa.episode.cli import CONFIG_FILE
+
     g = p.add_argument_group("what to run")
     g.add_argument(
         "--suite",
         action="append",
         default=[],
+        type=SUITE,
         help="suite or prefix, repeatable: libero_pro, libero_pro/object_swap, robosuite (see `waa tasks`)",
     )
     g.add_argument(
-        "--tasks", nargs="+", default=[], help="individual tasks, e.g. robosuite/lift libero_pro/goal_task/3"
+        "--tasks", nargs="+", default=[], type=TASK, help="individual tasks, e.g. robosuite/lift libero_pro/goal_task/3"
     )
-    g.add_argument("--episodes", type=int, default=6, help="episodes per task (paper: 6, i.e. 60 per split)")
-    g.add_argument("--inits", type=int, nargs="+", help="init indices used for every task (default: seeded draw)")
-    g.add_argument("--seed", type=int, default=0, help="seed of the per-task init draw (default 0)")
+    g.add_argument("--episodes", type=IntArg(1), default=6, help="episodes per task (paper: 6, i.e. 60 per split)")
+    g.add_argument("--inits", type=IntArg(0), nargs="+", help="init indices used for every task (default: seeded draw)")
+    g.add_argument("--seed", type=IntArg(0), default=0, help="seed of the per-task init draw (default 0)")
     g.add_argument("--dry-run", action="store_true", help="list the planned episodes and exit")
     from waa.episode.cli import add_episode_flags
 
     g = p.add_argument_group("the episode document (as for `waa run`; every episode runs with it)")
-    g.add_argument("--config", metavar="FILE", help="episode config document (.json / .yaml); flags override it")
     g.add_argument(
-        "--pilot-module", action="append", default=[], help="module to import in each worker (registers pilots)"
+        "--config", metavar="FILE", type=CONFIG_FILE, help="episode config document (.json / .yaml); flags override it"
+    )
+    g.add_argument(
+        "--pilot-module",
+        action="append",
+        default=[],
+        type=MODULE,
+        help="module to import in each worker (registers pilots)",
     )
     add_episode_flags(g, skip=EVAL_SKIP)
     g = p.add_argument_group("execution")
-    g.add_argument("--out", help="results folder (default runs/eval/<pilot>); re-run the same command to resume")
     g.add_argument(
-        "--workers", type=int, help="episodes at once: local processes (default 1) or Ray tasks (default: cluster CPUs)"
+        "--out",
+        type=PathArg("dir", output=True),
+        help="results folder (default runs/eval/<pilot>); re-run the same command to resume",
     )
     g.add_argument(
-        "--watchdog-s", type=float, help="kill an episode process after this long (default max-wall-s + 300)"
+        "--workers",
+        type=IntArg(1),
+        help="episodes at once: local processes (default 1) or Ray tasks (default: cluster CPUs)",
+    )
+    g.add_argument(
+        "--watchdog-s",
+        type=FloatArg(0, lo_open=True),
+        help="kill an episode process after this long (default max-wall-s + 300)",
     )
     g.add_argument(
         "--episodes-per-process",
-        type=int,
+        type=IntArg(1),
         default=1,
         help="run up to N consecutive episodes of one task in one process: saves the interpreter start "
         "and imports, but departs from the paper's fresh-process protocol (default 1)",
     )
     g.add_argument("--retry-crashed", action="store_true", help="re-run episodes that crashed or timed out")
-    g.add_argument("--ray-address", help="run on Ray: auto, HOST:PORT, or local (starts Ray on this machine)")
-    g.add_argument("--ray-cpus", type=float, default=1.0, help="CPUs Ray reserves per episode (default 1)")
+    g.add_argument(
+        "--ray-address",
+        type=LookupArg(_ray_address, "auto, local or HOST:PORT"),
+        help="run on Ray: auto, HOST:PORT, or local (starts Ray on this machine)",
+    )
+    g.add_argument(
+        "--ray-cpus", type=FloatArg(0, lo_open=True), default=1.0, help="CPUs Ray reserves per episode (default 1)"
+    )
     g.add_argument("--no-bar", action="store_true", help="no progress bar (lines only)")
 
 
@@ -61,7 +94,7 @@ def eval_command(args: argparse.Namespace) -> int:
 
     from waa.config_codec import ConfigError, load_file
     from waa.episode.build import pin_skills
-    from waa.episode.cli import episode_document
+    from waa.episode.cli import check_startable, episode_document
     from waa.episode.config import EpisodeConfig
     from waa.eval.config import EvalConfig
     from waa.eval.errors import EvalError
@@ -72,6 +105,7 @@ def eval_command(args: argparse.Namespace) -> int:
             importlib.import_module(mod)
         base = load_file(args.config) if args.config else {}
         episode = EpisodeConfig.from_dict(episode_document(args, base))
+        check_startable(episode)  # a pilot option the pilot does not take, before a worker is started
         episode = pin_skills(episode)  # a broken library stops here; every row records the same one
         if episode.task:
             raise ConfigError("an eval's tasks come from --suite / --tasks; remove task from the config file")
@@ -112,7 +146,9 @@ def eval_command(args: argparse.Namespace) -> int:
 
 
 def add_report_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("run_dir", help="a `waa eval` results folder")
+    from waa.config_flags import PathArg
+
+    p.add_argument("run_dir", type=PathArg("dir"), help="a `waa eval` results folder")
     p.add_argument("--print", action="store_true", help="also print tables.md")
 
 
@@ -135,9 +171,11 @@ def report_command(args: argparse.Namespace) -> int:
 
 
 def add_compare_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("run_a", help="first results folder (A)")
-    p.add_argument("run_b", help="second results folder (B)")
-    p.add_argument("--out", help="also write the Markdown here")
+    from waa.config_flags import PathArg
+
+    p.add_argument("run_a", type=PathArg("dir"), help="first results folder (A)")
+    p.add_argument("run_b", type=PathArg("dir"), help="second results folder (B)")
+    p.add_argument("--out", type=PathArg("file", output=True), help="also write the Markdown here")
 
 
 def compare_command(args: argparse.Namespace) -> int:

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from waa.config_codec import ConfigError, from_dict, to_dict
+from waa.config_flags import key_value
 from waa.episode.config import EpisodeConfig
 from waa.eval.errors import EvalConfigError
 
@@ -123,19 +123,17 @@ class EvalConfig:
 def parse_pilot_options(items: list[str] | None) -> dict[str, Any]:
     """``["model=gpt-x", "temperature=0.2"]`` -> ``{"model": "gpt-x", "temperature": 0.2}``.
 
-    Values are read as JSON when they parse (numbers, booleans, lists), else kept as strings.
+    Values are read as JSON when they parse (numbers, booleans, lists), else kept as strings
+    (:func:`waa.config_flags.key_value`, which ``--pilot-option`` uses when it is parsed).
 
     Raises:
         EvalConfigError: On an item without ``=`` or with an empty key.
     """
     options: dict[str, Any] = {}
     for item in items or []:
-        key, sep, raw = item.partition("=")
-        key = key.strip()
-        if not sep or not key:
-            raise EvalConfigError(f"pilot option {item!r} must look like key=value")
         try:
-            options[key] = json.loads(raw)
-        except ValueError:
-            options[key] = raw
+            key, value = key_value(item)
+        except ValueError as e:
+            raise EvalConfigError(f"pilot option {item!r}: {e}") from None
+        options[key] = value
     return options

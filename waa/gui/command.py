@@ -9,16 +9,36 @@ from waa.gui.auth import new_token
 
 
 def add_gui_args(p: argparse.ArgumentParser) -> None:
+    from waa.cli import PILOT, TASK
+    from waa.config_flags import HostArg, IntArg, PathArg
+
     p.add_argument(
-        "task", nargs="?", default="robosuite/lift", help="task of the live episode (default robosuite/lift)"
+        "task", nargs="?", default="robosuite/lift", type=TASK, help="task of the live episode (default robosuite/lift)"
     )
-    p.add_argument("--init", type=int, default=0, help="init-state index (default 0)")
-    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
-    p.add_argument("--port", type=int, default=8765, help="port (default 8765; 0 picks a free one)")
-    p.add_argument("--pilot", default="human", help="who starts piloting: human (default) or an agent pilot to watch")
-    p.add_argument("--out", default="runs/gui", help="folder for the GUI's episode traces (default runs/gui)")
-    p.add_argument("--runs", default="runs", help="folder whose recorded episodes the page may open (default runs)")
-    p.add_argument("--max-turns", type=int, default=200, help="turn budget of a GUI episode (default 200)")
+    p.add_argument("--init", type=IntArg(0), default=0, help="init-state index (default 0)")
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        type=HostArg(),
+        help="address to listen on (default 127.0.0.1: this machine only)",
+    )
+    p.add_argument("--port", type=IntArg(0, 65535), default=8765, help="port (default 8765; 0 picks a free one)")
+    p.add_argument(
+        "--pilot", default="human", type=PILOT, help="who starts piloting: human (default) or an agent pilot to watch"
+    )
+    p.add_argument(
+        "--out",
+        default="runs/gui",
+        type=PathArg("dir", output=True),
+        help="folder for the GUI's episode traces (default runs/gui)",
+    )
+    p.add_argument(
+        "--runs",
+        default="runs",
+        type=PathArg("dir", output=True),
+        help="folder whose recorded episodes the page may open (default runs)",
+    )
+    p.add_argument("--max-turns", type=IntArg(1), default=200, help="turn budget of a GUI episode (default 200)")
 
 
 def gui_command(args: argparse.Namespace) -> int:
@@ -34,7 +54,7 @@ def gui_command(args: argparse.Namespace) -> int:
     from waa.world.registry import get_task
 
     try:
-        get_task(args.task)  # an unknown task is refused before anything is served
+        get_task(args.task).check_init_index(args.init)  # refused before anything is served
         config = GuiConfig(task=args.task, init=args.init, out_root=args.out, runs_root=args.runs)
         harness = HarnessConfig(control=ControlConfig(max_turns=args.max_turns, max_physical_ops=args.max_turns))
         server = GuiServer(GuiSession(config, harness), new_token(), args.host, args.port)

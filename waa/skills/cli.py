@@ -3,15 +3,28 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
-from waa.cli import command
+from waa.cli import command, one_line
+from waa.config_flags import IntArg, PathArg, PatternArg, name_arg
 from waa.skills.errors import SkillError, SkillValidationError
+
+#: A skill library: its folder, or ``seed`` for the shipped seed skills.
+LIBRARY = PathArg("dir", specials=("seed",), what="a library folder, or seed")
+#: ``--to SKILL/STATE`` (or ``SKILL/states/STATE``): a state of a skill inside ``--library``.
+_STATE_TARGET = PatternArg(
+    re.compile(r"(?!.*\.\.)[^/\s]+(/states)?/[a-z0-9_-]+"), "SKILL/STATE, e.g. pick_place/grasped"
+)
+#: A reference id, as the capture checks it.
+_REFERENCE_ID = PatternArg(re.compile(r"[a-z0-9_-]+"), "an id of lower-case letters, digits, '_' or '-'")
 
 
 def _library_arg(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--skills", default="seed", help="library: PATH or seed (default: the shipped seed skills)")
+    p.add_argument(
+        "--skills", default="seed", type=LIBRARY, help="library: PATH or seed (default: the shipped seed skills)"
+    )
 
 
 def _skills_args(p: argparse.ArgumentParser) -> None:
@@ -22,15 +35,21 @@ def _skills_args(p: argparse.ArgumentParser) -> None:
     show.add_argument("name", help="skill id (see `waa skills list`)")
     _library_arg(show)
     val = sub.add_parser("validate", help="check a library or one skill folder; every problem as FILE:LINE")
-    val.add_argument("dir", nargs="?", default="seed", help="library or skill folder, or seed (default)")
+    val.add_argument("dir", nargs="?", default="seed", type=LIBRARY, help="library or skill folder, or seed (default)")
     cap = sub.add_parser("capture", help="crop a Canvas panel of a recorded turn into a state card")
-    cap.add_argument("run_dir", help="episode folder (holds episode.json, turns.jsonl, canvas/)")
-    cap.add_argument("--turn", type=int, required=True, help="1-based turn number")
-    cap.add_argument("--panel", required=True, help="panel name: now | contact_front | contact_side | wrist")
-    cap.add_argument("--to", required=True, help="SKILL/STATE inside --library (the skill must exist)")
-    cap.add_argument("--library", default=".", help="library folder holding SKILL (default: current folder)")
+    cap.add_argument("run_dir", type=PathArg("dir"), help="episode folder (holds episode.json, turns.jsonl, canvas/)")
+    cap.add_argument("--turn", type=IntArg(1), required=True, help="1-based turn number")
+    cap.add_argument(
+        "--panel", required=True, type=name_arg(), help="panel name: now | contact_front | contact_side | wrist"
+    )
+    cap.add_argument(
+        "--to", required=True, type=_STATE_TARGET, help="SKILL/STATE inside --library (the skill must exist)"
+    )
+    cap.add_argument(
+        "--library", default=".", type=PathArg("dir"), help="library folder holding SKILL (default: current folder)"
+    )
     cap.add_argument("--negative", action="store_true", help="a negative reference (a failure to tell apart)")
-    cap.add_argument("--id", help="reference id (default STATE_PANEL_tTURN)")
+    cap.add_argument("--id", type=_REFERENCE_ID, help="reference id (default STATE_PANEL_tTURN)")
     cap.add_argument("--caption", default="", help="what the crop shows")
     cap.add_argument("--holds", help="what holds in the state (needed when the state card is new)")
     cap.add_argument("--check", action="append", default=[], help="an observable outcome check (repeatable)")
@@ -52,7 +71,7 @@ def _skills(args: argparse.Namespace) -> int:
         print(f"waa skills {args.skills_command}: {len(e.problems)} problem(s)", file=sys.stderr)
         return 1
     except (SkillError, ModelError) as e:
-        print(f"waa skills {args.skills_command}: error: {e}", file=sys.stderr)
+        print(f"waa skills {args.skills_command}: error: {one_line(e)}", file=sys.stderr)
         return 2
 
 

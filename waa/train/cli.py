@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from waa.cli import command
+from waa.config_flags import FloatArg, IntArg, LookupArg, PathArg, name_arg
 from waa.train.errors import TrainError
 
 _EXTRA = "the training stack is an optional extra: .venv/bin/pip install -c requirements.lock -e '.[train]'"
@@ -16,21 +17,60 @@ def _fail(name: str, exc: Exception) -> int:
     return 2
 
 
+def _init_ranges(text: str) -> str:
+    """``text`` when it reads as init ranges (``0-24`` or ``0-24,40-44``)."""
+    from waa.train.export import parse_ranges
+
+    try:
+        parse_ranges(text)
+    except TrainError as e:
+        raise ValueError(str(e)) from None
+    return text
+
+
+def _family(text: str) -> str:
+    """``text`` when it names a model family ``waa sft tiny-model`` builds."""
+    from waa.train.tiny import FAMILIES
+
+    if text not in FAMILIES:
+        raise ValueError(f"unknown family {text!r}; choose one of {', '.join(FAMILIES)}")
+    return text
+
+
 def _sft_args(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="sft_command", required=True)
     e = sub.add_parser("export", help="successful episodes -> LLaMA-Factory ShareGPT + datasets copy + card")
-    e.add_argument("runs", nargs="+", help="episode folders, or folders holding them (e.g. a `waa eval` output)")
-    e.add_argument("--out", required=True, help="dataset folder")
-    e.add_argument("--in-domain", default="0-24", help="init ranges of the train split (default 0-24); others: ood")
+    e.add_argument(
+        "runs",
+        nargs="+",
+        type=PathArg("dir"),
+        help="episode folders, or folders holding them (e.g. a `waa eval` output)",
+    )
+    e.add_argument("--out", required=True, type=PathArg("dir", output=True), help="dataset folder")
+    e.add_argument(
+        "--in-domain",
+        default="0-24",
+        type=LookupArg(_init_ranges, "init ranges, e.g. 0-24"),
+        help="init ranges of the train split (default 0-24); others: ood",
+    )
     e.add_argument("--recovery", action="store_true", help="keep recovery segments (listed in recovery.jsonl)")
     e.add_argument("--keep-reasoning", action="store_true", help="keep the teacher's OBSERVED / INTENT text")
-    e.add_argument("--processor", help="model folder whose processor counts tokens per example for the card")
-    e.add_argument("--name", default="waa_pilot", help="dataset name (file prefix, dataset_info.json key)")
+    e.add_argument(
+        "--processor", type=PathArg("dir"), help="model folder whose processor counts tokens per example for the card"
+    )
+    e.add_argument(
+        "--name", default="waa_pilot", type=name_arg(), help="dataset name (file prefix, dataset_info.json key)"
+    )
     e.add_argument("--overwrite", action="store_true", help="replace a non-empty --out folder")
     t = sub.add_parser("tiny-model", help="a tiny random-weight Qwen-VL with an offline tokenizer (tests, CI)")
-    t.add_argument("--family", default="qwen2_5_vl", help="qwen2_5_vl (default) | qwen3_vl")
-    t.add_argument("--out", required=True, help="model folder")
-    t.add_argument("--seed", type=int, default=0, help="weight seed")
+    t.add_argument(
+        "--family",
+        default="qwen2_5_vl",
+        type=LookupArg(_family, "qwen2_5_vl | qwen3_vl"),
+        help="qwen2_5_vl (default) | qwen3_vl",
+    )
+    t.add_argument("--out", required=True, type=PathArg("dir", output=True), help="model folder")
+    t.add_argument("--seed", type=IntArg(0), default=0, help="weight seed")
 
 
 @command("sft", _sft_args)
@@ -77,20 +117,34 @@ def _train_args(p: argparse.ArgumentParser) -> None:
     from waa.train.config import TrainConfig
 
     d = TrainConfig(dataset="", base_model="", out="")
-    p.add_argument("--dataset", required=True, help="a `waa sft export` folder")
-    p.add_argument("--base-model", required=True, help="local model folder (checkpoint or `waa sft tiny-model`)")
-    p.add_argument("--out", required=True, help="adapter folder (plus log, loss plot, summary)")
-    p.add_argument("--split", default=d.split, help=f"split to train on (default {d.split})")
-    p.add_argument("--epochs", type=float, default=d.epochs, help=f"default {d.epochs:g} (paper table 5)")
-    p.add_argument("--max-steps", type=int, default=d.max_steps, help="stop after N optimizer steps (smoke runs)")
-    p.add_argument("--lr", type=float, default=d.learning_rate, help=f"peak learning rate (default {d.learning_rate})")
-    p.add_argument("--batch-size", type=int, default=d.batch_size, help=f"per device (default {d.batch_size})")
-    p.add_argument("--grad-accum", type=int, default=d.grad_accumulation, help=f"default {d.grad_accumulation}")
-    p.add_argument("--max-length", type=int, default=d.max_length, help=f"tokens (default {d.max_length})")
-    p.add_argument("--lora-r", type=int, default=d.lora_r, help=f"default {d.lora_r}")
-    p.add_argument("--lora-alpha", type=int, default=d.lora_alpha, help=f"default {d.lora_alpha}")
+    p.add_argument("--dataset", required=True, type=PathArg("dir"), help="a `waa sft export` folder")
+    p.add_argument(
+        "--base-model",
+        required=True,
+        type=PathArg("dir"),
+        help="local model folder (checkpoint or `waa sft tiny-model`)",
+    )
+    p.add_argument(
+        "--out", required=True, type=PathArg("dir", output=True), help="adapter folder (plus log, loss plot, summary)"
+    )
+    p.add_argument("--split", default=d.split, choices=("train", "ood"), help=f"split to train on (default {d.split})")
+    p.add_argument("--epochs", type=FloatArg(0), default=d.epochs, help=f"default {d.epochs:g} (paper table 5)")
+    p.add_argument(
+        "--max-steps", type=IntArg(1, also=(-1,)), default=d.max_steps, help="stop after N optimizer steps (smoke runs)"
+    )
+    p.add_argument(
+        "--lr",
+        type=FloatArg(0, 1, lo_open=True, hi_open=True),
+        default=d.learning_rate,
+        help=f"peak learning rate (default {d.learning_rate})",
+    )
+    p.add_argument("--batch-size", type=IntArg(1), default=d.batch_size, help=f"per device (default {d.batch_size})")
+    p.add_argument("--grad-accum", type=IntArg(1), default=d.grad_accumulation, help=f"default {d.grad_accumulation}")
+    p.add_argument("--max-length", type=IntArg(1), default=d.max_length, help=f"tokens (default {d.max_length})")
+    p.add_argument("--lora-r", type=IntArg(1), default=d.lora_r, help=f"default {d.lora_r}")
+    p.add_argument("--lora-alpha", type=IntArg(1), default=d.lora_alpha, help=f"default {d.lora_alpha}")
     p.add_argument("--merge", action="store_true", help="also write OUT/merged (base + adapter, a servable folder)")
-    p.add_argument("--seed", type=int, default=d.seed, help="LoRA init and data order seed")
+    p.add_argument("--seed", type=IntArg(0), default=d.seed, help="LoRA init and data order seed")
 
 
 @command("train", _train_args)

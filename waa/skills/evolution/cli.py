@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -14,30 +15,50 @@ from pathlib import Path
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     """Declare the evolution subcommands on ``waa skills``."""
+    from waa.config_flags import IntArg, PathArg, PatternArg, env_var_arg, url_arg
+
+    demos = PathArg("any", suffixes=(".hdf5", ".h5"), what="an episode folder, a .hdf5 file or a folder of them")
+    library = PathArg("dir", specials=("seed",), what="a library folder, or seed")
+    version = PatternArg(re.compile(r"v?[0-9][0-9A-Za-z.-]*"), "a version, e.g. 1 or v3")
     seg = sub.add_parser("segment", help="cut a demonstration at its state changes; a line per segment, JSON out")
-    seg.add_argument("run_dir", help="episode folder, or a LIBERO/robomimic .hdf5 file")
-    seg.add_argument("--out", help="JSON file (default RUN_DIR/segments.json; FILE.segments.json for HDF5)")
+    seg.add_argument("run_dir", type=demos, help="episode folder, or a LIBERO/robomimic .hdf5 file")
+    seg.add_argument(
+        "--out",
+        type=PathArg("file", output=True),
+        help="JSON file (default RUN_DIR/segments.json; FILE.segments.json for HDF5)",
+    )
     seg.add_argument(
         "--no-restore", action="store_true", help="do not restore states in a simulator (no poses, no contacts)"
     )
     learn = sub.add_parser("learn", help="grow a library from demonstrations: Learner -> Editor <-> Reviewer")
-    learn.add_argument("--demos", nargs="+", required=True, help="episode folders, .hdf5 files or folders holding them")
-    learn.add_argument("--library", required=True, help="library folder (grown in place; every edit a new version)")
-    learn.add_argument("--from", dest="start_from", help="create --library from this library first (e.g. seed)")
+    learn.add_argument(
+        "--demos", nargs="+", required=True, type=demos, help="episode folders, .hdf5 files or folders holding them"
+    )
+    learn.add_argument(
+        "--library",
+        required=True,
+        type=PathArg("dir", output=True),
+        help="library folder (grown in place; every edit a new version)",
+    )
+    learn.add_argument(
+        "--from", dest="start_from", type=library, help="create --library from this library first (e.g. seed)"
+    )
     learn.add_argument("--model", help="model of the Learner and the Editor (else $WAA_MODEL)")
     learn.add_argument("--reviewer-model", help="model of the Reviewer (default: --model)")
     learn.add_argument("--editor-model", help="model of the Editor (default: --model)")
-    learn.add_argument("--base-url", help="OpenAI-compatible endpoint (else $WAA_BASE_URL)")
-    learn.add_argument("--api-key-env", help="variable holding the API key")
-    learn.add_argument("--max-rounds", type=int, default=3, help="Editor <-> Reviewer rounds before deferring (K)")
+    learn.add_argument("--base-url", type=url_arg(), help="OpenAI-compatible endpoint (else $WAA_BASE_URL)")
+    learn.add_argument("--api-key-env", type=env_var_arg(), help="variable holding the API key")
+    learn.add_argument(
+        "--max-rounds", type=IntArg(1), default=3, help="Editor <-> Reviewer rounds before deferring (K)"
+    )
     learn.add_argument("--no-restore", action="store_true", help="do not restore trace states in a simulator")
     hist = sub.add_parser("history", help="every version of a library with what changed and from which evidence")
-    hist.add_argument("--library", default=".", help="library folder (default: current folder)")
+    hist.add_argument("--library", default=".", type=PathArg("dir"), help="library folder (default: current folder)")
     hist.add_argument("--verbose", "-v", action="store_true", help="also the rationale and the reviewer's issues")
     diff = sub.add_parser("diff", help="what changed between two versions of a library")
-    diff.add_argument("v1", help="older version (e.g. 1)")
-    diff.add_argument("v2", help="newer version (e.g. 3)")
-    diff.add_argument("--library", default=".", help="library folder (default: current folder)")
+    diff.add_argument("v1", type=version, help="older version (e.g. 1)")
+    diff.add_argument("v2", type=version, help="newer version (e.g. 3)")
+    diff.add_argument("--library", default=".", type=PathArg("dir"), help="library folder (default: current folder)")
 
 
 def _segment(args: argparse.Namespace) -> int:
@@ -94,6 +115,9 @@ def _learn(args: argparse.Namespace) -> int:
         EvolutionConfig(max_rounds=args.max_rounds),
         restore=not args.no_restore,
     )
+    skipped = [r for r in summary.reports if r.note.startswith("skipped:") and not r.frames]
+    if skipped and len(skipped) == len(summary.reports):  # nothing was learned from: the input was unusable
+        raise EvolutionError(f"no demonstration could be read ({'; '.join(f'{r.name}: {r.note}' for r in skipped)})")
     print(summary.line())
     for r in summary.reports:
         for o in r.outcomes:
