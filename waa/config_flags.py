@@ -9,7 +9,11 @@ such field on an ``argparse`` parser, with the type from the annotation and the 
 the dataclass; :func:`flag_overrides` returns the flags the user actually gave, as dotted
 paths (``harness.control.max_turns``) to merge over a config file. Values are then checked
 by the config classes themselves (see :mod:`waa.config_codec`), so a flag and a file entry
-are validated by the same code.
+are validated by the same code; :func:`check_flags` reports such a refusal in the flag's terms.
+
+The typed flag values (:class:`IntArg`, :class:`FloatArg`, :class:`PathArg`, :class:`LookupArg` ...)
+are argparse ``type=`` callables for every command, generated or hand-written: each refuses a bad
+value when it is parsed, saying what was given and what is accepted.
 """
 
 from __future__ import annotations
