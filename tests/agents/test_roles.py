@@ -155,7 +155,9 @@ def test_learn_reads_the_evolution_endpoints_from_an_episode_document(tmp_path):
     doc = {"models": {"main": {"model": "m", "base_url": "http://a/v1", "api_key_env": "A_KEY"}}}
     doc["models"]["reviewer"] = {"model": "r", "base_url": "http://b/v1"}
     path = dump_file(EpisodeConfig.from_dict(doc), tmp_path / "episode.yaml")
-    argv = ["learn", "--demos", "x", "--library", "y", "--config", str(path), "--editor-model", "e"]
+    demos, lib = tmp_path / "demos", str(tmp_path / "lib")  # --demos must exist (its flag checks it)
+    demos.mkdir()
+    argv = ["learn", "--demos", str(demos), "--library", lib, "--config", str(path), "--editor-model", "e"]
     got = learn_endpoints(parser.parse_args(argv))
     where = {role: (c.model, c.base_url, c.api_key_env) for role, c in got.items()}
     assert where == {
@@ -165,5 +167,5 @@ def test_learn_reads_the_evolution_endpoints_from_an_episode_document(tmp_path):
     }
     old = tmp_path / "old.json"
     old.write_text(json.dumps({"models": {"model": "m0", "endpoint": {"base_url": "http://old/v1"}}}))
-    got = learn_endpoints(parser.parse_args(["learn", "--demos", "x", "--library", "y", "--config", str(old)]))
+    got = learn_endpoints(parser.parse_args(["learn", "--demos", str(demos), "--library", lib, "--config", str(old)]))
     assert {(c.model, c.base_url) for c in got.values()} == {("m0", "http://old/v1")}

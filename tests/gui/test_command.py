@@ -21,7 +21,7 @@ def test_unknown_task_and_bad_init_are_refused_before_serving(capsys):
     assert main(["gui", "robosuite/lfit", "--port", "0"]) == 2
     assert "unknown task 'robosuite/lfit'" in capsys.readouterr().err
     assert main(["gui", "robosuite/lift", "--init", "-1", "--port", "0"]) == 2
-    assert "init must be >= 0" in capsys.readouterr().err
+    assert "argument --init: expected an integer >= 0, got '-1'" in capsys.readouterr().err
 
 
 def test_a_host_other_machines_reach_needs_allow_remote(capsys):
@@ -34,11 +34,11 @@ def test_a_host_other_machines_reach_needs_allow_remote(capsys):
 
 
 def test_allow_remote_is_accepted_and_warns_that_the_token_is_the_only_protection(capsys):
-    """With --allow-remote the host passes (the next check, the task, is what refuses here) after a warning."""
-    assert main(["gui", "robosuite/lfit", "--host", "0.0.0.0", "--allow-remote", "--port", "0"]) == 2
+    """With --allow-remote the host passes (the next check, the init index, is what refuses here) after a warning."""
+    assert main(["gui", "robosuite/lift", "--init", "999", "--host", "0.0.0.0", "--allow-remote", "--port", "0"]) == 2
     warning, error = capsys.readouterr().err.strip().splitlines()
     assert warning.startswith("waa gui: warning: listening on 0.0.0.0: the access token is the only protection")
-    assert error.startswith("waa gui: error: unknown task 'robosuite/lfit'")
+    assert error.startswith("waa gui: error:") and "999" in error
 
 
 def test_loopback_hosts_need_no_flag_and_print_no_warning():

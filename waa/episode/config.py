@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields, make_dataclass, replace
 from typing import Any
 
 from waa.config_codec import ConfigError, from_dict, to_dict
-from waa.config_flags import flag
+from waa.config_flags import FloatArg, IntArg, PathArg, env_var_arg, flag, url_arg
 from waa.harness.config import HarnessConfig
 from waa.models.config import IMAGE_FORMATS, ModelConfig, upgrade_models
 
@@ -67,25 +67,37 @@ class MainEndpoint(ModelConfig):
 
     model: str | None = field(default=None, metadata=flag("--model", "main agent's model (else $WAA_MODEL)"))
     base_url: str | None = field(
-        default=None, metadata=flag("--base-url", "main agent's endpoint URL (else $WAA_BASE_URL; OpenAI)")
+        default=None,
+        metadata=flag("--base-url", "main agent's endpoint URL (else $WAA_BASE_URL; OpenAI)", type=url_arg()),
     )
     api_key_env: str | None = field(
-        default=None, metadata=flag("--api-key-env", "variable holding the main agent's API key")
+        default=None, metadata=flag("--api-key-env", "variable holding the main agent's API key", type=env_var_arg())
     )
-    timeout_s: float | None = field(default=None, metadata=flag("--timeout", "per-call timeout, s (default 120)"))
+    timeout_s: float | None = field(
+        default=None, metadata=flag("--timeout", "per-call timeout, s (default 120)", type=FloatArg(0, lo_open=True))
+    )
     max_retries: int | None = field(
-        default=None, metadata=flag("--max-retries", "retries on 429/5xx/timeouts (default 4)")
+        default=None, metadata=flag("--max-retries", "retries on 429/5xx/timeouts (default 4)", type=IntArg(0))
     )
-    temperature: float | None = field(default=None, metadata=flag("--temperature", "sampling temperature"))
+    temperature: float | None = field(
+        default=None, metadata=flag("--temperature", "sampling temperature", type=FloatArg(0, 2))
+    )
     max_tokens: int | None = field(
-        default=None, metadata=flag("--max-tokens", "most output tokens per reply (default 4096; 0: no limit)")
+        default=None,
+        metadata=flag("--max-tokens", "most output tokens per reply (default 4096; 0: no limit)", type=IntArg(0)),
     )
     image_format: str | None = field(
         default=None, metadata=flag("--image-format", "Canvas encoding (default png)", choices=IMAGE_FORMATS)
     )
-    image_max_side: int | None = field(default=None, metadata=flag("--image-max-side", "downscale the Canvas (px)"))
-    price_in: float | None = field(default=None, metadata=flag("--price-in", "USD per million input tokens"))
-    price_out: float | None = field(default=None, metadata=flag("--price-out", "USD per million output tokens"))
+    image_max_side: int | None = field(
+        default=None, metadata=flag("--image-max-side", "downscale the Canvas (px, >= 64)", type=IntArg(64))
+    )
+    price_in: float | None = field(
+        default=None, metadata=flag("--price-in", "USD per million input tokens", type=FloatArg(0))
+    )
+    price_out: float | None = field(
+        default=None, metadata=flag("--price-out", "USD per million output tokens", type=FloatArg(0))
+    )
 
 
 def _role_endpoint(role: str, who: str, model_help: str = "") -> type[ModelConfig]:
@@ -104,7 +116,10 @@ def _role_endpoint(role: str, who: str, model_help: str = "") -> type[ModelConfi
             (
                 "base_url",
                 str | None,
-                field(default=None, metadata=flag(p + "base-url", f"endpoint URL of {who} (default: --base-url)")),
+                field(
+                    default=None,
+                    metadata=flag(p + "base-url", f"endpoint URL of {who} (default: --base-url)", type=url_arg()),
+                ),
             ),
             (
                 "api_key_env",
@@ -114,6 +129,7 @@ def _role_endpoint(role: str, who: str, model_help: str = "") -> type[ModelConfi
                     metadata=flag(
                         p + "api-key-env",
                         f"variable holding the key of {who} (default: --api-key-env when at main's URL)",
+                        type=env_var_arg(),
                     ),
                 ),
             ),
@@ -216,7 +232,10 @@ class SkillsConfig:
         max_turns: Replies per Skill Agent stage (first + corrections) before a consultation fails.
     """
 
-    path: str | None = field(default=None, metadata=flag("--skills", "skill library: PATH | seed | none"))
+    path: str | None = field(
+        default=None,
+        metadata=flag("--skills", "skill library: PATH | seed | none", type=PathArg("dir", specials=("seed", "none"))),
+    )
     name: str | None = None
     version: str | None = None
     hash: str | None = None
@@ -264,7 +283,10 @@ class EpisodeConfig:
 
     task: str = field(default="", metadata=flag("task", "registry name, e.g. robosuite/lift", True, nargs="?"))
     init: int = field(default=0, metadata=flag("--init", "init-state index"))
-    out: str | None = field(default=None, metadata=flag("--out", "episode folder (default runs/<task>/init_<N>)"))
+    out: str | None = field(
+        default=None,
+        metadata=flag("--out", "episode folder (default runs/<task>/init_<N>)", type=PathArg("dir", output=True)),
+    )
     pilot: PilotConfig = field(default_factory=PilotConfig)
     harness: HarnessConfig = field(default_factory=HarnessConfig)
     models: ModelsConfig = field(default_factory=ModelsConfig)
