@@ -16,6 +16,7 @@ from waa.agents.pilot import Pilot, make_pilot
 from waa.config_codec import ConfigError
 from waa.episode.config import EpisodeConfig
 from waa.harness import Harness
+from waa.traces.errors import TraceFormatError
 
 
 @dataclass
@@ -86,7 +87,7 @@ def pin_skills(config: EpisodeConfig) -> EpisodeConfig:
 
     try:
         info = SkillLibrary.load(resolve(s.path)).info
-    except SkillError as e:
+    except (SkillError, TraceFormatError) as e:  # a refused library file names itself: 'FILE: reason'
         raise ConfigError(f"skills.path {s.path!r}: {e}") from None
     for key, want, have in (("version", s.version, info.version), ("hash", s.hash, info.hash)):
         if want is not None and str(want) != have:

@@ -169,10 +169,12 @@ class RecordedFolder:
         real = self.path(rel, what)
         if not real.is_file():
             raise RecordedDataError(f"{self.name(rel)}: {what} is not a regular file")
-        if limit is not None and real.stat().st_size > limit:
-            raise RecordedDataError(
-                f"{self.name(rel)}: {what} is {real.stat().st_size} bytes, over the limit of {limit}"
-            )
+        try:
+            size = real.stat().st_size
+        except OSError as e:
+            raise RecordedDataError(f"{self.name(rel)}: {what} cannot be read: {e.strerror or e}") from None
+        if limit is not None and size > limit:
+            raise RecordedDataError(f"{self.name(rel)}: {what} is {size} bytes, over the limit of {limit}")
         return real
 
     def exists(self, rel: str) -> bool:
@@ -206,7 +208,10 @@ class RecordedFolder:
     def read_bytes(self, rel: str, what: str = "file", limit: int | None = None) -> bytes:
         """The bytes of ``rel`` (at most ``limit``, default the JSON-document limit)."""
         real = self.file(rel, what, self.limits.json_file_bytes if limit is None else limit)
-        return real.read_bytes()
+        try:
+            return real.read_bytes()
+        except OSError as e:  # permission denied, a file that vanished or turned into a folder meanwhile
+            raise RecordedDataError(f"{self.name(rel)}: {what} cannot be read: {e.strerror or e}") from None
 
     def read_text(self, rel: str, what: str = "file", limit: int | None = None) -> str:
         """``rel`` as UTF-8 text."""
@@ -230,7 +235,11 @@ class RecordedFolder:
         real = self.file(rel, "JSON-lines file", max_bytes)
         cap = self.limits.json_line_bytes
         count = 0
-        with open(real, "rb") as f:
+        try:
+            f = open(real, "rb")  # noqa: SIM115 - closed by the with below; opening is what may fail
+        except OSError as e:
+            raise RecordedDataError(f"{self.name(rel)}: cannot be read: {e.strerror or e}") from None
+        with f:
             for i in range(1, 1 << 62):
                 line = f.readline(cap + 1)
                 if not line:
