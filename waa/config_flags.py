@@ -141,6 +141,8 @@ class PathArg(ArgType):
         suffixes: File suffixes an input ``file`` / ``any`` path must have (``()``: any).
         specials: Words accepted as they are instead of a path (``seed``, ``none``).
         what: What the path is, for the message (``an episode folder``).
+        versioned: Also accept ``PATH@VERSION`` for an existing ``PATH`` (a skill library's frozen
+            version; the version itself is checked when the library is read).
     """
 
     def __init__(
@@ -150,8 +152,10 @@ class PathArg(ArgType):
         suffixes: tuple[str, ...] = (),
         specials: tuple[str, ...] = (),
         what: str = "",
+        versioned: bool = False,
     ) -> None:
         self.kind, self.output, self.suffixes, self.specials = kind, output, suffixes, specials
+        self.versioned = versioned
         noun = {"file": "a file", "dir": "a folder", "any": "a folder or a file"}[kind]
         if suffixes:
             noun += f" ({' / '.join(suffixes)})"
@@ -165,6 +169,9 @@ class PathArg(ArgType):
         if not text.strip():
             raise self.refuse(text)
         p = Path(text).expanduser()
+        base, at, version = text.rpartition("@")
+        if self.versioned and at and base and version and not p.exists():
+            p = Path(base).expanduser()
         if self.output:
             self._check_output(text, p)
         else:

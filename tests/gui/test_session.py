@@ -28,7 +28,7 @@ def test_agent_controls_need_an_agent_episode(tmp_path):
 def test_check_start_refuses_an_unknown_pilot_without_stopping_anything(tmp_path):
     """An unknown pilot name is refused with the registered ones listed; the defaults fill task and init."""
     session = GuiSession(GuiConfig(out_root=str(tmp_path)))
-    with pytest.raises(GuiError, match="unknown pilot 'nobody': one of human, "):
+    with pytest.raises(GuiError, match=r"unknown pilot 'nobody': one of .*\bhuman\b"):
         session.check_start("nobody")
     assert session.check_start("scripted", None, None) == (GuiConfig().task, GuiConfig().init)
     assert not session.running

@@ -1,20 +1,20 @@
-"""Test helpers: a writable copy of a seed skill, a library around it, and edits located by line."""
+"""Test helpers: a writable copy of shipped skills, a library around it, and edits located by line."""
 
 from __future__ import annotations
 
 import shutil
 from pathlib import Path
 
-from waa.skills.library import MANIFEST, seed_path
+from waa.skills.library import MANIFEST, builtin_path
 
 
 def copy_library(tmp: Path, names: tuple[str, ...] = ("stack", "pick_place")) -> Path:
-    """A library folder in ``tmp`` holding copies of seed skills."""
+    """A library folder in ``tmp`` holding copies of the expert library's skills (they carry state cards)."""
     root = tmp / "lib"
     root.mkdir()
     (root / MANIFEST).write_text("name: test-lib\nversion: '3'\ndescription: copies of seed skills\n")
     for n in names:
-        shutil.copytree(seed_path() / n, root / n)
+        shutil.copytree(builtin_path("expert") / n, root / n)
     return root
 
 

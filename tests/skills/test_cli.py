@@ -10,7 +10,7 @@ from waa.traces import EpisodeInfo, EpisodeWriter
 def test_validate_seed_ok_and_broken_folder_exits_nonzero(tmp_path, capsys):
     """validate: 0 and a summary for the seed library; 1 and one FILE:LINE line per problem for a broken one."""
     assert main(["skills", "validate"]) == 0
-    assert "ok: 9 skill(s) valid" in capsys.readouterr().out
+    assert "ok: 8 skill(s) valid" in capsys.readouterr().out
     root = copy_library(tmp_path)
     md = root / "stack" / "SKILL.md"
     replace_in(md, "provenance:\n  source: seed", "provenance:\n  source: dreamt")
@@ -27,8 +27,11 @@ def test_list_and_show(capsys):
     """list names every skill with its version; show prints the text and the state cards."""
     assert main(["skills", "list"]) == 0
     out = capsys.readouterr().out
-    assert out.startswith("library seed version 1 sha256:") and "turn_stove_knob" in out
-    assert main(["skills", "show", "restack"]) == 0
+    assert out.startswith("library seed version 1 sha256:") and "library expert version 1" in out
+    assert (
+        "turn_stove_knob" in out.split("library expert")[1] and "turn_stove_knob" not in out.split("library expert")[0]
+    )
+    assert main(["skills", "show", "restack", "--skills", "expert"]) == 0
     out = capsys.readouterr().out
     assert "SKILL restack (version 1)" in out and "- top_cleared:" in out
     assert main(["skills", "show", "restak"]) == 2

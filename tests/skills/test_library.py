@@ -1,4 +1,4 @@
-"""Libraries: the seed skills validate, the content hash follows every edit, a broken skill blocks the load."""
+"""Libraries: the shipped ones validate, the content hash follows every edit, a broken skill blocks the load."""
 
 from __future__ import annotations
 
@@ -6,14 +6,13 @@ import pytest
 
 from tests.skills.skill_folders import copy_library, replace_in
 from waa.skills import SkillLibrary, SkillNotFound, SkillValidationError, load_library
-from waa.skills.library import MANIFEST, check_library, content_hash, resolve, seed_path
+from waa.skills.library import BUILTIN, MANIFEST, builtin_path, check_library, content_hash, resolve, seed_path
 
 SEED_NAMES = {
     "pick_place",
     "place_in_container",
     "open_drawer",
     "close_drawer",
-    "turn_stove_knob",
     "push_to_region",
     "stack",
     "restack",
@@ -21,20 +20,36 @@ SEED_NAMES = {
 }
 
 
-def test_every_shipped_seed_skill_validates():
-    """The seed library has no problem and holds at least the eight skills the issue names."""
-    manifest, skills, problems = check_library(seed_path())
-    assert problems == []
-    assert SEED_NAMES <= set(skills) and manifest["name"] == "seed"
-    lib = SkillLibrary.load(seed_path())
+@pytest.mark.parametrize("name", BUILTIN)
+def test_every_shipped_library_validates_and_is_text_only(name):
+    """Each shipped library has no problem, names itself, and holds no reference image."""
+    manifest, skills, problems = check_library(builtin_path(name))
+    assert problems == [] and manifest["name"] == name
+    lib = SkillLibrary.load(builtin_path(name))
     assert lib.info.hash.startswith("sha256:") and lib.info.skills == len(skills)
-    assert all(not s.references() for s in lib.skills.values())  # text only
+    assert all(not s.references() for s in lib.skills.values())
+
+
+def test_seed_is_the_papers_starting_condition():
+    """seed: the tool-API skills, no stove procedure, no state cards and none of the lessons evolution learns."""
+    lib = SkillLibrary.load(seed_path())
+    assert set(lib.names()) == SEED_NAMES and all(not s.states for s in lib.skills.values())
+    text = " ".join(s.text.lower() for s in lib.skills.values())
+    for lesson in ("knob", "burner", "stove", "in both contact views", "not the same as the task being done"):
+        assert lesson not in text, lesson
+
+
+def test_expert_keeps_the_fuller_library():
+    """expert: every seed skill plus the stove knob, with key-state cards and the knob-versus-burner check."""
+    lib = SkillLibrary.load(builtin_path("expert"))
+    assert SEED_NAMES | {"turn_stove_knob"} == set(lib.names())
+    assert "knob turning alone is only an intermediate cue" in " ".join(lib.get("turn_stove_knob").text.split())
 
 
 def test_resolve_none_seed_and_paths(tmp_path):
-    """--skills none -> no library; seed -> the shipped one; anything else is a path."""
+    """--skills none -> no library; seed / expert -> a shipped one; anything else is a path."""
     assert resolve("none") is None and resolve(None) is None and load_library("none") is None
-    assert resolve("seed") == seed_path()
+    assert resolve("seed") == seed_path() and resolve("expert") == builtin_path("expert") != seed_path()
     assert resolve(str(tmp_path)) == tmp_path
 
 

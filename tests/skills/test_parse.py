@@ -23,9 +23,9 @@ def problems_of(folder: Path) -> list:
 
 def test_a_seed_skill_loads_with_sections_and_states():
     """A shipped skill loads: front matter fields, the four sections in order, its state cards."""
-    from waa.skills.library import seed_path
+    from waa.skills.library import builtin_path
 
-    s = load_skill(seed_path() / "pick_place")
+    s = load_skill(builtin_path("expert") / "pick_place")
     assert s.name == "pick_place" and s.provenance["source"] == "seed"
     assert list(s.sections) == list(REQUIRED_SECTIONS)
     assert set(s.states) == {"pre_grasp", "grasped", "released"}

@@ -137,10 +137,10 @@ def test_learn_skips_a_refused_demonstration_and_says_why(tmp_path, capsys):
     with h5py.File(demo, "a") as h:
         h["data/demo_0/obs/ee_pos"][5, 1] = np.nan
     argv = ["skills", "learn", "--demos", str(demo), "--library", str(lib)]
-    assert main([*argv, "--model", "m", "--base-url", "http://127.0.0.1:9/v1"]) == 0
-    out = capsys.readouterr().out
+    assert main([*argv, "--model", "m", "--base-url", "http://127.0.0.1:9/v1"]) == 2  # nothing left to learn from
+    out, err = capsys.readouterr()
     assert f"skipped: {demo}:data/demo_0/obs/ee_pos: holds values that are not finite" in out
-    assert "0 demonstrations" not in out and "added 0, revised 0, retired 0" in out
+    assert err.startswith("waa skills learn: error:") and len(err.strip().splitlines()) == 1
 
 
 def test_validate_prints_one_line_for_a_refused_library(tmp_path, capsys):

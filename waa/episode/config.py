@@ -17,6 +17,7 @@ from waa.config_codec import ConfigError, from_dict, to_dict
 from waa.config_flags import FloatArg, IntArg, PathArg, env_var_arg, flag, url_arg
 from waa.harness.config import HarnessConfig
 from waa.models.config import IMAGE_FORMATS, ModelConfig, upgrade_models
+from waa.skills.library import BUILTIN
 
 #: ``--imagination-model none`` turns the Imagination Agent off.
 OFF = "none"
@@ -234,7 +235,11 @@ class SkillsConfig:
 
     path: str | None = field(
         default=None,
-        metadata=flag("--skills", "skill library: PATH | seed | none", type=PathArg("dir", specials=("seed", "none"))),
+        metadata=flag(
+            "--skills",
+            "skill library: PATH | seed | expert | none",
+            type=PathArg("dir", specials=(*BUILTIN, "none"), versioned=True),
+        ),
     )
     name: str | None = None
     version: str | None = None

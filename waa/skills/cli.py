@@ -10,9 +10,12 @@ from pathlib import Path
 from waa.cli import command, one_line
 from waa.config_flags import IntArg, PathArg, PatternArg, name_arg
 from waa.skills.errors import SkillError, SkillValidationError
+from waa.skills.library import BUILTIN
 
-#: A skill library: its folder, or ``seed`` for the shipped seed skills.
-LIBRARY = PathArg("dir", specials=("seed",), what="a library folder, or seed")
+#: A skill library: its folder, or the name of a shipped one (``seed``, ``expert``).
+LIBRARY = PathArg(
+    "dir", specials=BUILTIN, what="a library folder (PATH@VERSION: a version), seed or expert", versioned=True
+)
 #: ``--to SKILL/STATE`` (or ``SKILL/states/STATE``): a state of a skill inside ``--library``.
 _STATE_TARGET = PatternArg(
     re.compile(r"(?!.*\.\.)[^/\s]+(/states)?/[a-z0-9_-]+"), "SKILL/STATE, e.g. pick_place/grasped"
@@ -21,21 +24,22 @@ _STATE_TARGET = PatternArg(
 _REFERENCE_ID = PatternArg(re.compile(r"[a-z0-9_-]+"), "an id of lower-case letters, digits, '_' or '-'")
 
 
-def _library_arg(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--skills", default="seed", type=LIBRARY, help="library: PATH or seed (default: the shipped seed skills)"
-    )
+def _library_arg(p: argparse.ArgumentParser, default: str | None = "seed") -> None:
+    shown = "every shipped library" if default is None else f"the shipped {default} skills"
+    p.add_argument("--skills", default=default, type=LIBRARY, help=f"library: PATH, seed or expert (default: {shown})")
 
 
 def _skills_args(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="skills_command", required=True)
-    ls = sub.add_parser("list", help="the skills of a library with their descriptions")
-    _library_arg(ls)
+    ls = sub.add_parser("list", help="the skills of a library (default: of every shipped one) with their descriptions")
+    _library_arg(ls, default=None)
     show = sub.add_parser("show", help="one skill's full text and state cards")
     show.add_argument("name", help="skill id (see `waa skills list`)")
     _library_arg(show)
     val = sub.add_parser("validate", help="check a library or one skill folder; every problem as FILE:LINE")
-    val.add_argument("dir", nargs="?", default="seed", type=LIBRARY, help="library or skill folder, or seed (default)")
+    val.add_argument(
+        "dir", nargs="?", default="seed", type=LIBRARY, help="library or skill folder, seed (default) or expert"
+    )
     cap = sub.add_parser("capture", help="crop a Canvas panel of a recorded turn into a state card")
     cap.add_argument("run_dir", type=PathArg("dir"), help="episode folder (holds episode.json, turns.jsonl, canvas/)")
     cap.add_argument("--turn", type=IntArg(1), required=True, help="1-based turn number")
@@ -87,13 +91,14 @@ def _load(spec: str):
 
 
 def _list(args: argparse.Namespace) -> int:
-    lib = _load(args.skills)
-    i = lib.info
-    print(f"library {i.name} version {i.version} {i.hash} ({i.skills} skills) at {i.path}")
-    width = max(len(n) for n in lib.names())
-    for s in lib.skills.values():
-        refs = len(s.references())
-        print(f"  {s.name:<{width}}  v{s.version}  {len(s.states)} states, {refs} images  {s.description}")
+    for spec in BUILTIN if args.skills is None else (args.skills,):
+        lib = _load(spec)
+        i = lib.info
+        print(f"library {i.name} version {i.version} {i.hash} ({i.skills} skills) at {i.path}")
+        width = max(len(n) for n in lib.names())
+        for s in lib.skills.values():
+            refs = len(s.references())
+            print(f"  {s.name:<{width}}  v{s.version}  {len(s.states)} states, {refs} images  {s.description}")
     return 0
 
 

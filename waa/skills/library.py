@@ -28,23 +28,31 @@ from waa.traces.recorded import RecordedFolder
 
 MANIFEST = "library.yaml"
 MANIFEST_FIELDS = ("name", "version", "description")
-#: ``--skills`` values that name a built-in library.
-BUILTIN = {"seed": "seed"}
+#: ``--skills`` values that name a shipped library (package data): ``seed`` is the paper's starting
+#: condition (text-only, from the tool API, no stove procedure); ``expert`` the fuller hand-written one.
+BUILTIN = ("seed", "expert")
 NO_SKILLS = "none"
+
+
+def builtin_path(name: str = "seed") -> Path:
+    """A shipped library's folder (package data)."""
+    if name not in BUILTIN:
+        raise ValueError(f"no shipped library {name!r}; they are {', '.join(BUILTIN)}")
+    return Path(str(resources.files("waa.skills") / name))
 
 
 def seed_path() -> Path:
     """The shipped seed library (package data)."""
-    return Path(str(resources.files("waa.skills") / "seed"))
+    return builtin_path("seed")
 
 
 def resolve(spec: str | Path | None) -> Path | None:
-    """``--skills`` value -> library folder: ``none`` (or ``None``) -> ``None``, ``seed`` -> the shipped one,
+    """``--skills`` value -> library folder: ``none`` (or ``None``) -> ``None``, ``seed`` / ``expert`` -> a shipped one,
     ``PATH@VERSION`` -> that version's frozen snapshot (see :mod:`waa.skills.history`)."""
     if spec is None or str(spec).strip().lower() == NO_SKILLS:
         return None
     if str(spec) in BUILTIN:
-        return seed_path() if BUILTIN[str(spec)] == "seed" else Path(BUILTIN[str(spec)])
+        return builtin_path(str(spec))
     base, at, version = str(spec).rpartition("@")
     if at and base and not Path(spec).expanduser().exists():  # PATH@VERSION: a frozen version (issue 12)
         from waa.skills.history import frozen

@@ -11,7 +11,7 @@ from typing import Any
 from tests.agents.openai_server import FakeOpenAI, completion
 from waa.models.client import ChatBackend
 from waa.models.config import ModelConfig
-from waa.skills.library import seed_path
+from waa.skills.library import builtin_path
 
 ROLES = {"You are the Learner": "learner", "You are the Editor": "editor", "You are the Reviewer": "reviewer"}
 
@@ -46,9 +46,10 @@ def backends(server: FakeOpenAI) -> dict[str, ChatBackend]:
     }
 
 
-def seed_copy(tmp: Path) -> Path:
+def library_copy(tmp: Path) -> Path:
+    """A writable copy of the expert library (its skills carry state cards for the roles to edit)."""
     dst = tmp / "library"
-    shutil.copytree(seed_path(), dst)
+    shutil.copytree(builtin_path("expert"), dst)
     return dst
 
 

@@ -2,7 +2,7 @@
 
 import pytest
 
-from tests.skills.evolution.scripted import seed_copy
+from tests.skills.evolution.scripted import library_copy
 from waa.skills import history
 from waa.skills.evolution.apply import copy_library, next_version
 from waa.skills.history import HistoryError, commit, diff, ensure_base, frozen, live_version, sync_live, versions
@@ -26,7 +26,7 @@ def test_next_version():
 
 def test_commit_diff_and_frozen(tmp_path):
     """A commit is a new frozen version; the diff shows the change; the old snapshot still loads."""
-    lib = seed_copy(tmp_path)
+    lib = library_copy(tmp_path)
     ensure_base(lib)
     rec = commit(lib, _staged_edit(lib, tmp_path), {"operation": "revise", "skill": "stack"})
     assert rec.version == "2" and live_version(lib) == "2" and content_hash(lib) == rec.hash
@@ -42,7 +42,7 @@ def test_commit_diff_and_frozen(tmp_path):
 
 def test_interrupted_commit_is_finished_by_sync(tmp_path, monkeypatch):
     """Killed after the record but before the live swap: the live folder is still whole, sync brings it up."""
-    lib = seed_copy(tmp_path)
+    lib = library_copy(tmp_path)
     ensure_base(lib)
     before = content_hash(lib)
     monkeypatch.setattr(history, "sync_live", lambda root: None)
@@ -56,12 +56,12 @@ def test_interrupted_commit_is_finished_by_sync(tmp_path, monkeypatch):
 def test_no_history_yet(tmp_path):
     """Asking for a frozen version of a library that never learned says how history is made."""
     with pytest.raises(HistoryError, match="waa skills learn"):
-        frozen(seed_copy(tmp_path), "1")
+        frozen(library_copy(tmp_path), "1")
 
 
 def test_one_writer_at_a_time(tmp_path):
     """A second writer is refused while the first holds the lock; a lock left by a dead process is taken over."""
-    lib = seed_copy(tmp_path)
+    lib = library_copy(tmp_path)
     with history.writing(lib):
         with pytest.raises(HistoryError, match="being written by another process"):
             with history.writing(lib):

@@ -5,7 +5,7 @@ import json
 from PIL import Image
 
 from tests.agents.openai_server import FakeOpenAI, text_of
-from tests.skills.evolution.scripted import ACCEPT, Script, backends, candidate, proposal, revise, seed_copy
+from tests.skills.evolution.scripted import ACCEPT, Script, backends, candidate, library_copy, proposal, revise
 from waa.skills.evolution.config import EvolutionConfig
 from waa.skills.evolution.learn import learn
 from waa.skills.history import diff, frozen, versions
@@ -20,7 +20,7 @@ def _release_frames(trace):
 
 def test_rejected_once_then_accepted_enters_as_new_version(stack_trace, tmp_path):
     """A candidate the Reviewer rejects once and accepts after revision is a new version with full provenance."""
-    lib = seed_copy(tmp_path)
+    lib = library_copy(tmp_path)
     frames = _release_frames(stack_trace)
     issue = "Verify treats contact as success; require the cube to stay on the base after opening."
     script = Script(
@@ -72,7 +72,7 @@ def test_rejected_once_then_accepted_enters_as_new_version(stack_trace, tmp_path
 
 def test_learner_never_sees_existing_skill_text(stack_trace, tmp_path):
     """Checked from what the server received: no skill text in the Learner's requests (the Editor's has it)."""
-    lib = seed_copy(tmp_path)
+    lib = library_copy(tmp_path)
     frames = _release_frames(stack_trace)
     script = Script(
         learner=[{"candidates": [candidate(frames)]}], editor=[{"operation": "defer", "rationale": "covered"}]
@@ -91,7 +91,7 @@ def test_learner_never_sees_existing_skill_text(stack_trace, tmp_path):
 
 def test_deferred_candidate_does_not_enter(stack_trace, tmp_path):
     """A candidate rejected in every one of the K rounds is deferred; the library keeps its version and bytes."""
-    lib = seed_copy(tmp_path)
+    lib = library_copy(tmp_path)
     frames = _release_frames(stack_trace)
     before = content_hash(lib)
     k = 2

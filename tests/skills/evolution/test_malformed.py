@@ -4,7 +4,7 @@ import pytest
 
 from tests.agents.openai_server import FakeOpenAI, text_of
 from tests.skills.demo_files import CLOSE_AT, libero_file
-from tests.skills.evolution.scripted import ACCEPT, Script, backends, candidate, proposal, seed_copy
+from tests.skills.evolution.scripted import ACCEPT, Script, backends, candidate, library_copy, proposal
 from waa.skills import history
 from waa.skills.evolution.learn import learn
 from waa.skills.history import ensure_base, versions
@@ -14,7 +14,7 @@ FRAMES = [CLOSE_AT - 1, CLOSE_AT]
 
 
 def _run(tmp_path, script, **kw):
-    lib = seed_copy(tmp_path)
+    lib = library_copy(tmp_path)
     demo = libero_file(tmp_path / "demo.hdf5", n_demos=1)
     before = content_hash(lib)
     with FakeOpenAI(script) as srv:
@@ -66,7 +66,7 @@ def test_learner_malformed_to_the_end_gives_no_candidates(tmp_path):
 
 def test_failed_version_write_leaves_the_library_as_it_was(tmp_path, monkeypatch):
     """If recording the version fails, the live library keeps its bytes and no snapshot is left behind."""
-    lib = seed_copy(tmp_path)
+    lib = library_copy(tmp_path)
     ensure_base(lib)
 
     def refuse(root, records):

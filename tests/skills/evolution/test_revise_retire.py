@@ -2,7 +2,7 @@
 
 from tests.agents.openai_server import FakeOpenAI, text_of
 from tests.skills.demo_files import CLOSE_AT, libero_file
-from tests.skills.evolution.scripted import ACCEPT, Script, backends, candidate, proposal, seed_copy
+from tests.skills.evolution.scripted import ACCEPT, Script, backends, candidate, library_copy, proposal
 from waa.skills.evolution.learn import learn
 from waa.skills.history import frozen, versions
 from waa.skills.library import SkillLibrary
@@ -11,7 +11,7 @@ FRAMES = [CLOSE_AT - 1, CLOSE_AT]
 
 
 def _learn(tmp_path, script):
-    lib = seed_copy(tmp_path)
+    lib = library_copy(tmp_path)
     with FakeOpenAI(script) as srv:
         b = backends(srv)
         summary = learn(
@@ -22,7 +22,7 @@ def _learn(tmp_path, script):
 
 def test_revise_must_keep_when_to_use_unless_contradicted(tmp_path):
     """A revision that silently rewrites when_to_use is sent back; kept, it is accepted as the skill's next version."""
-    seed_stack = SkillLibrary.load(seed_copy(tmp_path / "ref")).get("stack")
+    seed_stack = SkillLibrary.load(library_copy(tmp_path / "ref")).get("stack")
     changed = proposal(FRAMES, skill="stack", operation="revise", when_to_use="Whenever a cube is held.")
     kept = proposal(FRAMES, skill="stack", operation="revise", when_to_use=seed_stack.when_to_use)
     script = Script(learner=[{"candidates": [candidate(FRAMES)]}], editor=[changed, kept], reviewer=[ACCEPT])

@@ -4,7 +4,7 @@ import json
 import shutil
 
 from tests.agents.openai_server import FakeOpenAI, text_of
-from tests.skills.evolution.scripted import ACCEPT, Script, backends, candidate, proposal, seed_copy
+from tests.skills.evolution.scripted import ACCEPT, Script, backends, candidate, library_copy, proposal
 from waa.skills.evolution.learn import learn
 from waa.skills.history import versions
 from waa.skills.library import SkillLibrary
@@ -27,7 +27,7 @@ def _pair(stack_trace, tmp_path, turn, parent=None):
 def test_contrast_goes_through_the_same_loop(stack_trace, tmp_path):
     """The Learner gets both branches, must name the contrasting relation, and the result is a teaching version."""
     demos = _pair(stack_trace, tmp_path, turn=6)
-    lib = seed_copy(tmp_path)
+    lib = library_copy(tmp_path)
     no_contrast = candidate([14, 15], kind="recovery")
     contrast = {"relation": "release timing", "failed": "opened above the base", "corrected": "opened on contact"}
     script = Script(

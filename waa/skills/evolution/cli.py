@@ -22,9 +22,10 @@ EVOLUTION_ROLES = {"learner": "Learner", "editor": "Editor", "reviewer": "Review
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     """Declare the evolution subcommands on ``waa skills``."""
     from waa.config_flags import IntArg, PathArg, PatternArg, env_var_arg, url_arg
+    from waa.skills.library import BUILTIN
 
     demos = PathArg("any", suffixes=(".hdf5", ".h5"), what="an episode folder, a .hdf5 file or a folder of them")
-    library = PathArg("dir", specials=("seed",), what="a library folder, or seed")
+    library = PathArg("dir", specials=BUILTIN, what="a library folder, seed or expert", versioned=True)
     version = PatternArg(re.compile(r"v?[0-9][0-9A-Za-z.-]*"), "a version, e.g. 1 or v3")
     seg = sub.add_parser("segment", help="cut a demonstration at its state changes; a line per segment, JSON out")
     seg.add_argument("run_dir", type=demos, help="episode folder, or a LIBERO/robomimic .hdf5 file")
