@@ -74,9 +74,9 @@ def check_relative(rel: str, what: str = "path") -> PurePosixPath:
         RecordedDataError: For a non-string, empty, absolute, ``..``-holding or NUL-holding path.
     """
     if not isinstance(rel, str) or not rel.strip():
-        raise RecordedDataError(f"{rel!r}: a {what} must be a non-empty relative path")
+        raise RecordedDataError(f"{rel!r}: the {what} must be a non-empty relative path")
     if "\x00" in rel:
-        raise RecordedDataError(f"{rel!r}: a {what} may not hold a NUL character")
+        raise RecordedDataError(f"{rel!r}: the {what} may not hold a NUL character")
     p = PurePosixPath(rel.replace("\\", "/"))
     if p.is_absolute() or rel.startswith(("/", "\\")) or (len(rel) > 1 and rel[1] == ":"):
         raise RecordedDataError(f"{rel}: an absolute path is refused in recorded data (the {what} must be relative)")
@@ -89,6 +89,13 @@ def _reject_constant(name: str) -> float:
     raise ValueError(f"{name} is not a finite number")
 
 
+def _finite_float(text: str) -> float:
+    v = float(text)
+    if not math.isfinite(v):  # 1e999 parses as infinity
+        raise ValueError(f"{text} is not a finite number")
+    return v
+
+
 def loads_json(text: str | bytes, where: str) -> Any:
     """JSON with finite numbers only (``NaN`` / ``Infinity`` are refused).
 
@@ -96,7 +103,7 @@ def loads_json(text: str | bytes, where: str) -> Any:
         RecordedDataError: ``where: reason`` when it does not decode.
     """
     try:
-        return json.loads(text, parse_constant=_reject_constant)
+        return json.loads(text, parse_constant=_reject_constant, parse_float=_finite_float)
     except (ValueError, UnicodeDecodeError, RecursionError) as e:
         raise RecordedDataError(f"{where}: not valid JSON: {e}") from None
 
@@ -247,7 +254,7 @@ class RecordedFolder:
                 if len(line) > cap and not line.endswith(b"\n"):
                     while line and not line.endswith(b"\n"):  # skip the rest of the long line
                         line = f.readline(cap + 1)
-                    yield i, RecordedDataError(f"{self.name(rel)}: line {i} is over {cap} bytes; skipped")
+                    yield i, RecordedDataError(f"{self.name(rel)}: line {i} is over {cap} bytes")
                     continue
                 if not line.strip():
                     continue
@@ -293,7 +300,8 @@ def decode_image(data: bytes, where: str, limits: ReadLimits = DEFAULT_LIMITS) -
     except RecordedDataError:
         raise
     except (OSError, ValueError, SyntaxError, Image.DecompressionBombError) as e:
-        raise RecordedDataError(f"{where}: not a readable image: {e}") from None
+        why = "not a PNG, JPEG or WebP image" if "cannot identify image file" in str(e) else str(e)
+        raise RecordedDataError(f"{where}: not a readable image: {why}") from None
     return im
 
 
