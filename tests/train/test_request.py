@@ -5,6 +5,7 @@ import json
 import pytest
 from PIL import Image
 
+from waa.traces.errors import RecordedDataError
 from waa.traces.reader import EpisodeTrace
 from waa.train.errors import ExportError
 from waa.train.request import turn_request
@@ -53,28 +54,32 @@ def recorded(system=None, url="waa-image:canvas/turn_0001.png", ref="t1"):
 
 
 def test_references_resolve(tmp_path):
-    """The system prompt and tools come from episode.json, the image becomes a placeholder with its file."""
+    """The system prompt and tools come from episode.json, the image becomes a placeholder with its bytes."""
     trace = write_trace(tmp_path, recorded(), {"p1": "the system"}, {"t1": TOOLS})
     req = turn_request(trace, trace[0])
     assert req.messages[0] == {"role": "system", "content": "the system"}
     assert req.messages[1]["content"] == [{"type": "text", "text": "TASK: x"}, {"type": "image"}]
-    assert req.images == [tmp_path / "canvas" / "turn_0001.png"]
+    assert [(i.name, i.data) for i in req.images] == [
+        ("canvas/turn_0001.png", (tmp_path / "canvas" / "turn_0001.png").read_bytes())
+    ]
     assert (req.tools, req.source, req.rendered, req.user_text()) == (TOOLS, "input", True, "TASK: x")
 
 
 @pytest.mark.parametrize(
-    ("turn_input", "prompts", "tool_sets", "match"),
+    ("turn_input", "prompts", "tool_sets", "error", "match"),
     [
-        (recorded(), {}, {"t1": TOOLS}, "prompt reference 'p1'"),
-        (recorded(), {"p1": "s"}, {}, "tools reference 't1'"),
-        (recorded(url="waa-image:canvas/missing.png"), {"p1": "s"}, {"t1": TOOLS}, "missing"),
-        (recorded(url="data:image/png;base64,AAAA"), {"p1": "s"}, {"t1": TOOLS}, "not a waa-image"),
+        (recorded(), {}, {"t1": TOOLS}, ExportError, "prompt reference 'p1'"),
+        (recorded(), {"p1": "s"}, {}, ExportError, "tools reference 't1'"),
+        (recorded(url="waa-image:canvas/missing.png"), {"p1": "s"}, {"t1": TOOLS}, RecordedDataError, "missing"),
+        (recorded(url="data:image/png;base64,AAAA"), {"p1": "s"}, {"t1": TOOLS}, ExportError, "not a waa-image"),
+        (recorded(url="waa-image:../x.png"), {"p1": "s"}, {"t1": TOOLS}, RecordedDataError, "'..' is refused"),
+        (recorded(url="waa-image:/etc/hostname"), {"p1": "s"}, {"t1": TOOLS}, RecordedDataError, "absolute"),
     ],
 )
-def test_broken_references_are_named(tmp_path, turn_input, prompts, tool_sets, match):
-    """A dangling reference or image is an ExportError naming it."""
+def test_broken_references_are_named(tmp_path, turn_input, prompts, tool_sets, error, match):
+    """A dangling reference is an ExportError naming it; a missing or escaping image is refused by the resolver."""
     trace = write_trace(tmp_path, turn_input, prompts, tool_sets)
-    with pytest.raises(ExportError, match=match):
+    with pytest.raises(error, match=match):
         turn_request(trace, trace[0])
 
 

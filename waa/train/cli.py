@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from waa.cli import command
+from waa.traces.errors import TraceFormatError
 from waa.train.errors import TrainError
 
 _EXTRA = "the training stack is an optional extra: .venv/bin/pip install -c requirements.lock -e '.[train]'"
@@ -52,7 +53,7 @@ def _sft(args: argparse.Namespace) -> int:
                     name=args.name,
                 )
             )
-        except TrainError as exc:
+        except (TrainError, TraceFormatError) as exc:  # a refused trace file reads 'FILE: reason'
             return _fail("sft export", exc)
         except ImportError as exc:
             return _fail("sft export", f"{exc}; {_EXTRA}")
@@ -119,7 +120,7 @@ def _train(args: argparse.Namespace) -> int:
         from waa.train.trainer import train
 
         s = train(config)
-    except TrainError as exc:
+    except (TrainError, TraceFormatError) as exc:  # a refused dataset file reads 'FILE: reason'
         return _fail("train", exc)
     except ImportError as exc:
         return _fail("train", f"{exc}; {_EXTRA}")

@@ -81,10 +81,18 @@ class TrainConfig:
             raise TrainConfigError(f"lora_dropout must be in [0, 1), got {self.lora_dropout}")
 
     def check_paths(self) -> None:
-        """Refuse missing inputs before anything heavy is imported."""
+        """Refuse missing inputs before anything heavy is imported.
+
+        Raises:
+            TrainConfigError: If the dataset has no ``hf/`` folder or the base model no ``config.json``.
+            RecordedDataError: If the dataset's ``hf/`` is a link leading out of it.
+        """
+        from waa.traces.recorded import RecordedFolder
+
         hf = Path(self.dataset) / "hf"
-        if not hf.is_dir():
+        if not Path(self.dataset).is_dir() or not (hf.is_dir() or hf.is_symlink()):
             raise TrainConfigError(f"{self.dataset} is not a `waa sft export` folder (no hf/ inside)")
+        RecordedFolder(self.dataset).subfolder("hf")  # a link out of the dataset is refused here
         if not (Path(self.base_model) / "config.json").is_file():
             raise TrainConfigError(
                 f"{self.base_model} is not a local model folder (no config.json); no model hub is used here: "

@@ -61,8 +61,13 @@ def prompt_text(processor: Any, row: dict[str, Any], enable_thinking: bool = Fal
     )
 
 
-def _rgb(images: list[Any] | None) -> list[Any] | None:
-    return [im.convert("RGB") for im in images] if images else None
+def _rgb(images: list[Any] | None, where: str = "example") -> list[Any] | None:
+    """Images as RGB; bytes (a dataset row's, see :mod:`waa.train.dataset`) through the restricted decoder."""
+    from waa.traces.recorded import decode_image
+
+    if not images:
+        return None
+    return [(decode_image(im, where) if isinstance(im, bytes) else im).convert("RGB") for im in images]
 
 
 def encode_row(processor: Any, row: dict[str, Any], enable_thinking: bool = False) -> dict[str, Any]:
@@ -74,7 +79,7 @@ def encode_row(processor: Any, row: dict[str, Any], enable_thinking: bool = Fals
     tokenizer = processor.tokenizer
     prompt = prompt_text(processor, row, enable_thinking)
     target = row["target"] + end_of_turn(tokenizer)
-    images = _rgb(row.get("images"))
+    images = _rgb(row.get("images"), f"example {row.get('id')}")
     enc = processor(text=[prompt + target], images=images, return_tensors="pt")
     ids = enc["input_ids"][0]
     tail = tokenizer(target, add_special_tokens=False)["input_ids"]

@@ -4,22 +4,33 @@ One example per kept turn (:mod:`waa.train.selection`) from the exact recorded r
 (:mod:`waa.train.request`) and the executed call as ``<tool_call>{json}</tool_call>``, the
 format :mod:`waa.models.tool_calls` parses. Inits inside ``in_domain`` form the ``train`` split,
 the others ``ood`` (paper sec. 4: in-domain episodes share the training seed range).
+
+The traces are recorded data from anywhere: they are found and read through the resolver
+(:mod:`waa.train.episodes`, :mod:`waa.train.request`), every trace is read and every image checked
+before anything is written, and the dataset is written into a fresh staging folder beside
+``out`` (``.<name>.partial-*``) that replaces it only once complete, so a refused or failed export
+leaves ``out`` as it was (a killed one leaves at most that hidden staging folder).
 """
 
 from __future__ import annotations
 
 import json
+import os
+import re
+import secrets
 import shutil
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Any
 
-from waa.traces.reader import EpisodeTrace
-from waa.traces.records import EPISODE_FILE
+from waa.traces.recorded import RecordedFolder, decode_image
 from waa.train.card import card_markdown, card_stats
+from waa.train.episodes import find_episodes, open_episode, read_header
 from waa.train.errors import ExportError
-from waa.train.request import turn_request
+from waa.train.request import Request, turn_request
 from waa.train.selection import select_turns
+
+__all__ = ["ExportConfig", "ExportSummary", "export", "find_episodes", "parse_ranges", "target_text"]
 
 
 def parse_ranges(text: str) -> list[tuple[int, int]]:
@@ -72,29 +83,30 @@ class ExportConfig:
         return "train" if any(a <= init <= b for a, b in self.ranges) else "ood"
 
 
-def find_episodes(paths: list[str]) -> list[Path]:
-    """Every episode folder under ``paths`` (a folder with ``episode.json``), sorted, without duplicates."""
-    found: set[Path] = set()
-    for p in map(Path, paths):
-        if not p.exists():
-            raise ExportError(f"{p} does not exist")
-        if (p / EPISODE_FILE).is_file():
-            found.add(p.resolve())
-        found |= {e.parent.resolve() for e in p.rglob(EPISODE_FILE)}
-    if not found:
-        raise ExportError(f"no episode folders (with {EPISODE_FILE}) under {', '.join(paths)}")
-    return sorted(found)
-
-
 def target_text(call: dict[str, Any], reasoning: str | None = None) -> str:
     """The assistant text of an example: ``<tool_call>`` block, optionally after the teacher's text."""
     block = "<tool_call>\n" + json.dumps({"name": call["name"], "arguments": call["arguments"]}) + "\n</tool_call>"
     return f"{reasoning.strip()}\n{block}" if reasoning and reasoning.strip() else block
 
 
-def _episode_id(trace: EpisodeTrace, index: int) -> str:
-    ep = trace.episode
-    return f"{index:04d}_{str(ep.get('task', 'task')).replace('/', '_')}_init{ep.get('init_index', 0)}"
+def _episode_id(ep: dict[str, Any], index: int) -> str:
+    """A file-name-safe id (it names the episode's image folder in the dataset): no separators, no ``..``."""
+    task = re.sub(r"[^A-Za-z0-9_.-]+", "_", str(ep.get("task", "task"))).replace("..", "_")
+    return f"{index:04d}_{task}_init{int(ep.get('init_index', 0))}"
+
+
+def _image_names(eid: str, request: Request, taken: dict[str, str]) -> list[str]:
+    """Dataset paths of a request's images: ``images/<episode>/<file name>``, one per distinct trace file."""
+    names = []
+    for img in request.images:
+        base = PurePosixPath(img.name).name
+        name = f"images/{eid}/{base}"
+        k = 1
+        while taken.get(name, img.name) != img.name:  # two trace files with one name: keep both
+            name, k = f"images/{eid}/{k}_{base}", k + 1
+        taken[name] = img.name
+        names.append(name)
+    return names
 
 
 def _sharegpt(row: dict[str, Any], request_messages: list[dict[str, Any]], keep_reasoning: bool) -> dict[str, Any]:
@@ -141,24 +153,65 @@ class ExportSummary:
     recovery_examples: int
 
 
-def _prepare_out(config: ExportConfig) -> Path:
+def _check_out(config: ExportConfig) -> Path:
+    """``out``, refused when it is not a folder, holds files (without ``overwrite``) or would replace an input."""
     out = Path(config.out)
-    if out.exists() and any(out.iterdir()):
-        if not config.overwrite:
+    if out.is_symlink() or out.exists():
+        if not out.is_dir():
+            raise ExportError(f"{out}: not a folder; give a new or empty folder as --out")
+        if any(out.iterdir()) and not config.overwrite:
             raise ExportError(f"{out} is not empty; pass --overwrite to replace it")
-        shutil.rmtree(out)
-    (out / "images").mkdir(parents=True, exist_ok=True)
+        real = out.resolve()
+        for run in config.runs:
+            r = Path(run).resolve()
+            if real == r or real in r.parents:
+                raise ExportError(f"{out}: the dataset folder holds the traces it is exported from ({run})")
     return out
 
 
+def _fresh_folder(out: Path, kind: str) -> Path:
+    """A new folder beside ``out`` (hidden; made with the usual permissions, unlike ``mkdtemp``'s 0700)."""
+    path = out.parent / f".{out.name}.{kind}-{os.getpid()}-{secrets.token_hex(4)}"
+    path.mkdir()
+    return path
+
+
+def _publish(stage: Path, out: Path) -> None:
+    """Put the finished ``stage`` folder in place of ``out`` (renames: the old dataset goes only at the end)."""
+    old = None
+    if out.is_symlink() or out.exists():
+        if out.is_dir() and not out.is_symlink() and not any(out.iterdir()):
+            out.rmdir()
+        else:
+            old = _fresh_folder(out, "old")
+            os.replace(out, old / out.name)
+    try:
+        os.replace(stage, out)
+    except OSError:
+        if old is not None:  # put the old dataset back before reporting the failure
+            os.replace(old / out.name, out)
+            old.rmdir()
+        raise
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
 def export(config: ExportConfig) -> ExportSummary:
-    """Build the dataset (see the module docstring); nothing is written before every trace has been read."""
+    """Build the dataset (see the module docstring); nothing is written before every trace has been read.
+
+    Raises:
+        ExportError: Nothing to export, a bad setting, an ``out`` folder that may not be replaced, or a
+            failed write (``out`` is then left as it was).
+        RecordedDataError: A trace file refused by the resolver (``FILE: reason``).
+    """
+    _check_out(config)
     episodes = find_episodes(config.runs)
     rows, sources, requests, recovery = [], [], [], []
     for index, folder in enumerate(episodes):
-        trace = EpisodeTrace.open(folder)
-        ep = trace.episode
-        eid = _episode_id(trace, index)
+        recorded = RecordedFolder(folder)
+        ep = read_header(recorded)
+        eid = _episode_id(ep, index)
+        outcome = ep.get("outcome") or {}
         src = {
             "episode": eid,
             "run_dir": str(folder),
@@ -171,22 +224,24 @@ def export(config: ExportConfig) -> ExportSummary:
             "kept": 0,
         }
         sources.append(src)
-        if trace.status != "finished" or trace.success is not True:
-            src["reason"] = "not a successful finished episode" if trace.status == "finished" else trace.status
+        status = ep.get("status", "unknown")
+        if status != "finished" or outcome.get("success") is not True:
+            src["reason"] = "not a successful finished episode" if status == "finished" else status
             continue
+        trace = open_episode(recorded)
         kept, src["dropped"] = select_turns(trace.turns, config.recovery)
         src["used"], src["kept"] = bool(kept), len(kept)
         if not kept:
             src["reason"] = "no turn kept"
+        taken: dict[str, str] = {}
         for sel in kept:
             t = sel.turn
-            request = turn_request(trace, t)
-            images = [f"images/{eid}/{p.name}" for p in request.images]
+            request = turn_request(trace, t, recorded)
             row = {
                 "id": f"{eid}_t{t.turn:04d}",
                 "messages": json.dumps(request.messages),
                 "tools": json.dumps(request.tools),
-                "images": images,
+                "images": _image_names(eid, request, taken),
                 "target": target_text(t.call, t.pilot_output if config.keep_reasoning else None),
                 "call": {"name": t.call["name"], "arguments": t.call.get("arguments") or {}},
                 "tool": t.call["name"],
@@ -209,17 +264,26 @@ def export(config: ExportConfig) -> ExportSummary:
     if not rows:
         raise ExportError(f"no example kept from {len(episodes)} episodes (none successful, or every turn dropped)")
     _count_tokens(config, rows, requests)
-    out = _prepare_out(config)
-    _write(out, config, rows, requests, sources, recovery)
+    out = _check_out(config)  # again: the folder may have changed while the traces were read
+    out.parent.mkdir(parents=True, exist_ok=True)
+    stage = _fresh_folder(out, "partial")
+    try:
+        _write(stage, config, rows, requests, sources, recovery)
+        _publish(stage, out)
+    except OSError as e:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise ExportError(f"{out}: writing the dataset failed ({e}); {out} was left as it was") from None
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
     splits = {s: sum(1 for r in rows if r["split"] == s) for s in ("train", "ood")}
     used = sum(1 for s in sources if s["used"])
     return ExportSummary(str(out), splits, used, len(sources) - used, len(recovery))
 
 
-def _count_tokens(config: ExportConfig, rows: list[dict[str, Any]], requests: list[Any]) -> None:
+def _count_tokens(config: ExportConfig, rows: list[dict[str, Any]], requests: list[Request]) -> None:
     if not config.processor:
         return
-    from PIL import Image
     from transformers import AutoProcessor
 
     from waa.train.encode import encode_row, ensure_tool_template
@@ -227,17 +291,19 @@ def _count_tokens(config: ExportConfig, rows: list[dict[str, Any]], requests: li
     processor = AutoProcessor.from_pretrained(config.processor)
     ensure_tool_template(processor)
     for row, req in zip(rows, requests, strict=True):
-        images = [Image.open(p) for p in req.images]
+        images = [decode_image(img.data, f"{row['id']}: {img.name}") for img in req.images]
         row["tokens"] = len(encode_row(processor, {**row, "images": images})["input_ids"])
 
 
-def _write(out: Path, config: ExportConfig, rows, requests, sources, recovery) -> None:
+def _write(out: Path, config: ExportConfig, rows, requests: list[Request], sources, recovery) -> None:
+    """The dataset files in ``out`` (a fresh folder): images as read and checked, never copied by path."""
     from waa.train.hf import save_hf
 
+    (out / "images").mkdir(exist_ok=True)
     for row, req in zip(rows, requests, strict=True):
-        for src, rel in zip(req.images, row["images"], strict=True):
+        for img, rel in zip(req.images, row["images"], strict=True):
             (out / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(src, out / rel)
+            (out / rel).write_bytes(img.data)
     splits = ["train", "ood"]
     for split in splits:
         data = [_sharegpt(r, json.loads(r["messages"]), config.keep_reasoning) for r in rows if r["split"] == split]

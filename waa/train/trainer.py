@@ -4,6 +4,9 @@ Writes into ``out``: the adapter (``adapter_model.safetensors``, ``adapter_confi
 base model's processor, ``train_config.json``, ``train_log.jsonl``, ``loss.png`` and
 ``train_summary.json`` (steps, losses, examples/s, tokens/s); ``merged/`` with ``merge``.
 Examples longer than ``max_length`` are skipped and counted, never truncated.
+
+The dataset is read through the resolver (:mod:`waa.train.dataset`) and fully checked before the
+model is loaded or anything is written into ``out``.
 """
 
 from __future__ import annotations
@@ -53,14 +56,10 @@ class _CountingCollator(ToolCallCollator):
 
 
 def load_split(config: TrainConfig) -> Any:
-    from datasets import load_from_disk
+    """The configured split, read as data (:func:`waa.train.dataset.load_split`)."""
+    from waa.train import dataset
 
-    data = load_from_disk(str(Path(config.dataset) / "hf"))
-    if config.split not in data:
-        raise TrainConfigError(
-            f"split {config.split!r} of {config.dataset} is empty or unknown (non-empty splits: {', '.join(data)})"
-        )
-    return data[config.split]
+    return dataset.load_split(config.dataset, config.split)
 
 
 def token_lengths(processor: Any, rows: Any, enable_thinking: bool = False) -> list[int]:
@@ -71,24 +70,25 @@ def token_lengths(processor: Any, rows: Any, enable_thinking: bool = False) -> l
 def train(config: TrainConfig) -> TrainSummary:
     """Run LoRA SFT as configured (see the module docstring for what is written)."""
     config.check_paths()
+    rows = load_split(config)  # a refused dataset stops here: no model loaded, nothing written
     import torch
     from transformers import AutoModelForImageTextToText, AutoProcessor
     from trl import SFTConfig, SFTTrainer
 
-    out = Path(config.out)
-    out.mkdir(parents=True, exist_ok=True)
-    config.save(out / "train_config.json")
     gpu = torch.cuda.is_available()
     processor = AutoProcessor.from_pretrained(config.base_model)
     template = ensure_tool_template(processor)
-    rows = load_split(config)
     lengths = token_lengths(processor, rows, config.enable_thinking)
     keep = [i for i, n in enumerate(lengths) if n <= config.max_length]
     if not keep:
         raise TrainConfigError(f"every example is longer than max_length={config.max_length} tokens")
     rows = rows.select(keep)
+    out = Path(config.out)
+    out.mkdir(parents=True, exist_ok=True)
+    config.save(out / "train_config.json")
     dtype = torch.bfloat16 if (config.bf16 if config.bf16 is not None else gpu) else torch.float32
-    model = AutoModelForImageTextToText.from_pretrained(config.base_model, dtype=dtype)
+    # Weights as safetensors only: a pickled checkpoint (pytorch_model.bin) is refused, not unpickled.
+    model = AutoModelForImageTextToText.from_pretrained(config.base_model, dtype=dtype, use_safetensors=True)
     peft_config = lora_config(model, config)
     args = SFTConfig(
         output_dir=str(out / "checkpoints"),
