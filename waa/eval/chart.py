@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
+from waa.eval.files import write_atomic
 from waa.eval.tables import Rate
 
 
 def success_chart(rates: dict[str, Rate], path: str | Path, title: str = "Success per split") -> Path:
-    """One bar per split (percent), annotated with ``k/n``."""
+    """One bar per split (percent), annotated with ``k/n`` (written through :func:`write_atomic`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -33,7 +35,8 @@ def success_chart(rates: dict[str, Rate], path: str | Path, title: str = "Succes
         ax.set_ylabel("success (%)")
         ax.set_title(title, fontsize=10)
         fig.tight_layout()
-        fig.savefig(path)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png")
     finally:
         plt.close(fig)
-    return Path(path)
+    return write_atomic(path, buf.getvalue())

@@ -6,7 +6,10 @@ Only argparse is imported at module level so that ``waa --help`` stays fast.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
+import warnings
+from collections.abc import Iterator
 
 #: Fields of the episode document each episode gets from the plan, not from flags.
 EVAL_SKIP = ("task", "init", "out")
@@ -111,6 +114,21 @@ def eval_command(args: argparse.Namespace) -> int:
     return 0
 
 
+@contextlib.contextmanager
+def _warnings_as_lines(name: str) -> Iterator[None]:
+    """Print each warning raised inside (a skipped results line, a trace left out) as one ``waa NAME: warning:``."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", UserWarning)
+        try:
+            yield
+        finally:
+            for w in caught:
+                if w.category is UserWarning:
+                    print(f"waa {name}: warning: {w.message}", file=sys.stderr)
+                else:  # a library's own warning: shown as it would have been
+                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+
+
 def add_report_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("run_dir", help="a `waa eval` results folder")
     p.add_argument("--print", action="store_true", help="also print tables.md")
@@ -123,7 +141,8 @@ def report_command(args: argparse.Namespace) -> int:
     from waa.eval.report import TABLES_FILE, write_reports
 
     try:
-        paths = write_reports(args.run_dir)
+        with _warnings_as_lines("report"):
+            paths = write_reports(args.run_dir)
     except EvalError as e:
         print(f"waa report: error: {e}", file=sys.stderr)
         return 2
@@ -147,7 +166,8 @@ def compare_command(args: argparse.Namespace) -> int:
     from waa.eval.errors import EvalError
 
     try:
-        text = compare_runs(args.run_a, args.run_b)
+        with _warnings_as_lines("compare"):
+            text = compare_runs(args.run_a, args.run_b)
     except EvalError as e:
         print(f"waa compare: error: {e}", file=sys.stderr)
         return 2

@@ -52,6 +52,12 @@ def compare_rows(a: list[EpisodeRow], b: list[EpisodeRow], label_a: str = "A", l
 
 
 def compare_runs(run_a: str | Path, run_b: str | Path) -> str:
-    """Compare two run folders (see :func:`compare_rows`)."""
+    """Compare two run folders (see :func:`compare_rows`); both are read as recorded data (:func:`read_rows`).
+
+    Raises:
+        ResultsFormatError: A folder without results, or with no readable row.
+        RecordedDataError: A refused ``results.jsonl`` or ``run.json`` (``FILE: reason``).
+    """
     a, b = Path(run_a), Path(run_b)
-    return compare_rows(read_rows(a), read_rows(b), f"{run_label(a)} ({a})", f"{run_label(b)} ({b})")
+    rows_a, rows_b = read_rows(a, require_rows=True), read_rows(b, require_rows=True)
+    return compare_rows(rows_a, rows_b, f"{run_label(a)} ({a})", f"{run_label(b)} ({b})")

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import html
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
 from waa.eval.results import EpisodeRow
 from waa.eval.tables import rates_by
+from waa.traces.recorded import RecordedFolder
 
 _STYLE = """
 body{font-family:system-ui,sans-serif;margin:1.5em;color:#222}
@@ -25,7 +26,12 @@ def _cell(v: object) -> str:
 
 
 def render_index(rows: list[EpisodeRow], title: str, run_dir: Path, chart: str | None = None) -> str:
-    """The index page (links are relative to ``run_dir``, so the folder can be moved)."""
+    """The index page (links are relative to ``run_dir``, so the folder can be moved).
+
+    A row's ``folder`` is recorded data: it is linked only when its ``report.html`` lies inside
+    ``run_dir`` (a relative path without ``..`` and no link out), so the page never points elsewhere.
+    """
+    folder = RecordedFolder(run_dir)
     parts = [
         f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
         f"<style>{_STYLE}</style></head><body><h1>{html.escape(title)}</h1>",
@@ -46,10 +52,8 @@ def render_index(rows: list[EpisodeRow], title: str, run_dir: Path, chart: str |
     for r in rows:
         cls = "ok" if r.success else ("fail" if r.status == "finished" else r.status)
         verdict = "success" if r.success else ("failure" if r.status == "finished" else r.status)
-        report = Path(r.folder) / "report.html"
-        link = (
-            f"<a href='{html.escape(report.as_posix())}'>report</a>" if (run_dir / report).exists() else "(no report)"
-        )
+        report = (PurePosixPath(r.folder) / "report.html").as_posix()
+        link = f"<a href='{html.escape(report)}'>report</a>" if folder.exists(report) else "(no report)"
         parts.append(
             f"<tr class='{cls}'><td>{html.escape(r.task)}</td><td>{r.init_index}</td><td class='v'>{verdict}</td>"
             f"<td>{r.turns}</td><td>{r.physical_ops}</td><td>{_cell(r.wall_s)}</td><td>{_cell(r.model_calls)}</td>"

@@ -5,15 +5,22 @@ process per episode, the same watchdog), into a scratch folder there; it then re
 rows and the episode folders packed as ``.tar.gz`` bytes, which the driver unpacks into the
 run folder. So nodes need the same ``waa`` install (and LIBERO assets) but no shared disk.
 ``ray`` is an optional dependency (``pip install 'waa[ray]'``), imported only here.
+
+An archive is data from another machine: it is unpacked with tarfile's ``data`` filter (no
+absolute names, nothing leaving the episode folder, no links out, no device files), bounded
+in members and bytes, into a fresh folder that replaces the episode's folder only once it is
+complete. A refused archive becomes a crashed row naming why; the run goes on.
 """
 
 from __future__ import annotations
 
 import io
 import os
+import secrets
 import shutil
 import tarfile
 import tempfile
+import zlib
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -22,6 +29,8 @@ from waa.eval.config import EvalConfig
 from waa.eval.errors import EvalError
 from waa.eval.plan import EpisodeJob
 from waa.eval.results import EpisodeRow
+from waa.traces.errors import RecordedDataError
+from waa.traces.recorded import check_relative
 
 
 def _import_ray():
@@ -65,12 +74,59 @@ def run_batch_remote(batch: list[dict[str, Any]], config_record: dict[str, Any])
         shutil.rmtree(scratch, ignore_errors=True)
 
 
-def _unpack(data: bytes, folder: Path) -> None:
-    if folder.exists():
+#: Bounds on one episode's archive (a long LIBERO episode is ~100 MB of Canvas images and states).
+MAX_ARCHIVE_BYTES = 4 << 30
+MAX_ARCHIVE_MEMBERS = 100_000
+
+
+def _check_member(m: tarfile.TarInfo, folder: Path) -> None:
+    """Refuse a member our workers never write: an absolute or ``..`` name or link target.
+
+    (The ``data`` filter would strip a leading ``/`` and extract the member inside; a foreign
+    archive is refused whole instead.)
+    """
+    names = [("name", m.name)] + ([("link target", m.linkname)] if m.issym() or m.islnk() else [])
+    for what, name in names:
+        try:
+            check_relative(name, f"archive member's {what}")
+        except RecordedDataError as e:
+            raise EvalError(f"{folder}: the episode archive was refused: {e}") from None
+
+
+def _unpack(
+    data: bytes, folder: Path, max_bytes: int = MAX_ARCHIVE_BYTES, max_members: int = MAX_ARCHIVE_MEMBERS
+) -> None:
+    """Unpack an episode archive into ``folder`` (see the module docstring).
+
+    Raises:
+        EvalError: ``FOLDER: reason`` for a refused or unreadable archive; ``folder`` is then as it was.
+    """
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    stage = folder.parent / f".{folder.name}.unpack-{os.getpid()}-{secrets.token_hex(4)}"
+    stage.mkdir()
+    try:
+        with tarfile.open(fileobj=io.BytesIO(data), mode="r:gz") as tar:
+            members = []
+            for m in tar:  # headers only; bounded before anything is written
+                _check_member(m, folder)
+                members.append(m)
+                if len(members) > max_members:
+                    raise EvalError(f"{folder}: the episode archive has more than {max_members} members; refused")
+            total = sum(m.size for m in members)
+            if total > max_bytes:
+                raise EvalError(f"{folder}: the episode archive holds {total} bytes, over the limit of {max_bytes}")
+            tar.extractall(stage, members=members, filter="data")
+    except EvalError:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    except (tarfile.TarError, OSError, EOFError, zlib.error) as e:  # FilterError is a TarError
+        shutil.rmtree(stage, ignore_errors=True)
+        raise EvalError(f"{folder}: the episode archive was refused: {type(e).__name__}: {e}") from None
+    if folder.is_symlink() or folder.is_file():
+        folder.unlink()
+    elif folder.exists():
         shutil.rmtree(folder)
-    folder.mkdir(parents=True)
-    with tarfile.open(fileobj=io.BytesIO(data), mode="r:gz") as tar:
-        tar.extractall(folder, filter="data")
+    os.replace(stage, folder)
 
 
 class RayBackend:
@@ -125,7 +181,10 @@ class RayBackend:
                     row = EpisodeRow.from_dict(row_d)
                     job = next(j for j in batch if j.key == row.key)
                     folder = job.folder(self.run_dir)
-                    _unpack(data, folder)
+                    try:
+                        _unpack(data, folder)
+                    except EvalError as e:  # the episode ran, but its folder cannot be kept
+                        row.success, row.status, row.failure_reason = False, "crashed", str(e)
                     row.folder = os.path.relpath(folder, self.run_dir)
                     got.add(row.key)
                     yield row

@@ -6,14 +6,23 @@ reported from the traces under it (:mod:`waa.eval.trace_rows`).
 Writes ``results.csv``, ``tables.md`` (LIBERO-Pro, robosuite and cost tables, per-task
 success, failures), ``summary.json`` (the aggregates, machine-readable), ``index.html``
 and ``success_by_split.png``.
+
+The folder may come from elsewhere: ``results.jsonl``, ``run.json`` and the traces are read
+through :class:`~waa.traces.recorded.RecordedFolder`, everything is read before anything is
+written, and each report is written through a fresh file renamed over its name
+(:func:`~waa.eval.files.write_atomic`), so a report name that is a link out is replaced, not
+written through.
 """
 
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
+from typing import Any
 
 from waa.eval.chart import success_chart
+from waa.eval.files import write_atomic
 from waa.eval.html_index import render_index
 from waa.eval.results import CSV_FILE, RESULTS_FILE, EpisodeRow, read_rows, write_csv
 from waa.eval.tables import (
@@ -27,24 +36,48 @@ from waa.eval.tables import (
     robosuite_table,
     skill_setting,
 )
+from waa.traces.recorded import RecordedFolder, finite
 
+RUN_FILE = "run.json"
 TABLES_FILE = "tables.md"
 SUMMARY_FILE = "summary.json"
 INDEX_FILE = "index.html"
 CHART_FILE = "success_by_split.png"
 
 
+def read_run_file(run_dir: Path) -> dict[str, Any] | None:
+    """``run.json`` of a run folder (``None`` when there is none), read as recorded data.
+
+    Raises:
+        RecordedDataError: If it is a link out of the folder, too big, not JSON, or holds a non-finite number.
+    """
+    if not os.path.lexists(run_dir / RUN_FILE):
+        return None
+    folder = RecordedFolder(run_dir)
+    d = finite(folder.read_json(RUN_FILE, "run settings"), folder.name(RUN_FILE))
+    return d if isinstance(d, dict) else {}
+
+
+def _get(d: Any, key: str) -> Any:
+    return d.get(key) if isinstance(d, dict) else None
+
+
 def run_label(run_dir: Path) -> str:
-    """A short name of a run for table rows: pilot (model) and point-cloud source."""
-    try:
-        cfg = json.loads((run_dir / "run.json").read_text())["config"]
-    except (OSError, ValueError, KeyError):
+    """A short name of a run for table rows: pilot (model) and point-cloud source.
+
+    Raises:
+        RecordedDataError: For a refused ``run.json`` (see :func:`read_run_file`); one without the
+            settings it names is labelled by the folder's name.
+    """
+    episode = _get(_get(read_run_file(run_dir), "config"), "episode")
+    if not isinstance(episode, dict):
         return run_dir.name
-    episode = cfg.get("episode", {})
-    model = (episode.get("models") or {}).get("model") if episode.get("pilot", {}).get("type") != "scripted" else None
-    name = (episode.get("pilot") or {}).get("type", "?")
-    pilot = f"{name} ({model})" if model else name
-    return f"WAA / {pilot}, {(episode.get('harness') or {}).get('source', 'sim')}"
+    pilot_type = _get(episode.get("pilot"), "type")
+    model = _get(episode.get("models"), "model") if pilot_type != "scripted" else None
+    name = pilot_type if isinstance(pilot_type, str) else "?"
+    pilot = f"{name} ({model})" if isinstance(model, str) and model else name
+    source = _get(episode.get("harness"), "source")
+    return f"WAA / {pilot}, {source if isinstance(source, str) else 'sim'}"
 
 
 def summary_record(rows: list[EpisodeRow]) -> dict:
@@ -84,18 +117,16 @@ def write_reports(run_dir: str | Path) -> list[Path]:
     from waa.eval.trace_rows import rows_from_traces
 
     run_dir = Path(run_dir)
-    if not (run_dir / RESULTS_FILE).exists() and run_dir.is_dir() and (traced := rows_from_traces(run_dir)):
+    if not os.path.lexists(run_dir / RESULTS_FILE) and run_dir.is_dir() and (traced := rows_from_traces(run_dir)):
         rows, label = traced, f"traces in {run_dir.name}"
     else:
-        rows, label = read_rows(run_dir), run_label(run_dir)
+        rows, label = read_rows(run_dir, require_rows=True), run_label(run_dir)
     written = [write_csv(rows, run_dir / CSV_FILE)]
-    (run_dir / TABLES_FILE).write_text(markdown_report(rows, label), encoding="utf-8")
-    (run_dir / SUMMARY_FILE).write_text(json.dumps(summary_record(rows), indent=2), encoding="utf-8")
-    written += [run_dir / TABLES_FILE, run_dir / SUMMARY_FILE]
+    written.append(write_atomic(run_dir / TABLES_FILE, markdown_report(rows, label)))
+    written.append(write_atomic(run_dir / SUMMARY_FILE, json.dumps(summary_record(rows), indent=2)))
     chart = None
     if rows:
         written.append(success_chart(rates_by(rows), run_dir / CHART_FILE, f"{label}: success per split"))
         chart = CHART_FILE
-    (run_dir / INDEX_FILE).write_text(render_index(rows, label, run_dir, chart), encoding="utf-8")
-    written.append(run_dir / INDEX_FILE)
+    written.append(write_atomic(run_dir / INDEX_FILE, render_index(rows, label, run_dir, chart)))
     return written

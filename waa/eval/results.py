@@ -3,11 +3,17 @@
 Each line is written and fsynced on its own, so an interrupted run leaves every finished
 episode on disk and at worst a partial last line, which the reader skips. If an episode
 appears twice (a retried crash), the last row wins.
+
+A results folder may come from elsewhere: ``results.jsonl`` is read through
+:class:`~waa.traces.recorded.RecordedFolder` (no link out, lines bounded, at most
+:data:`MAX_ROWS` rows, finite numbers only) and every row's fields are type-checked; a line
+that fails is skipped with a warning, as a partial line is.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import json
 import os
 import warnings
@@ -16,9 +22,15 @@ from pathlib import Path
 from typing import Any
 
 from waa.eval.errors import ResultsFormatError
+from waa.eval.files import write_atomic
+from waa.traces.errors import RecordedDataError
+from waa.traces.recorded import RecordedFolder, finite
 
 RESULTS_FILE = "results.jsonl"
 CSV_FILE = "results.csv"
+
+#: Rows one ``results.jsonl`` may hold: the paper's protocol is ~1,000 episodes; far more is not a run.
+MAX_ROWS = 50_000
 
 #: How a row's episode ended as a process: ran to its end, raised/died, or was killed by the watchdog.
 STATUSES = ("finished", "crashed", "timeout")
@@ -89,8 +101,38 @@ class EpisodeRow:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> EpisodeRow:
+        """A row from its record (unknown keys ignored).
+
+        Raises:
+            ValueError: If a field has the wrong type (e.g. a list as ``task``) or ``status`` is unknown.
+            TypeError: If a required field is missing.
+        """
+        if not isinstance(d, dict):
+            raise ValueError(f"a row must be a JSON object, not {type(d).__name__}")
         known = {f.name for f in fields(cls)}
-        return cls(**{k: v for k, v in d.items() if k in known})
+        kept = {k: v for k, v in d.items() if k in known}
+        for k, v in kept.items():
+            ok = _FIELD_TYPES[k]
+            if not isinstance(v, ok) or (isinstance(v, bool) and bool not in ok):
+                raise ValueError(f"field {k!r} holds {type(v).__name__} {str(v)[:40]!r}")
+        return cls(**kept)
+
+
+_NUM = (int, float)
+#: What each field of a row may hold (``bool`` counts as a number only where it is listed).
+_FIELD_TYPES: dict[str, tuple[type, ...]] = {
+    **dict.fromkeys(("task", "split", "pilot", "status", "folder", "host"), (str,)),
+    **dict.fromkeys(("failure_reason", "terminated_by"), (str, type(None))),
+    **dict.fromkeys(("init_index", "episode", "turns", "physical_ops"), (int,)),
+    "success": (bool,),
+    **dict.fromkeys(("wall_s", "finished_at"), _NUM),
+    **dict.fromkeys(
+        ("model_calls", "input_tokens", "output_tokens", "cost_usd", "startup_s", "build_s", "process_s"),
+        (*_NUM, type(None)),
+    ),
+    **dict.fromkeys(("usage", "usage_by_role"), (dict,)),
+    "skills": (dict, type(None)),
+}
 
 
 def usage_fields(usage: dict[str, Any]) -> dict[str, float | None]:
@@ -118,9 +160,14 @@ class ResultsLog:
         self.path = Path(run_dir) / RESULTS_FILE
 
     def append(self, row: EpisodeRow) -> None:
-        """Write one row and make it durable before returning."""
+        """Write one row and make it durable before returning.
+
+        Raises:
+            RecordedDataError: If ``results.jsonl`` is a link leading out of the run folder (never appended to).
+        """
         line = json.dumps(row.to_dict(), ensure_ascii=False, allow_nan=False) + "\n"
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        RecordedFolder(self.path.parent).path(self.path.name, "results file", must_exist=False)
         with open(self.path, "ab") as f:
             if f.tell() > 0 and not _ends_with_newline(self.path):
                 f.write(b"\n")  # a killed writer left a partial line: never glue a row onto it
@@ -139,28 +186,41 @@ def _ends_with_newline(path: Path) -> bool:
         return f.read(1) == b"\n"
 
 
-def read_rows(path: str | Path) -> list[EpisodeRow]:
+def read_rows(path: str | Path, require_rows: bool = False) -> list[EpisodeRow]:
     """Rows of a ``results.jsonl`` (or of a run folder); unreadable lines are skipped with a warning.
 
+    Args:
+        path: A run folder or its ``results.jsonl``.
+        require_rows: Refuse a file whose lines are all unreadable (for reports: a file of garbage is
+            not an empty run). A resumed run tolerates it: a killed first row leaves only a partial line.
+
     Raises:
-        ResultsFormatError: If the path does not exist.
+        ResultsFormatError: If the file does not exist (or, ``require_rows``, holds no readable row).
+        RecordedDataError: If it is refused: a link leading out of its folder, more than :data:`MAX_ROWS`
+            rows.
     """
     path = Path(path)
     if path.is_dir():
         path = path / RESULTS_FILE
-    if not path.exists():
+    if not os.path.lexists(path):
         raise ResultsFormatError(f"{path} does not exist: is this a `waa eval` results folder?")
+    folder = RecordedFolder(path.parent)
     latest: dict[str, EpisodeRow] = {}
-    for i, line in enumerate(path.read_bytes().split(b"\n"), start=1):
-        if not line.strip():
-            continue
+    unreadable = 0
+    for i, item in folder.read_jsonl(path.name, max_lines=MAX_ROWS):
         try:
-            row = EpisodeRow.from_dict(json.loads(line.decode("utf-8")))
-        except (ValueError, TypeError, UnicodeDecodeError) as e:
-            warnings.warn(f"{path}: skipped unreadable line {i}: {e}", stacklevel=2)
+            if isinstance(item, RecordedDataError):
+                raise item
+            row = EpisodeRow.from_dict(finite(item, "row"))
+        except (ValueError, TypeError, RecordedDataError) as e:
+            unreadable += 1
+            reason = str(e).removeprefix(f"{folder.name(path.name)}: line {i}").lstrip(": ").removesuffix("; skipped")
+            warnings.warn(f"{path}: skipped unreadable line {i}: {reason}", stacklevel=2)
             continue
         latest.pop(row.key, None)  # re-insert: a retried episode moves to where it finished
         latest[row.key] = row
+    if require_rows and unreadable and not latest:
+        raise ResultsFormatError(f"{path}: no readable row ({unreadable} unreadable lines): not a results file")
     return list(latest.values())
 
 
@@ -169,12 +229,9 @@ CSV_COLUMNS = [f.name for f in fields(EpisodeRow) if f.name != "usage"]
 
 def write_csv(rows: list[EpisodeRow], path: str | Path) -> Path:
     """Every row as CSV (all columns but the raw usage dict)."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", newline="", encoding="utf-8") as f:
-        w = csv.DictWriter(f, fieldnames=CSV_COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if v is None else v) for k, v in r.to_dict().items()})
-    os.replace(tmp, path)
-    return path
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if v is None else v) for k, v in r.to_dict().items()})
+    return write_atomic(path, buf.getvalue())

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
 import signal
 import time
 from collections.abc import Callable
@@ -19,12 +20,11 @@ from pathlib import Path
 
 from waa.eval.config import EvalConfig
 from waa.eval.errors import EvalConfigError, RunMismatchError
+from waa.eval.files import write_atomic
 from waa.eval.plan import EpisodeJob, make_batches, plan_episodes
 from waa.eval.progress import Progress
-from waa.eval.report import write_reports
+from waa.eval.report import RUN_FILE, read_run_file, write_reports
 from waa.eval.results import ResultsLog
-
-RUN_FILE = "run.json"
 
 
 @dataclass
@@ -57,8 +57,10 @@ class EvalSummary:
 def _check_run_file(run_dir: Path, config: EvalConfig) -> None:
     path = run_dir / RUN_FILE
     identity = config.identity()
-    if path.exists():
-        old = json.loads(path.read_text()).get("identity", {})
+    previous = read_run_file(run_dir) if run_dir.is_dir() else None  # a folder from elsewhere: read as data
+    if previous is not None:
+        old = previous.get("identity")
+        old = old if isinstance(old, dict) else {}
         diff = sorted(k for k in set(old) | set(identity) if old.get(k) != identity.get(k))
         if diff:
             detail = ", ".join(f"{k}: {old.get(k)!r} -> {identity.get(k)!r}" for k in diff)
@@ -68,9 +70,7 @@ def _check_run_file(run_dir: Path, config: EvalConfig) -> None:
             )
     record = {"identity": identity, "config": config.to_record(), "updated_at": time.time()}
     run_dir.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(RUN_FILE + ".tmp")
-    tmp.write_text(json.dumps(record, indent=2, default=str))
-    tmp.replace(path)
+    write_atomic(path, json.dumps(record, indent=2, default=str))
 
 
 def _check_pilot(config: EvalConfig) -> None:
@@ -89,7 +89,7 @@ def pending_jobs(config: EvalConfig) -> tuple[list[EpisodeJob], list[EpisodeJob]
     """(all planned episodes, those still to run) given the rows already in the folder."""
     jobs = plan_episodes(config)
     log = ResultsLog(config.run_dir)
-    done = {r.key: r for r in log.rows()} if log.path.exists() else {}
+    done = {r.key: r for r in log.rows()} if os.path.lexists(log.path) else {}  # a link out is refused there
 
     def needed(j: EpisodeJob) -> bool:
         r = done.get(j.key)
@@ -150,7 +150,7 @@ def run_eval(config: EvalConfig, bar: bool | None = None, echo: Callable[[str], 
             progress.close()
             if backend is not None:
                 backend.stop()
-            if log.path.exists():
+            if os.path.lexists(log.path):
                 summary.reports = write_reports(run_dir)
         finally:
             signal.signal(signal.SIGTERM, old_term)
