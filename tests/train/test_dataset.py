@@ -63,3 +63,27 @@ def test_train_runs_on_a_dataset_read_as_data(ds, tiny_model, tmp_path):
     summary = train(config)
     assert (summary.examples, summary.steps) == (2, 2) and summary.first_loss > 0
     assert (tmp_path / "a" / "adapter_model.safetensors").is_file()
+
+
+def test_a_row_the_processor_cannot_encode_is_named(ds, tiny_model, tmp_path):
+    """User text holding the image-pad token stops training with the example named, before --out is made."""
+    import pyarrow as pa
+
+    from waa.train.config import TrainConfig
+    from waa.train.errors import TrainError
+    from waa.train.trainer import train
+
+    arrow = next((ds / "hf" / "train").glob("*.arrow"))
+    table = pa.ipc.open_stream(pa.BufferReader(arrow.read_bytes())).read_all()
+    messages = []
+    for text in table.column("messages").to_pylist():
+        m = json.loads(text)
+        m[1]["content"][0]["text"] += " <|image_pad|>"  # one more image token than images: the processor raises
+        messages.append(json.dumps(m))
+    table = table.set_column(table.column_names.index("messages"), "messages", pa.array(messages, type=pa.string()))
+    with pa.OSFile(str(arrow), "wb") as sink, pa.ipc.new_stream(sink, table.schema) as w:
+        w.write_table(table)
+    config = TrainConfig(dataset=str(ds), base_model=str(tiny_model), out=str(tmp_path / "a"), max_steps=1)
+    with pytest.raises(TrainError, match=r"example \S+_t0001: cannot be encoded: ValueError"):
+        train(config)
+    assert not (tmp_path / "a").exists()

@@ -88,7 +88,7 @@ def _check_member(m: tarfile.TarInfo, folder: Path) -> None:
     names = [("name", m.name)] + ([("link target", m.linkname)] if m.issym() or m.islnk() else [])
     for what, name in names:
         try:
-            check_relative(name, f"archive member's {what}")
+            check_relative(name, f"member {what}")
         except RecordedDataError as e:
             raise EvalError(f"{folder}: the episode archive was refused: {e}") from None
 

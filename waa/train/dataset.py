@@ -104,7 +104,7 @@ def _read_table(split: RecordedFolder, name: str) -> Any:
     import pyarrow as pa
 
     try:
-        real = split.file(name, "Arrow file")
+        real = split.file(name, "split data file")
     except RecordedDataError as e:
         raise RecordedDataError(f"{split.name(STATE_FILE)}: '_data_files' names {e}") from None
     where = split.name(name)
@@ -137,24 +137,35 @@ def _image(dataset: RecordedFolder, item: dict[str, Any], where: str) -> bytes:
         raise RecordedDataError(f"{where}: {e}") from None
 
 
+def _message_ok(m: Any) -> bool:
+    """A message as an export writes it: a role, and text or a list of text / image parts."""
+    if not isinstance(m, dict) or not isinstance(m.get("role"), str):
+        return False
+    content = m.get("content")
+    if isinstance(content, str):
+        return True
+    return isinstance(content, list) and all(
+        isinstance(p, dict)
+        and (p.get("type") == "image" or (p.get("type") == "text" and isinstance(p.get("text"), str)))
+        for p in content
+    )
+
+
 def _check_row(row: dict[str, Any], where: str, limits: ReadLimits) -> None:
     """The columns the trainer parses: JSON messages / tools, a text target, one image per placeholder."""
     for column in _TEXT:
         if not isinstance(row.get(column), str):
             raise RecordedDataError(f"{where}: {column} must be text")
     messages = loads_json(row["messages"], f"{where}: messages")
-    if not isinstance(messages, list) or not all(
-        isinstance(m, dict) and isinstance(m.get("role"), str) for m in messages
-    ):
-        raise RecordedDataError(f"{where}: messages must be a list of {{role, content}} objects")
+    if not isinstance(messages, list) or not all(_message_ok(m) for m in messages):
+        raise RecordedDataError(
+            f"{where}: messages must be a list of {{role, content}} objects, content text or text / image parts"
+        )
     tools = loads_json(row["tools"], f"{where}: tools") if row["tools"] else []
-    if not isinstance(tools, list):
-        raise RecordedDataError(f"{where}: tools must be a list")
+    if not isinstance(tools, list) or not all(isinstance(t, dict) for t in tools):
+        raise RecordedDataError(f"{where}: tools must be a list of objects")
     placeholders = sum(
-        1
-        for m in messages
-        for p in (m.get("content") if isinstance(m.get("content"), list) else [])
-        if isinstance(p, dict) and p.get("type") == "image"
+        1 for m in messages if isinstance(m["content"], list) for p in m["content"] if p["type"] == "image"
     )
     if placeholders != len(row["images"]):
         raise RecordedDataError(f"{where}: {placeholders} image placeholders but {len(row['images'])} images")

@@ -26,7 +26,7 @@ from typing import Any
 from waa.traces.recorded import RecordedFolder, decode_image
 from waa.train.card import card_markdown, card_stats
 from waa.train.episodes import find_episodes, open_episode, read_header
-from waa.train.errors import ExportError
+from waa.train.errors import ExportError, TrainError
 from waa.train.request import Request, turn_request
 from waa.train.selection import select_turns
 
@@ -85,7 +85,11 @@ class ExportConfig:
 
 def target_text(call: dict[str, Any], reasoning: str | None = None) -> str:
     """The assistant text of an example: ``<tool_call>`` block, optionally after the teacher's text."""
-    block = "<tool_call>\n" + json.dumps({"name": call["name"], "arguments": call["arguments"]}) + "\n</tool_call>"
+    block = (
+        "<tool_call>\n"
+        + json.dumps({"name": call["name"], "arguments": call.get("arguments") or {}})
+        + "\n</tool_call>"
+    )
     return f"{reasoning.strip()}\n{block}" if reasoning and reasoning.strip() else block
 
 
@@ -292,7 +296,12 @@ def _count_tokens(config: ExportConfig, rows: list[dict[str, Any]], requests: li
     ensure_tool_template(processor)
     for row, req in zip(rows, requests, strict=True):
         images = [decode_image(img.data, f"{row['id']}: {img.name}") for img in req.images]
-        row["tokens"] = len(encode_row(processor, {**row, "images": images})["input_ids"])
+        try:
+            row["tokens"] = len(encode_row(processor, {**row, "images": images})["input_ids"])
+        except TrainError:
+            raise
+        except Exception as e:  # the processor is third-party code fed with recorded text: name the example
+            raise ExportError(f"example {row['id']}: cannot be encoded: {type(e).__name__}: {e}") from None
 
 
 def _write(out: Path, config: ExportConfig, rows, requests: list[Request], sources, recovery) -> None:

@@ -103,7 +103,8 @@ def _parts(content: Any, folder: RecordedFolder, prompts: dict[str, str], where:
                 raise ExportError(f"{where}: a text part holds {type(text).__name__}, not text")
             parts.append({"type": "text", "text": text})
         elif kind in ("image_url", "image"):
-            url = (part.get("image_url") or {}).get("url", "") if kind == "image_url" else part.get("image", "")
+            holder = part.get("image_url") if kind == "image_url" else {"url": part.get("image", "")}
+            url = holder.get("url", "") if isinstance(holder, dict) else holder
             if not isinstance(url, str) or not url.startswith(IMAGE_SCHEME):
                 raise ExportError(f"{where}: image part {str(url)[:60]!r} is not a {IMAGE_SCHEME} reference")
             parts.append({"type": "image"})

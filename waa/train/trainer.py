@@ -18,7 +18,7 @@ from typing import Any
 
 from waa.train.config import TrainConfig
 from waa.train.encode import ToolCallCollator, encode_row, ensure_tool_template
-from waa.train.errors import TrainConfigError
+from waa.train.errors import TrainConfigError, TrainError
 from waa.train.lora import check_trainable, lora_config
 from waa.train.progress import plot_loss, read_log, training_log_callback
 
@@ -63,8 +63,21 @@ def load_split(config: TrainConfig) -> Any:
 
 
 def token_lengths(processor: Any, rows: Any, enable_thinking: bool = False) -> list[int]:
-    """Tokens of every row, image tokens included."""
-    return [len(encode_row(processor, r, enable_thinking)["input_ids"]) for r in rows]
+    """Tokens of every row, image tokens included (every row is encoded once here, before training).
+
+    Raises:
+        TrainError: ``example ID: reason`` for a row the chat template or processor cannot encode (a
+            dataset from elsewhere may hold tools or text the template was not written for).
+    """
+    lengths = []
+    for r in rows:
+        try:
+            lengths.append(len(encode_row(processor, r, enable_thinking)["input_ids"]))
+        except TrainError:
+            raise
+        except Exception as e:  # the template / processor is third-party code fed with data: name the row
+            raise TrainError(f"example {r.get('id')}: cannot be encoded: {type(e).__name__}: {e}") from None
+    return lengths
 
 
 def train(config: TrainConfig) -> TrainSummary:
