@@ -15,6 +15,7 @@ from waa.train.errors import TrainConfigError
 
 @pytest.fixture
 def ds(tmp_path):
+    """A fresh copy of a real export of a two-turn episode."""
     out = tmp_path / "ds"
     shutil.copytree(template_dataset(), out)
     return out
