@@ -5,9 +5,9 @@ colleague's folder), so every file is reached through :class:`~waa.traces.record
 
 * discovery walks the given folders without descending into linked folders, and an
   ``episode.json`` that is a link out of its folder is not an episode;
-* ``episode.json`` and every line of ``turns.jsonl`` are read bounded, with finite numbers only,
-  and checked for the shapes the export relies on before :class:`~waa.traces.reader.EpisodeTrace`
-  sees them, so a crafted field is refused with ``FILE: reason`` instead of crashing the export;
+* ``episode.json`` and ``turns.jsonl`` are read by :class:`~waa.traces.reader.EpisodeTrace` (bounded,
+  finite numbers only, each record's fields typed), then checked for the further shapes the export
+  relies on, so a crafted field is refused with ``FILE: reason`` instead of crashing the export;
 * an exported episode must read whole: an unreadable turn line refuses the episode (a killed
   writer's partial last line only occurs in unfinished episodes, which are never exported).
 """
@@ -126,24 +126,21 @@ def _check_turn(d: Any, where: str, folder: RecordedFolder) -> None:
 
 
 def open_episode(folder: RecordedFolder) -> EpisodeTrace:
-    """The whole trace of an episode to export, every line checked first (see the module docstring).
+    """The whole trace of an episode to export, every record checked (see the module docstring).
 
     Raises:
         RecordedDataError: For a refused ``episode.json`` or ``turns.jsonl``: a link out, a line over
             the size limit, more turns than :attr:`ReadLimits.turns`, an unreadable or mistyped line.
     """
     read_header(folder)
-    if os.path.lexists(folder.root / TURNS_FILE):
-        folder.file(TURNS_FILE, "turns file")  # a link out is refused before anything reads it
-        for i, item in folder.read_jsonl(TURNS_FILE, max_lines=folder.limits.turns):
-            if isinstance(item, RecordedDataError):  # the resolver skips such a line; an export refuses
-                reason = str(item).removesuffix("; skipped")
-                raise RecordedDataError(f"{reason}: refused (an episode is exported only whole)")
-            where = f"{folder.name(TURNS_FILE)}: line {i}"
-            _check_turn(finite(item, where), where, folder)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TraceWarning)  # an export refuses instead (below)
-        trace = EpisodeTrace.open(folder.root)
+        trace = EpisodeTrace.open(folder.root, folder.limits)
     if trace.problems:
-        raise RecordedDataError(f"{folder.name(TURNS_FILE)}: {trace.problems[0]}")
+        raise RecordedDataError(
+            f"{folder.name(TURNS_FILE)}: {trace.problems[0]}: refused (an episode is exported only whole)"
+        )
+    for rec in trace.turns:
+        where = f"{folder.name(TURNS_FILE)}: turn {rec.turn}"
+        _check_turn(rec.to_dict(), where, folder)
     return trace
