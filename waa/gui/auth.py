@@ -29,7 +29,9 @@ def new_token() -> str:
 def allowed_hosts(host: str, port: int) -> set[str]:
     """``host:port`` spellings a browser on this machine may use for the server."""
     names = {host}
-    if host in ("127.0.0.1", "localhost", "0.0.0.0"):
+    # bandit B104 kept: this compares the host to list its spellings and binds nothing (binding beyond
+    # loopback needs --allow-remote, see waa.gui.command)
+    if host in ("127.0.0.1", "localhost", "0.0.0.0"):  # nosec B104
         names |= {"127.0.0.1", "localhost"}
     if host in ("::1", "::"):
         names |= {"::1", "localhost"}

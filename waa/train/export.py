@@ -292,7 +292,8 @@ def _count_tokens(config: ExportConfig, rows: list[dict[str, Any]], requests: li
 
     from waa.train.encode import encode_row, ensure_tool_template
 
-    processor = AutoProcessor.from_pretrained(config.processor)
+    # bandit B615 kept: a local folder only, local_files_only=True (no hub here, nothing is downloaded)
+    processor = AutoProcessor.from_pretrained(config.processor, local_files_only=True)  # nosec B615
     ensure_tool_template(processor)
     for row, req in zip(rows, requests, strict=True):
         images = [decode_image(img.data, f"{row['id']}: {img.name}") for img in req.images]

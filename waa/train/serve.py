@@ -82,7 +82,8 @@ class LocalServer:
             if self._proc.poll() is not None:
                 raise ServeError(f"transformers serve exited with {self._proc.returncode}:\n{self._tail()}")
             try:
-                with urllib.request.urlopen(f"http://127.0.0.1:{self.port}/health", timeout=2) as r:
+                # bandit B310 kept: a fixed http://127.0.0.1 URL of the server started above, no user-given scheme
+                with urllib.request.urlopen(f"http://127.0.0.1:{self.port}/health", timeout=2) as r:  # nosec B310
                     if r.status == 200:
                         return self
             except OSError:

@@ -89,7 +89,9 @@ def train(config: TrainConfig) -> TrainSummary:
     from trl import SFTConfig, SFTTrainer
 
     gpu = torch.cuda.is_available()
-    processor = AutoProcessor.from_pretrained(config.base_model)
+    # bandit B615 kept (here and below): base_model is a local folder (check_paths), read with
+    # local_files_only=True: nothing is downloaded
+    processor = AutoProcessor.from_pretrained(config.base_model, local_files_only=True)  # nosec B615
     template = ensure_tool_template(processor)
     lengths = token_lengths(processor, rows, config.enable_thinking)
     keep = [i for i, n in enumerate(lengths) if n <= config.max_length]
@@ -101,7 +103,9 @@ def train(config: TrainConfig) -> TrainSummary:
     config.save(out / "train_config.json")
     dtype = torch.bfloat16 if (config.bf16 if config.bf16 is not None else gpu) else torch.float32
     # Weights as safetensors only: a pickled checkpoint (pytorch_model.bin) is refused, not unpickled.
-    model = AutoModelForImageTextToText.from_pretrained(config.base_model, dtype=dtype, use_safetensors=True)
+    model = AutoModelForImageTextToText.from_pretrained(  # nosec B615
+        config.base_model, dtype=dtype, use_safetensors=True, local_files_only=True
+    )
     peft_config = lora_config(model, config)
     args = SFTConfig(
         output_dir=str(out / "checkpoints"),
