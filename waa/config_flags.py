@@ -74,15 +74,26 @@ class ArgType:
 
 
 class IntArg(ArgType):
-    """An integer in ``[lo, hi]`` (either bound may be ``None``), or one of ``also`` (``-1``: no limit)."""
+    """An integer in ``[lo, hi]`` (either bound may be ``None``), one of ``also`` (``-1``: no limit), or a
+    named preset (``presets``: ``{"paper": 1024}`` lets ``--panel-size paper`` stand for 1024)."""
 
-    def __init__(self, lo: int | None = None, hi: int | None = None, also: tuple[int, ...] = ()) -> None:
-        self.lo, self.hi, self.also = lo, hi, also
+    def __init__(
+        self,
+        lo: int | None = None,
+        hi: int | None = None,
+        also: tuple[int, ...] = (),
+        presets: dict[str, int] | None = None,
+    ) -> None:
+        self.lo, self.hi, self.also, self.presets = lo, hi, also, dict(presets or {})
         self.accepts = "an integer" + _bounds_text(lo, hi, False, False)
         if also:
             self.accepts = f"{' or '.join(map(str, also))} or {self.accepts}"
+        if self.presets:
+            self.accepts += " or " + ", ".join(f"{k} ({v})" for k, v in self.presets.items())
 
     def __call__(self, text: str) -> int:
+        if text.strip() in self.presets:
+            return self.presets[text.strip()]
         try:
             value = int(text.strip())
         except ValueError:

@@ -98,3 +98,14 @@ def test_eval_record_round_trips_with_the_episode_document():
     assert again == cfg and again.identity()["episode"]["harness"]["profile"] == "norm_yx_1000"
     one = cfg.episode_config("robosuite/lift", 3, "x/ep")
     assert (one.task, one.init, one.out, one.harness.profile) == ("robosuite/lift", 3, "x/ep", "norm_yx_1000")
+
+
+def test_a_longer_draw_extends_a_shorter_one_and_the_offset_skips_it():
+    """The first k of a task's draw are the same whatever the episode count; an offset gives unseen inits."""
+    spec = get_task("libero_pro/goal_swap/4")
+    six = choose_inits(spec, 6, seed=3)
+    assert choose_inits(spec, 10, seed=3)[:6] == six and choose_inits(spec, 1, seed=3) == six[:1]
+    later = choose_inits(spec, 6, seed=3, offset=6)
+    assert not set(later) & set(six) and len(set(later)) == 6
+    with pytest.raises(EvalConfigError, match="cannot plan 6 distinct episodes after 45"):
+        choose_inits(spec, 6, seed=3, offset=45)

@@ -39,15 +39,20 @@ def add_eval_args(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--tasks", nargs="+", default=[], type=TASK, help="individual tasks, e.g. robosuite/lift libero_pro/goal_task/3"
     )
-    g.add_argument("--episodes", type=IntArg(1), default=6, help="episodes per task (paper: 6, i.e. 60 per split)")
+    g.add_argument("--episodes", type=IntArg(1), help="episodes per task (default 6, the paper's: 60 per split)")
     g.add_argument("--inits", type=IntArg(0), nargs="+", help="init indices used for every task (default: seeded draw)")
-    g.add_argument("--seed", type=IntArg(0), default=0, help="seed of the per-task init draw (default 0)")
+    g.add_argument("--seed", type=IntArg(0), help="seed of the per-task init draw (default 0)")
+    g.add_argument("--init-offset", type=IntArg(0), help="skip the first N init states of each task's draw (default 0)")
     g.add_argument("--dry-run", action="store_true", help="list the planned episodes and exit")
     from waa.episode.cli import add_episode_flags
 
     g = p.add_argument_group("the episode document (as for `waa run`; every episode runs with it)")
     g.add_argument(
-        "--config", metavar="FILE", type=CONFIG_FILE, help="episode config document (.json / .yaml); flags override it"
+        "--config",
+        metavar="FILE",
+        type=CONFIG_FILE,
+        help="an eval document (suites, episodes_per_task, ..., episode: {...}; e.g. configs/paper/*.yaml) or an "
+        "episode document (.json / .yaml); flags override it",
     )
     g.add_argument(
         "--pilot-module",
@@ -76,7 +81,6 @@ def add_eval_args(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--episodes-per-process",
         type=IntArg(1),
-        default=1,
         help="run up to N consecutive episodes of one task in one process: saves the interpreter start "
         "and imports, but departs from the paper's fresh-process protocol (default 1)",
     )
@@ -86,10 +90,20 @@ def add_eval_args(p: argparse.ArgumentParser) -> None:
         type=LookupArg(_ray_address, "auto, local or HOST:PORT"),
         help="run on Ray: auto, HOST:PORT, or local (starts Ray on this machine)",
     )
-    g.add_argument(
-        "--ray-cpus", type=FloatArg(0, lo_open=True), default=1.0, help="CPUs Ray reserves per episode (default 1)"
-    )
+    g.add_argument("--ray-cpus", type=FloatArg(0, lo_open=True), help="CPUs Ray reserves per episode (default 1)")
     g.add_argument("--no-bar", action="store_true", help="no progress bar (lines only)")
+
+
+def split_eval_document(doc: dict) -> tuple[dict, dict]:
+    """``(eval fields, episode document)`` of a ``--config`` file.
+
+    An eval document (what ``configs/paper/`` holds) has the fields of :class:`~waa.eval.config.EvalConfig`
+    with the episode document under ``episode``; any other document is an episode document alone.
+    """
+    if "episode" in doc or "suites" in doc or "episodes_per_task" in doc:
+        plan = {k: v for k, v in doc.items() if k != "episode"}
+        return plan, dict(doc.get("episode") or {})
+    return {}, doc
 
 
 def eval_command(args: argparse.Namespace) -> int:
@@ -106,28 +120,34 @@ def eval_command(args: argparse.Namespace) -> int:
     try:
         for mod in args.pilot_module:  # third-party pilots register before the document is checked
             importlib.import_module(mod)
-        base = load_file(args.config) if args.config else {}
+        plan, base = split_eval_document(load_file(args.config) if args.config else {})
         episode = EpisodeConfig.from_dict(episode_document(args, base))
         check_startable(episode)  # a pilot option the pilot does not take, before a worker is started
-        episode = pin_skills(episode)  # a broken library stops here; every row records the same one
+        if not args.dry_run:  # a plan is listed before its library exists (configs/paper: learn it first)
+            episode = pin_skills(episode)  # a broken library stops here; every row records the same one
         if episode.task:
             raise ConfigError("an eval's tasks come from --suite / --tasks; remove task from the config file")
-        config = EvalConfig(
-            out=args.out or f"runs/eval/{episode.pilot.type}",
-            suites=tuple(args.suite),
-            tasks=tuple(args.tasks),
-            episodes_per_task=args.episodes,
-            inits=tuple(args.inits) if args.inits else None,
-            seed=args.seed,
-            episode=episode,
-            pilot_modules=tuple(args.pilot_module),
-            watchdog_s=args.watchdog_s,
-            workers=args.workers,
-            episodes_per_process=args.episodes_per_process,
-            ray_address=args.ray_address,
-            ray_cpus=args.ray_cpus,
-            retry_crashed=args.retry_crashed,
-        )
+        flags = {
+            "out": args.out,
+            "suites": tuple(args.suite) or None,
+            "tasks": tuple(args.tasks) or None,
+            "episodes_per_task": args.episodes,
+            "inits": tuple(args.inits) if args.inits else None,
+            "seed": args.seed,
+            "init_offset": args.init_offset,
+            "pilot_modules": tuple(args.pilot_module) or None,
+            "watchdog_s": args.watchdog_s,
+            "workers": args.workers,
+            "episodes_per_process": args.episodes_per_process,
+            "ray_address": args.ray_address,
+            "ray_cpus": args.ray_cpus,
+            "retry_crashed": args.retry_crashed or None,
+        }
+        record = {**plan, **{k: v for k, v in flags.items() if v is not None}, "episode": episode.to_dict()}
+        record.setdefault("out", f"runs/eval/{episode.pilot.type}")
+        if args.suite or args.tasks:  # what to run comes from the flags alone when they name any
+            record["suites"], record["tasks"] = tuple(args.suite), tuple(args.tasks)
+        config = EvalConfig.from_record(record)
         if args.dry_run:
             jobs, todo = pending_jobs(config)
             left = {j.key for j in todo}

@@ -24,6 +24,8 @@ class EvalConfig:
         inits: Explicit init indices used for every task (overrides ``seed``; length must
             cover ``episodes_per_task``).
         seed: Picks distinct init indices per task deterministically (see :func:`~waa.eval.plan.choose_inits`).
+        init_offset: Skip the first N init states of each task's seeded draw (episodes no run of N
+            episodes with the same seed used: a student's out-of-domain set).
         episode: The episode document every episode runs with (pilot, harness, models, skills);
             each worker fills in task, init and folder and rebuilds the episode from it.
         pilot_modules: Modules imported in each worker before the pilot is made (third-party pilots).
@@ -45,6 +47,7 @@ class EvalConfig:
     episodes_per_task: int = 6
     inits: tuple[int, ...] | None = None
     seed: int = 0
+    init_offset: int = 0
     episode: EpisodeConfig = field(default_factory=EpisodeConfig)
     pilot_modules: tuple[str, ...] = ()
     watchdog_s: float | None = None
@@ -59,6 +62,8 @@ class EvalConfig:
             raise EvalConfigError("choose what to evaluate: --suite (e.g. libero_pro, robosuite) or --tasks")
         if self.workers is not None and self.workers < 1:
             raise EvalConfigError(f"workers must be >= 1, got {self.workers}")
+        if self.init_offset < 0:
+            raise EvalConfigError(f"init_offset must be >= 0, got {self.init_offset}")
         for name in ("episodes_per_task", "episodes_per_process"):
             if getattr(self, name) < 1:
                 raise EvalConfigError(f"{name} must be >= 1, got {getattr(self, name)}")

@@ -55,11 +55,18 @@ def split_of(task: str) -> str:
     return head if tail.isdigit() and head else task
 
 
-def choose_inits(spec: TaskSpec, n: int, seed: int = 0, inits: tuple[int, ...] | None = None) -> list[int]:
+def choose_inits(
+    spec: TaskSpec, n: int, seed: int = 0, inits: tuple[int, ...] | None = None, offset: int = 0
+) -> list[int]:
     """``n`` distinct init indices for a task (explicit ``inits`` first, else a seeded draw).
 
+    The draw is a seeded order of all the task's init states, of which the ``n`` after the first
+    ``offset`` are taken: a run with more episodes extends a run with fewer, and ``offset`` picks
+    init states a run of ``offset`` episodes with the same seed never used (a student's
+    out-of-domain episodes against the draws its training episodes came from).
+
     Raises:
-        EvalConfigError: If the task has fewer than ``n`` init states, or an explicit index is out of range.
+        EvalConfigError: If the task has fewer than ``offset + n`` init states, or an explicit index is out of range.
     """
     if inits is not None:
         picked = list(inits[:n])
@@ -67,10 +74,13 @@ def choose_inits(spec: TaskSpec, n: int, seed: int = 0, inits: tuple[int, ...] |
             if not 0 <= i < spec.num_init_states:
                 raise EvalConfigError(f"init index {i} is out of range for {spec.name} (0..{spec.num_init_states - 1})")
         return picked
-    if n > spec.num_init_states:
-        raise EvalConfigError(f"{spec.name} has {spec.num_init_states} init states; cannot plan {n} distinct episodes")
+    if offset + n > spec.num_init_states:
+        raise EvalConfigError(
+            f"{spec.name} has {spec.num_init_states} init states; cannot plan {n} distinct episodes after {offset}"
+        )
     rng = random.Random(f"waa-eval:{seed}:{spec.name}")
-    return rng.sample(range(spec.num_init_states), n)
+    # sampling all of them: the order's first k equal rng.sample(range(N), k) for k >= 6 (the pool method)
+    return rng.sample(range(spec.num_init_states), spec.num_init_states)[offset : offset + n]
 
 
 def selected_tasks(config: EvalConfig) -> list[TaskSpec]:
@@ -92,7 +102,9 @@ def plan_episodes(config: EvalConfig) -> list[EpisodeJob]:
     """Every episode of the run, grouped by task (so batches of one task stay together)."""
     jobs = []
     for spec in selected_tasks(config):
-        for k, init in enumerate(choose_inits(spec, config.episodes_per_task, config.seed, config.inits)):
+        for k, init in enumerate(
+            choose_inits(spec, config.episodes_per_task, config.seed, config.inits, config.init_offset)
+        ):
             jobs.append(EpisodeJob(spec.name, split_of(spec.name), init, k))
     return jobs
 

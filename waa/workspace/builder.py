@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from PIL import Image, ImageDraw
 
-from waa.config_flags import flag
+from waa.config_flags import IntArg, flag
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.labels import PointLabel
 from waa.perception.source import Capture, PointCloudSource
@@ -62,6 +62,9 @@ if TYPE_CHECKING:
 GLOBAL_CAMERA = "agentview"
 WRIST_CAMERA = "robot0_eye_in_hand"
 CONTACT_PANELS = ("contact_front", "contact_side")
+#: Named panel edges (px): ``default`` is ours; ``paper`` the paper's Canvas, whose panels are 1024 px
+#: wide (its figures crop 1024-px columns from a two-column Canvas).
+PANEL_SIZES = {"default": 320, "paper": 1024}
 
 
 @dataclass(frozen=True)
@@ -69,7 +72,10 @@ class WorkspaceConfig:
     """Panel size (px, square; the paper's panels are about 1024 px wide), the Contact-view
     objective, splatting and shading, the active profile."""
 
-    panel_size: int = field(default=320, metadata=flag("--panel-size", "Canvas panel edge, px (the paper's ~1024)"))
+    panel_size: int = field(
+        default=PANEL_SIZES["default"],
+        metadata=flag("--panel-size", "Canvas panel edge, px", type=IntArg(64, presets=PANEL_SIZES)),
+    )
     contact: ContactViewConfig = field(default_factory=ContactViewConfig)
     splat: SplatConfig = field(default_factory=SplatConfig)
     shading: ShadingConfig = field(default_factory=ShadingConfig)
