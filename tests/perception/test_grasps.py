@@ -4,13 +4,12 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from tests.perception.grasp_scenes import assert_matches_reference, box_points, dish_points, synthetic_region, table
 from waa.perception.grasp_candidates import footprint
 from waa.perception.grasps import GraspConfig, NoGraspError, propose_grasps
 from waa.perception.gripper_model import GripperModel, in_box
 from waa.perception.grounding import EmptyRegionError, make_grounding
-from waa.perception.grounding_types import Region
 from waa.world import make_world
-from waa.world.camera import Camera
 
 GOAL = "libero_pro/goal_task/0"
 
@@ -124,38 +123,22 @@ def test_drawer_handle_horizontal_pinch(goal, grounding):
     assert s.kind == "side" and abs(s.approach[2]) < 0.05 and abs(s.closing[2]) > 0.95
 
 
-def _synthetic_region(points, context, label="box"):
-    cam = Camera.look_at("v", [1.0, 0.0, 1.0], [0.5, 0.0, 0.0], 32, 32, 50)
-    points = np.asarray(points, float).reshape(-1, 3)
-    centroid = points.mean(axis=0) if len(points) else np.zeros(3)
-    return Region("q", label, "object", points, centroid, cam, np.zeros((32, 32), bool), None, context)
-
-
-def _box_points(centre, size, yaw_deg, step=0.003):
-    """Surface samples of a box resting on z = 0 (top and four sides)."""
-    sx, sy, sz = size
-    g = np.arange(-0.5, 0.5 + 1e-9, step / max(size))
-    pts = []
-    for a in g:
-        for b in g:
-            pts += [[a * sx, b * sy, sz], [a * sx, 0.5 * sy, (b + 0.5) * sz], [a * sx, -0.5 * sy, (b + 0.5) * sz]]
-            pts += [[0.5 * sx, a * sy, (b + 0.5) * sz], [-0.5 * sx, a * sy, (b + 0.5) * sz]]
-    pts = np.array(pts)
-    R = Rotation.from_euler("z", yaw_deg, degrees=True).as_matrix()
-    return pts @ R.T + centre
-
-
-def _table(centre, half=0.2, step=0.004):
-    g = np.arange(-half, half, step)
-    xx, yy = np.meshgrid(g, g)
-    return np.column_stack([xx.ravel() + centre[0], yy.ravel() + centre[1], np.zeros(xx.size)])
+def test_real_scenes_match_the_reference(lift, goal, grounding):
+    """On real regions (a cube, a bowl, a drawer handle) the seeds are those of the per-candidate reference."""
+    cube = grounding.detect_region(lift, "red cube", lift.camera("agentview", 256, 256))
+    assert assert_matches_reference(cube)[0].kind == "top-down"
+    view = goal.camera("agentview", 256, 256)
+    bowl = grounding.detect_region(goal, "black bowl", view)
+    assert assert_matches_reference(bowl)[0].kind == "rim"
+    handle = grounding.detect_region(goal, "top drawer handle", view)
+    assert assert_matches_reference(handle)[0].kind == "side"
 
 
 def test_synthetic_box_is_deterministic_and_aligned():
     """A rotated 4 cm box: the same seeds every time, closing across its faces, centred."""
     c = np.array([0.55, 0.05, 0.0])
-    obj = _box_points(c, (0.04, 0.04, 0.05), 30.0)
-    region = _synthetic_region(obj, _table(c))
+    obj = box_points(c, (0.04, 0.04, 0.05), 30.0)
+    region = synthetic_region(obj, table(c))
     a, b = propose_grasps(region), propose_grasps(region)
     assert [s.description for s in a] == [s.description for s in b]
     assert all(np.allclose(s.position, t.position) for s, t in zip(a, b, strict=True))
@@ -168,23 +151,23 @@ def test_synthetic_box_is_deterministic_and_aligned():
 def test_too_wide_and_blocked_are_refused():
     """A slab wider than the opening, or a box walled in, gets a NoGraspError with the reasons."""
     c = np.array([0.55, 0.0, 0.0])
-    slab = _synthetic_region(_box_points(c, (0.2, 0.2, 0.05), 0.0, 0.006), _table(c))
+    slab = synthetic_region(box_points(c, (0.2, 0.2, 0.05), 0.0, 0.006), table(c))
     with pytest.raises(NoGraspError, match="wider than"):
         propose_grasps(slab)
-    box = _box_points(c, (0.04, 0.04, 0.05), 0.0)
-    wall = _box_points(c, (0.07, 0.07, 0.08), 0.0, 0.004)  # a shell around it, open at the top
+    box = box_points(c, (0.04, 0.04, 0.05), 0.0)
+    wall = box_points(c, (0.07, 0.07, 0.08), 0.0, 0.004)  # a shell around it, open at the top
     wall = wall[wall[:, 2] < 0.079]
     with pytest.raises(NoGraspError, match="collides with the scene"):
-        propose_grasps(_synthetic_region(box, np.concatenate([_table(c), wall])))
+        propose_grasps(synthetic_region(box, np.concatenate([table(c), wall])))
 
 
 def test_bad_regions_and_config():
     """An empty region, a goal region and impossible settings are refused with their errors."""
-    empty = _synthetic_region(np.zeros((0, 3)), np.zeros((0, 3)))
+    empty = synthetic_region(np.zeros((0, 3)), np.zeros((0, 3)))
     with pytest.raises(EmptyRegionError, match="0 visible points"):
         propose_grasps(empty)
     c = np.array([0.55, 0.0, 0.0])
-    place = _synthetic_region(_box_points(c, (0.04, 0.04, 0.05), 0.0), _table(c), label="basket_1_contain_region")
+    place = synthetic_region(box_points(c, (0.04, 0.04, 0.05), 0.0), table(c), label="basket_1_contain_region")
     place.kind = "site"
     with pytest.raises(NoGraspError, match="goal region"):
         propose_grasps(place)
@@ -197,30 +180,20 @@ def test_bad_regions_and_config():
 def test_scene_override_ignores_own_points():
     """Scene points given separately are used, minus those on the object itself."""
     c = np.array([0.55, 0.0, 0.0])
-    obj = _box_points(c, (0.04, 0.04, 0.05), 0.0)
-    region = _synthetic_region(obj, np.zeros((0, 3)))
-    seeds = propose_grasps(region, scene=np.concatenate([_table(c), obj]))
+    obj = box_points(c, (0.04, 0.04, 0.05), 0.0)
+    region = synthetic_region(obj, np.zeros((0, 3)))
+    seeds = propose_grasps(region, scene=np.concatenate([table(c), obj]))
     assert seeds and seeds[0].kind == "top-down"
     pre = seeds[0].pregrasp(0.1)
     assert np.allclose(pre - seeds[0].position, [0, 0, 0.1])
 
 
-def _dish_points(centre, radius=0.069, floor=0.0065, rim=0.019, step=0.003):
-    """Upper surface of a shallow dish resting on z = 0: a flat floor out to 0.7 r, rising to the rim."""
-    g = np.arange(-radius, radius + 1e-9, step)
-    xx, yy = np.meshgrid(g, g)
-    r = np.hypot(xx, yy)
-    keep = r <= radius
-    z = floor + np.clip((r - 0.7 * radius) / (0.3 * radius), 0.0, 1.0) * (rim - floor)
-    return np.column_stack([xx[keep] + centre[0], yy[keep] + centre[1], z[keep]])
-
-
 def test_flat_dish_gets_edge_pinches_with_the_fingertips_above_the_table():
     """A 14 cm dish with a 1.9 cm rim gets edge pinches: closing radially inside its edge, tips above the table."""
     c = np.array([0.6, 0.0, 0.0])
-    table = _table(c, half=0.25)
-    table = table[np.linalg.norm(table[:, :2] - c[:2], axis=1) > 0.072]  # the table under the dish is hidden
-    seeds = propose_grasps(_synthetic_region(_dish_points(c), table, "plate"))
+    floor = table(c, half=0.25)
+    floor = floor[np.linalg.norm(floor[:, :2] - c[:2], axis=1) > 0.072]  # the table under the dish is hidden
+    seeds = propose_grasps(synthetic_region(dish_points(c), floor, "plate"))
     edges = [s for s in seeds if s.kind == "edge"]
     assert edges, [s.description for s in seeds]
     tip = GripperModel().finger_tip
@@ -238,8 +211,8 @@ def test_tilted_rim_pinches_only_for_hollow_objects():
     from waa.perception.grasp_candidates import rim_candidates
 
     c = np.array([0.55, 0.0, 0.0])
-    box = _box_points(c, (0.1, 0.1, 0.05), 0.0)
-    bowl = np.concatenate([box[box[:, 2] < 0.049], _box_points(c + [0, 0, -0.04], (0.09, 0.09, 0.05), 0.0)])
+    box = box_points(c, (0.1, 0.1, 0.05), 0.0)
+    bowl = np.concatenate([box[box[:, 2] < 0.049], box_points(c + [0, 0, -0.04], (0.09, 0.09, 0.05), 0.0)])
     bowl = bowl[bowl[:, 2] >= 0.0]
     for pts, hollow in ((bowl, True), (box, False)):
         kinds = {k.kind for k in rim_candidates(pts, footprint(pts), 6, (0.0, 0.01), tilts=(30.0,))}

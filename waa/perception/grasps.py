@@ -29,10 +29,13 @@ from waa.perception.grasp_candidates import (
     side_candidates,
     top_down_candidates,
 )
+from waa.perception.grasp_checks import Fit, check_candidates, clearance
 from waa.perception.grasp_types import GraspConfig, GraspSeed, NoGraspError
-from waa.perception.gripper_model import box_distance, in_box
 from waa.perception.grounding import EmptyRegionError
 from waa.perception.grounding_types import Region
+
+#: Clearance (m) above which the score no longer rewards more of it.
+_CLEAR_ENOUGH = 0.008
 
 
 @dataclass
@@ -44,50 +47,10 @@ class _Scored:
     score: float
 
 
-class _Frames:
-    """Object and scene points in each candidate rotation's axes, computed once per rotation
-    (a rotation is shared by the candidates at several depths)."""
-
-    def __init__(self, obj: NDArray[np.float64], ctx: NDArray[np.float64]) -> None:
-        self.obj, self.ctx = obj, ctx
-        self._cache: dict[bytes, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
-
-    def rotated(self, R: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        key = R.tobytes()
-        if key not in self._cache:
-            self._cache[key] = (self.obj @ R, self.ctx @ R)
-        return self._cache[key]
-
-
-def _evaluate(c: Candidate, frames: _Frames, fp: Footprint, cfg: GraspConfig) -> _Scored | str:
-    """Centre the candidate between the pads and check it; a string says why it failed."""
-    g = cfg.gripper
-    obj_r, ctx_r = frames.rotated(c.R)
-    q = obj_r - c.position @ c.R
-    pinched = in_box(q, g.pad_zone())
-    if not pinched.any():
-        return "nothing between the pads"
-    lo, hi = q[pinched, 0].min(), q[pinched, 0].max()
-    width = float(hi - lo)
-    if width > cfg.max_width:
-        return f"wider than {cfg.max_width * 100:.1f} cm"
-    if width < cfg.min_width:
-        return "too thin a pinch"
-    body = g.body_boxes(cfg.clearance, cfg.approach_distance, cfg.tip_clearance)
-    if c.kind == "edge":  # placed as sampled: the inner finger stands on the object's floor by design
-        pos = c.position
-    else:
-        pos = c.position + c.R[:, 0] * 0.5 * (lo + hi)
-        if any(in_box(obj_r - pos @ c.R, b).any() for b in body):
-            return "fingers or palm inside the object"
-    qc = ctx_r - pos @ c.R
-    if len(qc) and (
-        any(in_box(qc, b).any() for b in body) or in_box(qc, g.gap_box(cfg.clearance, cfg.approach_distance)).any()
-    ):
-        return "collides with the scene"
-    near = qc[np.linalg.norm(qc, axis=1) < 0.2]  # the hand reaches at most ~0.13 m from the TCP
-    clear = min((float(box_distance(near, b).min()) for b in g.body_boxes()), default=0.1) if len(near) else 0.1
-    return _Scored(c, pos, width, clear, _score(c, pos, width, clear, fp, cfg))
+def _scored(c: Candidate, fit: Fit, fp: Footprint, cfg: GraspConfig) -> _Scored:
+    return _Scored(
+        c, fit.position, fit.width, fit.clearance, _score(c, fit.position, fit.width, fit.clearance, fp, cfg)
+    )
 
 
 def _score(c: Candidate, pos: NDArray, width: float, clear: float, fp: Footprint, cfg: GraspConfig) -> float:
@@ -105,7 +68,7 @@ def _score(c: Candidate, pos: NDArray, width: float, clear: float, fp: Footprint
         kind_bonus
         - 0.6 * off_centre
         + 0.3 * depth_term
-        + 0.2 * min(clear / 0.008, 1.0)
+        + 0.2 * min(clear / _CLEAR_ENOUGH, 1.0)
         - 0.2 * width / cfg.gripper.max_opening
     )
 
@@ -160,13 +123,12 @@ def propose_grasps(
         cands += edge_candidates(obj, fp, cfg.rim_samples, cfg.edge_heights, cfg.edge_inset)
     reasons: Counter[str] = Counter()
     good: list[_Scored] = []
-    frames = _Frames(obj, ctx)
-    for c in cands:
-        r = _evaluate(c, frames, fp, cfg)
+    # clearances beyond _CLEAR_ENOUGH score the same: only the kept seeds' are measured beyond it
+    for c, r in zip(cands, check_candidates(cands, obj, ctx, cfg, _CLEAR_ENOUGH), strict=True):
         if isinstance(r, str):
             reasons[r] += 1
         else:
-            good.append(r)
+            good.append(_scored(c, r, fp, cfg))
     if not good:
         why = ", ".join(f"{n} {r}" for r, n in reasons.most_common())
         raise NoGraspError(
@@ -175,7 +137,11 @@ def propose_grasps(
             "or push it instead"
         )
     good.sort(key=lambda s: (-s.score, s.cand.kind, tuple(np.round(s.position, 4))))
-    return [_seed(s, region.label) for s in _distinct(good, cfg.max_seeds)]
+    kept = _distinct(good, cfg.max_seeds)
+    for s in kept:
+        if not np.isfinite(s.clearance):
+            s.clearance = clearance(ctx, s.cand.R, s.position, cfg.gripper.body_boxes())
+    return [_seed(s, region.label) for s in kept]
 
 
 def _context(obj: NDArray, scene: ArrayLike, drop_own: bool) -> NDArray[np.float64]:
