@@ -20,8 +20,9 @@ points that cannot be inside.
 The clearance (distance from the bare gripper boxes to the nearest point within
 :data:`REACH` of the TCP) is a minimum over points and boxes. A point within distance ``m`` of
 a box lies inside the box widened by ``m`` on every side, so the minimum over the points in
-the widened boxes is exact whenever it is ``<= m`` (:data:`CLEARANCE_WINDOW`); a candidate
-with nothing that close is measured over all points.
+the widened boxes is exact whenever it is ``<= m``: :func:`clearances` measures every
+candidate's up to a given ``m`` (a score that stops rewarding clearance beyond ``m`` needs no
+more), and :func:`clearance` measures one pose's exactly, pruning the points with a lower bound.
 """
 
 from __future__ import annotations
@@ -52,7 +53,8 @@ class Fit:
     Attributes:
         position: TCP centred between the pads on the pinched points (3,), base frame.
         width: Extent of the pinched points along the closing direction (m).
-        clearance: Distance from the bare gripper boxes to the nearest scene point (m).
+        clearance: Distance from the bare gripper boxes to the nearest scene point (m),
+            ``inf`` where more than :func:`check_candidates` was asked to measure.
     """
 
     position: NDArray[np.float64]
@@ -65,7 +67,7 @@ def check_candidates(
     obj: NDArray[np.float64],
     ctx: NDArray[np.float64],
     cfg: GraspConfig,
-    clearance_up_to: float = np.inf,
+    clearance_up_to: float,
 ) -> list[Fit | str]:
     """Check every candidate; a string says why one failed (the first failed check).
 
@@ -80,9 +82,8 @@ def check_candidates(
         obj: The object's points (N, 3).
         ctx: Scene points around it (M, 3), the object's own excluded.
         cfg: Sampler settings (gripper model, margins, approach length).
-        clearance_up_to: Clearances above this are not measured (``inf`` in the fits): a
-            caller that only tells clearances apart up to some distance (a score term that
-            saturates) measures the rest for the fits it keeps, with :func:`clearance`.
+        clearance_up_to: Clearances above this (m) are not measured: ``inf`` in the fits (a
+            score term that saturates needs no more; measure those kept with :func:`clearance`).
 
     Returns:
         One :class:`Fit` or reason per candidate, in the candidates' order.

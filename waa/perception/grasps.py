@@ -5,7 +5,8 @@
 points it would pinch, and keeps only those whose pinched width fits the open gripper with a
 margin and whose finger and palm boxes (:class:`~waa.perception.gripper_model.GripperModel`),
 swept back along the approach, are free of scene points (the object's own points count too,
-except those between the fingers). Survivors are scored — top-down preferred, centred on the
+except those between the fingers; the checks, vectorised over the candidates that share a
+rotation, are in :mod:`waa.perception.grasp_checks`). Survivors are scored — top-down preferred, centred on the
 footprint, deep enough, far from other points, narrow — and returned best first as
 :class:`GraspSeed` poses in the tool convention of :class:`~waa.world.types.RobotState`
 (+Z approach, +X closing).
@@ -48,6 +49,7 @@ class _Scored:
 
 
 def _scored(c: Candidate, fit: Fit, fp: Footprint, cfg: GraspConfig) -> _Scored:
+    """A candidate that passed the checks, with its score."""
     return _Scored(
         c, fit.position, fit.width, fit.clearance, _score(c, fit.position, fit.width, fit.clearance, fp, cfg)
     )
