@@ -1,6 +1,7 @@
 """Benchmark of the visual action workspace: time per Canvas and how readable the Contact views are.
 
-Run: ``.venv/bin/python bench/canvas.py [--repeats N] [--tasks ...] [--panel-size PX] [--save DIR]``.
+Run: ``.venv/bin/python bench/canvas.py [--repeats N] [--tasks ...] [--panel-size PX] [--save DIR] [--smoke]``
+(``--smoke``: robosuite/lift only, one timed turn, 128 px panels: a check that it runs).
 
 Timing. For every task and point-cloud source it builds the world, runs one untimed
 warm-up turn (one-time setup: EGL contexts, robot surface sampling, the sim source's
@@ -203,7 +204,10 @@ def main() -> None:
     ap.add_argument("--tasks", nargs="*", default=TASKS)
     ap.add_argument("--panel-size", type=int, default=None, help="panel edge (px); default: WorkspaceConfig's")
     ap.add_argument("--save", help="write each task's Canvas (plain and with a ghost) into this folder")
+    ap.add_argument("--smoke", action="store_true", help="lift only, 1 turn, 128 px panels (overrides the sizes)")
     args = ap.parse_args()
+    if args.smoke:
+        args.tasks, args.repeats, args.panel_size = ["robosuite/lift"], 1, 128
     config = WorkspaceConfig() if args.panel_size is None else WorkspaceConfig(panel_size=args.panel_size)
     save = Path(args.save) if args.save else None
     if save is not None:

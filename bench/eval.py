@@ -10,7 +10,10 @@ Overheads per episode, from the rows: ``startup`` = process start until the work
 waa (interpreter + mujoco/robosuite/LIBERO imports); ``build`` = scene build + harness set-up;
 ``rest`` = process time not spent in the episode (tear-down, the report, result hand-off).
 
-Run: ``.venv/bin/python bench/eval.py [--out runs/bench_eval] [--max-turns 20]``.
+``--smoke`` runs the smallest set that still goes through every path: one lift episode with
+1 worker (no 2-worker run), a 3-turn budget, and the two-episode reuse run (~15 s here).
+
+Run: ``.venv/bin/python bench/eval.py [--out runs/bench_eval] [--max-turns 20] [--smoke]``.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import time
 from pathlib import Path
 
 import waa  # noqa: F401
+from waa.episode.config import EpisodeConfig
 from waa.eval import EvalConfig, run_eval
 from waa.eval.results import read_rows
 
@@ -39,6 +43,13 @@ def _run(name: str, out: Path, **kw) -> tuple[float, list]:
     return wall, read_rows(folder)
 
 
+def _episode(max_turns: int) -> EpisodeConfig:
+    """The default episode document with a turn budget of ``max_turns``."""
+    doc = EpisodeConfig().to_dict()
+    doc["harness"]["control"]["max_turns"] = max_turns
+    return EpisodeConfig.from_dict(doc)
+
+
 def _mean(xs) -> float:
     xs = [x for x in xs if x is not None]
     return statistics.fmean(xs) if xs else float("nan")
@@ -48,20 +59,24 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="runs/bench_eval")
     ap.add_argument("--max-turns", type=int, default=20)
+    ap.add_argument("--smoke", action="store_true", help="one lift episode, 1 worker, 3 turns (a check that it runs)")
     args = ap.parse_args()
     out = Path(args.out)
-    common = dict(tasks=TASKS, episodes_per_task=1, inits=(3,), max_turns=args.max_turns)
+    tasks, worker_counts = (("robosuite/lift",), (1,)) if args.smoke else (TASKS, (1, 2))
+    max_turns = 3 if args.smoke else args.max_turns
+    episode = _episode(max_turns)
+    common = dict(tasks=tasks, episodes_per_task=1, inits=(3,), episode=episode)
     print(f"machine: {os.cpu_count()} CPU cores; other engineers' work was running on the same cores")
-    print(f"set: {', '.join(TASKS)}; scripted pilot; 1 episode each at init 3; max {args.max_turns} turns\n")
+    print(f"set: {', '.join(tasks)}; scripted pilot; 1 episode each at init 3; max {max_turns} turns\n")
     results = {}
-    for workers in (1, 2):
+    for workers in worker_counts:
         print(f"{workers} worker(s):", flush=True)
         wall, rows = _run(f"workers_{workers}", out, workers=workers, **common)
         results[workers] = (wall, rows)
     print("\nreuse (2 lift episodes in one process):", flush=True)
     reuse_wall, reuse_rows = _run(
         "reuse", out, tasks=("robosuite/lift",), episodes_per_task=2, inits=(3, 4), episodes_per_process=2,
-        max_turns=args.max_turns,
+        episode=episode,
     )  # fmt: skip
 
     print("\n| workers | episodes | successes | wall (s) | episodes / hour | mean episode (s) |")

@@ -1,9 +1,10 @@
 """Benchmark of sim grounding and grasp proposals on one scene per LIBERO-Pro split and robosuite.
 
-Run: ``.venv/bin/python bench/grounding.py [--repeats N]``. For every query of a scene it
+Run: ``.venv/bin/python bench/grounding.py [--repeats N] [--smoke]``. For every query of a scene it
 prints what it resolved to, the median time of ``detect_region`` (given view only, and with
 the default 4 extra viewpoints), of ``locate_point`` and of ``propose_grasps``, and the
-number of grasp seeds with the best one (or why there is none).
+number of grasp seeds with the best one (or why there is none). ``--smoke`` runs the lift
+scene's one query once: a check that the script runs.
 """
 
 from __future__ import annotations
@@ -44,14 +45,18 @@ def median_time(fn, repeats: int) -> tuple[float, object]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--smoke", action="store_true", help="robosuite/lift's query only, once (overrides --repeats)")
     args = ap.parse_args()
+    scenes = {"robosuite/lift": SCENES["robosuite/lift"]} if args.smoke else SCENES
+    if args.smoke:
+        args.repeats = 1
     fast = make_grounding("sim", SimGroundingConfig(extra_views=0))
     full = make_grounding("sim")
     header = f"{'task':28} {'query':22} {'resolved to':40} {'1 view':>7} {'5 views':>7} {'point':>6} {'grasp':>6} seeds"
     print(header)
     print("-" * len(header))
     totals: dict[str, list[float]] = {"1 view": [], "5 views": [], "point": [], "grasp": []}
-    for task, queries in SCENES.items():
+    for task, queries in scenes.items():
         world = make_world(task, 0)
         view = world.camera("agentview", 256, 256)
         full.detect_region(world, queries[0], view)  # first render per image size builds a GL context

@@ -1,6 +1,7 @@
 """Benchmark of the Canvas-GUI: page load to first Canvas, and Canvas -> browser latency.
 
-Run: ``.venv/bin/python bench/gui.py [--task robosuite/lift] [--loads 5] [--turns 8]``.
+Run: ``.venv/bin/python bench/gui.py [--task robosuite/lift] [--loads 5] [--turns 8] [--smoke]``
+(``--smoke``: one load and one turn, a check that it runs).
 
 * load: a fresh page (new browser context, so nothing cached) from ``goto`` of the printed URL
   to the first Canvas decoded in it (the current turn's Canvas, already built by the harness);
@@ -46,7 +47,10 @@ def main() -> None:
     ap.add_argument("--task", default="robosuite/lift")
     ap.add_argument("--loads", type=int, default=5, help="fresh page loads")
     ap.add_argument("--turns", type=int, default=8, help="person turns whose Canvas latency is measured")
+    ap.add_argument("--smoke", action="store_true", help="1 load, 1 turn (overrides --loads and --turns)")
     args = ap.parse_args()
+    if args.smoke:
+        args.loads, args.turns = 1, 1
     from playwright.sync_api import sync_playwright
 
     out = tempfile.mkdtemp(prefix="waa-bench-gui-")

@@ -10,7 +10,8 @@ runs) and their paths re-checked at a finer resolution afterwards. A second, sma
 set per scene (``--blocked``) keeps only targets whose straight joint-space line from
 the start collides, so RRTConnect has to plan around something.
 
-Usage: ``python bench/motion.py [--targets 50] [--execute 20] [--blocked 10] [--scenes ...]``.
+Usage: ``python bench/motion.py [--targets 50] [--execute 20] [--blocked 10] [--scenes ...] [--smoke]``
+(``--smoke``: robosuite/lift, 3 targets, 1 executed, 1 blocked: a check that it runs).
 """
 
 from __future__ import annotations
@@ -133,7 +134,10 @@ def main() -> None:
     ap.add_argument("--execute", type=int, default=20)
     ap.add_argument("--blocked", type=int, default=10, help="extra targets per scene whose straight line collides")
     ap.add_argument("--scenes", nargs="*", default=list(DEFAULT_SCENES))
+    ap.add_argument("--smoke", action="store_true", help="lift, 3 targets, 1 executed, 1 blocked (overrides those)")
     args = ap.parse_args()
+    if args.smoke:
+        args.scenes, args.targets, args.execute, args.blocked = ["robosuite/lift"], 3, 1, 1
     rows = [bench_scene(t, args.targets, args.execute) for t in args.scenes]
     hard = [bench_scene(t, args.blocked, args.blocked, blocked=True) for t in args.scenes if args.blocked > 0]
     print("\ntimes in ms, median / p90; 'proposal' = IK + plan + timing + report (wall clock)")

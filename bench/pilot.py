@@ -8,6 +8,7 @@ B = 25), ``--robosuite-first F`` starts the robosuite inits at F.
 
 Run: ``.venv/bin/python bench/pilot.py [--suites ...] [--per-task N] [--init-base B] [--out runs/bench_pilot]``.
 Prints a line per episode, then a Markdown table; writes ``results.csv`` and ``table.md``.
+``--smoke`` runs one robosuite/lift episode (init 0) instead: a check that the script runs.
 """
 
 from __future__ import annotations
@@ -106,10 +107,14 @@ def main() -> None:
     ap.add_argument("--robosuite-first", type=int, default=0, help="first robosuite init")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", default="runs/bench_pilot")
+    ap.add_argument("--smoke", action="store_true", help="one robosuite/lift episode (overrides the episode set)")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    todo = jobs(args.suites, args.per_task, args.robosuite_episodes, out, args.init_base, args.robosuite_first)
+    if args.smoke:
+        todo = [("robosuite/lift", 0, str(out / "robosuite_lift" / "init_0"))]
+    else:
+        todo = jobs(args.suites, args.per_task, args.robosuite_episodes, out, args.init_base, args.robosuite_first)
     print(f"{len(todo)} episodes, {args.workers} worker(s), traces under {out}", flush=True)
     rows = []
     ctx = mp.get_context("spawn")

@@ -1,6 +1,7 @@
 """Benchmark of the tools and traces rooms: dispatch overhead, prompt size, trace cost per turn.
 
-Run: ``.venv/bin/python bench/tools_traces.py [--turns 50] [--size 512]``. The Canvas is a real
+Run: ``.venv/bin/python bench/tools_traces.py [--turns 50] [--size 512] [--smoke]`` (``--smoke``: 3 turns
+of a 128 px Canvas, 50 timed dispatches: a check that it runs). The Canvas is a real
 render of ``robosuite/lift`` tiled three panels wide (like NOW + Contact Front/Side), the state
 is the real ``World.get_state()``; every turn is fsynced as in an episode. Prints medians.
 """
@@ -33,7 +34,7 @@ def _median_us(fn, n: int = 2000) -> float:
     return statistics.median(times) * 1e6
 
 
-def bench_dispatch() -> None:
+def bench_dispatch(n: int = 2000) -> None:
     regs = [main_registry(), imagination_registry(), skill_registry()]
     ok = lambda args: Feedback(True, "ok")  # noqa: E731
     for reg in regs:
@@ -46,8 +47,8 @@ def bench_dispatch() -> None:
     main = regs[0]
     valid = '{"point_id":"point_2","offset_xyz_m":[0,0,0.1]}'
     invalid = '{"point_id":"point_2","offset_xyz_m":[0]}'
-    good = _median_us(lambda: run_tool(main, "preview_pose", valid))
-    bad = _median_us(lambda: run_tool(main, "preview_pose", invalid))
+    good = _median_us(lambda: run_tool(main, "preview_pose", valid), n)
+    bad = _median_us(lambda: run_tool(main, "preview_pose", invalid), n)
     print(f"run_tool preview_pose: valid {good:.1f} us, invalid {bad:.1f} us (median)")
 
 
@@ -110,8 +111,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--turns", type=int, default=50)
     ap.add_argument("--size", type=int, default=512)
+    ap.add_argument("--smoke", action="store_true", help="3 turns, 128 px, 50 dispatches (overrides the sizes)")
     a = ap.parse_args()
-    bench_dispatch()
+    if a.smoke:
+        a.turns, a.size = 3, 128
+    bench_dispatch(50 if a.smoke else 2000)
     bench_context(a.turns)
     bench_traces(a.turns, a.size)
 

@@ -6,7 +6,8 @@ optimizer steps of ``waa train`` (table-5 settings: batch 1 x accumulation 4) ru
 (or the GPU when there is one) and the figures are printed: examples per split, tokens per
 example (image tokens included), examples/s and tokens/s.
 
-Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/train.py [--dataset D] [--base-model M] [--steps 10]``.
+Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/train.py [--dataset D] [--base-model M] [--steps 10] [--smoke]``
+(``--smoke``: one optimizer step: a check that it runs; the episode, export and tiny model are made as usual).
 """
 
 from __future__ import annotations
@@ -34,7 +35,10 @@ def main() -> int:
     p.add_argument("--base-model", help="a local model folder (default: a tiny random Qwen2.5-VL)")
     p.add_argument("--family", default="qwen2_5_vl", help="tiny model family when --base-model is omitted")
     p.add_argument("--steps", type=int, default=10, help="optimizer steps (x4 examples each)")
+    p.add_argument("--smoke", action="store_true", help="one optimizer step (overrides --steps)")
     args = p.parse_args()
+    if args.smoke:
+        args.steps = 1
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     model = Path(args.base_model) if args.base_model else build_tiny_model(out / "tiny", TinyModelConfig(args.family))

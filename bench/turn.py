@@ -15,7 +15,8 @@ It also prints each episode's success, turns, wall time and simulated seconds (f
 first turn's recorded state to the last turn's, so the last turn's own motion is not in it).
 The last line is ``median harness ms per turn: query Q | proposal P | execution E | canvas C``.
 
-Run: ``.venv/bin/python bench/turn.py [--tasks robosuite/stack ...] [--init 0]``.
+Run: ``.venv/bin/python bench/turn.py [--tasks robosuite/stack ...] [--init 0] [--smoke]`` (``--smoke``: one
+robosuite/lift episode: a check that it runs).
 """
 
 from __future__ import annotations
@@ -112,7 +113,10 @@ def main() -> None:
     ap.add_argument("--tasks", nargs="*", default=DEFAULT_TASKS)
     ap.add_argument("--init", type=int, default=0)
     ap.add_argument("--out", help="episode folders (default: a temporary folder)")
+    ap.add_argument("--smoke", action="store_true", help="one robosuite/lift episode (overrides --tasks)")
     args = ap.parse_args()
+    if args.smoke:
+        args.tasks = ["robosuite/lift"]
     base = Path(args.out or tempfile.mkdtemp(prefix="bench_turn_"))
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (wall times grow with load)")
     print("| task | ok | turns | episode wall s | simulated s | query ms | proposal ms | execution ms | canvas ms |")

@@ -1,6 +1,7 @@
 """Benchmark of the world room: build+reset, observe(), physics step, point-cloud fusion.
 
-Run: ``.venv/bin/python bench/world.py [--repeats N]``. Prints a table of medians.
+Run: ``.venv/bin/python bench/world.py [--repeats N] [--tasks ...] [--smoke]``. Prints a table of medians
+(``--smoke``: robosuite/lift, one repeat: a check that it runs).
 """
 
 from __future__ import annotations
@@ -28,7 +29,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--tasks", nargs="*", default=TASKS)
+    ap.add_argument("--smoke", action="store_true", help="lift, 1 repeat (overrides --tasks and --repeats)")
     args = ap.parse_args()
+    if args.smoke:
+        args.tasks, args.repeats = ["robosuite/lift"], 1
     rows = []
     for task in args.tasks:
         t = time.perf_counter()
