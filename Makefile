@@ -46,7 +46,7 @@ lint: setup
 
 ## Every benchmark script, one after the other (long: the pilot bench runs 90 episodes).
 bench: setup
-	for b in world motion canvas tools_traces context eval pilot; do $(PY) bench/$$b.py || exit 1; done
+	for b in world motion canvas grasps tools_traces context eval pilot; do $(PY) bench/$$b.py || exit 1; done
 
 ## A small scripted evaluation with its tables, index and chart in runs/eval/.
 eval: setup

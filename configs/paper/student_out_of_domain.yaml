@@ -1,0 +1,52 @@
+# The student evaluation, out of domain
+#
+# LIBERO-Pro, 60 episodes at init states the training run never used: the draw after its
+# first 6 per task (init_offset 6). Only the main agent is the student, as in student_in_domain.
+# Run it with your own endpoints (flags override the file), e.g.
+#   waa eval --config configs/paper/student_out_of_domain.yaml --dry-run            # the paper's episodes
+#   waa eval --config configs/paper/student_out_of_domain.yaml --workers 4          # run them (resumable)
+# The paper's backbone is Gemini 3.7 Flash through Gemini's OpenAI-compatible endpoint; point
+# --model / --base-url / --api-key-env (and the --<role>-... flags) at yours.
+
+suites:                      # six LIBERO-Pro splits: Object, Goal, Spatial x position swap, task perturbation
+  - libero_pro/object_swap
+  - libero_pro/object_task
+  - libero_pro/goal_swap
+  - libero_pro/goal_task
+  - libero_pro/spatial_swap
+  - libero_pro/spatial_task
+episodes_per_task: 1         # 60 episodes
+seed: 0                      # the training run's draw...
+init_offset: 6               # ...after the 6 init states per task it used
+episode:
+  pilot:
+    type: openai
+  harness:
+    source: sim                # the scene point cloud: simulator, or fused RGB-D views
+    grounding: vlm           # grounding by the model (the paper's; `sim` is privileged)
+    control:                 # per episode: 50 main-agent turns, 50 physical operations, one hour
+      max_turns: 50
+      max_physical_ops: 50
+      max_wall_s: 3600
+      max_imagination_turns: 6
+    workspace:
+      panel_size: 1024       # the paper's Canvas resolution (--panel-size paper)
+  models:
+    main:                    # the fine-tuned student replaces only the main agent (served e.g. by vLLM)
+      model: waa-student
+      base_url: http://127.0.0.1:8000/v1
+    imagination:             # the teacher roles stay on the hosted model
+      model: gemini-3.7-flash
+      base_url: https://generativelanguage.googleapis.com/v1beta/openai/
+      api_key_env: GEMINI_API_KEY
+    skill:
+      model: gemini-3.7-flash
+      base_url: https://generativelanguage.googleapis.com/v1beta/openai/
+      api_key_env: GEMINI_API_KEY
+    grounding:
+      model: gemini-3.7-flash
+      base_url: https://generativelanguage.googleapis.com/v1beta/openai/
+      api_key_env: GEMINI_API_KEY
+  skills:
+    path: runs/libraries/evolved   # learned from LIBERO-90 only, then frozen (see the README)
+    mode: agent
