@@ -15,6 +15,7 @@ from typing import Any
 
 from waa.config_codec import ConfigError, from_dict, to_dict
 from waa.config_flags import flag
+from waa.episode.steps import RecordStepsConfig
 from waa.harness.config import HarnessConfig
 from waa.models.config import IMAGE_FORMATS, ModelConfig
 
@@ -184,6 +185,7 @@ class EpisodeConfig:
         harness: Backends, profile, budgets, workspace and motion.
         models: Model endpoints per role (no secrets).
         skills: Skill library.
+        record_steps: Control-rate recording into ``steps/`` (``--record-steps HZ``; off by default).
     """
 
     task: str = field(default="", metadata=flag("task", "registry name, e.g. robosuite/lift", True, nargs="?"))
@@ -193,6 +195,7 @@ class EpisodeConfig:
     harness: HarnessConfig = field(default_factory=HarnessConfig)
     models: ModelsConfig = field(default_factory=ModelsConfig)
     skills: SkillsConfig = field(default_factory=SkillsConfig)
+    record_steps: RecordStepsConfig = field(default_factory=RecordStepsConfig)
 
     def __post_init__(self) -> None:
         if self.init < 0:

@@ -27,6 +27,7 @@ from waa.agents.pilot import Pilot, PilotError, PilotHandover, PilotView
 from waa.config_codec import ConfigError
 from waa.episode.build import build_harness, build_pilot, pin_skills
 from waa.episode.config import EpisodeConfig
+from waa.episode.steps import start_recording
 from waa.harness.snapshot import SessionState, restore_session, save_session
 from waa.models.errors import ModelError
 from waa.models.transcript import IMAGE_SCHEME, Transcript, numeric_counters
@@ -137,7 +138,7 @@ def run_episode(
     out = Path(config.folder)
     world = make_world(config.task, config.init)
     harness, subs = None, None
-    writer = None
+    writer = steps = None
     terminated_by, failure, crash = "budget", None, None
     by_role: dict[str, dict[str, float]] = {}
     try:
@@ -153,6 +154,7 @@ def run_episode(
             tools=harness.registry.openai_tools(),
             parent={"run_dir": restart.run_dir, "turn": restart.turn} if restart else None,
         )
+        steps = start_recording(world, out, config.record_steps, restart.turn if restart else 1)  # None when off
         writer = EpisodeWriter(out, info, overwrite=overwrite, first_turn=restart.turn if restart else 1)
         for role, name, privileged in harness.backends():
             writer.note_backend(role, name, privileged=privileged)
@@ -167,6 +169,8 @@ def run_episode(
                 failure = reason
                 break
             feedback = _turn(config, world, harness, pilot, writer, feedback, by_role, on_turn, resume)
+            if steps is not None:
+                steps.end_turn(harness.control.turns)
             resume = None
             if world.success():
                 terminated_by, failure = "success", None
@@ -192,6 +196,8 @@ def run_episode(
         if not success and failure is None:
             failure = "goal not reached"
         privileged_uses = sorted(world.privileged_uses)
+        if steps is not None:
+            steps.close()
         if writer is not None:
             try:
                 writer.record_final_state(world.get_state())

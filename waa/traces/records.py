@@ -13,6 +13,7 @@ Folder layout (every path inside a record is relative to the folder, so it can b
     states/final.npz, final.session.json / .npz   the same after the last turn
     states/inherited.json         a branch's control memory of the turns before it (its parent's calls)
     images/<sha>.png              every image sent to a model, byte for byte, by content
+    steps/steps.json, chunk_*.npz the control-rate stream, with ``--record-steps HZ`` only (layout: waa.traces.steps)
     report.html                   written by waa.traces.report
 
 Everything in the folder is data: JSON (finite numbers only), ``.npz`` read with
@@ -42,6 +43,7 @@ TURNS_FILE = "turns.jsonl"
 CANVAS_DIR = "canvas"
 STATES_DIR = "states"
 IMAGES_DIR = "images"
+STEPS_DIR = "steps"
 #: A session snapshot is ``<stem>.session.json`` with its arrays in ``<stem>.session.npz``.
 SESSION_SUFFIX = ".session.json"
 SESSION_ARRAYS_SUFFIX = ".session.npz"

@@ -31,6 +31,7 @@ from waa.traces.records import (
     SESSION_ARRAYS_SUFFIX,
     SESSION_SUFFIX,
     STATES_DIR,
+    STEPS_DIR,
     TRACE_FORMAT,
     TURNS_FILE,
     BackendUse,
@@ -117,7 +118,7 @@ class EpisodeWriter:
                 raise TraceWriteError(f"{self.folder} already holds an episode; pass overwrite=True or a new folder")
             for name in (EPISODE_FILE, TURNS_FILE, "report.html"):
                 (self.folder / name).unlink(missing_ok=True)
-            for sub in (CANVAS_DIR, STATES_DIR, IMAGES_DIR):  # no stale images/states from the old episode
+            for sub in (CANVAS_DIR, STATES_DIR, IMAGES_DIR, STEPS_DIR):  # nothing stale from the old episode
                 shutil.rmtree(self.folder / sub, ignore_errors=True)
         (self.folder / CANVAS_DIR).mkdir(parents=True, exist_ok=True)
         (self.folder / STATES_DIR).mkdir(parents=True, exist_ok=True)

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from waa.world.camera import Camera
+from waa.world.steps import StepObserver
 from waa.world.types import GripperResult, Observation, PathResult, RobotState
 
 
@@ -61,6 +62,21 @@ class World(ABC):
     @property
     def sim_time(self) -> float:
         return 0.0
+
+    @property
+    def step_observers(self) -> list[StepObserver]:
+        """Observers called before every control step (empty unless control-rate recording is on)."""
+        return self.__dict__.setdefault("_step_observers", [])
+
+    def add_step_observer(self, observer: StepObserver) -> Callable[[], None]:
+        """Call ``observer(world, command)`` before every control step (see :mod:`waa.world.steps`).
+
+        Returns:
+            A function that removes the observer again.
+        """
+        observers = self.step_observers
+        observers.append(observer)
+        return lambda: observers.remove(observer) if observer in observers else None
 
     @abstractmethod
     def follow_joint_path(self, path: ArrayLike, settle: bool = True) -> PathResult:

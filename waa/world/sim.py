@@ -24,6 +24,7 @@ from waa.world.privileged import SimOracle
 from waa.world.registry import TaskSpec, get_task
 from waa.world.render import MujocoRenderer
 from waa.world.state_check import check_state
+from waa.world.steps import StepCommand
 from waa.world.types import CameraFrame, GripperResult, Observation, PathResult, RobotState
 
 ARM_DOF = 7
@@ -304,6 +305,8 @@ class SimWorld(World):
         q_target = self._q_hold if q_target is None else q_target
         delta = np.clip((q_target - self._arm_q()) / self.config.max_joint_step, -1.0, 1.0)
         action = np.concatenate([delta, [1.0 if self._gripper_closed else -1.0]])
+        for observe in self.step_observers:  # control-rate recording (waa.world.step_recorder); none by default
+            observe(self, StepCommand(q_target.copy(), self._gripper_closed, action.copy()))
         try:
             self.env.step(action)
         except Exception as exc:
