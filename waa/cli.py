@@ -145,6 +145,7 @@ def _compare(args: argparse.Namespace) -> int:
     return compare_command(args)
 
 
+import waa.export.command  # noqa: E402, F401  (registers `waa export`)
 import waa.skills.cli  # noqa: E402, F401  (registers `waa skills`)
 import waa.train.cli  # noqa: E402, F401  (registers `waa sft` and `waa train`)
 

@@ -154,12 +154,25 @@ class StepStream:
         return len(self.arrays["t"])
 
     def frames(self, camera: str) -> Iterator[NDArray[np.uint8]]:
-        """The frames of ``camera`` as (H, W, 3) uint8 arrays, in sample order."""
+        """The frames of ``camera`` as (H, W, 3) uint8 arrays, in sample order.
+
+        Raises:
+            RecordedDataError: For a frame that is no image of the header's size.
+        """
         for i, data in enumerate(self._jpegs[camera]):
-            im = decode_image(data, f"{self._where}: frame {i} of {camera}").convert("RGB")
-            if im.size != (self.header.size, self.header.size):
-                raise RecordedDataError(f"{self._where}: frame {i} of {camera} is {im.size}, not {self.header.size}²")
-            yield np.asarray(im)
+            yield np.asarray(self._decode(camera, i, data))
+
+    def jpegs(self, camera: str) -> Iterator[bytes]:
+        """The JPEG files of ``camera``'s frames, each checked to decode as an image of the header's size."""
+        for i, data in enumerate(self._jpegs[camera]):
+            self._decode(camera, i, data)
+            yield data
+
+    def _decode(self, camera: str, i: int, data: bytes) -> Image.Image:
+        im = decode_image(data, f"{self._where}: frame {i} of {camera}").convert("RGB")
+        if im.size != (self.header.size, self.header.size):
+            raise RecordedDataError(f"{self._where}: frame {i} of {camera} is {im.size}, not {self.header.size}²")
+        return im
 
 
 def has_steps(files: RecordedFolder) -> bool:
