@@ -47,6 +47,8 @@ from waa.traces.records import STEPS_DIR
 STEPS_FORMAT = 1
 STEPS_HEADER = f"{STEPS_DIR}/steps.json"
 IMAGE_PREFIX = "image/"
+#: Chunks a reader accepts per allowed turn (a long execution is split into several).
+MAX_CHUNKS_PER_TURN = 10
 
 #: The numeric arrays of a chunk: (per-sample shape, dtype kind, meaning). Written into the header too.
 FIELDS: dict[str, tuple[tuple[int, ...], str, str]] = {
@@ -176,8 +178,8 @@ class StepStream:
 
 
 def has_steps(files: RecordedFolder) -> bool:
-    """Whether the episode folder of ``files`` holds a control-rate stream."""
-    return files.exists(STEPS_HEADER)
+    """Whether the episode folder of ``files`` has a ``steps/`` entry (a link out of it counts: reading refuses it)."""
+    return os.path.lexists(files.root / STEPS_DIR)
 
 
 def read_steps(files: RecordedFolder) -> StepStream:
@@ -185,16 +187,20 @@ def read_steps(files: RecordedFolder) -> StepStream:
 
     Raises:
         RecordedDataError: ``FILE: reason`` for a missing or malformed header or chunk (wrong shapes,
-            lengths that disagree, numbers that are not finite, time running backwards).
+            lengths that disagree, numbers that are not finite, time running backwards), or a
+            ``steps/`` folder, header or chunk that leads out of the episode folder.
     """
     header = _header(files)
-    chunks = sorted(p for p in files.walk("chunk_*.npz") if p.startswith(f"{STEPS_DIR}/") and p.count("/") == 1)
+    folder = files.path(STEPS_DIR, "steps folder")
+    chunks = sorted(f"{STEPS_DIR}/{n}" for n in os.listdir(folder) if n.startswith("chunk_") and n.endswith(".npz"))
     if not chunks:
         raise RecordedDataError(f"{files.name(STEPS_DIR)}: the stream has no chunk files")
+    if len(chunks) > MAX_CHUNKS_PER_TURN * files.limits.turns:
+        raise RecordedDataError(f"{files.name(STEPS_DIR)}: {len(chunks)} chunk files; refused")
     parts: dict[str, list[NDArray[Any]]] = {k: [] for k in FIELDS}
     jpegs: dict[str, list[bytes]] = {c: [] for c in header.cameras}
     for rel in chunks:
-        arrays = files.load_npz(rel, "steps chunk")
+        arrays = files.load_npz(rel, "steps chunk")  # a chunk linking out of the folder is refused here
         n = _check_chunk(arrays, files.name(rel))
         for k in FIELDS:
             parts[k].append(arrays[k])
