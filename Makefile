@@ -14,11 +14,12 @@ $(STAMP): pyproject.toml requirements.lock scripts/setup.sh
 	bash scripts/setup.sh
 	touch $(STAMP)
 
-## The main set-up plus the training extra (torch, transformers, trl, peft, datasets): what `make test` needs.
+## The main set-up plus the training extra (torch, transformers, trl, peft, datasets) and the export extra
+## (PyAV, rerun-sdk, pyarrow, pandas): what `make test` needs.
 setup-train: $(TRAIN_STAMP)
 
 $(TRAIN_STAMP): $(STAMP)
-	WAA_EXTRAS="$${WAA_EXTRAS:-dev,gui},train" bash scripts/setup.sh
+	WAA_EXTRAS="$${WAA_EXTRAS:-dev,gui},train,export" bash scripts/setup.sh
 	touch $(TRAIN_STAMP)
 
 ## The main job: one LIBERO-Pro episode, scripted pilot, simulator backends (no API key).
