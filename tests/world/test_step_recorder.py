@@ -50,3 +50,23 @@ def test_unknown_camera_is_refused_at_attach(lift_world):
     with pytest.raises(WorldError, match="unknown camera 'no_such_cam'"):
         rec.attach(lift_world)
     assert not lift_world.step_observers
+
+
+def test_a_failing_render_stops_recording_not_the_robot(lift_world, monkeypatch):
+    """A renderer error inside the recorder is kept in .error; the path is still executed to its end."""
+    w = lift_world
+    saved = w.get_state()
+    rec = StepRecorder(20.0, size=16)
+
+    def broken(*_):
+        raise RuntimeError("GL context lost")
+
+    monkeypatch.setattr(rec, "_rgb", broken)
+    try:
+        rec.attach(w)
+        q0 = w.robot_state().joint_positions
+        result = w.follow_joint_path(q0 + np.linspace(0, 0.03, 4)[:, None] * np.eye(7)[0], settle=False)
+    finally:
+        rec.detach()
+        w.set_state(saved)
+    assert result.steps == 4 and rec.samples == 0 and rec.error == "RuntimeError: GL context lost"

@@ -9,6 +9,7 @@ attached to the world.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -105,11 +106,21 @@ class StepRecording:
         self.turn = turn + 1
 
     def close(self) -> None:
-        """Write what is left and detach from the world (idempotent; no files if no turn ended)."""
-        chunk = self.recorder.take()
-        if chunk is not None:
-            self._writer().write(chunk, self.turn)
-        self.recorder.detach()
+        """Write what is left and detach from the world (idempotent; no files if no turn ended).
+
+        A recording that failed (rendering, disk) warns here instead of failing the episode, whose
+        trace is written after this.
+        """
+        try:
+            chunk = self.recorder.take()
+            if chunk is not None:
+                self._writer().write(chunk, self.turn)
+        except OSError as e:
+            self.recorder.error = self.recorder.error or f"{type(e).__name__}: {e}"
+        finally:
+            self.recorder.detach()
+        if self.recorder.error:
+            warnings.warn(f"{self.folder}: control-rate recording stopped early: {self.recorder.error}", stacklevel=2)
 
 
 def start_recording(

@@ -95,6 +95,8 @@ class StepRecorder:
         self._rows: list[dict[str, Any]] = []
         self._detach: Callable[[], None] | None = None
         self._renderer: MujocoRenderer | None = None
+        #: Why sampling stopped, if it failed (the episode goes on unrecorded from there).
+        self.error: str | None = None
 
     def attach(self, world: World) -> None:
         """Start sampling ``world`` at its next control step.
@@ -122,8 +124,14 @@ class StepRecorder:
 
     def __call__(self, world: World, command: StepCommand) -> None:
         step, self._steps = self._steps, self._steps + 1
-        if step % self.every:
+        if step % self.every or self.error is not None:
             return
+        try:
+            self._sample(world, command)
+        except Exception as e:  # a recording failure (GL, disk) must never change the episode: stop recording
+            self.error = f"{type(e).__name__}: {e}"
+
+    def _sample(self, world: World, command: StepCommand) -> None:
         robot = world.robot_state()
         row: dict[str, Any] = {
             "t": world.sim_time,
