@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from waa.cli import command
+from waa.config_flags import IntArg, PathArg
 
 
 def _fail(name: str, exc: Exception) -> int:
@@ -16,19 +17,25 @@ def _fail(name: str, exc: Exception) -> int:
 def _export_args(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="export_format", required=True)
     le = sub.add_parser("lerobot", help="episodes recorded with --record-steps -> a LeRobotDataset (v3.0)")
-    le.add_argument("runs", nargs="+", metavar="RUN_DIR", help="episode folders, or folders holding them")
-    le.add_argument("--out", required=True, help="dataset folder")
-    le.add_argument("--fps", type=int, help="frames per second (default: the recorded rate; must divide it)")
+    le.add_argument(
+        "runs", nargs="+", metavar="RUN_DIR", type=PathArg("dir"), help="episode folders, or folders holding them"
+    )
+    le.add_argument("--out", required=True, type=PathArg("dir", output=True), help="dataset folder")
+    le.add_argument(
+        "--fps", type=IntArg(1, 1000), help="frames per second (default: the recorded rate; must divide it)"
+    )
     le.add_argument(
         "--only-success", action="store_true", help="keep only the episodes the benchmark judged successful"
     )
     le.add_argument("--vcodec", default="libsvtav1", choices=("libsvtav1", "h264"), help="video codec (default AV1)")
     le.add_argument("--overwrite", action="store_true", help="replace a non-empty --out folder")
     rr = sub.add_parser("rerun", help="one episode -> a Rerun recording (.rrd)")
-    rr.add_argument("run", metavar="RUN_DIR", help="the episode folder")
-    rr.add_argument("--out", required=True, help="the .rrd file")
+    rr.add_argument("run", metavar="RUN_DIR", type=PathArg("dir"), help="the episode folder")
+    rr.add_argument("--out", required=True, type=PathArg("file", output=True), help="the .rrd file")
     rr.add_argument("--no-sim", action="store_true", help="do not rebuild the scene (no point clouds, no turn TCP)")
-    rr.add_argument("--point-size", type=int, default=128, help="edge of the cameras fused into point clouds, px")
+    rr.add_argument(
+        "--point-size", type=IntArg(16, 1024), default=128, help="edge of the cameras fused into point clouds, px"
+    )
 
 
 @command("export", _export_args)
