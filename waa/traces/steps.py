@@ -42,6 +42,7 @@ from PIL import Image
 from waa.traces.errors import RecordedDataError
 from waa.traces.recorded import RecordedFolder, decode_image
 from waa.traces.records import STEPS_DIR
+from waa.traces.writer import write_durable
 
 #: Version of the steps layout above.
 STEPS_FORMAT = 1
@@ -102,7 +103,7 @@ class StepsWriter:
         self.chunks = 0
         self.samples = 0
         self.bytes = 0
-        _durable(self.folder / STEPS_HEADER, json.dumps(header.__dict__, indent=2).encode())
+        write_durable(self.folder / STEPS_HEADER, json.dumps(header.__dict__, indent=2).encode())
 
     def write(self, chunk: dict[str, NDArray[Any]], turn: int) -> Path:
         """Write one chunk of samples (arrays from :class:`waa.world.step_recorder.StepRecorder`) of ``turn``."""
@@ -122,20 +123,11 @@ class StepsWriter:
         buf = io.BytesIO()
         np.savez_compressed(buf, **arrays)
         path = self.folder / STEPS_DIR / f"chunk_{self.chunks:04d}.npz"
-        _durable(path, buf.getvalue())
+        write_durable(path, buf.getvalue())
         self.chunks += 1
         self.samples += n
         self.bytes += len(buf.getvalue())
         return path
-
-
-def _durable(path: Path, data: bytes) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 class StepStream:

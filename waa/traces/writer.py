@@ -54,16 +54,12 @@ def _fsync_dir(folder: Path) -> None:
 
 def write_json_atomic(path: Path, obj: Any) -> None:
     """Replace ``path`` with ``obj`` as JSON so that a reader sees the old or the new file, never half."""
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(to_jsonable(obj), f, indent=2, ensure_ascii=False, allow_nan=False)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    text = json.dumps(to_jsonable(obj), indent=2, ensure_ascii=False, allow_nan=False)
+    write_durable(path, text.encode("utf-8"))
     _fsync_dir(path.parent)
 
 
-def _write_durable(path: Path, data: bytes) -> None:
+def write_durable(path: Path, data: bytes) -> None:
     """Write ``data`` under a temporary name, fsync, then rename: ``path`` is whole or absent."""
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as f:
@@ -225,23 +221,23 @@ class EpisodeWriter:
         for rel, data in images.items():
             path = self.folder / rel
             if not path.exists():
-                _write_durable(path, data)
+                write_durable(path, data)
 
     def _write_session(self, stem: str, session: Session) -> str:
         """``<stem>.session.npz`` (the arrays) first, then the document that names them; returns its path."""
         doc, arrays = session
         buf = io.BytesIO()
         np.savez_compressed(buf, **arrays)
-        _write_durable(self.folder / (stem + SESSION_ARRAYS_SUFFIX), buf.getvalue())
+        write_durable(self.folder / (stem + SESSION_ARRAYS_SUFFIX), buf.getvalue())
         rel = stem + SESSION_SUFFIX
         text = json.dumps(to_jsonable(doc), ensure_ascii=False, allow_nan=False)
-        _write_durable(self.folder / rel, text.encode("utf-8"))
+        write_durable(self.folder / rel, text.encode("utf-8"))
         return rel
 
     def record_inherited(self, memory: list[dict[str, Any]]) -> str:
         """For a branch: the control memory of the turns before it (``states/inherited.json``), kept in its
         own folder so that reading the branch never reads its parent's."""
-        _write_durable(self.folder / INHERITED_FILE, json.dumps(to_jsonable(memory), allow_nan=False).encode())
+        write_durable(self.folder / INHERITED_FILE, json.dumps(to_jsonable(memory), allow_nan=False).encode())
         self.info.parent = {**(self.info.parent or {}), "inherited": INHERITED_FILE}
         self._write_episode()
         return INHERITED_FILE
