@@ -10,59 +10,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable, Sequence
-from typing import NoReturn
+from collections.abc import Sequence
 
-from waa.config_flags import IntArg, LookupArg, PathArg, importable_module
-
-Command = Callable[[argparse.Namespace], int]
-_COMMANDS: dict[str, tuple[Callable[[argparse.ArgumentParser], None], Command]] = {}
-
-
-def command(name: str, add_args: Callable[[argparse.ArgumentParser], None]):
-    """Register a subcommand: ``add_args`` declares its flags, the function runs it."""
-
-    def deco(fn: Command) -> Command:
-        _COMMANDS[name] = (add_args, fn)
-        return fn
-
-    return deco
-
-
-def one_line(exc: BaseException) -> str:
-    """The message of ``exc`` on one line (a message that spans lines is joined with '; ')."""
-    text = exc.args[0] if isinstance(exc, KeyError) and type(exc).__str__ is KeyError.__str__ and exc.args else exc
-    return "; ".join(line.strip() for line in str(text).splitlines() if line.strip()) or type(exc).__name__
-
-
-def _task(name: str) -> str:
-    from waa.world import get_task
-
-    return get_task(name).name
-
-
-def _suite(name: str) -> str:
-    from waa.world import all_tasks
-
-    all_tasks(name)  # an unknown suite lists the suites
-    return name
-
-
-#: Flag types shared by the subcommands: names checked against the registries when the flag is parsed.
-TASK = LookupArg(_task, "a task name (see `waa tasks`)")
-SUITE = LookupArg(_suite, "a suite or suite prefix (see `waa tasks`)")
-MODULE = LookupArg(importable_module, "an importable module")
-
-
-def _pilot(name: str) -> str:
-    from waa.agents.pilot import PILOTS
-
-    PILOTS.get(name)  # an unknown pilot lists the pilots
-    return name
-
-
-#: A registered pilot (for a command that imports no third-party pilot modules first).
-PILOT = LookupArg(_pilot, "a pilot: scripted | openai | human")
+from waa.commands import COMMANDS, SUITE, TASK, Parser, command, one_line
+from waa.config_flags import IntArg, PathArg
 
 
 def _tasks_args(p: argparse.ArgumentParser) -> None:
@@ -209,6 +160,8 @@ def _compare(args: argparse.Namespace) -> int:
     return compare_command(args)
 
 
+# The other rooms' subcommands register themselves into waa.commands when imported; the CLI imports
+# them (never the reverse), so every subcommand is there however `waa` is started.
 import waa.export.command  # noqa: E402, F401  (registers `waa export`)
 import waa.skills.cli  # noqa: E402, F401  (registers `waa skills`)
 import waa.train.cli  # noqa: E402, F401  (registers `waa sft` and `waa train`)
@@ -228,19 +181,11 @@ def _gui(args: argparse.Namespace) -> int:
     return gui_command(args)
 
 
-class Parser(argparse.ArgumentParser):
-    """An ``ArgumentParser`` whose refusal is one line, ``waa CMD: error: ...`` (no usage block before it);
-    its subcommands' parsers are of this class too."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The ``waa`` parser with every registered subcommand (and their subcommands)."""
     parser = Parser(prog="waa", description="World Action Agent harness")
     sub = parser.add_subparsers(dest="command", required=True)
-    for name, (add_args, fn) in _COMMANDS.items():
+    for name, (add_args, fn) in COMMANDS.items():
         p = sub.add_parser(name, help=(fn.__doc__ or "").strip().splitlines()[0], description=fn.__doc__)
         add_args(p)
         p.set_defaults(_run=fn)
@@ -301,8 +246,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    # `python -m waa.cli`: the subcommands of other rooms register into the module `waa.cli`, which is
-    # not this `__main__` copy of it; run that module's main so that every subcommand is there.
-    from waa.cli import main as _main
-
-    sys.exit(_main())
+    sys.exit(main())

@@ -13,10 +13,21 @@ from dataclasses import replace
 from typing import Any
 
 from waa.config_codec import ConfigError, load_file, set_path, to_dict
-from waa.config_flags import IntArg, PathArg, add_flags, check_flags, flag_overrides
+from waa.config_flags import IntArg, LookupArg, PathArg, add_flags, check_flags, flag_overrides
 
 #: ``--config FILE``: an episode (or eval) config document.
 CONFIG_FILE = PathArg("file", suffixes=(".json", ".yaml", ".yml"))
+
+
+def _pilot(name: str) -> str:
+    from waa.agents.pilot import PILOTS  # read when the flag is parsed: `waa --help` loads no pilot
+
+    PILOTS.get(name)  # an unknown pilot lists the pilots
+    return name
+
+
+#: A registered pilot (for a command that imports no third-party pilot modules first).
+PILOT = LookupArg(_pilot, "a pilot: scripted | openai | human")
 
 
 def add_episode_flags(p: argparse.ArgumentParser, skip: tuple[str, ...] = ()) -> None:

@@ -24,7 +24,7 @@ def _ray_address(text: str) -> str:
 
 
 def add_eval_args(p: argparse.ArgumentParser) -> None:
-    from waa.cli import MODULE, SUITE, TASK
+    from waa.commands import MODULE, SUITE, TASK
     from waa.config_flags import FloatArg, IntArg, LookupArg, PathArg
     from waa.episode.cli import CONFIG_FILE
 

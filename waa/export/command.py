@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from waa.cli import command
+from waa.commands import command
 from waa.config_flags import IntArg, PathArg
 
 

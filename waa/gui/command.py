@@ -33,8 +33,9 @@ def host_warning(host: str, allow_remote: bool) -> str | None:
 
 
 def add_gui_args(p: argparse.ArgumentParser) -> None:
-    from waa.cli import PILOT, TASK
+    from waa.commands import TASK
     from waa.config_flags import HostArg, IntArg, PathArg
+    from waa.episode.cli import PILOT
 
     p.add_argument(
         "task", nargs="?", default="robosuite/lift", type=TASK, help="task of the live episode (default robosuite/lift)"

@@ -7,7 +7,7 @@ import re
 import sys
 from pathlib import Path
 
-from waa.cli import command, one_line
+from waa.commands import command, one_line
 from waa.config_flags import IntArg, PathArg, PatternArg, name_arg
 from waa.skills.errors import SkillError, SkillValidationError
 from waa.skills.library import BUILTIN
