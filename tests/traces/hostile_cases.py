@@ -77,6 +77,21 @@ def _case(name: str, damage: Callable[[Path, Scratch], None]) -> HostileCase:
     return HostileCase(f"traces/{name}", build)
 
 
+def _final(ep: Path, s: Scratch) -> list[str]:
+    """Branch at the end (the turn after the last): reads the final state and session."""
+    n = len((ep / "turns.jsonl").read_text().splitlines())
+    return ["run", "--branch", str(ep), "--turn", str(n + 1), "--out", str(s.out / "branch")]
+
+
+def _final_case(name: str, damage: Callable[[Path, Scratch], None]) -> HostileCase:
+    def build(s: Scratch) -> list[str]:
+        ep = _episode(s)
+        damage(ep, s)
+        return _final(ep, s)
+
+    return HostileCase(f"traces/{name}", build)
+
+
 def _pickle_session(ep: Path, s: Scratch) -> None:
     (ep / "states/turn_0002.session.pkl").write_bytes(gadget_pickle(s.marker))
     _edit_turn(ep, session="states/turn_0002.session.pkl")
@@ -137,6 +152,12 @@ def _many_turns(ep: Path, s: Scratch) -> None:
 
 
 CASES = [
+    _final_case("gadget-as-final-state", lambda ep, s: (ep / "states/final.npz").write_bytes(gadget_pickle(s.marker))),
+    _final_case(
+        "gadget-as-final-session", lambda ep, s: (ep / "states/final.session.json").write_bytes(gadget_pickle(s.marker))
+    ),
+    _final_case("final-session-pickle", lambda ep, s: _edit_header(ep, final_session="states/final.session.pkl")),
+    _final_case("final-state-absolute", lambda ep, s: _edit_header(ep, final_state=str(s.secret))),
     _case("gadget-pickle-session", _pickle_session),
     _case("gadget-as-session-json", lambda ep, s: _session(ep).write_bytes(gadget_pickle(s.marker))),
     _case("gadget-as-state-npz", lambda ep, s: _state(ep).write_bytes(gadget_pickle(s.marker))),
