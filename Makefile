@@ -6,7 +6,7 @@ TRAIN_STAMP := $(VENV)/.installed-train
 TASK ?= libero_pro/spatial_swap/0
 INIT ?= 0
 
-.PHONY: setup setup-train run snapshot test test-all lint bench eval clean
+.PHONY: setup setup-train run snapshot test test-all lint bench eval docs clean
 
 setup: $(STAMP)
 
@@ -53,5 +53,10 @@ bench: setup
 eval: setup
 	$(VENV)/bin/waa eval --suite libero_pro/object_swap --episodes 1 --workers 2 --out runs/eval/object_swap
 
+## The documentation site (docs/, mkdocs.yml) into site/, strictly: a broken link, a missing page or an unknown
+## `waa` flag in an example fails it. `make test` builds it too (tests/test_docs.py).
+docs: setup
+	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict
+
 clean:
-	rm -rf $(VENV) .waa runs
+	rm -rf $(VENV) .waa runs site

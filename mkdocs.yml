@@ -33,6 +33,9 @@ plugins:
           paths: [.]      # this checkout's waa (read statically by griffe; nothing is imported)
           options:
             docstring_style: google
+            docstring_options:      # the code's docstrings group related arguments ("minimum, maximum: ...")
+              warn_unknown_params: false
+              warn_missing_types: false
             show_source: false
             show_root_heading: true
             show_root_full_path: true
@@ -64,6 +67,11 @@ markdown_extensions:
   - pymdownx.highlight:
       anchor_linenums: false
   - pymdownx.inlinehilite
+  - pymdownx.snippets:   # include a shipped file verbatim (never a copy); a missing one fails the build
+      base_path: [.]
+      check_paths: true
+  - pymdownx.tabbed:
+      alternate_style: true
 
 nav:
   - Home: index.md

@@ -54,7 +54,9 @@ def _summary(top: argparse.ArgumentParser, path: tuple[str, ...]) -> str:
     return text
 
 
-def walk(p: argparse.ArgumentParser | None = None, path: tuple[str, ...] = ()) -> Iterator[tuple[tuple[str, ...], argparse.ArgumentParser]]:
+def walk(
+    p: argparse.ArgumentParser | None = None, path: tuple[str, ...] = ()
+) -> Iterator[tuple[tuple[str, ...], argparse.ArgumentParser]]:
     """``(("skills", "learn"), parser)`` for every command and subcommand, depth first."""
     p = p or _parser()
     for name, sub in _subparsers(p).items():
@@ -71,7 +73,9 @@ def command_flags() -> dict[tuple[str, ...], set[str]]:
 
 
 def _cell(text: str) -> str:
-    return " ".join(text.split()).replace("|", "\\|")
+    from mdtable import cell
+
+    return cell(text)
 
 
 def _usage(p: argparse.ArgumentParser) -> str:
@@ -127,7 +131,7 @@ def render() -> str:
         "| command | what it does |",
         "|---|---|",
     ]
-    for path, p in cmds:
+    for path, _ in cmds:
         anchor = "waa-" + "-".join(path)
         lines.append(f"| [`waa {' '.join(path)}`](#{anchor}) | {_cell(_summary(top, path))} |")
     lines.append("")

@@ -22,9 +22,16 @@ from mkdocs.structure.files import File, Files
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
-for p in (str(ROOT), str(HERE)):  # this checkout's waa, not another one the environment may point at
-    if p not in sys.path:
-        sys.path.insert(0, p)
+
+
+def _on_path() -> None:
+    """This checkout's waa and the generators importable (MkDocs restores sys.path after loading a hook)."""
+    for p in (str(HERE), str(ROOT)):  # ROOT first: this checkout's waa, not one the environment points at
+        if p not in sys.path:
+            sys.path.insert(0, p)
+
+
+_on_path()
 
 log = logging.getLogger("mkdocs.hooks.waa")
 
@@ -34,6 +41,7 @@ _make_targets: set[str] | None = None
 
 def generated_pages() -> dict[str, str]:
     """Every generated page: path under docs/ -> Markdown."""
+    _on_path()
     import cli_reference
     import paper_configs
     import results_pages
@@ -66,6 +74,7 @@ def on_files(files: Files, config) -> Files:
 def command_flags() -> dict[tuple[str, ...], set[str]]:
     global _flags
     if _flags is None:
+        _on_path()
         import cli_reference
 
         _flags = cli_reference.command_flags()
@@ -157,3 +166,20 @@ def on_page_markdown(markdown: str, page, config, files) -> str:
                 seen.add(problem)
                 log.warning(f"{page.file.src_uri}: {problem}")
     return markdown
+
+
+# ------------------------------------------------------------------------------- API docstrings
+
+# The code's docstrings use Sphinx roles (":class:`X`", "~pkg.mod.X") and "::" before literal blocks;
+# mkdocstrings renders them as Markdown, which leaves the markers standing. They are dropped here.
+_ROLE = re.compile(r":(?:class|func|meth|mod|data|attr|exc|obj|const):(?=<code>)")
+_TILDE = re.compile(r"<code>~(?:[\w]+\.)*([\w]+)</code>")
+_LITERAL = re.compile(r"::</p>")
+
+
+def on_page_content(html: str, page, config, files) -> str:
+    if "doc doc-" not in html and "doc-contents" not in html:
+        return html
+    html = _ROLE.sub("", html)
+    html = _TILDE.sub(r"<code>\1</code>", html)
+    return _LITERAL.sub(":</p>", html)

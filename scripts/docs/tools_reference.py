@@ -22,9 +22,10 @@ ROOT = Path(__file__).resolve().parents[2]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from mdtable import cell as _cell  # noqa: E402
+
 from waa.tools import ToolDefinition, imagination_registry, main_registry, skill_registry  # noqa: E402
 from waa.tools.fields import ArgSpec  # noqa: E402
-from waa.tools.schema import property_schema  # noqa: E402
 
 PAGE = "reference/tools.md"
 
@@ -39,10 +40,6 @@ _CLASS_NOTE = {
     "proposal": "creates or edits a virtual action (a preview); never moves the robot",
     "execution": "acts: moves the robot, or ends the episode / the sub-agent's session",
 }
-
-
-def _cell(text: str) -> str:
-    return text.replace("|", "\\|").replace("\n", " ")
 
 
 def _fmt(x: float) -> str:
@@ -90,7 +87,7 @@ def _tool(d: ToolDefinition, registry: str) -> list[str]:
         lines += ["| argument | type | required | bounds | names a | meaning |", "|---|---|---|---|---|---|"]
         for s in d.specs:
             lines.append(
-                f"| `{s.name}` | `{_cell(s.type_label())}` | {'yes' if s.required else 'no'} | {_cell(_bounds(s))} "
+                f"| `{s.name}` | `{s.type_label()}` | {'yes' if s.required else 'no'} | {_cell(_bounds(s))} "
                 f"| {s.ref_kind or ''} | {_cell(s.description)} |"
             )
         lines.append("")
@@ -133,7 +130,7 @@ def render() -> str:
     regs = [(key, title, make(), how) for key, title, make, how in _REGISTRIES]
     for key, _, reg, _ in regs:
         for d in reg:
-            lines.append(f"| {key} | [`{d.name}`](#{d.name}) | {d.tool_class.value} | `{_cell(d.signature)}` |")
+            lines.append(f"| {key} | [`{d.name}`](#{d.name}) | {d.tool_class.value} | `{d.signature}` |")
     lines.append("")
     for key, title, reg, how in regs:
         lines += [f"## {title}", "", f"Registry `{key}`, built by {how}: {len(reg)} tools.", ""]
