@@ -100,3 +100,13 @@ def test_results_pages_come_from_results_files_with_provenance(tmp_path):
     (tmp_path / "bad.json").write_text(json.dumps(doc), encoding="utf-8")
     with pytest.raises(results_pages.ResultsError, match="lacks command"):
         results_pages.render(tmp_path)
+
+
+@pytest.mark.parametrize("name", ["README.md", "docs/README-front-door.md"])
+def test_readme_commands_exist(name):
+    """The README's `waa` / `make` commands are checked as the site's pages are."""
+    path = ROOT / name
+    if not path.exists():
+        pytest.skip(f"no {name}")
+    problems = [p for line in hooks._snippets(path.read_text(encoding="utf-8")) for p in hooks.check_line(line)]
+    assert problems == []

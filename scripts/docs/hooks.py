@@ -89,18 +89,22 @@ def make_targets() -> set[str]:
     return _make_targets
 
 
-_FENCE = re.compile(r"^(\s*)(```|~~~)[^\n]*\n(.*?)^\1\2\s*$", re.M | re.S)
-_INLINE = re.compile(r"(?<!`)`([^`\n]+)`(?!`)")
+_FENCE = re.compile(r"^([ \t]*)(```+|~~~+)[^\n]*\n(.*?)^\1\2[ \t]*$", re.M | re.S)
+# a code span: a run of backticks, then anything but a blank line, then a run of the same length
+_INLINE = re.compile(r"(?<!`)(`+)(?!`)((?:(?!\n[ \t]*\n).)+?)(?<!`)\1(?!`)", re.S)
 _STOP = {"|", "||", "&&", ";", ">", ">>", "2>", "&", "#", "->", "/", "=", "or", "then:"}
 
 
 def _snippets(markdown: str) -> list[str]:
-    """Command lines of a page: fenced code block lines (continuations joined) and inline code spans."""
+    """Command lines of a page: code block lines (continuations joined) and inline code spans."""
     out = []
     for m in _FENCE.finditer(markdown):
         out += re.sub(r"\\\n\s*", " ", m.group(3)).splitlines()
     rest = _FENCE.sub("", markdown)
-    out += [m.group(1) for m in _INLINE.finditer(rest)]
+    # indented code blocks: 4-space lines after a blank line (continuations joined)
+    for m in re.finditer(r"(?:^[ \t]*\n)((?:^(?: {4}|\t).*\n?)+)", rest, flags=re.M):
+        out += re.sub(r"\\\n\s*", " ", m.group(1)).splitlines()
+    out += [" ".join(m.group(2).split()) for m in _INLINE.finditer(rest)]
     return out
 
 
