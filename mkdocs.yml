@@ -46,7 +46,7 @@ plugins:
             heading_level: 2
 
 hooks:
-  - scripts/docs/hooks.py   # generated pages (tools, CLI, paper configs, results); `waa` commands checked
+  - scripts/docs/mkdocs_hooks.py   # generated pages (tools, CLI, paper configs, results); `waa` commands checked
 
 validation:
   omitted_files: warn

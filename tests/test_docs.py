@@ -1,7 +1,7 @@
 """The documentation site builds strictly, offline, with its generated pages (what `make docs` does).
 
 ``mkdocs build --strict`` fails on any warning: a broken link or anchor, a page missing from the
-navigation, a `waa` command or flag in a page that the parser does not have (scripts/docs/hooks.py),
+navigation, a `waa` command or flag in a page that the parser does not have (scripts/docs/mkdocs_hooks.py),
 an included file that does not exist, a results file without provenance, a committed copy of a
 generated page.
 """
@@ -22,7 +22,7 @@ DOCS_SCRIPTS = ROOT / "scripts" / "docs"
 sys.path.insert(0, str(DOCS_SCRIPTS))
 
 import cli_reference  # noqa: E402
-import hooks  # noqa: E402
+import mkdocs_hooks as hooks  # noqa: E402
 import results_pages  # noqa: E402
 import tools_reference  # noqa: E402
 

@@ -8,7 +8,7 @@ and the schema exactly as ``ToolRegistry.openai_tools()`` sends it.
     python scripts/docs/tools_reference.py            # print the page
     python scripts/docs/tools_reference.py --out F    # write it
 
-The documentation build (scripts/docs/hooks.py) renders it on every ``mkdocs build``.
+The documentation build (scripts/docs/mkdocs_hooks.py) renders it on every ``mkdocs build``.
 """
 
 from __future__ import annotations
@@ -124,13 +124,13 @@ def render() -> str:
         "A reference argument (*names a* region, point, seed or action) must name an id an earlier call "
         "returned in this episode; it is checked before the tool runs.",
         "",
-        "| registry | tool | class | signature |",
-        "|---|---|---|---|",
+        "| registry | class | tool |",
+        "|---|---|---|",
     ]
     regs = [(key, title, make(), how) for key, title, make, how in _REGISTRIES]
     for key, _, reg, _ in regs:
         for d in reg:
-            lines.append(f"| {key} | [`{d.name}`](#{d.name}) | {d.tool_class.value} | `{d.signature}` |")
+            lines.append(f"| {key} | {d.tool_class.value} | [`{d.signature}`](#{d.name}) |")
     lines.append("")
     for key, title, reg, how in regs:
         lines += [f"## {title}", "", f"Registry `{key}`, built by {how}: {len(reg)} tools.", ""]
