@@ -44,16 +44,20 @@ def test_collator_pads_labels_with_ignore(processor, data):
     assert batch["pixel_values"].shape[0] == int(batch["image_grid_thw"].prod(dim=1).sum())
 
 
-def test_template_without_tools_is_replaced(tiny_model):
-    """A template that drops the tools (as Qwen2.5-VL's does) is swapped for ours; a tool-aware one is kept."""
+def test_waa_template_is_installed_whatever_the_checkpoint_ships(tiny_model):
+    """A checkpoint's own template (tool-aware or not) is replaced by waa's variant for its model type."""
     from transformers import AutoProcessor
 
-    from waa.train.encode import ensure_tool_template
+    from waa.train.chat_template import chat_template
+    from waa.train.encode import install_template
 
     processor = AutoProcessor.from_pretrained(tiny_model)
-    assert ensure_tool_template(processor) == "model"
     processor.chat_template = "{% for m in messages %}<|im_start|>{{ m.role }}<|im_end|>{% endfor %}"
-    assert ensure_tool_template(processor) == "waa"
+    assert install_template(processor, "qwen2_5_vl") == "chatml"
+    assert processor.chat_template == processor.tokenizer.chat_template == chat_template("chatml")
     tools = [{"type": "function", "function": {"name": "close_gripper", "parameters": {"type": "object"}}}]
     text = processor.apply_chat_template([{"role": "user", "content": "x"}], tools=tools, tokenize=False)
     assert "close_gripper" in text
+    assert install_template(processor, "qwen3_5") == "chatml_no_think"
+    text = processor.apply_chat_template([{"role": "user", "content": "x"}], add_generation_prompt=True, tokenize=False)
+    assert text.endswith("<|im_start|>assistant\n<think>\n\n</think>\n\n")

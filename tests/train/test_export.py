@@ -1,6 +1,7 @@
-"""`waa sft export` on a real scripted lift episode."""
+"""`waa sft export` on real lift episodes: a scripted one and one piloted through the `openai` pilot."""
 
 import json
+import re
 import shutil
 
 import pytest
@@ -8,8 +9,12 @@ from PIL import Image
 
 from waa.models.tool_calls import text_calls
 from waa.traces.reader import EpisodeTrace
+from waa.train.chat_template import tools_block
 from waa.train.errors import ExportError
 from waa.train.export import ExportConfig, export, parse_ranges
+from waa.train.sample import CALL_ONLY_FORMAT
+
+ASKS_REASONING = re.compile(r"\b(OBSERVED|INTENT)\b")
 
 
 def rows(dataset, split="train"):
@@ -18,8 +23,17 @@ def rows(dataset, split="train"):
     return load_from_disk(str(dataset / "hf"))[split]
 
 
+def texts(messages):
+    """Every text of a message list (system and user)."""
+    out = []
+    for m in messages:
+        c = m["content"]
+        out += [c] if isinstance(c, str) else [p["text"] for p in c if p["type"] == "text"]
+    return out
+
+
 def test_user_text_and_image_as_recorded(dataset, lift_run):
-    """Every example's user text equals the recorded request's; exactly one image per Canvas, the turn's own."""
+    """The user text is the recorded one but for the closing request (the call alone); one image, the turn's own."""
     trace = EpisodeTrace.open(lift_run)
     data = rows(dataset)
     assert len(data) == len(trace)  # a clean scripted lift: every turn kept
@@ -27,7 +41,10 @@ def test_user_text_and_image_as_recorded(dataset, lift_run):
         turn = trace.turn(r["turn"])
         user = json.loads(r["messages"])[-1]["content"]
         recorded = turn.input["messages"][-1]["content"]
-        assert [p["text"] for p in user if p["type"] == "text"] == [p["text"] for p in recorded if p["type"] == "text"]
+        asked = [p["text"] for p in recorded if p["type"] == "text"]
+        assert [p["text"] for p in user if p["type"] == "text"] == [
+            t.replace("Reply with OBSERVED / INTENT and exactly", "Reply with exactly") for t in asked
+        ]
         assert sum(p["type"] == "image" for p in user) == len(r["images"]) == 1
         with Image.open(lift_run / turn.canvas) as canvas:
             assert r["images"][0].convert("RGB").tobytes() == canvas.convert("RGB").tobytes()
@@ -44,22 +61,103 @@ def test_targets_are_calls_our_backend_parses(dataset, lift_run):
         assert "OBSERVED" not in r["target"] and "INTENT" not in r["target"]
 
 
+def test_prompt_asks_for_what_the_targets_hold(dataset, lift_run, tmp_path):
+    """Call-only targets: no OBSERVED / INTENT asked anywhere, the call-only format instead; --keep-reasoning keeps
+    the recorded wording and its targets carry the lines."""
+    for r in rows(dataset):
+        messages = json.loads(r["messages"])
+        assert not any(ASKS_REASONING.search(t) for t in texts(messages))
+        assert CALL_ONLY_FORMAT in messages[0]["content"]
+    export(ExportConfig(runs=[str(lift_run)], out=str(tmp_path / "ds"), keep_reasoning=True))
+    for r in rows(tmp_path / "ds"):
+        assert "Reply with OBSERVED / INTENT" in texts(json.loads(r["messages"]))[-1]
+        assert "INTENT" in r["target"] and text_calls(r["target"])[1]
+
+
 def test_sharegpt_files_and_card(dataset):
-    """ShareGPT file with one <image> per entry, its dataset_info.json entry, and the card's figures."""
+    """ShareGPT: system text ending with the tools block, no tools column, the target as the assistant turn."""
     info = json.loads((dataset / "dataset_info.json").read_text())
+    assert list(info) == ["waa_pilot_train"]  # the empty ood split is not registered
     entry = info["waa_pilot_train"]
+    assert entry["formatting"] == "sharegpt" and entry["columns"] == {
+        "messages": "messages",
+        "system": "system",
+        "images": "images",
+    }
     data = json.loads((dataset / entry["file_name"]).read_text())
-    assert entry["formatting"] == "sharegpt" and entry["columns"]["images"] == "images"
-    for ex in data:
+    hf = {r["id"]: r for r in rows(dataset)}
+    for ex, r in zip(data, hf.values(), strict=True):
         assert ex["messages"][0]["content"].count("<image>") == len(ex["images"]) == 1
         assert (dataset / ex["images"][0]).is_file()
-        assert ex["messages"][1]["role"] == "function_call"
-        assert json.loads(ex["tools"]) and ex["system"]
+        assert ex["messages"][1] == {"role": "assistant", "content": r["target"]}
+        assert "tools" not in ex
+        system = json.loads(r["messages"])[0]["content"]
+        assert ex["system"] == system + tools_block(json.loads(r["tools"])) and "# Functions" in ex["system"]
     card = json.loads((dataset / "card.json").read_text())
     train = card["splits"]["train"]
     assert train["examples"] == len(data) == sum(train["per_tool"].values())
     assert train["tokens"]["min"] > 0 and card["privileged_episodes"] == 1
     assert "Privileged" in (dataset / "README.md").read_text()
+
+
+def test_empty_split_is_neither_written_nor_registered(lift_run, tmp_path):
+    """An init outside the in-domain ranges lands in ood; the empty train split has no file and no entry."""
+    s = export(ExportConfig(runs=[str(lift_run)], out=str(tmp_path / "ds"), in_domain="5-9"))
+    assert s.examples == {"train": 0, "ood": len(EpisodeTrace.open(lift_run))}
+    assert len(rows(tmp_path / "ds", "ood")) == s.examples["ood"]
+    assert list(json.loads((tmp_path / "ds" / "dataset_info.json").read_text())) == ["waa_pilot_ood"]
+    assert not (tmp_path / "ds" / "waa_pilot_train.json").exists()
+
+
+def test_no_teacher_text_of_earlier_turns_in_any_input(teacher_run, tmp_path):
+    """Requests recorded from the `openai` pilot repeat its previous INTENT: no sample input holds any earlier
+    turn's OBSERVED / INTENT text (the markers), with or without --keep-reasoning; the card counts the removals."""
+    trace = EpisodeTrace.open(teacher_run)
+    recorded = [" ".join(texts(trace.turn_messages(t, images=False))) for t in trace]
+    assert sum("intent-marker" in t for t in recorded) == len(trace) - 1  # the recorded requests do hold it
+    for keep in (False, True):
+        out = tmp_path / f"ds_{keep}"
+        export(ExportConfig(runs=[str(teacher_run)], out=str(out), keep_reasoning=keep))
+        data = rows(out)
+        assert len(data) == len(trace)
+        for r in data:
+            inputs = " ".join(texts(json.loads(r["messages"])))
+            assert "marker" not in inputs and "YOUR PREVIOUS INTENT" not in inputs
+            assert ("intent-marker" in r["target"]) == keep
+            if keep:  # the target's own text only: this turn's
+                assert re.findall(r"intent-marker-(\d+)", r["target"]) == [f"{r['turn']:02d}"]
+        sharegpt = (out / "waa_pilot_train.json").read_text()
+        assert sharegpt.count("observation-marker") == (len(trace) if keep else 0)  # in targets only
+        card = json.loads((out / "card.json").read_text())
+        assert card["inputs"]["previous_intent_lines"] == len(trace) - 1
+
+
+def test_earlier_reply_text_elsewhere_leaves_the_example_out(teacher_run, tmp_path):
+    """An earlier reply's text found elsewhere in an input (not the known line) drops that example, counted."""
+    edited = tmp_path / "edited"
+    shutil.copytree(teacher_run, edited)
+    lines = [json.loads(x) for x in (edited / "turns.jsonl").read_text().splitlines()]
+    part = lines[3]["input"]["messages"][-1]["content"][0]
+    part["text"] = "NOTE: the teacher sees observation-marker-01 in every view\n" + part["text"]
+    (edited / "turns.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
+    s = export(ExportConfig(runs=[str(edited)], out=str(tmp_path / "ds")))
+    assert s.examples["train"] == len(lines) - 1
+    assert [r["turn"] for r in rows(tmp_path / "ds")] == [t["turn"] for t in lines if t["turn"] != lines[3]["turn"]]
+    card = json.loads((tmp_path / "ds" / "card.json").read_text())
+    assert card["dropped_turns"] == {"teacher_text_in_input": 1}
+
+
+def test_unknown_answer_wording_is_refused(lift_run, tmp_path):
+    """A prompt that asks for OBSERVED in a wording the export cannot change is refused, naming the example."""
+    edited = tmp_path / "edited"
+    shutil.copytree(lift_run, edited)
+    ep = json.loads((edited / "episode.json").read_text())
+    ref = next(iter(ep["prompts"]))
+    ep["prompts"][ref] = "Always start with an OBSERVED paragraph.\n\n" + ep["prompts"][ref]
+    (edited / "episode.json").write_text(json.dumps(ep))
+    with pytest.raises(ExportError, match="asks for OBSERVED in a wording the export does not know"):
+        export(ExportConfig(runs=[str(edited)], out=str(tmp_path / "ds")))
+    export(ExportConfig(runs=[str(edited)], out=str(tmp_path / "kept"), keep_reasoning=True))  # it asks: targets hold
 
 
 def test_refused_calls_and_failures_are_absent(lift_run, tmp_path):
@@ -84,20 +182,6 @@ def test_refused_calls_and_failures_are_absent(lift_run, tmp_path):
     assert "grab_it" not in (tmp_path / "ds" / "waa_pilot_train.json").read_text()
 
 
-def test_split_by_init_range(lift_run, tmp_path):
-    """An init outside the in-domain ranges lands in the ood split."""
-    s = export(ExportConfig(runs=[str(lift_run)], out=str(tmp_path / "ds"), in_domain="5-9"))
-    assert s.examples == {"train": 0, "ood": len(EpisodeTrace.open(lift_run))}
-    assert len(rows(tmp_path / "ds", "ood")) == s.examples["ood"]
-
-
-def test_keep_reasoning_flag(lift_run, tmp_path):
-    """--keep-reasoning puts the teacher's text before the call."""
-    export(ExportConfig(runs=[str(lift_run)], out=str(tmp_path / "ds"), keep_reasoning=True))
-    targets = [r["target"] for r in rows(tmp_path / "ds")]
-    assert all("INTENT" in t and text_calls(t)[1] for t in targets)
-
-
 def test_bad_input_is_refused(tmp_path, lift_run):
     """No episodes, a bad range or a non-empty output folder each get a clear error."""
     with pytest.raises(ExportError, match="no episode folders"):
@@ -109,23 +193,3 @@ def test_bad_input_is_refused(tmp_path, lift_run):
     with pytest.raises(ExportError, match="--overwrite"):
         export(ExportConfig(runs=[str(lift_run)], out=str(tmp_path / "full")))
     assert (tmp_path / "full" / "x").read_text() == "keep me"
-
-
-def test_recovery_segments_listed_for_review(lift_run, tmp_path):
-    """After an empty grasp, the following turns are left out, or with --recovery kept and listed in recovery.jsonl."""
-    edited = tmp_path / "edited"
-    shutil.copytree(lift_run, edited)
-    turns = [json.loads(line) for line in (edited / "turns.jsonl").read_text().splitlines()]
-    close = next(t for t in turns if t["call"]["name"] == "close_gripper")
-    close["feedback"]["data"]["empty"] = True
-    (edited / "turns.jsonl").write_text("".join(json.dumps(t) + "\n" for t in turns))
-    after = [t["turn"] for t in turns if t["turn"] > close["turn"]]
-    clean = export(ExportConfig(runs=[str(edited)], out=str(tmp_path / "clean")))
-    assert clean.examples["train"] == close["turn"] - 1 and clean.recovery_examples == 0
-    kept = export(ExportConfig(runs=[str(edited)], out=str(tmp_path / "rec"), recovery=True))
-    listed = [json.loads(line) for line in (tmp_path / "rec" / "recovery.jsonl").read_text().splitlines()]
-    assert [r["turn"] for r in listed] == after and {r["segment"] for r in listed} == {"empty_grasp"}
-    assert kept.recovery_examples == len(after)
-    assert json.loads((tmp_path / "rec" / "card.json").read_text())["splits"]["train"]["recovery_examples"] == len(
-        after
-    )

@@ -1,4 +1,5 @@
-"""Turn selection: clean executions kept, refused / discarded / repeated dropped, recovery on request."""
+"""Turn selection: clean executions kept, refused / discarded / repeated dropped, recovery segments found and
+kept only when accepted."""
 
 from waa.traces.records import TurnRecord
 from waa.train.selection import select_turns
@@ -28,14 +29,24 @@ def episode():
 
 def test_clean_selection_drops_each_kind():
     """Repeated query, refused call, discarded preview, empty grasp and its recovery are dropped."""
-    kept, dropped = select_turns(episode())
-    assert [s.turn.turn for s in kept] == [1, 5, 6, 12]
-    assert dropped == {"repeated_query": 1, "refused": 1, "discarded_preview": 1, "empty_grasp": 1, "recovery": 4}
+    sel = select_turns(episode())
+    assert [s.turn.turn for s in sel.kept] == [1, 5, 6, 12]
+    assert sel.dropped == {"repeated_query": 1, "refused": 1, "discarded_preview": 1, "empty_grasp": 1, "recovery": 4}
+    assert sel.reasons[7] == "empty_grasp" and sel.reasons[9] == "recovery"
 
 
-def test_recovery_segment_kept_and_marked_on_request():
-    """With recovery, the regrasp turns after the empty grasp are kept and marked; the empty grasp is not."""
-    kept, _ = select_turns(episode(), recovery=True)
+def test_segment_is_described_whether_or_not_it_is_accepted():
+    """The empty grasp opens one resolved segment: its turns, its span and no further failure."""
+    (seg,) = select_turns(episode()).segments
+    assert (seg.kind, seg.opened_by.turn, seg.resolved, seg.failures) == ("empty_grasp", 7, True, 0)
+    assert [t.turn for t in seg.turns] == [8, 9, 10, 11] and seg.span == [7, 8, 9, 10, 11]
+
+
+def test_recovery_segment_kept_and_marked_when_accepted():
+    """An accepted segment's regrasp turns are kept and marked; the empty grasp is not."""
+    seen = []
+    kept = select_turns(episode(), accept=lambda seg: seen.append(seg.kind) or True).kept
+    assert seen == ["empty_grasp"]
     marks = {s.turn.turn: s.recovery for s in kept}
     assert marks == {
         1: None,
@@ -62,9 +73,21 @@ def test_blocked_plan_segment():
         ),
         turn(3, "execute_action", "execution", {"action_id": "action_2"}, data={"reached": True}),
     ]
-    kept, dropped = select_turns(turns, recovery=True)
-    assert [(s.turn.turn, s.recovery) for s in kept] == [(2, "blocked_plan"), (3, None)]
-    assert dropped == {"blocked_plan": 1}
+    sel = select_turns(turns, accept=lambda seg: True)
+    assert [(s.turn.turn, s.recovery) for s in sel.kept] == [(2, "blocked_plan"), (3, None)]
+    assert sel.dropped == {"blocked_plan": 1}
+
+
+def test_unresolved_segment_and_failures_inside():
+    """A second empty grasp is a failure of the same segment; one never followed by a holding grasp is unresolved."""
+    turns = [
+        turn(1, "close_gripper", "execution", data={"empty": True}),
+        turn(2, "open_gripper", "execution"),
+        turn(3, "close_gripper", "execution", data={"empty": True}),
+        turn(4, "open_gripper", "execution"),
+    ]
+    (seg,) = select_turns(turns).segments
+    assert (seg.resolved, seg.failures, [t.turn for t in seg.turns]) == (False, 1, [2, 4])
 
 
 def test_query_repeated_after_motion_is_kept():
@@ -76,5 +99,5 @@ def test_query_repeated_after_motion_is_kept():
         moved,
         turn(3, "detect_region", "query", {"query": "cube"}),
     ]
-    kept, dropped = select_turns(turns)
-    assert [s.turn.turn for s in kept] == [1, 2, 3] and dropped == {}
+    sel = select_turns(turns)
+    assert [s.turn.turn for s in sel.kept] == [1, 2, 3] and sel.dropped == {}

@@ -19,7 +19,7 @@ def trained(dataset, tiny_model, tmp_path_factory):
         base_model=str(tiny_model),
         out=str(out),
         max_steps=STEPS,
-        grad_accumulation=1,
+        global_batch=1,
         learning_rate=2e-3,
         merge=True,
     )

@@ -1,10 +1,13 @@
-"""The dataset card: examples per split and per tool, token lengths, sources, selection, privilege."""
+"""The dataset card: examples per split and per tool, token lengths, sources, selection, privilege, the
+review of recovery segments, and how the sample inputs were made from the recorded requests."""
 
 from __future__ import annotations
 
 import statistics
 from collections import Counter
 from typing import Any
+
+from waa.train.chat_template import LLAMAFACTORY_SETTINGS
 
 
 def _lengths(values: list[int]) -> dict[str, float]:
@@ -18,8 +21,22 @@ def _lengths(values: list[int]) -> dict[str, float]:
     }
 
 
-def card_stats(rows: list[dict[str, Any]], sources: list[dict[str, Any]], settings: dict[str, Any]) -> dict[str, Any]:
-    """Figures of the card (also written as ``card.json``)."""
+def card_stats(
+    rows: list[dict[str, Any]],
+    sources: list[dict[str, Any]],
+    settings: dict[str, Any],
+    review: dict[str, Any] | None = None,
+    inputs: dict[str, int] | None = None,
+) -> dict[str, Any]:
+    """Figures of the card (also written as ``card.json``).
+
+    Args:
+        rows: The examples.
+        sources: One entry per episode found.
+        settings: The export's settings.
+        review: ``{"segments": [...], "applied": [ids], "unknown_decisions": [ids]}`` (:mod:`waa.train.review`).
+        inputs: How the sample inputs differ from the recorded requests (lines and messages removed, rewordings).
+    """
     splits: dict[str, Any] = {}
     for split in sorted({r["split"] for r in rows} | {"train", "ood"}):
         mine = [r for r in rows if r["split"] == split]
@@ -42,6 +59,8 @@ def card_stats(rows: list[dict[str, Any]], sources: list[dict[str, Any]], settin
         "privileged_episodes": sum(1 for s in sources if s["used"] and s["privileged"]),
         "dropped_turns": dict(sorted(dropped.items())),
         "skipped_episodes": [s for s in sources if not s["used"]],
+        "review": review or {"segments": [], "applied": [], "unknown_decisions": []},
+        "inputs": inputs or {},
     }
 
 
@@ -57,11 +76,16 @@ def card_markdown(name: str, stats: dict[str, Any]) -> str:
         f"# {name}",
         "",
         "Main-agent decisions of waa episodes (`waa sft export`): each example pairs the pre-action Canvas, the",
-        "instruction, the control context and any skill guidance, exactly as recorded, with the executed tool call",
-        "written as `<tool_call>{json}</tool_call>`.",
-        f"Teacher text (OBSERVED / INTENT) {'is KEPT in the targets' if st['keep_reasoning'] else 'is dropped'}.",
-        "Recovery segments "
-        + ("are included (listed in recovery.jsonl for review)." if st["recovery"] else "are left out."),
+        "instruction, the control context and any skill guidance of the turn's recorded request with the executed",
+        "tool call, written as `<tool_call>{json}</tool_call>`; earlier turns' model text is not in any input.",
+        f"Teacher text (OBSERVED / INTENT) {'is KEPT in the targets' if st['keep_reasoning'] else 'is dropped'}; "
+        + (
+            "the prompt asks for it, as recorded."
+            if st["keep_reasoning"]
+            else "the prompt's answer format asks for the call alone."
+        ),
+        "Recovery segments enter only when accepted in a review (`review.json`, `review/index.html`; "
+        "`waa sft review`); see below.",
         f"In-domain (train) inits: `{st['in_domain']}`; every other init goes to `ood`.",
         "",
         "| split | examples | episodes | recovery | tokens min / mean / max | user text chars mean |",
@@ -110,14 +134,69 @@ def card_markdown(name: str, stats: dict[str, Any]) -> str:
         )
     for s in stats["skipped_episodes"]:
         lines.append(f"| {s['episode']} | {s['task']} | {s['init']} | {s['pilot']} | skipped: {s['reason']} | 0 | |")
+    lines += _review_lines(stats["review"])
+    lines += _input_lines(stats["inputs"], st["keep_reasoning"])
+    present = [s for s, v in stats["splits"].items() if v["examples"]]
     lines += [
         "",
         "## Files",
         "",
-        "- `waa_pilot_<split>.json`: LLaMA-Factory ShareGPT (`messages`, `system`, `tools`, `images`), "
-        "registered in `dataset_info.json`;",
+        f"- `{name}_<split>.json`: LLaMA-Factory ShareGPT (`messages`, `system`, `images`), registered in "
+        f"`dataset_info.json` for the non-empty splits ({', '.join(present) or 'none'}); the `system` text ends "
+        "with waa's tools block and there is no `tools` column, so LLaMA-Factory renders the prompt exactly as "
+        "waa's chat template does (one text for training and serving). Settings that reproduce it: "
+        + "; ".join(f"`{v}`" for v in LLAMAFACTORY_SETTINGS.values())
+        + ", with `lora_target: all`, `freeze_vision_tower: true`;",
         "- `hf/`: the Hugging Face `datasets` copy (`load_from_disk`), images embedded; what `waa train` reads;",
-        "- `images/`: one Canvas PNG per example; `card.json`: these figures.",
+        "- `images/`: one Canvas PNG per example; `review.json`, `review/`: the recovery review; "
+        "`card.json`: these figures.",
         "",
     ]
     return "\n".join(lines)
+
+
+def _review_lines(review: dict[str, Any]) -> list[str]:
+    """The card's section on recovery segments: each with its default, its decision and who made it."""
+    segments = review["segments"]
+    lines = ["", "## Recovery segments (review)", ""]
+    if not segments:
+        return lines + ["No recovery segment in these episodes.", ""]
+    applied = set(review["applied"])
+    counts = Counter(s["decision"] for s in segments)
+    lines += [
+        f"{len(segments)} segments: {counts['accept']} accepted, {counts['reject']} rejected, {counts['pending']} "
+        f"pending (left out until reviewed); {len(applied)} in this dataset.",
+        "",
+        "| segment | kind | episode | example turns | default — why | decision (by) | in the dataset |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for s in segments:
+        turns = ", ".join(str(t["turn"]) for t in s["turns"] if t["role"] == "example") or "-"
+        by = f" ({s['decided_by']})" if s["decided_by"] else ""
+        note = f" — {s['note']}" if s["note"] else ""
+        why = s["why"].replace("|", "/")
+        lines.append(
+            f"| {s['id']} | {s['kind']} | {s['episode']} | {turns} | {s['default']} — {why} | "
+            f"{s['decision']}{by}{note} | {'yes' if s['id'] in applied else 'no'} |"
+        )
+    if review["unknown_decisions"]:
+        lines += ["", f"Decisions for {len(review['unknown_decisions'])} segment(s) not in these traces were ignored."]
+    return lines + [""]
+
+
+def _input_lines(inputs: dict[str, int], keep_reasoning: bool) -> list[str]:
+    """How the sample inputs were made from the recorded requests."""
+    if not inputs:
+        return []
+    lines = [
+        "## Inputs",
+        "",
+        f"- earlier turns' INTENT lines removed from the user text: {inputs.get('previous_intent_lines', 0)};",
+        f"- recorded messages before the turn's own request left out: {inputs.get('history_messages', 0)};",
+    ]
+    if not keep_reasoning:
+        lines.append(
+            f"- examples whose answer-format wording was changed to ask for the call alone: "
+            f"{inputs.get('reworded_examples', 0)}."
+        )
+    return lines

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -27,7 +28,10 @@ class TrainConfig:
         scheduler: Learning-rate schedule (table 5: cosine).
         warmup_ratio: Share of the steps spent warming up (table 5: 5 %).
         batch_size: Examples per device per step (table 5: 1).
-        grad_accumulation: Steps accumulated per optimizer step (global batch 4 on one device).
+        global_batch: Examples per optimizer step over every device (table 5: 4, on 4 GPUs); the gradient
+            accumulation is derived from it (:meth:`accumulation`), so a run on 1, 2 or 4 GPUs trains alike.
+        world_size: Devices (processes) the run spans; ``None`` reads ``WORLD_SIZE`` as ``torchrun`` /
+            ``accelerate launch`` set it (1 without them). Give it to check a launch plan without GPUs.
         max_length: Longest example in tokens, image tokens included; longer ones are skipped, never cut
             (a cut would remove the target call).
         lora_r: LoRA rank (table 5: 8).
@@ -51,7 +55,8 @@ class TrainConfig:
     scheduler: str = "cosine"
     warmup_ratio: float = 0.05
     batch_size: int = 1
-    grad_accumulation: int = 4
+    global_batch: int = 4
+    world_size: int | None = None
     max_length: int = 24_576
     lora_r: int = 8
     lora_alpha: int = 16
@@ -74,11 +79,46 @@ class TrainConfig:
             raise TrainConfigError(f"unknown scheduler {self.scheduler!r}; choose one of {', '.join(SCHEDULERS)}")
         if not 0 <= self.warmup_ratio < 1:
             raise TrainConfigError(f"warmup_ratio must be in [0, 1), got {self.warmup_ratio}")
-        for name in ("batch_size", "grad_accumulation", "max_length", "lora_r", "lora_alpha", "logging_steps"):
+        for name in ("batch_size", "global_batch", "max_length", "lora_r", "lora_alpha", "logging_steps"):
             if getattr(self, name) < 1:
                 raise TrainConfigError(f"{name} must be at least 1, got {getattr(self, name)}")
+        if self.world_size is not None:
+            if self.world_size < 1:
+                raise TrainConfigError(f"world_size must be at least 1, got {self.world_size}")
+            self.accumulation(self.world_size)  # refuse a plan that cannot reach the global batch now
         if not 0 <= self.lora_dropout < 1:
             raise TrainConfigError(f"lora_dropout must be in [0, 1), got {self.lora_dropout}")
+
+    def resolved_world_size(self) -> int:
+        """The devices of this run: ``world_size``, else ``WORLD_SIZE`` from the launcher, else 1.
+
+        Raises:
+            TrainConfigError: If ``world_size`` was given and the launcher started another number of processes.
+        """
+        env = os.environ.get("WORLD_SIZE")
+        launched = int(env) if env and env.isdigit() and int(env) > 0 else None
+        if self.world_size is not None and launched is not None and launched != self.world_size:
+            raise TrainConfigError(
+                f"world_size is {self.world_size} but the launcher started {launched} processes (WORLD_SIZE)"
+            )
+        return self.world_size or launched or 1
+
+    def accumulation(self, world_size: int) -> int:
+        """Gradient accumulation steps that make ``global_batch`` on ``world_size`` devices.
+
+        ``global_batch / (batch_size * world_size)``; refused when that is not a whole number of steps
+        (the global batch would silently differ from the paper's).
+
+        Raises:
+            TrainConfigError: If ``batch_size * world_size`` does not divide ``global_batch``.
+        """
+        per_step = self.batch_size * world_size
+        if self.global_batch % per_step:
+            raise TrainConfigError(
+                f"a global batch of {self.global_batch} cannot be made from {self.batch_size} example(s) per device "
+                f"on {world_size} device(s): batch_size x world_size ({per_step}) must divide the global batch"
+            )
+        return self.global_batch // per_step
 
     def check_paths(self) -> None:
         """Refuse missing inputs before anything heavy is imported.

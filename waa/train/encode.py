@@ -1,14 +1,15 @@
 """One dataset row -> model inputs with labels on the target tool call only, and the batch collator.
 
-The prompt is the model's own chat template applied to the recorded messages and tools with
-the generation prompt (thinking disabled); the target is the assistant's ``<tool_call>`` text
-plus the end-of-turn token. Every token before the target is labelled ``-100`` (paper app. F:
+The prompt is waa's chat template (:func:`install_template`) applied to the sample's messages and
+tools with the generation prompt (thinking disabled); the target is the assistant's ``<tool_call>``
+text plus the end-of-turn token. Every token before the target is labelled ``-100`` (paper app. F:
 earlier turns masked, the loss covers only the target call).
 """
 
 from __future__ import annotations
 
 import json
+from pathlib import Path
 from typing import Any
 
 from waa.train.errors import TrainError
@@ -26,30 +27,33 @@ def end_of_turn(tokenizer: Any) -> str:
     raise TrainError("the tokenizer has neither <|im_end|> nor an EOS token to end the target with")
 
 
-_PROBE_TOOL = {"type": "function", "function": {"name": "waa_probe_tool", "parameters": {"type": "object"}}}
-
-
-def ensure_tool_template(processor: Any) -> str:
-    """Make sure the chat template writes the tools; returns ``model`` (its own) or ``waa`` (ours put in).
-
-    Qwen2/2.5-VL checkpoints ship templates that silently drop ``tools``: training on such prompts
-    would teach calls to functions the model never saw. Those get the ChatML template of
-    :mod:`waa.train.chat_template` (same special tokens), which is saved with the adapter so the
-    server can be given the same one (vLLM ``--chat-template``).
-    """
-    from waa.train.chat_template import CHAT_TEMPLATE
-
-    probe = [{"role": "user", "content": [{"type": "text", "text": "probe"}]}]
+def model_type_of(folder: str | Path) -> str | None:
+    """``model_type`` of a local model folder's ``config.json`` (``None`` when unreadable): it picks the
+    chat-template variant."""
     try:
-        text = processor.apply_chat_template(probe, tools=[_PROBE_TOOL], add_generation_prompt=True, tokenize=False)
-    except Exception:  # a template that cannot take tools at all gets ours too
-        text = ""
-    if "waa_probe_tool" in text:
-        return "model"
-    processor.chat_template = CHAT_TEMPLATE
+        doc = json.loads((Path(folder) / "config.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    kind = doc.get("model_type") if isinstance(doc, dict) else None
+    return kind if isinstance(kind, str) else None
+
+
+def install_template(processor: Any, model_type: str | None) -> str:
+    """Put waa's chat template (the variant of ``model_type``) on ``processor``; returns the variant's name.
+
+    Always waa's, never the checkpoint's own: the exported ShareGPT text (what LLaMA-Factory trains
+    on), ``waa train``'s prompts and the served prompts are then one text (:mod:`waa.train.chat_template`).
+    A checkpoint's own template would render another tools block (Qwen2/2.5-VL's drop tools altogether).
+    The template is saved with the adapter, so the server can be given the same one (vLLM ``--chat-template``).
+    """
+    from waa.train.chat_template import chat_template, variant_for
+
+    variant = variant_for(model_type)
+    template = chat_template(variant)
+    processor.chat_template = template
     if getattr(processor, "tokenizer", None) is not None:
-        processor.tokenizer.chat_template = CHAT_TEMPLATE
-    return "waa"
+        processor.tokenizer.chat_template = template
+    return variant
 
 
 def prompt_text(processor: Any, row: dict[str, Any], enable_thinking: bool = False) -> str:

@@ -19,3 +19,7 @@ class TrainConfigError(TrainError):
 
 class ServeError(TrainError):
     """A local OpenAI-compatible server could not be started or did not answer."""
+
+
+class ReviewError(TrainError):
+    """A review of recovery segments could not be read or applied (unknown segment, bad decisions file)."""

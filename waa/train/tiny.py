@@ -2,10 +2,14 @@
 
 No model hub is reachable here, so ``waa sft tiny-model`` builds everything locally: a byte-level
 BPE tokenizer trained in a fraction of a second on the harness's own prompt texts (plus Qwen's
-special tokens), the ChatML template of :mod:`waa.train.chat_template`, the family's image and
-video processors, and a model of a few hundred thousand parameters from its config. The folder
-loads like a hub checkpoint (``AutoProcessor`` / ``AutoModelForImageTextToText``), so training,
-serving and the ``openai`` pilot run end to end without weights. Its answers are noise.
+special tokens), the family's variant of waa's chat template (:mod:`waa.train.chat_template`), the
+family's image and video processors, and a model of a few hundred thousand parameters from its
+config. The folder loads like a hub checkpoint (``AutoProcessor`` / ``AutoModelForImageTextToText``),
+so training, serving and the ``openai`` pilot run end to end without weights. Its answers are noise.
+
+Families: ``qwen2_5_vl`` (Qwen2.5-VL), ``qwen3_vl`` (Qwen3-VL) and ``qwen3_5`` (Qwen3.5, the paper's
+pilot: ``transformers``' ``Qwen3_5ForConditionalGeneration``, whose language model mixes Gated DeltaNet
+linear-attention layers with full-attention ones, and the Qwen3-VL processor it ships with).
 """
 
 from __future__ import annotations
@@ -17,10 +21,10 @@ from pathlib import Path
 from typing import Any
 
 from waa.tools.main_tools import main_definitions
-from waa.train.chat_template import CHAT_TEMPLATE
+from waa.train.chat_template import CHAT_TEMPLATE, chat_template, variant_for
 from waa.train.errors import TinyModelError
 
-FAMILIES = ("qwen2_5_vl", "qwen3_vl")
+FAMILIES = ("qwen2_5_vl", "qwen3_vl", "qwen3_5")
 
 #: Qwen's special tokens, in the order they get ids after the BPE vocabulary.
 SPECIAL_TOKENS = (
@@ -46,7 +50,7 @@ class TinyModelConfig:
     """Sizes of a tiny model.
 
     Attributes:
-        family: ``qwen2_5_vl`` or ``qwen3_vl``.
+        family: ``qwen2_5_vl``, ``qwen3_vl`` or ``qwen3_5``.
         vocab_size: BPE merges target (the special tokens come on top).
         hidden_size: Width of the language model.
         layers: Decoder layers.
@@ -138,10 +142,10 @@ def _model_config(cfg: TinyModelConfig, tokenizer: Any) -> Any:
         "vision_end_token_id": ids["<|vision_end|>"],
         "tie_word_embeddings": False,
     }
+    head_dim = cfg.hidden_size // cfg.heads
     if cfg.family == "qwen2_5_vl":
         from transformers import Qwen2_5_VLConfig
 
-        head_dim = cfg.hidden_size // cfg.heads
         text["rope_parameters"] = {"rope_type": "default", "rope_theta": 1e6, "mrope_section": _mrope(head_dim)}
         vision = {
             "depth": cfg.vision_depth,
@@ -154,30 +158,58 @@ def _model_config(cfg: TinyModelConfig, tokenizer: Any) -> Any:
             "patch_size": 14,
         }
         return Qwen2_5_VLConfig(text_config=text, vision_config=vision, **special)
-    from transformers import Qwen3VLConfig
-
-    head_dim = cfg.hidden_size // cfg.heads
-    text["head_dim"] = head_dim
-    text["rope_parameters"] = {"rope_type": "default", "rope_theta": 5e5, "mrope_section": _mrope(head_dim)}
     vision = {
         "depth": cfg.vision_depth,
         "hidden_size": cfg.vision_hidden,
         "intermediate_size": cfg.vision_hidden * 2,
         "num_heads": 2,
         "out_hidden_size": cfg.hidden_size,
-        "deepstack_visual_indexes": [0],
         "num_position_embeddings": 256,
         "patch_size": 16,
     }
-    return Qwen3VLConfig(text_config=text, vision_config=vision, **special)
+    text["head_dim"] = head_dim
+    if cfg.family == "qwen3_vl":
+        from transformers import Qwen3VLConfig
+
+        text["rope_parameters"] = {"rope_type": "default", "rope_theta": 5e5, "mrope_section": _mrope(head_dim)}
+        return Qwen3VLConfig(text_config=text, vision_config={**vision, "deepstack_visual_indexes": [0]}, **special)
+    from transformers import Qwen3_5Config
+
+    # Qwen3.5 rotates a quarter of each head (partial_rotary_factor 0.25) with interleaved M-RoPE, and
+    # alternates Gated DeltaNet (linear attention) with full-attention layers: both kinds are built here.
+    # Heads twice as wide as hidden / heads keep every rotary section non-empty.
+    head_dim = 2 * head_dim
+    text["head_dim"] = head_dim
+    rotary = int(head_dim * 0.25)
+    text["rope_parameters"] = {
+        "rope_type": "default",
+        "rope_theta": 1e7,
+        "partial_rotary_factor": 0.25,
+        "mrope_section": _mrope(rotary),
+        "mrope_interleaved": True,
+    }
+    text["layer_types"] = ["linear_attention" if i % 2 == 0 else "full_attention" for i in range(cfg.layers)]
+    text.update(
+        linear_conv_kernel_dim=4,
+        linear_key_head_dim=head_dim,
+        linear_value_head_dim=head_dim,
+        linear_num_key_heads=cfg.kv_heads,
+        linear_num_value_heads=cfg.heads,
+    )
+    return Qwen3_5Config(text_config=text, vision_config=vision, **special)
 
 
-def _mrope(head_dim: int) -> list[int]:
-    """Temporal / height / width rotary sections summing to half the head size (Qwen's 16:24:24 ratio)."""
-    half = head_dim // 2
+def _mrope(rotary_dim: int) -> list[int]:
+    """Temporal / height / width rotary sections summing to half the rotated size (Qwen's 16:24:24 ratio)."""
+    half = rotary_dim // 2
     t = max(1, half // 4)
     h = (half - t) // 2
     return [t, h, half - t - h]
+
+
+def model_type(family: str) -> str:
+    """The ``config.json`` model type of a family's checkpoints (it picks the chat-template variant)."""
+    return family
 
 
 def build_processor(cfg: TinyModelConfig, tokenizer: Any) -> Any:
@@ -188,6 +220,8 @@ def build_processor(cfg: TinyModelConfig, tokenizer: Any) -> Any:
         raise TinyModelError(f"the Qwen-VL processors need torchvision ({e}); install waa[train]") from e
     from transformers import Qwen2VLImageProcessor
 
+    template = chat_template(variant_for(model_type(cfg.family)))
+    tokenizer.chat_template = template
     patch = 14 if cfg.family == "qwen2_5_vl" else 16
     image = Qwen2VLImageProcessor(
         patch_size=patch, merge_size=2, size={"shortest_edge": 4 * patch * patch, "longest_edge": cfg.max_pixels}
@@ -197,14 +231,13 @@ def build_processor(cfg: TinyModelConfig, tokenizer: Any) -> Any:
 
         video = Qwen2VLVideoProcessor(patch_size=patch, merge_size=2)
         return Qwen2_5_VLProcessor(
-            image_processor=image, tokenizer=tokenizer, video_processor=video, chat_template=CHAT_TEMPLATE
+            image_processor=image, tokenizer=tokenizer, video_processor=video, chat_template=template
         )
+    # Qwen3.5 checkpoints ship the Qwen3-VL processor (transformers maps model type qwen3_5 to it).
     from transformers import Qwen3VLProcessor, Qwen3VLVideoProcessor
 
     video = Qwen3VLVideoProcessor(patch_size=patch, merge_size=2)
-    return Qwen3VLProcessor(
-        image_processor=image, tokenizer=tokenizer, video_processor=video, chat_template=CHAT_TEMPLATE
-    )
+    return Qwen3VLProcessor(image_processor=image, tokenizer=tokenizer, video_processor=video, chat_template=template)
 
 
 def build_tiny_model(out: str | Path, config: TinyModelConfig | None = None) -> Path:

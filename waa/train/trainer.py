@@ -1,9 +1,14 @@
 """``waa train``: LoRA SFT of a Qwen-VL base model on a ``waa sft export`` dataset (TRL + peft).
 
 Writes into ``out``: the adapter (``adapter_model.safetensors``, ``adapter_config.json``), the
-base model's processor, ``train_config.json``, ``train_log.jsonl``, ``loss.png`` and
+base model's processor with waa's chat template (``chat_template.jinja``: the prompt text the model
+was trained on, to serve it with), ``train_config.json``, ``train_log.jsonl``, ``loss.png`` and
 ``train_summary.json`` (steps, losses, examples/s, tokens/s); ``merged/`` with ``merge``.
 Examples longer than ``max_length`` are skipped and counted, never truncated.
+
+The global batch is the paper's 4 whatever the number of devices: the gradient accumulation is
+``global_batch / (batch_size x world_size)`` (:meth:`TrainConfig.accumulation`), and a launch whose
+world size does not divide it is refused before anything is loaded.
 
 The dataset is read through the resolver (:mod:`waa.train.dataset`) and fully checked before the
 model is loaded or anything is written into ``out``.
@@ -17,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from waa.train.config import TrainConfig
-from waa.train.encode import ToolCallCollator, encode_row, ensure_tool_template
+from waa.train.encode import ToolCallCollator, encode_row, install_template, model_type_of
 from waa.train.errors import TrainConfigError, TrainError
 from waa.train.lora import check_trainable, lora_config
 from waa.train.progress import plot_loss, read_log, training_log_callback
@@ -40,6 +45,9 @@ class TrainSummary:
     mean_tokens: float
     device: str
     template: str
+    world_size: int = 1
+    grad_accumulation: int = 1
+    global_batch: int = 1
 
 
 class _CountingCollator(ToolCallCollator):
@@ -80,9 +88,41 @@ def token_lengths(processor: Any, rows: Any, enable_thinking: bool = False) -> l
     return lengths
 
 
+def sft_arguments(config: TrainConfig, out: Path, gpu: bool, bf16: bool) -> dict[str, Any]:
+    """The ``trl.SFTConfig`` settings of a run (table 5; the accumulation from the global batch and world size).
+
+    Raises:
+        TrainConfigError: If the world size cannot make the global batch (see :meth:`TrainConfig.accumulation`).
+    """
+    world = config.resolved_world_size()
+    return {
+        "output_dir": str(out / "checkpoints"),
+        "num_train_epochs": config.epochs,
+        "max_steps": config.max_steps,
+        "learning_rate": config.learning_rate,
+        "lr_scheduler_type": config.scheduler,
+        "warmup_steps": config.warmup_ratio,  # a float in [0, 1) is a share of the steps
+        "per_device_train_batch_size": config.batch_size,
+        "gradient_accumulation_steps": config.accumulation(world),
+        "bf16": bf16,
+        "activation_checkpointing": config.gradient_checkpointing if config.gradient_checkpointing is not None else gpu,
+        "logging_steps": config.logging_steps,
+        "save_strategy": "no",
+        "report_to": "none",
+        "seed": config.seed,
+        "remove_unused_columns": False,
+        "dataset_kwargs": {"skip_prepare_dataset": True},
+        "max_length": None,
+        "use_cpu": not gpu,
+        "dataloader_num_workers": 0,
+    }
+
+
 def train(config: TrainConfig) -> TrainSummary:
     """Run LoRA SFT as configured (see the module docstring for what is written)."""
     config.check_paths()
+    world = config.resolved_world_size()
+    accumulation = config.accumulation(world)  # a world size that cannot make the global batch stops here
     rows = load_split(config)  # a refused dataset stops here: no model loaded, nothing written
     import torch
     from transformers import AutoModelForImageTextToText, AutoProcessor
@@ -92,7 +132,7 @@ def train(config: TrainConfig) -> TrainSummary:
     # bandit B615 kept (here and below): base_model is a local folder (check_paths), read with
     # local_files_only=True: nothing is downloaded
     processor = AutoProcessor.from_pretrained(config.base_model, local_files_only=True)  # nosec B615
-    template = ensure_tool_template(processor)
+    template = install_template(processor, model_type_of(config.base_model))
     lengths = token_lengths(processor, rows, config.enable_thinking)
     keep = [i for i, n in enumerate(lengths) if n <= config.max_length]
     if not keep:
@@ -107,27 +147,7 @@ def train(config: TrainConfig) -> TrainSummary:
         config.base_model, dtype=dtype, use_safetensors=True, local_files_only=True
     )
     peft_config = lora_config(model, config)
-    args = SFTConfig(
-        output_dir=str(out / "checkpoints"),
-        num_train_epochs=config.epochs,
-        max_steps=config.max_steps,
-        learning_rate=config.learning_rate,
-        lr_scheduler_type=config.scheduler,
-        warmup_steps=config.warmup_ratio,  # a float in [0, 1) is a share of the steps
-        per_device_train_batch_size=config.batch_size,
-        gradient_accumulation_steps=config.grad_accumulation,
-        bf16=dtype == torch.bfloat16,
-        activation_checkpointing=config.gradient_checkpointing if config.gradient_checkpointing is not None else gpu,
-        logging_steps=config.logging_steps,
-        save_strategy="no",
-        report_to="none",
-        seed=config.seed,
-        remove_unused_columns=False,
-        dataset_kwargs={"skip_prepare_dataset": True},
-        max_length=None,
-        use_cpu=not gpu,
-        dataloader_num_workers=0,
-    )
+    args = SFTConfig(**sft_arguments(config, out, gpu, dtype == torch.bfloat16))
     collator = _CountingCollator(processor, config.enable_thinking)
     trainer = SFTTrainer(
         model=model,
@@ -165,6 +185,9 @@ def train(config: TrainConfig) -> TrainSummary:
         mean_tokens=round(sum(lengths[i] for i in keep) / len(keep), 1),
         device=torch.cuda.get_device_name() if gpu else "cpu",
         template=template,
+        world_size=world,
+        grad_accumulation=accumulation,
+        global_batch=config.global_batch,
     )
     (out / "train_summary.json").write_text(json.dumps(summary.__dict__, indent=2) + "\n", encoding="utf-8")
     return summary
