@@ -88,6 +88,7 @@ GOOD: dict[str, dict[str, list[str]]] = {
     },
     "skills diff": {"v1": ["1"], "v2": ["2"], "--library": ["<dir:library>"]},
     "sft export": {"runs": ["<dir:episode>"], "--out": ["<new:dataset>"]},
+    "sft review": {"dataset": ["<dir:dataset_in>"]},
     "sft tiny-model": {"--out": ["<new:tiny>"]},
     "train": {"--dataset": ["<dir:dataset_in>"], "--base-model": ["<dir:model>"], "--out": ["<new:adapter>"]},
 }

@@ -45,6 +45,42 @@ def test_served_model_answers_with_image_and_tools(server, tiny_model, lift_run)
     assert reply.choices[0].message.content is not None
 
 
+def test_served_prompt_is_the_training_prompt(server, tiny_model, dataset):
+    """For a training example's messages and tools, the server's prompt has exactly the tokens waa train encodes
+    (the same chat template, tools block and image tokens)."""
+    import base64
+
+    import openai
+    from transformers import AutoProcessor
+
+    from waa.train.dataset import load_split
+    from waa.train.encode import _rgb, prompt_text
+
+    processor = AutoProcessor.from_pretrained(tiny_model)
+    client = openai.OpenAI(base_url=server.base_url, api_key="EMPTY")
+    for row in list(load_split(str(dataset), "train"))[:2]:
+        images = iter(row["images"])
+        messages = []
+        for m in json.loads(row["messages"]):
+            content = m["content"]
+            if not isinstance(content, str):
+                content = [
+                    p
+                    if p["type"] == "text"
+                    else {
+                        "type": "image_url",
+                        "image_url": {"url": "data:image/png;base64," + base64.b64encode(next(images)).decode()},
+                    }
+                    for p in content
+                ]
+            messages.append({"role": m["role"], "content": content})
+        reply = client.chat.completions.create(
+            model=str(tiny_model), messages=messages, tools=json.loads(row["tools"]), max_tokens=1
+        )
+        encoded = processor(text=[prompt_text(processor, row)], images=_rgb(row["images"]), return_tensors="pt")
+        assert reply.usage.prompt_tokens == encoded["input_ids"].shape[1]
+
+
 def test_served_model_pilots_an_episode(server, tiny_model, tmp_path):
     """Whatever the random model says, the episode ends cleanly by its turn budget with a full trace."""
     cfg, out = tmp_path / "episode.json", tmp_path / "run"

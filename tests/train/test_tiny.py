@@ -1,5 +1,7 @@
 """Tiny random-weight Qwen-VL models: real processors, tool-aware template, generation."""
 
+import json
+
 import pytest
 from PIL import Image
 
@@ -25,18 +27,23 @@ def test_processor_is_a_multimodal_processor(folder):
     proc = AutoProcessor.from_pretrained(folder)
     assert isinstance(proc, ProcessorMixin)
     assert proc.image_processor is not None
-    assert all(proc.tokenizer.convert_tokens_to_ids(t) != proc.tokenizer.unk_token_id for t in SPECIAL_TOKENS)
+    ids = [proc.tokenizer.convert_tokens_to_ids(t) for t in SPECIAL_TOKENS]
+    assert len(set(ids)) == len(SPECIAL_TOKENS) and proc.tokenizer.convert_ids_to_tokens(ids) == list(SPECIAL_TOKENS)
+    text = 'TASK: lift the red cube\n<tool_call>\n{"name": "move_tcp_delta", "arguments": {"end": [163.81, 480.62]}}'
+    assert proc.tokenizer.decode(proc.tokenizer(text)["input_ids"]) == text  # the tokenizer class it loads as
 
 
 def test_template_lists_tools_and_one_image(folder):
-    """The chat template writes every tool and one vision block per image part."""
+    """The chat template writes every tool and one vision block per image part; Qwen3.5's opens an empty think block."""
     from transformers import AutoProcessor
 
     proc = AutoProcessor.from_pretrained(folder)
     text = proc.apply_chat_template(MESSAGES, tools=TOOLS, add_generation_prompt=True, tokenize=False)
     assert '"name": "detect_region"' in text
     assert text.count("<|image_pad|>") == 1
-    assert text.rstrip().endswith("<|im_start|>assistant")
+    thinking = json.loads((folder / "config.json").read_text())["model_type"] == "qwen3_5"
+    think = "<think>\n\n</think>\n\n" if thinking else ""
+    assert text.endswith("<|im_start|>assistant\n" + think)
 
 
 def test_model_generates_from_image_and_text(folder):

@@ -46,6 +46,17 @@ def test_only_language_model_lora_trains(trained, tiny_model):
     assert not any("visual" in n for n in names)
 
 
+def test_adapter_carries_the_training_template_and_batch(trained):
+    """The adapter folder holds waa's chat template (what it was trained on, to serve with) and the run's
+    global batch = batch x world size x accumulation."""
+    from waa.train.chat_template import chat_template
+
+    summary, out = trained
+    assert (out / "chat_template.jinja").read_text() == chat_template("chatml") == chat_template(summary.template)
+    assert (out / "merged" / "chat_template.jinja").read_text() == chat_template("chatml")
+    assert (summary.global_batch, summary.world_size, summary.grad_accumulation) == (1, 1, 1)
+
+
 def test_adapter_reloads_and_generates(trained, tiny_model, dataset):
     """PeftModel loads the adapter onto the base model and generates for a real example prompt."""
     from datasets import load_from_disk

@@ -3,6 +3,7 @@ review of recovery segments, and how the sample inputs were made from the record
 
 from __future__ import annotations
 
+import json
 import statistics
 from collections import Counter
 from typing import Any
@@ -144,9 +145,13 @@ def card_markdown(name: str, stats: dict[str, Any]) -> str:
         f"- `{name}_<split>.json`: LLaMA-Factory ShareGPT (`messages`, `system`, `images`), registered in "
         f"`dataset_info.json` for the non-empty splits ({', '.join(present) or 'none'}); the `system` text ends "
         "with waa's tools block and there is no `tools` column, so LLaMA-Factory renders the prompt exactly as "
-        "waa's chat template does (one text for training and serving). Settings that reproduce it: "
-        + "; ".join(f"`{v}`" for v in LLAMAFACTORY_SETTINGS.values())
-        + ", with `lora_target: all`, `freeze_vision_tower: true`;",
+        "waa's chat template does (one text for training and serving). LLaMA-Factory 0.9.5 settings that "
+        "reproduce it, per base model: "
+        + "; ".join(
+            f"{kind}: " + ", ".join(f"`{k}: {json.dumps(v)}`" for k, v in cfg.items())
+            for kind, cfg in LLAMAFACTORY_SETTINGS.items()
+        )
+        + "; with `lora_target: all`, `freeze_vision_tower: true`;",
         "- `hf/`: the Hugging Face `datasets` copy (`load_from_disk`), images embedded; what `waa train` reads;",
         "- `images/`: one Canvas PNG per example; `review.json`, `review/`: the recovery review; "
         "`card.json`: these figures.",

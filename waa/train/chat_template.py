@@ -46,10 +46,12 @@ EMPTY_THINK = "<think>\n\n</think>\n\n"
 VARIANTS = ("chatml", "chatml_no_think")
 #: Model types (``config.json``) whose checkpoints think by default: they get ``chatml_no_think``.
 THINKING_MODEL_TYPES = ("qwen3_5", "qwen3_5_moe")
-#: The LLaMA-Factory 0.9.5 settings that render an export exactly as each variant does.
-LLAMAFACTORY_SETTINGS = {
-    "chatml": "template: qwen2_vl (Qwen2.5-VL) or qwen3_vl_nothink (Qwen3-VL)",
-    "chatml_no_think": "template: qwen3_5, enable_thinking: false (Qwen3.5)",
+#: The LLaMA-Factory 0.9.5 settings, per checkpoint model type, under which it renders an export exactly as
+#: waa's template variant for that model type does (checked with LLaMA-Factory itself, tests/train/test_parity.py).
+LLAMAFACTORY_SETTINGS: dict[str, dict[str, Any]] = {
+    "qwen2_5_vl": {"template": "qwen2_vl"},
+    "qwen3_vl": {"template": "qwen3_vl_nothink"},
+    "qwen3_5": {"template": "qwen3_5", "enable_thinking": False},
 }
 
 

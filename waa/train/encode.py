@@ -60,8 +60,11 @@ def prompt_text(processor: Any, row: dict[str, Any], enable_thinking: bool = Fal
     """The rendered prompt of a row (system + user with image placeholders + generation prompt)."""
     messages = json.loads(row["messages"])
     tools = json.loads(row["tools"]) if row.get("tools") else None
+    # Only a template with a thinking switch is given one: transformers hands keywords a template does not
+    # use to the processor instead (with a warning per call).
+    switch = {"enable_thinking": enable_thinking} if "enable_thinking" in str(processor.chat_template) else {}
     return processor.apply_chat_template(
-        messages, tools=tools or None, add_generation_prompt=True, tokenize=False, enable_thinking=enable_thinking
+        messages, tools=tools or None, add_generation_prompt=True, tokenize=False, **switch
     )
 
 

@@ -474,10 +474,11 @@ def review_dataset(
     both = sorted(set(accept) & set(reject))
     if both:
         raise ReviewError(f"segment {both[0]!r} is both accepted and rejected")
+    given = read_decisions(decisions) if decisions is not None else None  # a refused file is named first
     segments, header = read_review(dataset)
     before = {s.id: (s.decision, s.decided_by, s.note) for s in segments}
-    if decisions is not None:
-        apply_decisions(segments, read_decisions(decisions))
+    if given is not None:
+        apply_decisions(segments, given)
     if defaults:
         accept_defaults(segments)
     apply_decisions(segments, [{"id": i, "decision": "accept", "decided_by": "person"} for i in accept])
