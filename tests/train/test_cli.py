@@ -29,3 +29,13 @@ def test_errors_exit_2_with_a_message(tmp_path, capsys):
         == 2
     )
     assert "argument --max-steps: expected -1 or an integer >= 1, got '0'" in capsys.readouterr().err
+
+
+def test_train_refuses_a_world_size_that_cannot_make_the_global_batch(tmp_path, capsys, monkeypatch):
+    """`waa train --world-size 3` (global batch 4) exits 2 with the reason before anything is read or loaded."""
+    monkeypatch.delenv("WORLD_SIZE", raising=False)
+    argv = ["train", "--dataset", str(tmp_path), "--base-model", str(tmp_path), "--out", str(tmp_path / "a")]
+    assert main([*argv, "--world-size", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "a global batch of 4 cannot be made from 1 example(s) per device on 3 device(s)" in err
+    assert not (tmp_path / "a").exists()

@@ -54,8 +54,8 @@ from waa.train.review import (
     segment_id,
     write_review,
 )
-from waa.train.sample import Leak, sample_input
-from waa.train.selection import Selection, select_turns
+from waa.train.sample import Leak, SampleInput, sample_input
+from waa.train.selection import Selected, Selection, select_turns
 
 __all__ = ["ExportConfig", "ExportSummary", "export", "find_episodes", "parse_ranges", "target_text"]
 
@@ -376,15 +376,25 @@ def _episode_rows(folder: Path, index: int, config: ExportConfig, decisions: dic
                 src["dropped"]["teacher_text_in_input"] = src["dropped"].get("teacher_text_in_input", 0) + 1
                 sel = None
             if sel is not None:
-                _add_row(found, src, sel, request, sample, row_id, eid, taken, config)
+                _add_row(found, src, sel, request, sample, row_id, taken, config)
+                src["kept"] += 1
         earlier.append(t.pilot_output or "")
-    src["kept"] = sum(1 for r in found.rows if r["episode"] == eid)
     src["used"] = bool(src["kept"])
     if not src["used"]:
         src["reason"] = "no turn kept"
 
 
-def _add_row(found: _Found, src, sel, request: Request, sample, row_id: str, eid: str, taken, config) -> None:
+def _add_row(
+    found: _Found,
+    src: dict[str, Any],
+    sel: Selected,
+    request: Request,
+    sample: SampleInput,
+    row_id: str,
+    taken: dict[str, str],
+    config: ExportConfig,
+) -> None:
+    """Add the example of one kept turn: its sample input, the recorded images and tools, the target."""
     t = sel.turn
     if not request.tools and not any(m["role"] == "system" and m["content"] for m in sample.messages):
         raise ExportError(f"example {row_id}: the request has neither a system prompt nor tools")
@@ -396,7 +406,7 @@ def _add_row(found: _Found, src, sel, request: Request, sample, row_id: str, eid
         "id": row_id,
         "messages": json.dumps(sample.messages, ensure_ascii=False),
         "tools": json.dumps(request.tools, ensure_ascii=False),
-        "images": _image_names(eid, request, taken),
+        "images": _image_names(src["episode"], request, taken),
         "target": target_text(t.call, t.pilot_output if config.keep_reasoning else None),
         "call": {"name": t.call["name"], "arguments": t.call.get("arguments") or {}},
         "tool": t.call["name"],
@@ -404,7 +414,7 @@ def _add_row(found: _Found, src, sel, request: Request, sample, row_id: str, eid
         "task": src["task"],
         "init": src["init"],
         "turn": t.turn,
-        "episode": eid,
+        "episode": src["episode"],
         "pilot": src["pilot"],
         "privileged": src["privileged"],
         "recovery": sel.recovery or "",
