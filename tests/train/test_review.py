@@ -115,7 +115,8 @@ def test_decisions_are_not_lost_by_a_plain_re_export(regrasp_run, tmp_path):
 
 
 def test_review_refusals_are_one_line(regrasp_run, tmp_path, capsys):
-    """An unknown segment id, one id both accepted and rejected, and a tampered review.json each exit 2."""
+    """An unknown segment id, one id both accepted and rejected, a tampered review.json (a bad decision, a Canvas
+    path out of the dataset) and a folder without a review each exit 2 with one line."""
     run, _, _ = regrasp_run
     ds = tmp_path / "ds"
     export(ExportConfig(runs=[str(run)], out=str(ds)))
@@ -130,6 +131,11 @@ def test_review_refusals_are_one_line(regrasp_run, tmp_path, capsys):
     assert main(["sft", "review", str(ds)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "decision must be one of pending, accept, reject, not 'maybe'" in err[0]
+    doc["segments"][0]["decision"] = "accept"
+    doc["segments"][0]["turns"][0]["canvas"] = "../../elsewhere.png"
+    (ds / "review.json").write_text(json.dumps(doc))
+    assert main(["sft", "review", str(ds)]) == 2
+    assert "'..' is refused in recorded data" in capsys.readouterr().err
     assert main(["sft", "review", str(tmp_path)]) == 2
     assert "has no review.json" in capsys.readouterr().err
 

@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from waa.traces.errors import RecordedDataError
-from waa.traces.recorded import RecordedFolder
+from waa.traces.recorded import RecordedFolder, check_relative
 from waa.traces.records import TurnRecord
 from waa.train.errors import ReviewError
 from waa.train.selection import Segment
@@ -208,7 +208,14 @@ def _segment_from(d: dict[str, Any], where: str) -> SegmentReview:
             _expect(t.get(key), str, w, key)
         _expect(t.get("turn"), int, w, "turn")
         _expect(t.get("ok"), bool, w, "ok")
-        _expect(t.get("canvas"), (str, type(None)), w, "canvas")
+        canvas = _expect(t.get("canvas"), (str, type(None)), w, "canvas")
+        if canvas is not None:  # the page links it: a path inside the dataset's review folder only
+            try:
+                inside = check_relative(canvas, "Canvas").parts[:1] == (REVIEW_DIR,)
+            except RecordedDataError as e:
+                raise RecordedDataError(f"{w}: {e}") from None
+            if not inside:
+                raise RecordedDataError(f"{w}: canvas {canvas!r} is not an image under {REVIEW_DIR}/")
         turns.append(
             ReviewTurn(t["turn"], t["role"], t["call"], t.get("arguments"), t["ok"], t["feedback"], t["canvas"])
         )
