@@ -90,6 +90,7 @@ GOOD: dict[str, dict[str, list[str]]] = {
     "sft export": {"runs": ["<dir:episode>"], "--out": ["<new:dataset>"]},
     "export lerobot": {"runs": ["<dir:episode>"], "--out": ["<new:lerobot>"]},
     "export rerun": {"run": ["<dir:episode>"], "--out": ["<new:ep.rrd>"]},
+    "sft review": {"dataset": ["<dir:dataset_in>"]},
     "sft tiny-model": {"--out": ["<new:tiny>"]},
     "train": {"--dataset": ["<dir:dataset_in>"], "--base-model": ["<dir:model>"], "--out": ["<new:adapter>"]},
 }

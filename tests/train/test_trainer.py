@@ -19,7 +19,7 @@ def trained(dataset, tiny_model, tmp_path_factory):
         base_model=str(tiny_model),
         out=str(out),
         max_steps=STEPS,
-        grad_accumulation=1,
+        global_batch=1,
         learning_rate=2e-3,
         merge=True,
     )
@@ -44,6 +44,17 @@ def test_only_language_model_lora_trains(trained, tiny_model):
     names = list(load_file(out / "adapter_model.safetensors"))
     assert names and all("lora_" in n and "language_model" in n for n in names)
     assert not any("visual" in n for n in names)
+
+
+def test_adapter_carries_the_training_template_and_batch(trained):
+    """The adapter folder holds waa's chat template (what it was trained on, to serve with) and the run's
+    global batch = batch x world size x accumulation."""
+    from waa.train.chat_template import chat_template
+
+    summary, out = trained
+    assert (out / "chat_template.jinja").read_text() == chat_template("chatml") == chat_template(summary.template)
+    assert (out / "merged" / "chat_template.jinja").read_text() == chat_template("chatml")
+    assert (summary.global_batch, summary.world_size, summary.grad_accumulation) == (1, 1, 1)
 
 
 def test_adapter_reloads_and_generates(trained, tiny_model, dataset):
