@@ -7,12 +7,12 @@ import shutil
 import pytest
 from PIL import Image
 
+from waa.agents.main_prompt import CALL_ONLY_FORMAT
 from waa.models.tool_calls import text_calls
 from waa.traces.reader import EpisodeTrace
 from waa.train.chat_template import tools_block
 from waa.train.errors import ExportError
 from waa.train.export import ExportConfig, export, parse_ranges
-from waa.train.sample import CALL_ONLY_FORMAT
 
 ASKS_REASONING = re.compile(r"\b(OBSERVED|INTENT)\b")
 

@@ -2,10 +2,10 @@
 
 import pytest
 
-from waa.agents.main_prompt import user_text
+from waa.agents.main_prompt import CALL_ONLY_FORMAT, call_only, user_text
 from waa.models.prompts import load_prompt
 from waa.train.errors import ExportError
-from waa.train.sample import CALL_ONLY_FORMAT, Leak, reply_pieces, sample_input
+from waa.train.sample import Leak, reply_pieces, sample_input
 
 
 def request(user: str, system: str = "You are the robot.\n\nANSWER FORMAT\nTwo lines.\nOBSERVED: x\nINTENT: y"):
@@ -77,3 +77,24 @@ def test_unknown_wording_asking_for_reasoning_is_refused():
         sample_input(request("State your INTENT first, then call."), [], False, "ex")
     with pytest.raises(ExportError, match="no user message"):
         sample_input([{"role": "system", "content": "s"}], [], False, "ex")
+
+
+def test_the_served_call_only_prompt_is_the_training_prompt():
+    """A recorded reasoned request, as a sample, has exactly the text the `openai` pilot sends with
+    answer_format=call for the same view, note and previous intent: the student is served what it learned."""
+    from waa.agents.main_prompt import system_prompt
+
+    class PilotLike(View):
+        profile = type("P", (), {"name": "pixel_xy"})()
+        coordinate_text, skills, skill_mode = "c", "", "agent"
+
+    note = "your previous reply contained no function call, so nothing was done. Write OBSERVED / INTENT, then call "
+    note += "exactly one of the listed functions."
+    view = PilotLike()
+    recorded = request(user_text(view, note, "grasp the cube from the left side now"), system_prompt(view))
+    sample = sample_input(recorded, ["INTENT: grasp the cube from the left side now"], False, "ex")
+    served_user = user_text(
+        view, note=call_only(note), last_intent="grasp the cube from the left side now", answer="call"
+    )
+    assert sample.messages[0]["content"] == system_prompt(view, "call")
+    assert sample.messages[1]["content"][0]["text"] == served_user

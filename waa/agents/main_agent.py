@@ -21,8 +21,9 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from waa.agents.main_prompt import build_messages
+from waa.agents.main_prompt import ANSWER_FORMATS, build_messages, call_only
 from waa.agents.pilot import Pilot, PilotAction, PilotView, register_pilot
+from waa.config_codec import ConfigError
 from waa.models.client import ChatBackend
 from waa.models.config import ModelConfig
 from waa.models.tool_calls import ModelReply
@@ -64,6 +65,8 @@ class OpenAIPilot(Pilot):
         base_url: Endpoint (else ``WAA_BASE_URL``; ``None`` = OpenAI).
         api_key_env: Variable holding the key.
         backend: A pre-built :class:`ChatBackend` (tests).
+        answer_format: ``reasoned`` (OBSERVED / INTENT, then one call) or ``call`` (the call alone: the
+            prompt a student distilled on call-only targets was trained on); ``--pilot-option answer_format=call``.
     """
 
     def __init__(
@@ -73,7 +76,13 @@ class OpenAIPilot(Pilot):
         base_url: str | None = None,
         api_key_env: str | None = None,
         backend: ChatBackend | None = None,
+        answer_format: str = "reasoned",
     ) -> None:
+        if answer_format not in ANSWER_FORMATS:
+            raise ConfigError(
+                f"pilot option answer_format must be one of {', '.join(ANSWER_FORMATS)}, got {answer_format!r}"
+            )
+        self.answer_format = answer_format
         self.config = config or ModelConfig.from_env(model, base_url, api_key_env)
         self.backend = backend or ChatBackend(self.config)
         self._note = ""
@@ -81,7 +90,7 @@ class OpenAIPilot(Pilot):
         self.format_errors = 0
 
     def describe(self) -> dict[str, Any]:
-        out = {"name": self.name, "kind": "vlm", **self.config.describe()}
+        out = {"name": self.name, "kind": "vlm", "answer_format": self.answer_format, **self.config.describe()}
         return out
 
     def reset(self, instruction: str) -> None:
@@ -89,7 +98,10 @@ class OpenAIPilot(Pilot):
 
     def act(self, view: PilotView) -> PilotAction:
         b = self.backend
-        messages = build_messages(view, b.image_part(view.image), self._note, self._last_intent, b.image_part)
+        note = call_only(self._note) if self.answer_format == "call" else self._note
+        messages = build_messages(
+            view, b.image_part(view.image), note, self._last_intent, b.image_part, answer=self.answer_format
+        )
         reply = self.backend.complete(messages, view.tools, role="main")
         action = self._interpret(reply)
         bad = _malformed(action, reply, view)

@@ -26,23 +26,9 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
+from waa.agents.main_prompt import PREVIOUS_INTENT, call_only
 from waa.train.errors import ExportError
 
-#: Label of the line in which the ``openai`` pilot repeats its previous INTENT to the model.
-PREVIOUS_INTENT = "YOUR PREVIOUS INTENT:"
-
-#: The call-only ANSWER FORMAT block of the system prompt.
-CALL_ONLY_FORMAT = "ANSWER FORMAT\nExactly one function call, with no text before or after it."
-#: ``(asked for OBSERVED / INTENT, asks for the call alone)`` in the user text and format notes.
-CALL_ONLY_PHRASES = (
-    ("Reply with OBSERVED / INTENT and exactly one function call.", "Reply with exactly one function call."),
-    (
-        "Write OBSERVED / INTENT, then call exactly one of the listed functions.",
-        "Call exactly one of the listed functions.",
-    ),
-)
-#: The ANSWER FORMAT block of the main system prompt: its header line up to a blank line or the end.
-_FORMAT_BLOCK = re.compile(r"(?m)^ANSWER FORMAT[ \t]*\n(?:[^\n]+(?:\n|$))*")
 _ASKS_REASONING = re.compile(r"\b(OBSERVED|INTENT)\b")
 #: A labelled piece of a reply: ``OBSERVED: ...`` / ``INTENT: ...`` up to the next label or line end.
 _REPLY_PIECE = re.compile(r"\b(?:OBSERVED|INTENT)\s*:\s*(.+?)(?=\s*\b(?:OBSERVED|INTENT)\s*:|$)", re.MULTILINE)
@@ -87,11 +73,7 @@ def call_only_wording(text: str, where: str) -> tuple[str, bool]:
     Raises:
         ExportError: When OBSERVED / INTENT is still asked for in a wording this module does not know.
     """
-    out = _FORMAT_BLOCK.sub(lambda m: CALL_ONLY_FORMAT + ("\n" if m.group(0).endswith("\n") else ""), text)
-    if _ASKS_REASONING.search(out) is None:
-        return out, out != text
-    for asked, call_only in CALL_ONLY_PHRASES:
-        out = out.replace(asked, call_only)
+    out = call_only(text)  # the wordings the served call-only pilot is prompted with (waa.agents.main_prompt)
     if _ASKS_REASONING.search(out):
         found = _ASKS_REASONING.search(out)
         start = max(0, found.start() - 60)
@@ -100,7 +82,7 @@ def call_only_wording(text: str, where: str) -> tuple[str, bool]:
             f"(...{out[start : found.end() + 60]!r}...); the targets drop the teacher's text, so the prompt must "
             "not ask for it: export with --keep-reasoning, or update waa.train.sample's wordings"
         )
-    return out, True
+    return out, out != text
 
 
 def _texts(content: Any) -> list[str]:
