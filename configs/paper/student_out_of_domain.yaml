@@ -21,6 +21,8 @@ init_offset: 6               # ...after the 6 init states per task it used
 episode:
   pilot:
     type: openai
+    options:
+      answer_format: call    # the student learned call-only targets (waa sft export's default): prompt it so
   harness:
     source: sim                # the scene point cloud: simulator, or fused RGB-D views
     grounding: vlm           # grounding by the model (the paper's; `sim` is privileged)
