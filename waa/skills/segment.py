@@ -17,19 +17,14 @@ from pathlib import Path
 from typing import Any
 
 from waa.skills.demos.types import DemoFrame, Demonstration
-from waa.skills.segment_events import (
-    DEFAULT_CONFIGS,
-    EVENT_KINDS,
+from waa.skills.segment_events import DEFAULT_CONFIGS, EVENT_KINDS, SegmentConfig, StateEvent, gripper_events
+from waa.skills.segment_tracking import (
+    HAND,
     ArticulationTracker,
-    SegmentConfig,
-    StateEvent,
-    contact_events,
-    displacement,
-    gripper_events,
-    support_events,
+    ContactTracker,
+    HeldMotionTracker,
+    SupportTracker,
 )
-
-_HAND = "(held object)"  # what moves with a closed hand when no ground truth names it
 
 
 @dataclass
@@ -78,83 +73,55 @@ def _held(p: DemoFrame, c: DemoFrame, closed: bool | None, cfg: SegmentConfig) -
     if p.privileged is not None and c.privileged is not None:
         return p.privileged.pinched() & c.privileged.pinched()
     if closed and c.gripper_opening is not None and c.gripper_opening > cfg.empty_opening_m:
-        return {_HAND}
+        return {HAND}
     return set()
 
 
-class _MotionTracker:
-    """Held-object motion start / stop, counted over physical transitions only."""
-
-    def __init__(self, cfg: SegmentConfig) -> None:
-        self.cfg = cfg
-        self.moving: dict[str, int] = {}  # object -> still transitions seen since it last moved
-
-    def step(self, p: DemoFrame, c: DemoFrame, held: set[str]) -> list[StateEvent]:
-        out = []
-        for obj in sorted(held):
-            d = displacement(p, c, None if obj == _HAND else obj)
-            if d is None:
-                continue
-            priv = obj != _HAND
-            objects = [obj] if priv else []
-            src = "simulator object poses" if priv else "end-effector motion with the gripper closed"
-            if d > self.cfg.motion_m:
-                if obj not in self.moving:
-                    text = f"moved {d * 100:.1f} cm"
-                    out.append(StateEvent("held_motion_start", p.index, c.index, objects, priv, src, text))
-                self.moving[obj] = 0
-            elif obj in self.moving:
-                self.moving[obj] += 1
-                if self.moving[obj] >= self.cfg.still_frames:
-                    del self.moving[obj]
-                    out.append(StateEvent("held_motion_stop", p.index, c.index, objects, priv, src, "came to rest"))
-        for obj in sorted(set(self.moving) - held):
-            del self.moving[obj]
-            priv = obj != _HAND
-            out.append(
-                StateEvent(
-                    "held_motion_stop",
-                    p.index,
-                    c.index,
-                    [obj] if priv else [],
-                    priv,
-                    "no longer held",
-                    "stopped moving with the hand: released",
-                )
-            )
-        return out
+def _settled(frames: list[DemoFrame], k: int, cfg: SegmentConfig) -> DemoFrame | None:
+    """The frame that says what a close commanded before ``frames[k]`` holds: the first of the next
+    ``grasp_settle_frames`` (while the close is still commanded) whose pads pinch something, else ``frames[k]``."""
+    for f in frames[k : k + cfg.grasp_settle_frames + 1]:
+        if f.gripper_closed is False or f.privileged is None:
+            break
+        if f.privileged.pinched():
+            return f
+    return None
 
 
 def detect_events(demo: Demonstration, config: SegmentConfig | None = None) -> list[StateEvent]:
     """Every state change of ``demo``, in frame order."""
     cfg = config or DEFAULT_CONFIGS.get(demo.source, SegmentConfig())
     events: list[StateEvent] = []
-    motion = _MotionTracker(cfg)
+    motion = HeldMotionTracker(cfg)
     joints = ArticulationTracker(cfg)
     frames = demo.frames
-    closed = frames[0].gripper_closed if frames else None
-    touching: set[str] | None = frames[0].privileged.touching_robot() if frames and frames[0].privileged else None
-    for p, c in zip(frames, frames[1:], strict=False):
-        found = gripper_events(p, c, closed, cfg)
+    if not frames:
+        return []
+    closed = frames[0].gripper_closed
+    first = frames[0].privileged
+    contacts = ContactTracker(first.touching_robot(), cfg) if first is not None else None
+    supports = SupportTracker(first, cfg) if first is not None else None
+    for k, (p, c) in enumerate(zip(frames, frames[1:], strict=False), start=1):
+        closing = cfg.grasp_settle_frames and c.gripper_closed and not closed
+        found = gripper_events(p, c, closed, cfg, _settled(frames, k, cfg) if closing else None)
         new_closed = c.gripper_closed if c.gripper_closed is not None else closed
         if any(e.kind == "gripper_close" for e in found):
             new_closed = True
         if any(e.kind == "gripper_open" for e in found):
             new_closed = False
-        if p.privileged is not None and c.privileged is not None and touching is not None:
+        if p.privileged is not None and c.privileged is not None and contacts is not None and supports is not None:
             if p.moved:  # contact counts at rest and on the way (a push that stops short leaves none at rest)
                 during = set(p.action.get("touched") or [])
-                now = c.privileged.touching_robot() | during
-                found += contact_events(touching, now, p.index, c.index, during)
-                touching = now
-            found += support_events(p.privileged, c.privileged, p.index, c.index)
+                found += contacts.step(c.privileged.touching_robot() | during, p.index, c.index, during)
+            found += supports.step(c.privileged, p.index, c.index)
             if p.moved:
                 found += joints.step(p.privileged, c.privileged, p.index, c.index)
         if p.moved:
             found += motion.step(p, c, _held(p, c, closed and new_closed, cfg))
         closed = new_closed
-        events += sorted(found, key=lambda e: EVENT_KINDS.index(e.kind))
-    return events
+        events += found
+    # a change that had to hold is dated where it began, so the order is restored here
+    return sorted(events, key=lambda e: (e.frame, EVENT_KINDS.index(e.kind)))
 
 
 def _pose(f: DemoFrame) -> dict[str, Any] | None:
@@ -196,6 +163,12 @@ def _make(demo: Demonstration, n: int, start: int, end: int, events: list[StateE
     return seg
 
 
+def demo_line(demo: Demonstration, segments: list[Segment]) -> str:
+    """The printed header of a demonstration: frames, segments, task, and the world it was replayed in."""
+    where = f"; replayed in our {demo.replay['task']} world ({demo.replay['how']})" if demo.replay else ""
+    return f"{demo.name}: {len(demo.frames)} frames, {len(segments)} segments ({demo.instruction}){where}"
+
+
 def segment_line(seg: Segment) -> str:
     """One printed line: frame range, events, objects, privileged flag."""
     span = f"{seg.start}-{seg.end}" if seg.start != seg.end else f"{seg.start}"
@@ -204,8 +177,14 @@ def segment_line(seg: Segment) -> str:
     return f"  segment {seg.index:2d}  frames {span:<9} {seg.label:<40} objects: {objects}{flag}"
 
 
-def segmentation_record(demo: Demonstration, segments: list[Segment]) -> dict[str, Any]:
-    """The JSON document ``waa skills segment`` writes."""
+def segmentation_record(
+    demo: Demonstration, segments: list[Segment], canvases: dict[str, str] | None = None
+) -> dict[str, Any]:
+    """The JSON document ``waa skills segment`` writes.
+
+    Args:
+        canvases: Frame -> where its Canvas was written (a replay's boundary Canvases), relative to the document.
+    """
     return {
         "demonstration": {
             "name": demo.name,
@@ -217,6 +196,9 @@ def segmentation_record(demo: Demonstration, segments: list[Segment]) -> dict[st
             "success": demo.success,
             "frames": demo.frame_indices,
             "privileged_sources": demo.privileged_sources,
+            "replay": demo.replay,
+            "canvases": canvases or {},
+            "notes": demo.notes,
         },
         "segments": [s.to_dict() for s in segments],
     }

@@ -1,10 +1,11 @@
-"""State changes between consecutive frames of a demonstration.
+"""State changes between consecutive frames of a demonstration: the thresholds and the detectors.
 
 Each detector compares two frames and names what changed: the gripper closing or opening,
 contacts between the robot and something starting or ending, a held object starting or
-stopping to move, an object's support changing. An event read from simulator ground truth
-(contacts, object poses, supports) is flagged ``privileged``; gripper state and end-effector
-motion come from proprioception and are not.
+stopping to move. Changes that must hold over several frames (contacts and supports at control
+rate, scene-joint motion) are followed by :mod:`waa.skills.segment_tracking`. An event read from
+simulator ground truth (contacts, object poses, supports) is flagged ``privileged``; gripper
+state and end-effector motion come from proprioception and are not.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from waa.skills.demos.types import DemoFrame, PrivilegedObs
+from waa.skills.demos.types import DemoFrame
 
 #: Every event kind, in the order events at one transition are listed.
 EVENT_KINDS = (
@@ -38,8 +39,16 @@ class SegmentConfig:
             farther than this between two frames.
         empty_opening_m: A gripper closed to this opening or less holds nothing.
         opening_jump_m: Without a commanded state, an opening change this large is a close or open.
-        still_frames: Physical transitions without motion before a held object counts as stopped.
-        joint_motion: A scene joint (knob, drawer, door) moved when it changed by more than this (rad or m).
+        still_frames: Physical transitions without motion before a held object (or a scene joint)
+            counts as stopped.
+        joint_motion: A scene joint (knob, drawer, door) starts moving when it is farther than this
+            (rad or m) from where it last rested.
+        joint_still: A moving joint is still over a transition that changes it by this much or less
+            (``None``: ``joint_motion``; a control-rate replay moves a turning knob less per step).
+        steady_frames: A contact or support change counts once it has held for this many frames in
+            a row (a control-rate replay flickers while fingers settle on an object).
+        grasp_settle_frames: After a close command, how many more frames may pass before the fingers
+            pinch what they closed on (a control-rate replay closes them over several steps).
     """
 
     motion_m: float = 0.005
@@ -47,16 +56,30 @@ class SegmentConfig:
     opening_jump_m: float = 0.01
     still_frames: int = 1
     joint_motion: float = 0.02
+    joint_still: float | None = None
+    steady_frames: int = 1
+    grasp_settle_frames: int = 0
 
     def __post_init__(self) -> None:
         if not (self.motion_m > 0 and self.empty_opening_m >= 0 and self.opening_jump_m > 0):
             raise ValueError("motion_m and opening_jump_m must be positive, empty_opening_m >= 0")
-        if self.still_frames < 1:
-            raise ValueError(f"still_frames must be >= 1, got {self.still_frames}")
+        if self.still_frames < 1 or self.steady_frames < 1 or self.grasp_settle_frames < 0:
+            raise ValueError("still_frames and steady_frames must be >= 1, grasp_settle_frames >= 0")
+        if not self.joint_motion > 0 or (self.joint_still is not None and self.joint_still < 0):
+            raise ValueError("joint_motion must be positive and joint_still >= 0")
+
+    @property
+    def joint_still_at(self) -> float:
+        """The per-transition change at or below which a joint is still."""
+        return self.joint_motion if self.joint_still is None else self.joint_still
 
 
-#: Thresholds per demonstration source: a trace frame is a whole tool call, an HDF5 frame one control step.
-DEFAULT_CONFIGS = {"trace": SegmentConfig(), "hdf5": SegmentConfig(motion_m=0.001, still_frames=5)}
+#: Thresholds per demonstration source: a trace frame is a whole tool call, an HDF5 frame one control step
+#: (20 Hz for LIBERO and robosuite: 5 frames are a quarter of a second).
+DEFAULT_CONFIGS = {
+    "trace": SegmentConfig(),
+    "hdf5": SegmentConfig(motion_m=0.001, still_frames=5, joint_still=0.002, steady_frames=3, grasp_settle_frames=15),
+}
 
 
 @dataclass
@@ -95,8 +118,15 @@ def _closed(f: DemoFrame, prev: DemoFrame | None, cfg: SegmentConfig) -> bool | 
     return None
 
 
-def gripper_events(p: DemoFrame, c: DemoFrame, closed_before: bool | None, cfg: SegmentConfig) -> list[StateEvent]:
-    """Gripper closing / opening, with what it closed on (or released)."""
+def gripper_events(
+    p: DemoFrame, c: DemoFrame, closed_before: bool | None, cfg: SegmentConfig, settled: DemoFrame | None = None
+) -> list[StateEvent]:
+    """Gripper closing / opening, with what it closed on (or released).
+
+    Args:
+        settled: The frame whose finger contacts say what a close holds (default ``c``: a trace's close
+            tool returns when the fingers have settled; a replay's fingers take several frames).
+    """
     closed_after = _closed(c, p, cfg)
     if closed_before is None or closed_after is None or closed_before == closed_after:
         return []
@@ -105,9 +135,12 @@ def gripper_events(p: DemoFrame, c: DemoFrame, closed_before: bool | None, cfg: 
     else:
         evidence = "commanded gripper state" if c.gripper_closed is not None else "finger opening"
     if closed_after:
-        held = sorted(c.privileged.pinched()) if c.privileged else []
-        if c.privileged is not None:
+        at = settled if settled is not None and settled.privileged is not None else c
+        held = sorted(at.privileged.pinched()) if at.privileged else []
+        if at.privileged is not None:
             detail = f"closed on {', '.join(held)}" if held else "closed on nothing (no object between the pads)"
+            if held and at is not c:
+                detail += f" (pinched from frame {at.index})"
             return [StateEvent("gripper_close", p.index, c.index, held, True, "simulator finger contacts", detail)]
         empty = c.gripper_opening is not None and c.gripper_opening <= cfg.empty_opening_m
         detail = "closed fully: nothing between the fingers" if empty else "closed on something"
@@ -133,45 +166,6 @@ def contact_events(before: set[str], after: set[str], i: int, j: int, during: se
         out.append(StateEvent("contact_start", i, j, [label], True, "simulator contacts", f"robot {how} {label}"))
     for label in sorted(before - after):
         out.append(StateEvent("contact_end", i, j, [label], True, "simulator contacts", f"robot leaves {label}"))
-    return out
-
-
-class ArticulationTracker:
-    """A scene joint (knob, drawer slide, door hinge) starting and stopping to move (privileged).
-
-    Counted over physical transitions only, so a knob turned by several pushes is one motion.
-    """
-
-    def __init__(self, cfg: SegmentConfig) -> None:
-        self.cfg = cfg
-        self.moving: dict[str, float] = {}  # joint -> position where its motion started
-
-    def step(self, p: PrivilegedObs, c: PrivilegedObs, i: int, j: int) -> list[StateEvent]:
-        out = []
-        src = "simulator joint positions"
-        for name in sorted(set(p.joints) & set(c.joints)):
-            d = c.joints[name] - p.joints[name]
-            if abs(d) > self.cfg.joint_motion and name not in self.moving:
-                self.moving[name] = p.joints[name]
-                out.append(
-                    StateEvent("articulation_start", i, j, [name], True, src, f"{name} starts moving ({d:+.3f})")
-                )
-            elif abs(d) <= self.cfg.joint_motion and name in self.moving:
-                start = self.moving.pop(name)
-                text = f"{name} stopped at {c.joints[name]:.3f} (moved {c.joints[name] - start:+.3f} in all)"
-                out.append(StateEvent("articulation_stop", i, j, [name], True, src, text))
-        return out
-
-
-def support_events(p: PrivilegedObs, c: PrivilegedObs, i: int, j: int) -> list[StateEvent]:
-    """An object's support changing, e.g. table -> (held) -> another object (privileged)."""
-    out = []
-    for obj in sorted(set(p.supports) & set(c.supports)):
-        a, b = p.supports[obj], c.supports[obj]
-        if a != b:
-            text = f"{obj}: on {', '.join(a) or 'nothing'} -> on {', '.join(b) or 'nothing'}"
-            objects = [obj, *sorted(set(a) ^ set(b))]
-            out.append(StateEvent("support_change", i, j, objects, True, "simulator contacts", text))
     return out
 
 

@@ -1,7 +1,10 @@
-"""Demonstrations from our traces (scripted, agent, Canvas-GUI human) and LIBERO / robomimic HDF5 files.
+"""Demonstrations from our traces (scripted, agent, Canvas-GUI human) and LIBERO / robomimic / robosuite HDF5 files.
 
 ``read_demonstrations(path)`` takes an episode folder, an ``.hdf5`` file, or a folder holding
-either (searched recursively) and returns every demonstration found, in path order.
+either (searched recursively, e.g. a LIBERO-90 dataset folder ``libero_90/<task>_demo.hdf5``) and
+returns the demonstrations found, in path order: every one, or ``per_task`` of each task from the
+HDF5 files (episode folders are always all read: a teaching pair needs both of its episodes).
+Recorded simulator states are restored in our world (:mod:`~waa.skills.demos.hdf5`).
 
 A demonstration from elsewhere is data: it is found and read through
 :class:`~waa.traces.recorded.RecordedFolder` (no link out of the given folder is followed, every path
@@ -14,8 +17,10 @@ from pathlib import Path, PurePosixPath
 
 from waa.skills.demos.errors import DemoError
 from waa.skills.demos.hdf5 import axis_angle_to_quat, read_hdf5
+from waa.skills.demos.quota import ALL, TaskQuota
+from waa.skills.demos.replay import Replayer
 from waa.skills.demos.trace import read_trace
-from waa.skills.demos.types import DemoFrame, Demonstration, PrivilegedObs
+from waa.skills.demos.types import DemoFrame, Demonstration, PrivilegedObs, ReplayCanvas
 from waa.traces.errors import RecordedDataError
 from waa.traces.recorded import RecordedFolder
 
@@ -64,28 +69,56 @@ def find_demonstrations(path: str | Path) -> list[Path]:
     return sorted(found)
 
 
-def read_demonstrations(path: str | Path, restore: bool = True) -> list[Demonstration]:
-    """Every demonstration at or under ``path`` (see the module docstring).
+def read_demonstrations(
+    path: str | Path,
+    restore: bool = True,
+    per_task: int = ALL,
+    canvas: bool = True,
+    quota: TaskQuota | None = None,
+    replayer: Replayer | None = None,
+) -> list[Demonstration]:
+    """The demonstrations at or under ``path`` (see the module docstring).
 
     An HDF5 file is read inside ``path`` (or, for a file argument, its folder): its external links and
     virtual-dataset sources must stay there. An episode folder is read inside itself.
+
+    Args:
+        restore: Restore recorded simulator states in a world of ours (traces and HDF5 files).
+        per_task: The most demonstrations of one task taken from HDF5 files (:data:`ALL`: every one).
+        canvas: Compose a replayed demonstration's Canvas at every segment boundary.
+        quota: Counts taken demonstrations across several calls (default: this call's own, of ``per_task``).
+        replayer: The worlds replays run in, shared across calls (default: this call's own).
 
     Raises:
         DemoError: For a demonstration that cannot be read or is refused (``FILE: reason``).
     """
     path = Path(path)
     root = _root(path) if path.exists() else None
+    quota = quota or TaskQuota(per_task)
+    own = replayer is None
+    replayer = replayer or Replayer()
     out: list[Demonstration] = []
-    for p in find_demonstrations(path):
-        out += read_hdf5(p, folder=root) if p.is_file() else [read_trace(p, restore=restore)]
+    try:
+        for p in find_demonstrations(path):
+            if p.is_file():
+                out += read_hdf5(p, folder=root, restore=restore, quota=quota, replayer=replayer, canvas=canvas)
+            else:
+                out.append(read_trace(p, restore=restore))
+    finally:
+        if own:
+            replayer.close()
     return out
 
 
 __all__ = [
+    "ALL",
     "DemoError",
     "DemoFrame",
     "Demonstration",
     "PrivilegedObs",
+    "ReplayCanvas",
+    "Replayer",
+    "TaskQuota",
     "axis_angle_to_quat",
     "find_demonstrations",
     "read_demonstrations",

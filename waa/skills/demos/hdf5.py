@@ -1,22 +1,37 @@
-"""LIBERO / robomimic demonstration files (HDF5) as demonstrations.
+"""Demonstration files (HDF5) of LIBERO, robomimic and robosuite as demonstrations.
 
-Layout read (both projects write it)::
+Layouts read::
 
-    data/                      attrs: problem_info (LIBERO, JSON with language_instruction), env_args (JSON)
-      demo_0/
-        actions                (T, 7): delta position, delta rotation, gripper (-1 open, +1 close)
-        obs/<camera>_rgb       (T, H, W, 3) uint8 (LIBERO; robomimic names it <camera>_image)
-        obs/ee_pos, ee_ori     (T, 3) each; ee_ori is axis-angle (LIBERO)
-        obs/robot0_eef_pos, robot0_eef_quat   (T, 3), (T, 4) xyzw (robomimic)
-        obs/gripper_states     (T, 2) finger joint positions (robomimic: robot0_gripper_qpos)
+    data/                       attrs (LIBERO): problem_info (JSON: problem_name, language_instruction),
+                                  bddl_file_name, env_args (JSON: env_name, bddl_file, env_kwargs),
+                                  macros_image_convention ("opengl": images stored upside down)
+                                attrs (robosuite collection): env (class name), env_info (JSON: robots, ...),
+                                  repository_version, date, time
+                                attrs (robomimic): env_args (JSON: env_name, env_kwargs.robots)
+      demo_0/ (or demo_1 ...)   attrs: model_file (the MuJoCo XML of the scene; robosuite, robomimic, LIBERO)
+        actions                 (T, A): the last column is the gripper command (-1 open, +1 close)
+        states                  (T, S): flattened MuJoCo states [time, qpos, qvel] (robosuite's collection
+                                format has only these two)
+        obs/...                 recorded observations, see :mod:`~waa.skills.demos.hdf5_obs`
 
-Axis-angle orientations are converted to quaternions (xyzw). Nothing here is privileged: the
-files hold proprioception and camera images; no simulator state is replayed.
+The public LIBERO datasets keep one file per task in a folder per suite, 50 demonstrations each::
+
+    libero_90/KITCHEN_SCENE3_turn_on_the_stove_demo.hdf5      data/demo_0 ... data/demo_49
+    libero_90/LIVING_ROOM_SCENE2_pick_up_the_butter_..._demo.hdf5
+
+A demonstration with ``states`` is **replayed** (unless ``restore`` is off): each state is restored
+in our world of the task the file names (:mod:`~waa.skills.demos.replay_match`; a robosuite scene
+from its own ``model_file``), which gives what our traces give: TCP pose and finger opening, and the
+privileged contacts, object poses, supports, scene-joint positions and held object; then a Canvas
+at every segment boundary (:mod:`~waa.skills.demos.boundary_canvas`). Recorded images are kept for
+the other frames. Where no world matches, a file with observations is read from them alone (its
+``notes`` say why) and one without is refused with the reason. Without states, frames come from
+the observations (proprioception, images; nothing privileged).
 
 A file from elsewhere is data: it is opened through :meth:`RecordedFolder.open_hdf5` (external
-links and virtual-dataset sources that leave its folder are refused), every numeric dataset is
-checked for its declared size, shape and finite values before it is used, images for their shape
-and pixel count before a frame is read.
+links and virtual-dataset sources that leave its folder are refused), every dataset and attribute
+is checked before it is used (:mod:`~waa.skills.demos.hdf5_checks`), the model XML before MuJoCo
+sees it (:mod:`~waa.skills.demos.model_xml`).
 """
 
 from __future__ import annotations
@@ -24,162 +39,115 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-from scipy.spatial.transform import Rotation
-
 from waa.skills.demos.errors import DemoError
-from waa.skills.demos.types import DemoFrame, Demonstration
+from waa.skills.demos.hdf5_checks import array, json_attr, text_attr
+from waa.skills.demos.hdf5_obs import axis_angle_to_quat, image_loader, obs_frames
+from waa.skills.demos.quota import TaskQuota
+from waa.skills.demos.replay import Replayer, replay_frames, snapshot_at
+from waa.skills.demos.replay_match import WorldMatch, match_world
+from waa.skills.demos.sim_probe import PRIVILEGED_PURPOSE
+from waa.skills.demos.types import Demonstration
 from waa.skills.recorded import relative_to
 from waa.traces.errors import RecordedDataError
-from waa.traces.recorded import ReadLimits, RecordedFolder, loads_json
+from waa.traces.recorded import RecordedFolder
 
-_POS_KEYS = ("ee_pos", "robot0_eef_pos")
-_GRIPPER_KEYS = ("gripper_states", "robot0_gripper_qpos")
-_MAX_ATTR_BYTES = 1 << 20
+__all__ = ["axis_angle_to_quat", "read_hdf5"]
 
 
-def axis_angle_to_quat(rotvec: np.ndarray) -> np.ndarray:
-    """Axis-angle vectors (..., 3) (direction = axis, norm = angle in rad) to unit quaternions xyzw."""
-    return Rotation.from_rotvec(np.asarray(rotvec, float).reshape(-1, 3)).as_quat().reshape(*np.shape(rotvec)[:-1], 4)
-
-
-def _instruction(data: Any, path: Path) -> str:
+def _instruction(data: Any, path: Path) -> str | None:
     for key in ("problem_info", "env_args"):
-        raw = data.attrs.get(key)
-        if raw is None or not isinstance(raw, str | bytes) or len(raw) > _MAX_ATTR_BYTES:
-            continue
-        try:
-            info = loads_json(raw, f"{path}: data.attrs[{key}]")
-        except RecordedDataError:
-            continue
-        if not isinstance(info, dict):
-            continue
+        info = json_attr(data, key, str(path)) or {}
         kwargs = info.get("env_kwargs") if isinstance(info.get("env_kwargs"), dict) else {}
         text = info.get("language_instruction") or kwargs.get("language_instruction")
         if text:
             return " ".join(str(t) for t in text) if isinstance(text, list) else str(text)
-    return path.stem.replace("_", " ")
-
-
-def _array(ds: Any, where: str, limits: ReadLimits, columns: int | None = None) -> np.ndarray:
-    """A numeric dataset read whole: its declared size bounded first, its shape ``(T, columns)``, finite values."""
-    import h5py
-
-    if not isinstance(ds, h5py.Dataset):
-        raise RecordedDataError(f"{where}: not a dataset")
-    if ds.dtype.kind not in "biuf":
-        raise RecordedDataError(f"{where}: holds {ds.dtype} values, not numbers")
-    if ds.size * ds.dtype.itemsize > limits.array_bytes:
-        raise RecordedDataError(f"{where}: {ds.size * ds.dtype.itemsize} bytes, over the limit of {limits.array_bytes}")
-    if len(ds.shape) != 2 or (columns is not None and ds.shape[1] != columns) or ds.shape[1] < 1:
-        want = f"(T, {columns})" if columns is not None else "(T, N)"
-        raise RecordedDataError(f"{where}: shape {ds.shape}, expected {want}")
-    arr = np.asarray(ds[()], dtype=np.float64)
-    if not np.all(np.isfinite(arr)):
-        raise RecordedDataError(f"{where}: holds values that are not finite (NaN or infinity)")
-    return arr
-
-
-def _first(obs: Any, keys: tuple[str, ...], where: str, limits: ReadLimits) -> np.ndarray | None:
-    for k in keys:
-        if k in obs:
-            return _array(obs[k], f"{where}/obs/{k}", limits)
     return None
 
 
-def _camera_key(obs: Any, camera: str | None) -> str | None:
-    names = [k for k in obs if k.endswith(("_rgb", "_image"))]
-    if camera is not None:
-        for k in (f"{camera}_rgb", f"{camera}_image"):
-            if k in obs:
-                return k
-        raise DemoError(f"no camera {camera!r} in the file; image datasets are: {', '.join(names) or 'none'}")
-    return next((k for k in names if k.startswith("agentview")), names[0] if names else None)
+class _File:
+    """What every demonstration of one file shares."""
+
+    def __init__(self, folder: RecordedFolder, rel: str, data: Any, camera: str | None, flip: bool | None) -> None:
+        self.folder, self.rel, self.camera = folder, rel, camera
+        self.path = Path(folder.name(rel))
+        self.match: WorldMatch = match_world(data, self.path, str(self.path))
+        self.instruction = _instruction(data, self.path) or self._task_instruction()
+        convention = text_attr(data, "macros_image_convention", str(self.path), limit=64)
+        self.flip = flip if flip is not None else convention != "opencv"  # robosuite renders upside down
+
+    def _task_instruction(self) -> str:
+        """Without one in the file: the matched task's (robosuite's format records none), else the file's name."""
+        if self.match.task is not None:
+            from waa.world import get_task
+
+            return get_task(self.match.task).instruction
+        return self.path.stem.removesuffix("_demo").replace("_", " ")
 
 
-def _orientation(obs: Any, where: str, limits: ReadLimits) -> np.ndarray | None:
-    if "robot0_eef_quat" in obs:
-        return _array(obs["robot0_eef_quat"], f"{where}/obs/robot0_eef_quat", limits, 4)
-    if "ee_ori" in obs:
-        return axis_angle_to_quat(_array(obs["ee_ori"], f"{where}/obs/ee_ori", limits, 3))
-    if "ee_states" in obs and np.shape(obs["ee_states"])[-1] == 6:
-        return axis_angle_to_quat(_array(obs["ee_states"], f"{where}/obs/ee_states", limits, 6)[:, 3:6])
-    return None
+class _Replay:
+    """A demonstration whose states are to be replayed once the file is closed (all its data read)."""
+
+    def __init__(self, f: _File, key: str, group: Any, demo: Demonstration, actions: Any) -> None:
+        self.where = f"{f.path}:data/{key}"
+        self.match, self.demo, self.actions = f.match, demo, actions
+        self.states = array(group["states"], f"{self.where}/states", f.folder.limits)
+        if len(self.states) != len(actions):
+            raise DemoError(f"{self.where}: states has {len(self.states)} rows but actions has {len(actions)}")
+        self.model = text_attr(group, "model_file", self.where) if f.match.family == "robosuite" else None
+
+    def run(self, replayer: Replayer, canvas: bool) -> None:
+        """Replace the demonstration's frames with the replay of its states (see the module docstring)."""
+        demo, match = self.demo, self.match
+        if match.family == "robosuite" and self.model is None:
+            demo.notes.append("no model_file: replayed in our own build of the scene (object sizes may differ)")
+        probe = replayer.probe(match, self.model, self.where)
+        frames = replay_frames(probe, self.states, self.actions, self.where)
+        for new, old in zip(frames, demo.frames, strict=True):
+            new.image = old.image  # the recorded camera image stays the frame's image
+        demo.frames, demo.task = frames, match.task
+        demo.replay = {"task": str(match.task), "how": match.how}
+        demo.privileged_sources = [PRIVILEGED_PURPOSE, f"replay of the recorded states in our {match.task} world"]
+        if not probe.world.success():  # the last restored state is the world's now
+            demo.notes.append("the benchmark's own check does not hold in the last recorded state")
+        if canvas:
+            from waa.skills.demos.boundary_canvas import add_canvases
+
+            add_canvases(demo, probe, lambda t: snapshot_at(probe, self.states, self.actions, t))
 
 
-def _images(obs: Any, key: str | None, n: int, where: str, limits: ReadLimits) -> None:
-    """Check an image dataset before any frame of it is read: (T, H, W, 3) bytes, frames within the pixel cap."""
+def _read_demo(f: _File, key: str, group: Any, restore: bool) -> tuple[Demonstration, _Replay | None]:
     import h5py
 
-    if key is None:
-        return
-    ds = obs[key]
-    if not isinstance(ds, h5py.Dataset) or ds.dtype != np.uint8:
-        raise RecordedDataError(f"{where}/obs/{key}: images must be a uint8 dataset")
-    if len(ds.shape) != 4 or ds.shape[0] != n or ds.shape[3] != 3 or min(ds.shape[1:3]) < 1:
-        raise RecordedDataError(f"{where}/obs/{key}: shape {ds.shape}, expected ({n}, H, W, 3)")
-    if ds.shape[1] * ds.shape[2] > limits.image_pixels:
-        raise RecordedDataError(f"{where}/obs/{key}: {ds.shape[2]}x{ds.shape[1]} pixels, over {limits.image_pixels}")
-
-
-def _read_demo(
-    folder: RecordedFolder, rel: str, key: str, group: Any, instruction: str, camera: str | None, flip: bool
-) -> Demonstration:
-    path = Path(folder.name(rel))
-    where = f"{path}:data/{key}"
-    if "actions" not in group or "obs" not in group:
-        raise DemoError(f"{where} has no 'actions' or 'obs': not a LIBERO/robomimic demonstration")
-    actions = _array(group["actions"], f"{where}/actions", folder.limits)
-    obs = group["obs"]
-    n = len(actions)
-    if n == 0:
+    where = f"{f.path}:data/{key}"
+    has_obs = isinstance(group.get("obs"), h5py.Group)
+    has_states = "states" in group
+    if "actions" not in group or not (has_obs or has_states):
+        raise DemoError(
+            f"{where} has no 'actions' with 'obs' or 'states': not a LIBERO, robomimic or robosuite demonstration"
+        )
+    actions = array(group["actions"], f"{where}/actions", f.folder.limits)
+    if len(actions) == 0:
         raise DemoError(f"{where} has no timesteps")
-    pos = _first(obs, _POS_KEYS, where, folder.limits)
-    quat = _orientation(obs, where, folder.limits)
-    grip = _first(obs, _GRIPPER_KEYS, where, folder.limits)
-    if pos is not None and pos.shape[1] != 3:
-        raise RecordedDataError(f"{where}: end-effector position has shape {pos.shape}, expected ({n}, 3)")
-    for name, arr in (("end-effector position", pos), ("orientation", quat), ("gripper state", grip)):
-        if arr is not None and len(arr) != n:
-            raise DemoError(f"{where}: {name} has {len(arr)} rows but actions has {n}")
-    image_key = _camera_key(obs, camera)
-    _images(obs, image_key, n, where, folder.limits)
-    frames = []
-    for t in range(n):
-        f = DemoFrame(t, action={"vector": [round(float(v), 5) for v in actions[t]], "moved_robot": True})
-        if actions.shape[1] >= 7:
-            f.gripper_closed = bool(actions[t, -1] > 0)
-        if pos is not None:
-            f.ee_position = [round(float(v), 5) for v in pos[t]]
-        if quat is not None:
-            f.ee_quat_xyzw = [round(float(v), 6) for v in quat[t]]
-        if grip is not None:
-            f.gripper_opening = round(float(grip[t][0] - grip[t][-1]) if len(grip[t]) > 1 else float(grip[t][0]), 5)
-        f.image = f"data/{key}/obs/{image_key}#{t}" if image_key else None
-        frames.append(f)
-
-    def load(frame: DemoFrame) -> np.ndarray | None:
-        if image_key is None:
-            return None
-        try:  # opened through the folder again: the links are checked on every open
-            with folder.open_hdf5(rel, "demonstration file") as h:
-                img = np.asarray(h[f"data/{key}/obs/{image_key}"][frame.index], dtype=np.uint8)
-        except RecordedDataError as e:
-            raise DemoError(str(e)) from None
-        except (OSError, KeyError, ValueError, IndexError) as e:
-            raise DemoError(f"{where}: cannot read the image of frame {frame.index}: {e}") from None
-        return np.ascontiguousarray(img[::-1]) if flip else img
-
-    return Demonstration(
+    frames, image_key = obs_frames(group["obs"] if has_obs else None, actions, key, f.camera, where, f.folder.limits)
+    demo = Demonstration(
         source="hdf5",
-        path=path,
-        name=f"{path.name}#{key}",
-        instruction=instruction,
+        path=f.path,
+        name=f"{f.path.name}#{key}",
+        instruction=f.instruction,
         frames=frames,
+        task=f.match.task,
         pilot="expert",
         success=True,
-        image_loader=load,
+        image_loader=image_loader(f.folder, f.rel, key, image_key, f.flip),
     )
+    if has_states and restore and f.match.task is not None:
+        return demo, _Replay(f, key, group, demo, actions)
+    if has_states and not has_obs:
+        why = f.match.how if f.match.task is None else "restoring states is off (--no-restore)"
+        raise DemoError(f"{where} keeps simulator states but no observations, and cannot be replayed: {why}")
+    if has_states and restore:
+        demo.notes.append(f"not replayed: {f.match.how}; read from its observations")
+    return demo, None
 
 
 def _demo_number(key: str) -> tuple[int, str]:
@@ -188,35 +156,59 @@ def _demo_number(key: str) -> tuple[int, str]:
 
 
 def read_hdf5(
-    path: str | Path, camera: str | None = None, flip: bool = True, folder: RecordedFolder | None = None
+    path: str | Path,
+    camera: str | None = None,
+    flip: bool | None = None,
+    folder: RecordedFolder | None = None,
+    restore: bool = True,
+    quota: TaskQuota | None = None,
+    replayer: Replayer | None = None,
+    canvas: bool = True,
 ) -> list[Demonstration]:
-    """Every ``data/demo_*`` of a LIBERO / robomimic file, in demo-number order.
+    """The ``data/demo_*`` of a demonstration file, in demo-number order (see the module docstring).
 
     Args:
         path: The ``.hdf5`` file.
-        camera: Camera to take images from (default: ``agentview``, else the first image dataset).
-        flip: Flip images vertically (robosuite renders them upside down and the files keep that).
+        camera: Camera to take recorded images from (default: ``agentview``, else the first image dataset).
+        flip: Flip recorded images vertically (default: unless ``macros_image_convention`` is ``opencv``).
         folder: The folder the file was given in; its external links and virtual-dataset sources must stay
             inside it (default: the file's own folder).
+        restore: Replay recorded simulator states in our world.
+        quota: How many demonstrations of each task to take (default: all).
+        replayer: The worlds to replay in, shared across files (default: one of this call's own).
+        canvas: Compose a replay's Canvas at every segment boundary.
 
     Raises:
         DemoError: If the file cannot be opened, is refused (a link out, a truncated file, values that are
-            not finite, arrays of the wrong shape or over the size limit), or does not have that layout.
+            not finite, arrays of the wrong shape or over the size limit, a model naming files that are not
+            installed assets), cannot be replayed, or does not have one of these layouts.
     """
     path = Path(path)
+    own = replayer is None
+    replayer = replayer or Replayer()
     try:
         folder = folder or RecordedFolder(path.parent)
         rel = relative_to(folder, path)
         with folder.open_hdf5(rel, "demonstration file") as h:
             if "data" not in h:
-                raise DemoError(f"{path} has no 'data' group: not a LIBERO/robomimic demonstration file")
+                raise DemoError(f"{path} has no 'data' group: not a LIBERO, robomimic or robosuite demonstration file")
             data = h["data"]
             keys = sorted((k for k in data if k.startswith("demo_")), key=_demo_number)
             if not keys:
                 raise DemoError(f"{path}: 'data' holds no demo_* groups")
-            instruction = _instruction(data, path)
-            return [_read_demo(folder, rel, k, data[k], instruction, camera, flip) for k in keys]
+            f = _File(folder, rel, data, camera, flip)
+            if quota is not None:
+                keys = keys[: quota.take(f.match.task or str(path), len(keys))]
+            read = [_read_demo(f, k, data[k], restore) for k in keys]
     except RecordedDataError as e:
         raise DemoError(str(e)) from None
     except (OSError, KeyError, ValueError, TypeError, RuntimeError) as e:  # a damaged file fails on reading
         raise DemoError(f"{path}: not a readable demonstration file: {' '.join(str(e).split())}") from None
+    try:  # every recorded value is read and checked: replay with the file closed
+        for _, job in read:
+            if job is not None:
+                job.run(replayer, canvas)
+    finally:
+        if own:
+            replayer.close()
+    return [demo for demo, _ in read]

@@ -1,9 +1,11 @@
-"""Restoring recorded simulator states to read what the trace did not write down.
+"""Restoring recorded simulator states to read what the recording did not write down.
 
-A trace keeps ``World.get_state()`` for every turn. Restored with ``World.set_state`` it gives the
-robot's proprioception (TCP pose, finger opening: what a real robot also knows) and, through the
-world's privileged oracle, contacts, object positions and supports (what only a simulator knows:
-flagged as privileged wherever it is used).
+A trace keeps ``World.get_state()`` for every turn; a demonstration file (LIBERO, robomimic,
+robosuite's own collection format) keeps the flattened MuJoCo state of every timestep. Restored
+with ``World.set_state`` either gives the robot's proprioception (TCP pose, finger opening: what a
+real robot also knows) and, through the world's privileged oracle, contacts, object positions,
+supports and scene-joint positions (what only a simulator knows: flagged as privileged wherever it
+is used).
 """
 
 from __future__ import annotations
@@ -24,12 +26,47 @@ class StateProbe:
     Args:
         task: Registry task name of the snapshots.
         init_index: Init state to build the world at (the snapshot replaces it).
+        model_xml: The recorded scene to build instead of the task's own (checked by
+            :func:`~waa.skills.demos.model_xml.checked_model_xml`).
     """
 
-    def __init__(self, task: str, init_index: int = 0) -> None:
+    def __init__(self, task: str, init_index: int = 0, model_xml: str | None = None) -> None:
         from waa.world import make_world
+        from waa.world.recorded_scene import make_recorded_world
 
-        self.world = make_world(task, init_index)
+        self.task = task
+        self.model_xml = model_xml
+        self.world = make_world(task, init_index) if model_xml is None else make_recorded_world(task, model_xml)
+
+    def load_model(self, model_xml: str) -> None:
+        """Rebuild the scene from another recorded model of the same task (one per robosuite demonstration)."""
+        from waa.world.recorded_scene import load_model_xml
+
+        if model_xml != self.model_xml:
+            load_model_xml(self.world, model_xml)
+            self.model_xml = model_xml
+
+    def snapshot(self, flat: np.ndarray, gripper_closed: bool) -> dict[str, Any]:
+        """A ``World.get_state()`` snapshot holding a recorded flattened MuJoCo state ``[time, qpos, qvel]``.
+
+        Raises:
+            WorldError: If the state does not have this world's length (another scene or robot).
+        """
+        from waa.world import WorldError
+
+        w = self.world
+        template = w.get_state()
+        flat = np.asarray(flat, dtype=np.float64)
+        if flat.shape != (len(template["mujoco"]),):
+            raise WorldError(
+                f"a recorded state has {flat.size} numbers; a state of our {w.task.name} world has "
+                f"{len(template['mujoco'])} (another scene or robot)"
+            )
+        template.pop("gripper_action", None)  # not recorded: the finger command ramp is only needed to step on
+        # the arm holds where the state has it ([time, qpos...]: qpos addresses shift by one)
+        template.update(mujoco=flat.tolist(), gripper_closed=bool(gripper_closed))
+        template["q_hold"] = flat[1 + np.asarray(w.arm_qpos_adr)].tolist()
+        return template
 
     def read(self, state: dict[str, Any]) -> tuple[dict[str, Any], PrivilegedObs]:
         """Restore ``state``; returns the proprioception and the privileged observation."""

@@ -1,7 +1,9 @@
-"""A demonstration as a list of frames, whatever it was read from (our traces, LIBERO/robomimic HDF5).
+"""A demonstration as a list of frames, whatever it was read from (our traces, LIBERO/robomimic/robosuite HDF5).
 
 A *frame* is one observation of the demonstration: for our traces one turn (the Canvas and the
-simulator state the pilot saw before acting), for an HDF5 demonstration one recorded timestep.
+simulator state the pilot saw before acting), for an HDF5 demonstration one recorded timestep
+(replayed in our world when the file keeps simulator states: then with a Canvas at every segment
+boundary).
 Everything a real robot would not know (contacts, object poses, supports) is kept apart in
 :class:`PrivilegedObs`, so every consumer can tell evidence from the simulator's ground truth.
 """
@@ -59,11 +61,14 @@ class DemoFrame:
         action: What was done from this frame: trace ``{"tool", "arguments", "ok", "message", "moved_robot",
             "touched"}`` (``touched``: what the robot hit on the way, from the simulator: privileged);
             HDF5 ``{"vector": [...]}``.
-        image: Image reference: a path relative to the demonstration folder, or ``None``.
+        image: Image reference: a path relative to the demonstration folder (a trace's Canvas), a dataset
+            frame (``data/demo_0/obs/agentview_rgb#12``), the name a replay's boundary Canvas is written under
+            (``canvas/frame_000012.png``, see :attr:`Demonstration.canvases`), or ``None``.
         privileged: Simulator ground truth, when the reader restored the state.
         partial: The frame was not observed but inferred from the previous action's feedback
             (a trace's state after its last turn is not recorded).
-        calibration: The Canvas calibration (panel names, rectangles, cameras) of a trace frame.
+        calibration: The Canvas calibration (panel names, rectangles, cameras) of a trace frame or of a
+            replay's boundary frame.
     """
 
     index: int
@@ -83,6 +88,19 @@ class DemoFrame:
         return bool(self.action.get("moved_robot", True))
 
 
+@dataclass(frozen=True)
+class ReplayCanvas:
+    """The Canvas of a replayed frame, composed in our world from the restored state.
+
+    Attributes:
+        png: The Canvas image, PNG-encoded.
+        calibration: ``Canvas.calibration()``: every panel's rectangle and camera.
+    """
+
+    png: bytes = field(repr=False)
+    calibration: dict[str, Any] = field(repr=False)
+
+
 @dataclass
 class Demonstration:
     """One demonstration, ready for segmentation and the Learner.
@@ -99,6 +117,10 @@ class Demonstration:
         privileged_sources: What simulator ground truth the reader (or the recording) used.
         parent: For a branched episode, ``{"run_dir", "turn"}`` of the episode it started from.
         image_loader: Loads the image of a frame (``None`` when it has none).
+        replay: For a demonstration replayed in our world: ``{"task", "how"}`` (the registry task and what
+            in the file picked it).
+        canvases: A replay's Canvas at every segment boundary, by frame.
+        notes: What the reader could not do, one line each (e.g. why a file was not replayed).
     """
 
     source: str
@@ -112,6 +134,9 @@ class Demonstration:
     privileged_sources: list[str] = field(default_factory=list)
     parent: dict[str, Any] | None = None
     image_loader: Callable[[DemoFrame], NDArray[np.uint8] | None] | None = field(default=None, repr=False)
+    replay: dict[str, str] | None = None
+    canvases: dict[int, ReplayCanvas] = field(default_factory=dict, repr=False)
+    notes: list[str] = field(default_factory=list)
 
     def frame(self, index: int) -> DemoFrame:
         """The frame with source number ``index``."""
@@ -122,6 +147,13 @@ class Demonstration:
 
     def load_image(self, index: int) -> NDArray[np.uint8] | None:
         """RGB image (H, W, 3) of frame ``index``, ``None`` when the frame has none."""
+        if index in self.canvases:
+            import io
+
+            from PIL import Image
+
+            with Image.open(io.BytesIO(self.canvases[index].png)) as im:  # our own PNG, made by the replay
+                return np.asarray(im.convert("RGB"))
         if self.image_loader is None:
             return None
         return self.image_loader(self.frame(index))

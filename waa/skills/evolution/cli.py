@@ -22,13 +22,16 @@ EVOLUTION_ROLES = {"learner": "Learner", "editor": "Editor", "reviewer": "Review
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     """Declare the evolution subcommands on ``waa skills``."""
     from waa.config_flags import IntArg, PathArg, PatternArg, env_var_arg, url_arg
+    from waa.skills.demos.quota import ALL
     from waa.skills.library import BUILTIN
 
     demos = PathArg("any", suffixes=(".hdf5", ".h5"), what="an episode folder, a .hdf5 file or a folder of them")
     library = PathArg("dir", specials=BUILTIN, what="a library folder, seed or expert", versioned=True)
     version = PatternArg(re.compile(r"v?[0-9][0-9A-Za-z.-]*"), "a version, e.g. 1 or v3")
     seg = sub.add_parser("segment", help="cut a demonstration at its state changes; a line per segment, JSON out")
-    seg.add_argument("run_dir", type=demos, help="episode folder, or a LIBERO/robomimic .hdf5 file")
+    seg.add_argument(
+        "run_dir", type=demos, help="episode folder, a LIBERO/robomimic/robosuite .hdf5 file, or a folder of them"
+    )
     seg.add_argument(
         "--out",
         type=PathArg("file", output=True),
@@ -36,6 +39,16 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     )
     seg.add_argument(
         "--no-restore", action="store_true", help="do not restore states in a simulator (no poses, no contacts)"
+    )
+    seg.add_argument(
+        "--no-canvas", action="store_true", help="replay HDF5 states without composing a Canvas at every boundary"
+    )
+    seg.add_argument(
+        "--demos-per-task",
+        type=IntArg(1, presets={"all": ALL}),
+        default=ALL,
+        metavar="N",
+        help="demonstrations of each task taken from HDF5 files (default: all)",
     )
     learn = sub.add_parser("learn", help="grow a library from demonstrations: Learner -> Editor <-> Reviewer")
     learn.add_argument(
@@ -86,19 +99,27 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 
 def _segment(args: argparse.Namespace) -> int:
     from waa.skills.demos import read_demonstrations
-    from waa.skills.segment import segment, segment_line, segmentation_record, write_segments
+    from waa.skills.demos.boundary_canvas import write_canvases
+    from waa.skills.segment import demo_line, segment, segment_line, segmentation_record, write_segments
 
     src = Path(args.run_dir)
-    demos = read_demonstrations(src, restore=not args.no_restore)
+    demos = read_demonstrations(
+        src, restore=not args.no_restore, per_task=args.demos_per_task, canvas=not args.no_canvas
+    )
+    out = Path(args.out) if args.out else (src / "segments.json" if src.is_dir() else src.with_suffix(".segments.json"))
+    written = write_canvases(demos, out.with_suffix(".canvas"))
     records = []
     for demo in demos:
         segs = segment(demo)
-        print(f"{demo.name}: {len(demo.frames)} frames, {len(segs)} segments ({demo.instruction})")
+        print(demo_line(demo, segs))
+        for note in demo.notes:
+            print(f"  note: {note}")
         for s in segs:
             print(segment_line(s))
-        records.append(segmentation_record(demo, segs))
-    out = Path(args.out) if args.out else (src / "segments.json" if src.is_dir() else src.with_suffix(".segments.json"))
+        records.append(segmentation_record(demo, segs, written.get(demo.name)))
     write_segments(out, records[0] if len(records) == 1 else {"demonstrations": records})
+    if written:
+        print(f"Canvases at the segment boundaries: {out.with_suffix('.canvas')}")
     print(f"segments: {out}")
     return 0
 
