@@ -30,6 +30,7 @@ SUMMARY: dict[str, tuple[str, bool, tuple[str, ...]]] = {
     "gui.py": (r"harness Canvas -> browser decoded: median \d+ ms", True, ()),
     "motion.py": (r"ALL\s+[\d.]+ /\s+[\d.]+", False, ()),
     "pilot.py": (r"\| robosuite/lift \| \d/1 \|", False, ("--out", "{tmp}")),
+    "replay.py": (r"replay \+ segmentation per demonstration: median [\d.]+ s over \d+", True, ()),
     "scripted_articulated.py": (r"libero_pro/goal_swap/0\s+\d/1", True, ("--out", "{tmp}")),
     "skills.py": (r"mean\s+\d+\s+\d+", True, ()),
     "tools_traces.py": (r"open \d+ turns: [\d.]+ ms; HTML report: [\d.]+ ms", True, ()),

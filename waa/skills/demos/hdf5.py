@@ -101,7 +101,8 @@ class _Replay:
         if match.family == "robosuite" and self.model is None:
             demo.notes.append("no model_file: replayed in our own build of the scene (object sizes may differ)")
         probe = replayer.probe(match, self.model, self.where)
-        frames = replay_frames(probe, self.states, self.actions, self.where)
+        with replayer.timed("replay"):
+            frames = replay_frames(probe, self.states, self.actions, self.where)
         for new, old in zip(frames, demo.frames, strict=True):
             new.image = old.image  # the recorded camera image stays the frame's image
         demo.frames, demo.task = frames, match.task
@@ -112,7 +113,8 @@ class _Replay:
         if canvas:
             from waa.skills.demos.boundary_canvas import add_canvases
 
-            add_canvases(demo, probe, lambda t: snapshot_at(probe, self.states, self.actions, t))
+            with replayer.timed("canvas"):
+                add_canvases(demo, probe, lambda t: snapshot_at(probe, self.states, self.actions, t))
 
 
 def _read_demo(f: _File, key: str, group: Any, restore: bool) -> tuple[Demonstration, _Replay | None]:

@@ -54,7 +54,11 @@ def check_images(obs: Any, key: str | None, n: int, where: str, limits: ReadLimi
 
 
 def text_attr(obj: Any, key: str, where: str, limit: int = MAX_ATTR_BYTES) -> str | None:
-    """The text attribute ``key`` of an HDF5 group (``None`` if absent), its stored size checked before reading.
+    """The text attribute ``key`` of an HDF5 group (``None`` if absent), bounded to ``limit`` bytes.
+
+    A fixed-length string is refused from its stored size before it is read. A variable-length one (what
+    h5py writes for ``str``) keeps its text in the file's heap, uncompressed: it is never larger than the
+    file, and is refused once read.
 
     Raises:
         RecordedDataError: If it is over ``limit`` bytes, not text, or not UTF-8.
@@ -63,9 +67,13 @@ def text_attr(obj: Any, key: str, where: str, limit: int = MAX_ATTR_BYTES) -> st
 
     if key not in obj.attrs:
         return None
+
+    def refuse(size: int) -> RecordedDataError:
+        return RecordedDataError(f"{where}: attribute {key!r} has {size} bytes, over the limit of {limit}")
+
     size = h5py.h5a.open(obj.id, key.encode()).get_storage_size()
     if size > limit:
-        raise RecordedDataError(f"{where}: attribute {key!r} has {size} bytes, over the limit of {limit}")
+        raise refuse(size)
     raw = obj.attrs[key]
     if isinstance(raw, np.ndarray) and raw.shape == () or isinstance(raw, np.generic):
         raw = raw.item()
@@ -76,6 +84,8 @@ def text_attr(obj: Any, key: str, where: str, limit: int = MAX_ATTR_BYTES) -> st
             raise RecordedDataError(f"{where}: attribute {key!r} is not UTF-8 text") from None
     if not isinstance(raw, str):
         raise RecordedDataError(f"{where}: attribute {key!r} is not text")
+    if len(raw) > limit // 4 and len(raw.encode("utf-8")) > limit:  # a UTF-8 character is at most 4 bytes
+        raise refuse(len(raw.encode("utf-8")))
     return raw
 
 

@@ -16,7 +16,8 @@ is data. Before MuJoCo sees it:
 from __future__ import annotations
 
 import importlib.util
-import xml.etree.ElementTree as ET  # nosec B405: parsed only after DOCTYPEs (entities) are refused below
+# parsed only after DOCTYPEs (so entities) are refused, see checked_model_xml
+import xml.etree.ElementTree as ET  # nosec B405
 from functools import lru_cache
 from pathlib import Path, PurePosixPath
 
@@ -106,7 +107,8 @@ def checked_model_xml(xml: object, where: str) -> str:
     if "<!doctype" in xml.lower() or "<!entity" in xml.lower():
         raise RecordedDataError(f"{where}: the model XML declares a DOCTYPE or entities; MuJoCo models have none")
     try:
-        root = ET.fromstring(xml)  # nosec B314: no DOCTYPE, so no entity can expand; size bounded above
+        # no DOCTYPE, so no entity can expand; the size is bounded above
+        root = ET.fromstring(xml)  # nosec B314
     except ET.ParseError as e:
         raise RecordedDataError(f"{where}: the model XML does not parse ({e})") from None
     if root.tag != "mujoco":

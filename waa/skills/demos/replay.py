@@ -11,6 +11,9 @@ across the demonstrations read together (building a LIBERO scene takes seconds).
 
 from __future__ import annotations
 
+import contextlib
+import time
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -24,10 +27,25 @@ from waa.traces.errors import RecordedDataError
 
 
 class Replayer:
-    """The worlds replays are restored in: one at a time, reused while the task stays the same."""
+    """The worlds replays are restored in: one at a time, reused while the task stays the same.
+
+    Attributes:
+        seconds: Wall time spent so far building worlds (``build``), restoring and reading states
+            (``replay``) and composing boundary Canvases (``canvas``).
+    """
 
     def __init__(self) -> None:
         self._probe: StateProbe | None = None
+        self.seconds = {"build": 0.0, "replay": 0.0, "canvas": 0.0}
+
+    @contextlib.contextmanager
+    def timed(self, stage: str) -> Iterator[None]:
+        """Count the time spent inside towards ``seconds[stage]``."""
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[stage] += time.perf_counter() - t0
 
     def probe(self, match: WorldMatch, model_xml: object | None, where: str) -> StateProbe:
         """The probe for a demonstration of ``match.task`` (rebuilt with its own model, when it has one).
@@ -52,10 +70,12 @@ class Replayer:
                 and (xml is None) == (self._probe.model_xml is None)
             ):
                 if xml is not None:
-                    self._probe.load_model(xml)
+                    with self.timed("build"):
+                        self._probe.load_model(xml)
                 return self._probe
             self.close()
-            self._probe = StateProbe(match.task, 0, model_xml=xml)
+            with self.timed("build"):
+                self._probe = StateProbe(match.task, 0, model_xml=xml)
         except WorldError as e:
             self._probe = None
             raise DemoError(f"{where}: cannot build our {match.task} world to replay it in ({e})") from None

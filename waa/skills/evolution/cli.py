@@ -23,6 +23,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     """Declare the evolution subcommands on ``waa skills``."""
     from waa.config_flags import IntArg, PathArg, PatternArg, env_var_arg, url_arg
     from waa.skills.demos.quota import ALL
+    from waa.skills.evolution.learn_plan import DEFAULT_PER_TASK
     from waa.skills.library import BUILTIN
 
     demos = PathArg("any", suffixes=(".hdf5", ".h5"), what="an episode folder, a .hdf5 file or a folder of them")
@@ -52,13 +53,29 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     )
     learn = sub.add_parser("learn", help="grow a library from demonstrations: Learner -> Editor <-> Reviewer")
     learn.add_argument(
-        "--demos", nargs="+", required=True, type=demos, help="episode folders, .hdf5 files or folders holding them"
+        "--demos",
+        nargs="+",
+        required=True,
+        type=demos,
+        help="episode folders, .hdf5 files or folders holding them (e.g. a LIBERO-90 folder of <task>_demo.hdf5)",
     )
     learn.add_argument(
         "--library",
-        required=True,
         type=PathArg("dir", output=True),
-        help="library folder (grown in place; every edit a new version)",
+        help="library folder (grown in place; every edit a new version); required unless --dry-run",
+    )
+    learn.add_argument(
+        "--demos-per-task",
+        type=IntArg(1, presets={"all": ALL}),
+        default=DEFAULT_PER_TASK,
+        metavar="N",
+        help=f"demonstrations of each task taken from .hdf5 files (default {DEFAULT_PER_TASK}, as the paper; "
+        "'all' for every one); episode folders are all taken",
+    )
+    learn.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="read and replay the demonstrations, list what would be learned (task, file, demo, events); no model",
     )
     learn.add_argument(
         "--from", dest="start_from", type=library, help="create --library from this library first (e.g. seed)"
@@ -133,6 +150,10 @@ def _learn(args: argparse.Namespace) -> int:
     from waa.skills.library import resolve
     from waa.skills.recorded import check_tree, open_folder
 
+    if args.dry_run:
+        return _learn_dry_run(args)
+    if not args.library:
+        raise EvolutionError("--library is required (unless --dry-run)")
     lib = Path(args.library)
     if not lib.exists():
         if not args.start_from:
@@ -155,6 +176,7 @@ def _learn(args: argparse.Namespace) -> int:
         *(ChatBackend(endpoints[role], role=role) for role in EVOLUTION_ROLES),
         EvolutionConfig(max_rounds=args.max_rounds),
         restore=not args.no_restore,
+        per_task=args.demos_per_task,
     )
     skipped = [r for r in summary.reports if r.note.startswith("skipped:") and not r.frames]
     if skipped and len(skipped) == len(summary.reports):  # nothing was learned from: the input was unusable
@@ -164,6 +186,20 @@ def _learn(args: argparse.Namespace) -> int:
         for o in r.outcomes:
             if o.status == "deferred":
                 print(f"  deferred ({r.name}): {o.reason}")
+    return 0
+
+
+def _learn_dry_run(args: argparse.Namespace) -> int:
+    """What ``learn`` would learn from, without a model or a library (the demonstrations are still replayed)."""
+    from waa.skills.evolution.errors import EvolutionError
+    from waa.skills.evolution.learn_plan import dry_run_lines, read_inputs
+
+    # no Canvas: nothing would look at it
+    inputs = read_inputs(args.demos, restore=not args.no_restore, per_task=args.demos_per_task, canvas=False)
+    for line in dry_run_lines(inputs):
+        print(line)
+    if not inputs.demos:
+        raise EvolutionError(f"no demonstration could be read ({'; '.join(f'{p}: {w}' for p, w in inputs.failed)})")
     return 0
 
 

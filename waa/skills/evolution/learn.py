@@ -17,14 +17,16 @@ from typing import Any
 from waa.models.client import ChatBackend
 from waa.models.errors import EndpointError
 from waa.models.transcript import Transcript
-from waa.skills.demos import DemoError, Demonstration, read_demonstrations
+from waa.skills.demos import Demonstration
 from waa.skills.errors import SkillValidationError
 from waa.skills.evolution.calls import demo_folder, run_folder, write_calls
 from waa.skills.evolution.config import EvolutionConfig
 from waa.skills.evolution.errors import EvolutionError
+from waa.skills.evolution.learn_plan import DEFAULT_PER_TASK, LearnInput, read_inputs
+from waa.skills.evolution.learn_plan import plan as plan_entries
 from waa.skills.evolution.learner import learn_candidates
 from waa.skills.evolution.review import EditOutcome, review_candidate
-from waa.skills.evolution.teaching import branch_turn, learn_from_teaching
+from waa.skills.evolution.teaching import learn_from_teaching
 from waa.skills.history import commit, ensure_base, live_version, sync_live, writing
 from waa.skills.library import SkillLibrary
 from waa.skills.segment import segment
@@ -108,19 +110,6 @@ def _edit_record(o: EditOutcome, cand: Any, demo: Demonstration, source: str, mo
     }
 
 
-def _plan(demos: list[Demonstration]) -> list[tuple[str, Demonstration, tuple[Demonstration, int] | None]]:
-    """(kind, demonstration, teaching attempt) in order; attempts used by a teaching pair are not repeated."""
-    pairs = {id(d): branch_turn(d, demos) for d in demos}
-    used = {id(p[0]) for p in pairs.values() if p}
-    out = []
-    for d in demos:
-        if pairs[id(d)]:
-            out.append(("teaching", d, pairs[id(d)]))
-        elif id(d) not in used:
-            out.append(("demonstration", d, None))
-    return out
-
-
 def learn(
     demo_paths: list[str | Path],
     library_root: str | Path,
@@ -130,8 +119,13 @@ def learn(
     config: EvolutionConfig | None = None,
     restore: bool = True,
     on_demo: Callable[[str], None] | None = print,
+    per_task: int = DEFAULT_PER_TASK,
 ) -> LearnSummary:
-    """Grow the library at ``library_root`` from every demonstration under ``demo_paths``.
+    """Grow the library at ``library_root`` from the demonstrations under ``demo_paths``.
+
+    Args:
+        per_task: Demonstrations of each task taken from demonstration files (see
+            :mod:`~waa.skills.evolution.learn_plan`; episode folders are all taken).
 
     Raises:
         EvolutionError: If the library cannot be loaded (nothing is written then).
@@ -143,30 +137,24 @@ def learn(
     except SkillValidationError as e:
         raise EvolutionError(f"the library does not validate; fix it first ({e})") from e
     with writing(root):
-        return _learn(demo_paths, root, learner, editor, reviewer, cfg, restore, on_demo)
+        inputs = read_inputs(demo_paths, restore=restore, per_task=per_task)
+        return _learn(inputs, root, learner, editor, reviewer, cfg, on_demo)
 
 
 def _learn(
-    demo_paths: list[str | Path],
+    inputs: LearnInput,
     root: Path,
     learner: ChatBackend,
     editor: ChatBackend,
     reviewer: ChatBackend,
     cfg: EvolutionConfig,
-    restore: bool,
     on_demo: Callable[[str], None] | None,
 ) -> LearnSummary:
     sync_live(root)
     ensure_base(root)
     summary = LearnSummary(root, live_version(root))
-    demos: list[Demonstration] = []
-    failed_reads: list[DemoReport] = []
-    for p in demo_paths:
-        try:
-            demos += read_demonstrations(p, restore=restore)
-        except DemoError as e:
-            failed_reads.append(DemoReport(str(p), note=f"skipped: {e}"))
-    plan = _plan(demos)
+    failed_reads = [DemoReport(p, note=f"skipped: {why}") for p, why in inputs.failed]
+    plan = plan_entries(inputs.demos)
     run = run_folder(root)
     n = len(plan) + len(failed_reads)
     models = _models(learner, editor, reviewer)
@@ -176,7 +164,7 @@ def _learn(
             on_demo(r.line(i, n, "", ""))
     for i, (kind, demo, pair) in enumerate(plan, start=len(failed_reads) + 1):
         before = live_version(root)
-        report = DemoReport(demo.name, kind, frames=len(demo.frames))
+        report = DemoReport(demo.name, kind, frames=len(demo.frames), note="; ".join(demo.notes))
         summary.reports.append(report)
         transcript = Transcript()
         calls_dir = demo_folder(run, i, demo.name)
