@@ -16,8 +16,7 @@ is data. Before MuJoCo sees it:
 from __future__ import annotations
 
 import importlib.util
-# parsed only after DOCTYPEs (so entities) are refused, see checked_model_xml
-import xml.etree.ElementTree as ET  # nosec B405
+import xml.etree.ElementTree as ET  # nosec B405 (parsed only after DOCTYPEs are refused)
 from functools import lru_cache
 from pathlib import Path, PurePosixPath
 
