@@ -60,3 +60,32 @@ def test_learn_needs_a_library_unless_dry_run(stove_file, tmp_path, capsys):
     """Without --library and without --dry-run: one error line, nothing read."""
     assert main(["skills", "learn", "--demos", str(stove_file), "--model", "m"]) == 2
     assert "--library is required (unless --dry-run)" in capsys.readouterr().err
+
+
+def test_learn_from_a_replayed_file_shows_the_learner_its_boundary_canvases(robosuite_file, tmp_path, capsys):
+    """The Learner gets the replay's privileged events and Canvas images; a reference crops a Contact panel."""
+    from tests.agents.openai_server import FakeOpenAI
+    from tests.skills.evolution.scripted import ACCEPT, Script, candidate, proposal
+    from waa.skills.history import versions
+
+    frames = [59, 60]  # the frames either side of the close command (segment boundaries)
+    script = Script(
+        learner=[{"candidates": [candidate(frames)]}],
+        editor=[proposal(frames, panel="contact_front")],
+        reviewer=[ACCEPT],
+    )
+    lib = tmp_path / "evolved"
+    with FakeOpenAI(script) as srv:
+        argv = ["skills", "learn", "--demos", str(robosuite_file), "--library", str(lib), "--from", "seed"]
+        assert main([*argv, "--model", "m", "--base-url", srv.base_url]) == 0
+    assert "[1/1] demo.hdf5#demo_1 (demonstration): 105 frames" in capsys.readouterr().out
+    (request,) = script.requests["learner"]
+    content = request["messages"][1]["content"]
+    text = "\n".join(p["text"] for p in content if p["type"] == "text")
+    assert "gripper_close between frames 59 and 60: closed on cube" in text and "[privileged" in text
+    assert sum(p["type"] == "image_url" for p in content) >= 2 and "FRAME 59:" in text
+    edit = versions(lib)[-1].edit
+    (ref,) = (lib / "release_on_stack" / "states" / "resting_on_base").glob("*.json")
+    calib = json.loads(ref.read_text())
+    assert edit["demonstration"] == "demo.hdf5#demo_1" and calib["panel"] == "contact_front"
+    assert calib["camera"] is not None and calib["source"]["frame"] == 60

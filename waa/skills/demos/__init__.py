@@ -13,10 +13,11 @@ a file names stays inside, reads are bounded) and nothing in it is executed.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
 from waa.skills.demos.errors import DemoError
-from waa.skills.demos.hdf5 import axis_angle_to_quat, read_hdf5
+from waa.skills.demos.hdf5 import axis_angle_to_quat, hdf5_demos, read_hdf5
 from waa.skills.demos.quota import ALL, TaskQuota
 from waa.skills.demos.replay import Replayer
 from waa.skills.demos.trace import read_trace
@@ -69,6 +70,59 @@ def find_demonstrations(path: str | Path) -> list[Path]:
     return sorted(found)
 
 
+@dataclass(frozen=True)
+class DemoSource:
+    """One demonstration to read: an episode folder, or one demo of an HDF5 file (read when asked, one at a time).
+
+    Attributes:
+        path: The episode folder or the HDF5 file.
+        key: The file's demo group (``demo_0``); ``None`` for an episode folder.
+        task: The registry task of a file's demonstrations (``None``: unknown or none of ours).
+        root: The folder the file was found in (its links must stay inside).
+    """
+
+    path: Path
+    key: str | None = None
+    task: str | None = None
+    root: RecordedFolder | None = field(default=None, compare=False)
+
+    @property
+    def name(self) -> str:
+        return f"{self.path.name}#{self.key}" if self.key else self.path.name
+
+    def read(self, restore: bool = True, canvas: bool = True, replayer: Replayer | None = None) -> Demonstration:
+        """The demonstration (replayed, for a file with states; see :func:`read_demonstrations`).
+
+        Raises:
+            DemoError: If it cannot be read or is refused.
+        """
+        if self.key is None:
+            return read_trace(self.path, restore=restore)
+        (demo,) = read_hdf5(
+            self.path, folder=self.root, restore=restore, replayer=replayer, canvas=canvas, demos=[self.key]
+        )
+        return demo
+
+
+def list_demonstrations(path: str | Path, per_task: int = ALL, quota: TaskQuota | None = None) -> list[DemoSource]:
+    """What :func:`read_demonstrations` would read under ``path``, without reading (nor replaying) any of it.
+
+    Raises:
+        DemoError: As :func:`find_demonstrations`, or for a file that cannot be opened.
+    """
+    path = Path(path)
+    root = _root(path) if path.exists() else None
+    quota = quota or TaskQuota(per_task)
+    out: list[DemoSource] = []
+    for p in find_demonstrations(path):
+        if p.is_file():
+            match, keys = hdf5_demos(p, folder=root, quota=quota)
+            out += [DemoSource(p, k, match.task, root) for k in keys]
+        else:
+            out.append(DemoSource(p))
+    return out
+
+
 def read_demonstrations(
     path: str | Path,
     restore: bool = True,
@@ -92,28 +146,20 @@ def read_demonstrations(
     Raises:
         DemoError: For a demonstration that cannot be read or is refused (``FILE: reason``).
     """
-    path = Path(path)
-    root = _root(path) if path.exists() else None
-    quota = quota or TaskQuota(per_task)
     own = replayer is None
     replayer = replayer or Replayer()
-    out: list[Demonstration] = []
     try:
-        for p in find_demonstrations(path):
-            if p.is_file():
-                out += read_hdf5(p, folder=root, restore=restore, quota=quota, replayer=replayer, canvas=canvas)
-            else:
-                out.append(read_trace(p, restore=restore))
+        return [s.read(restore, canvas, replayer) for s in list_demonstrations(path, per_task, quota)]
     finally:
         if own:
             replayer.close()
-    return out
 
 
 __all__ = [
     "ALL",
     "DemoError",
     "DemoFrame",
+    "DemoSource",
     "Demonstration",
     "PrivilegedObs",
     "ReplayCanvas",
@@ -121,6 +167,7 @@ __all__ = [
     "TaskQuota",
     "axis_angle_to_quat",
     "find_demonstrations",
+    "list_demonstrations",
     "read_demonstrations",
     "read_hdf5",
     "read_trace",

@@ -7,7 +7,7 @@ events), the state is restored again and the workspace composes the Canvas our p
 there: NOW, the Contact views chosen around the interaction, the wrist view, each panel with its
 calibration. The Contact views centre on the object the segment's events name, when it is a
 movable one. The Canvases are kept PNG-encoded on the demonstration
-(:attr:`~waa.skills.demos.types.Demonstration.canvases`); :func:`write_canvases` puts them on disk.
+(:attr:`~waa.skills.demos.types.Demonstration.canvases`); :class:`CanvasWriter` puts them on disk.
 """
 
 from __future__ import annotations
@@ -94,38 +94,45 @@ def _folder_name(demo: Demonstration) -> str:
     return re.sub(r"[^A-Za-z0-9._-]+", "_", demo.name).strip("._") or "demonstration"
 
 
-def write_canvases(demos: list[Demonstration], folder: Path) -> dict[str, dict[str, str]]:
-    """Write every demonstration's Canvases (PNG + calibration JSON) into ``folder``, one subfolder each.
+def _replace(tmp: Path, target: Path) -> None:
+    """Rename the fresh folder ``tmp`` over ``target``: whatever was there (a folder, a file, a link) goes."""
+    if target.is_symlink() or target.is_file():
+        target.unlink()
+    elif target.is_dir():
+        shutil.rmtree(target)
+    os.replace(tmp, target)
 
-    ``folder`` is built fresh beside where it goes and renamed into place, so an old one (or a link
-    of that name: the default lies inside a demonstration folder from elsewhere) is replaced, never
-    written through.
 
-    Returns:
-        Demonstration name -> frame -> the written PNG, relative to ``folder``'s parent.
+class CanvasWriter:
+    """Writes demonstrations' Canvases (PNG + calibration JSON) into ``folder``, a subfolder each.
+
+    ``folder`` and each subfolder are built fresh beside where they go and renamed into place, so an
+    old one (or a link of that name: the default lies inside a demonstration folder from elsewhere) is
+    replaced, never written through. Nothing is made until a demonstration with Canvases comes.
     """
-    demos = [d for d in demos if d.canvases]
-    if not demos:
-        return {}
-    folder = Path(folder)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
-    out: dict[str, dict[str, str]] = {}
-    try:
-        for demo in demos:
-            sub = tmp / _folder_name(demo)
-            sub.mkdir()
-            out[demo.name] = {}
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = Path(folder)
+        self._made = False
+
+    def write(self, demo: Demonstration) -> dict[str, str]:
+        """Write ``demo``'s Canvases; frame -> the written PNG, relative to ``folder``'s parent."""
+        if not demo.canvases:
+            return {}
+        if not self._made:
+            _replace(Path(tempfile.mkdtemp(prefix=f".{self.folder.name}.", dir=self.folder.parent)), self.folder)
+            self._made = True
+        sub = self.folder / _folder_name(demo)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{sub.name}.", dir=self.folder))
+        out = {}
+        try:
             for t, c in sorted(demo.canvases.items()):
-                png = sub / canvas_name(t)
+                png = tmp / canvas_name(t)
                 png.write_bytes(c.png)
                 png.with_suffix(".json").write_text(json.dumps(c.calibration, indent=1), encoding="utf-8")
-                out[demo.name][str(t)] = f"{folder.name}/{sub.name}/{png.name}"
-        if folder.is_symlink() or folder.is_file():
-            folder.unlink()
-        elif folder.is_dir():
-            shutil.rmtree(folder)
-        os.replace(tmp, folder)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out
+                out[str(t)] = f"{self.folder.name}/{sub.name}/{png.name}"
+            _replace(tmp, sub)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+        return out

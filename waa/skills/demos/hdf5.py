@@ -36,6 +36,8 @@ sees it (:mod:`~waa.skills.demos.model_xml`).
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -51,7 +53,7 @@ from waa.skills.recorded import relative_to
 from waa.traces.errors import RecordedDataError
 from waa.traces.recorded import RecordedFolder
 
-__all__ = ["axis_angle_to_quat", "read_hdf5"]
+__all__ = ["axis_angle_to_quat", "hdf5_demos", "read_hdf5"]
 
 
 def _instruction(data: Any, path: Path) -> str | None:
@@ -157,6 +159,42 @@ def _demo_number(key: str) -> tuple[int, str]:
     return (int(tail), key) if tail.isdigit() else (1 << 30, key)
 
 
+@contextlib.contextmanager
+def _opened(path: Path, folder: RecordedFolder | None) -> Iterator[tuple[RecordedFolder, str, Any, list[str]]]:
+    """The file's folder, relative name, ``data`` group and demo keys (in demo-number order), file open."""
+    try:
+        folder = folder or RecordedFolder(path.parent)
+        rel = relative_to(folder, path)
+        with folder.open_hdf5(rel, "demonstration file") as h:
+            if "data" not in h:
+                raise DemoError(f"{path} has no 'data' group: not a LIBERO, robomimic or robosuite demonstration file")
+            data = h["data"]
+            keys = sorted((k for k in data if k.startswith("demo_")), key=_demo_number)
+            if not keys:
+                raise DemoError(f"{path}: 'data' holds no demo_* groups")
+            yield folder, rel, data, keys
+    except RecordedDataError as e:
+        raise DemoError(str(e)) from None
+    except (OSError, KeyError, ValueError, TypeError, RuntimeError) as e:  # a damaged file fails on reading
+        raise DemoError(f"{path}: not a readable demonstration file: {' '.join(str(e).split())}") from None
+
+
+def hdf5_demos(
+    path: str | Path, folder: RecordedFolder | None = None, quota: TaskQuota | None = None
+) -> tuple[WorldMatch, list[str]]:
+    """The world a file's demonstrations replay in and the demo keys to read (``quota`` applied), nothing replayed.
+
+    Raises:
+        DemoError: As :func:`read_hdf5` for a file that cannot be opened or has no demonstrations.
+    """
+    path = Path(path)
+    with _opened(path, folder) as (_, _, data, keys):
+        match = match_world(data, path, str(path))
+    if quota is not None:
+        keys = keys[: quota.take(match.task or str(path), len(keys))]
+    return match, keys
+
+
 def read_hdf5(
     path: str | Path,
     camera: str | None = None,
@@ -166,6 +204,7 @@ def read_hdf5(
     quota: TaskQuota | None = None,
     replayer: Replayer | None = None,
     canvas: bool = True,
+    demos: Sequence[str] | None = None,
 ) -> list[Demonstration]:
     """The ``data/demo_*`` of a demonstration file, in demo-number order (see the module docstring).
 
@@ -179,6 +218,7 @@ def read_hdf5(
         quota: How many demonstrations of each task to take (default: all).
         replayer: The worlds to replay in, shared across files (default: one of this call's own).
         canvas: Compose a replay's Canvas at every segment boundary.
+        demos: The demo keys to read (``demo_0``; default: every one, then the quota).
 
     Raises:
         DemoError: If the file cannot be opened, is refused (a link out, a truncated file, values that are
@@ -188,24 +228,16 @@ def read_hdf5(
     path = Path(path)
     own = replayer is None
     replayer = replayer or Replayer()
-    try:
-        folder = folder or RecordedFolder(path.parent)
-        rel = relative_to(folder, path)
-        with folder.open_hdf5(rel, "demonstration file") as h:
-            if "data" not in h:
-                raise DemoError(f"{path} has no 'data' group: not a LIBERO, robomimic or robosuite demonstration file")
-            data = h["data"]
-            keys = sorted((k for k in data if k.startswith("demo_")), key=_demo_number)
-            if not keys:
-                raise DemoError(f"{path}: 'data' holds no demo_* groups")
-            f = _File(folder, rel, data, camera, flip)
-            if quota is not None:
-                keys = keys[: quota.take(f.match.task or str(path), len(keys))]
-            read = [_read_demo(f, k, data[k], restore) for k in keys]
-    except RecordedDataError as e:
-        raise DemoError(str(e)) from None
-    except (OSError, KeyError, ValueError, TypeError, RuntimeError) as e:  # a damaged file fails on reading
-        raise DemoError(f"{path}: not a readable demonstration file: {' '.join(str(e).split())}") from None
+    with _opened(path, folder) as (folder, rel, data, keys):
+        f = _File(folder, rel, data, camera, flip)
+        if demos is not None:
+            missing = [k for k in demos if k not in keys]
+            if missing:
+                raise DemoError(f"{path}: no {', '.join(missing)} (it holds {', '.join(keys)})")
+            keys = [k for k in keys if k in demos]
+        if quota is not None:
+            keys = keys[: quota.take(f.match.task or str(path), len(keys))]
+        read = [_read_demo(f, k, data[k], restore) for k in keys]
     try:  # every recorded value is read and checked: replay with the file closed
         for _, job in read:
             if job is not None:

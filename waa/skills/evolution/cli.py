@@ -115,28 +115,28 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 
 
 def _segment(args: argparse.Namespace) -> int:
-    from waa.skills.demos import read_demonstrations
-    from waa.skills.demos.boundary_canvas import write_canvases
+    from waa.skills.demos import Replayer, list_demonstrations
+    from waa.skills.demos.boundary_canvas import CanvasWriter
     from waa.skills.segment import demo_line, segment, segment_line, segmentation_record, write_segments
 
     src = Path(args.run_dir)
-    demos = read_demonstrations(
-        src, restore=not args.no_restore, per_task=args.demos_per_task, canvas=not args.no_canvas
-    )
+    sources = list_demonstrations(src, per_task=args.demos_per_task)
     out = Path(args.out) if args.out else (src / "segments.json" if src.is_dir() else src.with_suffix(".segments.json"))
-    written = write_canvases(demos, out.with_suffix(".canvas"))
+    canvases = CanvasWriter(out.with_suffix(".canvas"))
     records = []
-    for demo in demos:
-        segs = segment(demo)
-        print(demo_line(demo, segs))
-        for note in demo.notes:
-            print(f"  note: {note}")
-        for s in segs:
-            print(segment_line(s))
-        records.append(segmentation_record(demo, segs, written.get(demo.name)))
+    with Replayer() as replayer:
+        for source in sources:  # one at a time: a replay's Canvases are written, then let go
+            demo = source.read(restore=not args.no_restore, canvas=not args.no_canvas, replayer=replayer)
+            segs = segment(demo)
+            print(demo_line(demo, segs))
+            for note in demo.notes:
+                print(f"  note: {note}")
+            for s in segs:
+                print(segment_line(s))
+            records.append(segmentation_record(demo, segs, canvases.write(demo)))
     write_segments(out, records[0] if len(records) == 1 else {"demonstrations": records})
-    if written:
-        print(f"Canvases at the segment boundaries: {out.with_suffix('.canvas')}")
+    if any(r["demonstration"]["canvases"] for r in records):
+        print(f"Canvases at the segment boundaries: {canvases.folder}")
     print(f"segments: {out}")
     return 0
 
@@ -195,10 +195,10 @@ def _learn_dry_run(args: argparse.Namespace) -> int:
     from waa.skills.evolution.learn_plan import dry_run_lines, read_inputs
 
     # no Canvas: nothing would look at it
-    inputs = read_inputs(args.demos, restore=not args.no_restore, per_task=args.demos_per_task, canvas=False)
-    for line in dry_run_lines(inputs):
-        print(line)
-    if not inputs.demos:
+    with read_inputs(args.demos, restore=not args.no_restore, per_task=args.demos_per_task, canvas=False) as inputs:
+        for line in dry_run_lines(inputs):
+            print(line)
+    if not inputs.entries:
         raise EvolutionError(f"no demonstration could be read ({'; '.join(f'{p}: {w}' for p, w in inputs.failed)})")
     return 0
 

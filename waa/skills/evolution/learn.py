@@ -17,13 +17,12 @@ from typing import Any
 from waa.models.client import ChatBackend
 from waa.models.errors import EndpointError
 from waa.models.transcript import Transcript
-from waa.skills.demos import Demonstration
+from waa.skills.demos import DemoError, Demonstration
 from waa.skills.errors import SkillValidationError
 from waa.skills.evolution.calls import demo_folder, run_folder, write_calls
 from waa.skills.evolution.config import EvolutionConfig
 from waa.skills.evolution.errors import EvolutionError
 from waa.skills.evolution.learn_plan import DEFAULT_PER_TASK, LearnInput, read_inputs
-from waa.skills.evolution.learn_plan import plan as plan_entries
 from waa.skills.evolution.learner import learn_candidates
 from waa.skills.evolution.review import EditOutcome, review_candidate
 from waa.skills.evolution.teaching import learn_from_teaching
@@ -136,8 +135,7 @@ def learn(
         SkillLibrary.load(root)
     except SkillValidationError as e:
         raise EvolutionError(f"the library does not validate; fix it first ({e})") from e
-    with writing(root):
-        inputs = read_inputs(demo_paths, restore=restore, per_task=per_task)
+    with writing(root), read_inputs(demo_paths, restore=restore, per_task=per_task) as inputs:
         return _learn(inputs, root, learner, editor, reviewer, cfg, on_demo)
 
 
@@ -154,22 +152,42 @@ def _learn(
     ensure_base(root)
     summary = LearnSummary(root, live_version(root))
     failed_reads = [DemoReport(p, note=f"skipped: {why}") for p, why in inputs.failed]
-    plan = plan_entries(inputs.demos)
     run = run_folder(root)
-    n = len(plan) + len(failed_reads)
+    n = len(inputs.entries) + len(failed_reads)
     models = _models(learner, editor, reviewer)
     for i, r in enumerate(failed_reads, start=1):
         summary.reports.append(r)
         if on_demo:
             on_demo(r.line(i, n, "", ""))
-    for i, (kind, demo, pair) in enumerate(plan, start=len(failed_reads) + 1):
+    for i, entry in enumerate(inputs.entries, start=len(failed_reads) + 1):
         before = live_version(root)
-        report = DemoReport(demo.name, kind, frames=len(demo.frames), note="; ".join(demo.notes))
+        try:
+            demo = inputs.load(entry)  # a file's demonstration is replayed now, and let go after
+        except DemoError as e:
+            summary.reports.append(DemoReport(entry.name, note=f"skipped: {e}"))
+            if on_demo:
+                on_demo(summary.reports[-1].line(i, n, "", ""))
+            continue
+        report = DemoReport(demo.name, entry.kind, frames=len(demo.frames), note="; ".join(demo.notes))
         summary.reports.append(report)
         transcript = Transcript()
         calls_dir = demo_folder(run, i, demo.name)
         with transcript.recording():
-            _process(kind, demo, pair, report, root, learner, editor, reviewer, cfg, models, transcript, calls_dir)
+            _process(
+                entry.kind,
+                demo,
+                entry.pair,
+                report,
+                root,
+                learner,
+                editor,
+                reviewer,
+                cfg,
+                models,
+                transcript,
+                calls_dir,
+            )
+        inputs.release(entry)
         if transcript.calls:
             report.calls = write_calls(calls_dir, transcript)
         if on_demo:
