@@ -388,6 +388,18 @@ class SimWorld(World):
             "gripper_action": self._gripper_model().current_action.tolist(),
         }
 
+    def reload_model(self, xml: str) -> None:
+        """Replace the scene with the MuJoCo model ``xml`` (same task and robot; a checked model: see
+        :mod:`waa.world.recorded_scene`), then index it again as a freshly built world is."""
+        self.env.reset_from_xml_string(xml)
+        self.env.sim.forward()
+        if self._renderer is not None:  # drawn for the old model
+            self._renderer.close()
+            self._renderer = None
+        self._index_model()
+        mujoco.mj_forward(self.model, self.data)
+        self._q_hold = self._arm_q().copy()
+
     def set_state(self, state: dict[str, Any]) -> None:
         if not isinstance(state, dict) or state.get("task") != self.task.name:
             task = state.get("task") if isinstance(state, dict) else None

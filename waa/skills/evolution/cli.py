@@ -22,13 +22,17 @@ EVOLUTION_ROLES = {"learner": "Learner", "editor": "Editor", "reviewer": "Review
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     """Declare the evolution subcommands on ``waa skills``."""
     from waa.config_flags import IntArg, PathArg, PatternArg, env_var_arg, url_arg
+    from waa.skills.demos.quota import ALL
+    from waa.skills.evolution.learn_plan import DEFAULT_PER_TASK
     from waa.skills.library import BUILTIN
 
     demos = PathArg("any", suffixes=(".hdf5", ".h5"), what="an episode folder, a .hdf5 file or a folder of them")
     library = PathArg("dir", specials=BUILTIN, what="a library folder, seed or expert", versioned=True)
     version = PatternArg(re.compile(r"v?[0-9][0-9A-Za-z.-]*"), "a version, e.g. 1 or v3")
     seg = sub.add_parser("segment", help="cut a demonstration at its state changes; a line per segment, JSON out")
-    seg.add_argument("run_dir", type=demos, help="episode folder, or a LIBERO/robomimic .hdf5 file")
+    seg.add_argument(
+        "run_dir", type=demos, help="episode folder, a LIBERO/robomimic/robosuite .hdf5 file, or a folder of them"
+    )
     seg.add_argument(
         "--out",
         type=PathArg("file", output=True),
@@ -37,15 +41,41 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     seg.add_argument(
         "--no-restore", action="store_true", help="do not restore states in a simulator (no poses, no contacts)"
     )
+    seg.add_argument(
+        "--no-canvas", action="store_true", help="replay HDF5 states without composing a Canvas at every boundary"
+    )
+    seg.add_argument(
+        "--demos-per-task",
+        type=IntArg(1, presets={"all": ALL}),
+        default=ALL,
+        metavar="N",
+        help="demonstrations of each task taken from HDF5 files (default: all)",
+    )
     learn = sub.add_parser("learn", help="grow a library from demonstrations: Learner -> Editor <-> Reviewer")
     learn.add_argument(
-        "--demos", nargs="+", required=True, type=demos, help="episode folders, .hdf5 files or folders holding them"
+        "--demos",
+        nargs="+",
+        required=True,
+        type=demos,
+        help="episode folders, .hdf5 files or folders holding them (e.g. a LIBERO-90 folder of <task>_demo.hdf5)",
     )
     learn.add_argument(
         "--library",
-        required=True,
         type=PathArg("dir", output=True),
-        help="library folder (grown in place; every edit a new version)",
+        help="library folder (grown in place; every edit a new version); required unless --dry-run",
+    )
+    learn.add_argument(
+        "--demos-per-task",
+        type=IntArg(1, presets={"all": ALL}),
+        default=DEFAULT_PER_TASK,
+        metavar="N",
+        help=f"demonstrations of each task taken from .hdf5 files (default {DEFAULT_PER_TASK}, as the paper; "
+        "'all' for every one); episode folders are all taken",
+    )
+    learn.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="read and replay the demonstrations, list what would be learned (task, file, demo, events); no model",
     )
     learn.add_argument(
         "--from", dest="start_from", type=library, help="create --library from this library first (e.g. seed)"
@@ -85,20 +115,28 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 
 
 def _segment(args: argparse.Namespace) -> int:
-    from waa.skills.demos import read_demonstrations
-    from waa.skills.segment import segment, segment_line, segmentation_record, write_segments
+    from waa.skills.demos import Replayer, list_demonstrations
+    from waa.skills.demos.boundary_canvas import CanvasWriter
+    from waa.skills.segment import demo_line, segment, segment_line, segmentation_record, write_segments
 
     src = Path(args.run_dir)
-    demos = read_demonstrations(src, restore=not args.no_restore)
-    records = []
-    for demo in demos:
-        segs = segment(demo)
-        print(f"{demo.name}: {len(demo.frames)} frames, {len(segs)} segments ({demo.instruction})")
-        for s in segs:
-            print(segment_line(s))
-        records.append(segmentation_record(demo, segs))
+    sources = list_demonstrations(src, per_task=args.demos_per_task)
     out = Path(args.out) if args.out else (src / "segments.json" if src.is_dir() else src.with_suffix(".segments.json"))
+    canvases = CanvasWriter(out.with_suffix(".canvas"))
+    records = []
+    with Replayer() as replayer:
+        for source in sources:  # one at a time: a replay's Canvases are written, then let go
+            demo = source.read(restore=not args.no_restore, canvas=not args.no_canvas, replayer=replayer)
+            segs = segment(demo)
+            print(demo_line(demo, segs))
+            for note in demo.notes:
+                print(f"  note: {note}")
+            for s in segs:
+                print(segment_line(s))
+            records.append(segmentation_record(demo, segs, canvases.write(demo)))
     write_segments(out, records[0] if len(records) == 1 else {"demonstrations": records})
+    if any(r["demonstration"]["canvases"] for r in records):
+        print(f"Canvases at the segment boundaries: {canvases.folder}")
     print(f"segments: {out}")
     return 0
 
@@ -112,6 +150,10 @@ def _learn(args: argparse.Namespace) -> int:
     from waa.skills.library import resolve
     from waa.skills.recorded import check_tree, open_folder
 
+    if args.dry_run:
+        return _learn_dry_run(args)
+    if not args.library:
+        raise EvolutionError("--library is required (unless --dry-run)")
     lib = Path(args.library)
     if not lib.exists():
         if not args.start_from:
@@ -134,6 +176,7 @@ def _learn(args: argparse.Namespace) -> int:
         *(ChatBackend(endpoints[role], role=role) for role in EVOLUTION_ROLES),
         EvolutionConfig(max_rounds=args.max_rounds),
         restore=not args.no_restore,
+        per_task=args.demos_per_task,
     )
     skipped = [r for r in summary.reports if r.note.startswith("skipped:") and not r.frames]
     if skipped and len(skipped) == len(summary.reports):  # nothing was learned from: the input was unusable
@@ -143,6 +186,20 @@ def _learn(args: argparse.Namespace) -> int:
         for o in r.outcomes:
             if o.status == "deferred":
                 print(f"  deferred ({r.name}): {o.reason}")
+    return 0
+
+
+def _learn_dry_run(args: argparse.Namespace) -> int:
+    """What ``learn`` would learn from, without a model or a library (the demonstrations are still replayed)."""
+    from waa.skills.evolution.errors import EvolutionError
+    from waa.skills.evolution.learn_plan import dry_run_lines, read_inputs
+
+    # no Canvas: nothing would look at it
+    with read_inputs(args.demos, restore=not args.no_restore, per_task=args.demos_per_task, canvas=False) as inputs:
+        for line in dry_run_lines(inputs):
+            print(line)
+    if not inputs.entries:
+        raise EvolutionError(f"no demonstration could be read ({'; '.join(f'{p}: {w}' for p, w in inputs.failed)})")
     return 0
 
 
