@@ -2,15 +2,17 @@
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
-import time
-from pathlib import Path
 
 import numpy as np
 
+from tests.output import read_rest, read_until
 from waa.traces import EpisodeTrace
+
+TURN_LINE = re.compile(r"^\s*turn\s+(\d+)\s")
 
 
 def waa_run(*args: str, **kw) -> subprocess.Popen:
@@ -47,20 +49,20 @@ def test_waa_run_lift_succeeds_and_trace_reads_back(tmp_path):
 
 
 def test_killed_run_keeps_every_finished_turn(tmp_path):
-    """SIGKILL in the middle of an episode leaves every finished turn readable."""
+    """SIGKILL in the middle of an episode leaves every turn the run announced readable, and the episode unfinished."""
     proc = waa_run("robosuite/stack", "--init", "0", "--out", str(tmp_path), start_new_session=True)
-    turns = Path(tmp_path) / "turns.jsonl"
-    deadline = time.monotonic() + 400
-    while time.monotonic() < deadline:
-        if turns.exists() and len(turns.read_bytes().splitlines()) >= 3:
-            break
-        if proc.poll() is not None:
-            break
-        time.sleep(0.2)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait(timeout=30)
+    try:
+        said = read_until(proc, r"^\s*turn\s+3\s")  # printed once turn 3 is in the trace
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+    said += read_rest(proc).splitlines()  # a turn announced between our read and the kill counts too
+    assert proc.returncode == -signal.SIGKILL
+    announced = [int(m.group(1)) for m in (TURN_LINE.match(s) for s in said) if m]
+    assert announced[:3] == [1, 2, 3], said
     trace = EpisodeTrace.open(tmp_path)
-    assert len(trace) >= 3
+    recorded = [t.turn for t in trace]
+    # every announced turn is there; at most one more was recorded in the instant before the kill
+    assert recorded[: len(announced)] == announced and len(recorded) - len(announced) in (0, 1), recorded
     assert trace.status == "running"  # never finished: no outcome was invented
     for t in trace:
         assert np.asarray(trace.load_canvas(t)).ndim == 3
