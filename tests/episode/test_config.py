@@ -98,7 +98,7 @@ def test_a_role_with_its_own_endpoint_keeps_its_own_key_and_prices():
     assert m.for_role("grounding").price_in == 0.1  # main's very model: main's prices
 
 
-def test_role_flags_are_generated_per_role(monkeypatch):
+def test_role_flags_are_generated_per_role(monkeypatch, capsys):
     """--<role>-model / --<role>-base-url / --<role>-api-key-env land in models.<role>; the shared flags in
     models.main; the evolution roles have no `waa run` flags."""
     import argparse
@@ -124,8 +124,9 @@ def test_role_flags_are_generated_per_role(monkeypatch):
         "models.grounding.model": "g",
     }
     for role in ("learner", "editor", "reviewer"):
-        with pytest.raises(SystemExit):
+        with pytest.raises(SystemExit, match="^2$"):  # argparse's usage error
             p.parse_args([f"--{role}-base-url", "http://x/v1"])
+        assert f"unrecognized arguments: --{role}-base-url" in capsys.readouterr().err
 
 
 def test_documents_of_the_previous_version_still_load():

@@ -28,7 +28,7 @@ def test_partial_last_line_is_skipped_and_never_glued_to(tmp_path):
     with pytest.warns(UserWarning, match="unreadable line 2"):
         assert len(log.rows()) == 1
     log.append(row("robosuite/stack", 0, False))
-    with pytest.warns(UserWarning):
+    with pytest.warns(UserWarning, match="unreadable line 2"):  # still skipped, never glued to
         assert [r.task for r in log.rows()] == ["robosuite/lift", "robosuite/stack"]
 
 

@@ -49,9 +49,9 @@ def test_each_profile_describes_itself(canvas, name):
 
 def test_bad_coordinates_and_unknown_profile(canvas):
     """Malformed coordinates and unknown profile names raise CoordinateError."""
-    with pytest.raises(CoordinateError):
+    with pytest.raises(CoordinateError, match=r"two finite numbers, got \[1\.0\]"):
         get_profile("pixel_xy").to_panel([1.0], canvas)
-    with pytest.raises(CoordinateError):
+    with pytest.raises(CoordinateError, match=r"two finite numbers, got \[nan, 3\.0\]"):
         get_profile("pixel_xy").to_panel([float("nan"), 3.0], canvas)
     with pytest.raises(CoordinateError, match="norm_yx_1000"):
         get_profile("gemini")

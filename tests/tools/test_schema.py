@@ -52,9 +52,9 @@ def test_schema_is_valid_and_example_validates(definition):
 def test_schema_and_validator_agree_on_unknown_arguments(definition):
     """An extra argument is refused by the schema and by the validator alike."""
     bad = {**definition.example, "bogus": 1}
-    with pytest.raises(jsonschema.ValidationError):
+    with pytest.raises(jsonschema.ValidationError, match=r"Additional properties are not allowed \('bogus' was"):
         jsonschema.validate(bad, definition.parameters())
-    with pytest.raises(ToolArgumentError):
+    with pytest.raises(ToolArgumentError, match=rf"^{definition.name}: unknown argument 'bogus'"):
         definition.validate(bad)
 
 
@@ -67,7 +67,7 @@ def test_schema_carries_bounds_and_enums():
     assert move["properties"]["axis"]["enum"] == ["horizontal", "vertical", "diagonal"]
     assert move["required"] == ["axis", "end"]
     assert move["properties"]["end"]["minItems"] == move["properties"]["end"]["maxItems"] == 2
-    with pytest.raises(jsonschema.ValidationError):
+    with pytest.raises(jsonschema.ValidationError, match="11 is greater than the maximum of 10"):
         jsonschema.validate({"angle_deg": 11}, reg["rotate_tcp_delta"].parameters())
 
 

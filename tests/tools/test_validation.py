@@ -10,7 +10,8 @@ SKILL = skill_registry()
 
 
 def _error(registry, tool, args):
-    with pytest.raises(ToolArgumentError) as e:
+    """The message of the refusal of ``tool(args)``: addressed by the tool's name."""
+    with pytest.raises(ToolArgumentError, match=rf"^{tool}: ") as e:
         registry[tool].validate(args)
     return str(e.value)
 

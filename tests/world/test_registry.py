@@ -40,9 +40,8 @@ def test_instruction_comes_from_bddl_not_task_language():
 
 def test_unknown_task_suggests_closest():
     """A misspelt task name lists the closest valid names."""
-    with pytest.raises(UnknownTaskError) as e:
+    with pytest.raises(UnknownTaskError, match=r"'libero_pro/spatial_swp/3'; closest: libero_pro/spatial_swap/3,"):
         get_task("libero_pro/spatial_swp/3")
-    assert "libero_pro/spatial_swap/3" in str(e.value)
 
 
 def test_unknown_suite_lists_suites():
