@@ -82,7 +82,7 @@ def test_no_turns_after_finish(tmp_path, info):
 
 def test_exception_marks_episode_crashed(tmp_path, info):
     """Leaving the writer's context with an exception records a crash and its cause."""
-    with pytest.raises(RuntimeError), EpisodeWriter(tmp_path, info) as w:
+    with pytest.raises(RuntimeError, match="^simulator died$"), EpisodeWriter(tmp_path, info) as w:
         w.record_turn(**turn_kwargs(1))
         raise RuntimeError("simulator died")
     trace = EpisodeTrace.open(tmp_path)
@@ -92,17 +92,17 @@ def test_exception_marks_episode_crashed(tmp_path, info):
 
 _CHILD = textwrap.dedent(
     """
-    import sys, time
+    import pathlib, sys, threading
     from tests.traces.fakes import turn_kwargs
     from waa.traces import EpisodeInfo, EpisodeWriter
     w = EpisodeWriter(sys.argv[1], EpisodeInfo("robosuite/lift", 0, "lift", {"name": "scripted"}))
     for i in (1, 2, 3):
         w.record_turn(**turn_kwargs(i))
-    if sys.argv[2] == "partial":  # die in the middle of writing turn 4's line
-        w._turns_file.write(b'{"turn": 4, "started_at": 1.0, "prompt": "tur')
-        w._turns_file.flush()
+    if sys.argv[2] == "partial":  # die in the middle of writing turn 4's line (the writer appends to the same file)
+        with open(pathlib.Path(sys.argv[1]) / "turns.jsonl", "ab") as f:
+            f.write(b'{"turn": 4, "started_at": 1.0, "prompt": "tur')
     print("ready", flush=True)
-    time.sleep(120)
+    threading.Event().wait()  # alive, the episode file open, until the test kills it
     """
 )
 

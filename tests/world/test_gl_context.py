@@ -24,7 +24,8 @@ def _scene():
 def _in_thread(fn) -> None:
     t = threading.Thread(target=fn)
     t.start()
-    t.join(30)
+    t.join(30)  # a hang guard
+    assert not t.is_alive(), "the drawing thread did not finish"
 
 
 def test_a_thread_that_let_go_hands_its_renderer_to_the_next():
