@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import signal
-import time
+import threading
 
 from waa.agents.pilot import PilotAction, PilotView, register_pilot
 from waa.agents.scripted.pilot import ScriptedPilot
@@ -32,6 +32,5 @@ class FaultyPilot(ScriptedPilot):
             if self.pid_file:
                 with open(self.pid_file, "w") as f:
                     f.write(str(os.getpid()))
-            while True:
-                time.sleep(60)
+            threading.Event().wait()  # never set: no answer until the watchdog kills the process
         return super().act(view)

@@ -6,14 +6,15 @@ The small eval is robosuite/lift and robosuite/stack, two episodes each, scripte
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
+from tests.output import read_rest, read_until
 from waa.eval import read_rows
 
 EVAL = [
@@ -30,6 +31,10 @@ EVAL = [
 ]
 
 
+#: ``[2/4] OK   robosuite/lift init 17: 6 turns, ...``: the runner's line for a finished episode.
+EPISODE_LINE = re.compile(r"^\[\d+/4\] \w+\s+(\S+) init (\d+):", re.M)
+
+
 def waa(*args: str, **kw) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "waa.cli", *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kw
@@ -42,34 +47,38 @@ def _lines(path: Path) -> list[str]:
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    """Run the small eval, interrupt it with SIGINT after its first episode, then resume it."""
+    """Run the small eval, interrupt it with SIGINT once it reports its first finished episode, then resume it."""
     out = tmp_path_factory.mktemp("eval") / "run"
-    results = out / "results.jsonl"
     proc = waa("eval", *EVAL, "--out", str(out))
-    deadline = time.monotonic() + 500
-    while time.monotonic() < deadline and not _lines(results) and proc.poll() is None:
-        time.sleep(0.2)
+    try:
+        said = read_until(proc, r"^\[1/4\] ")  # the runner prints an episode's line after appending its row
+    except BaseException:
+        proc.kill()
+        raise
     proc.send_signal(signal.SIGINT)
-    first_out, _ = proc.communicate(timeout=120)
+    first_out = "".join(said) + read_rest(proc)
     interrupted = {
         "rc": proc.returncode,
         "out": first_out,
-        "lines": _lines(results),
+        "lines": _lines(out / "results.jsonl"),
         "tables": (out / "tables.md").exists(),
     }
     proc = waa("eval", *EVAL, "--out", str(out))
-    second_out, _ = proc.communicate(timeout=900)
+    second_out = read_rest(proc)
     return {"out": out, "interrupted": interrupted, "rc": proc.returncode, "stdout": second_out}
 
 
 def test_sigint_leaves_a_consistent_folder(run):
-    """Ctrl-C stops the run with rc 130; every results line is a whole row; reports were written."""
+    """Ctrl-C stops the run with rc 130; every episode it reported is a whole row, nothing else is; reports exist."""
     it = run["interrupted"]
     assert it["rc"] == 130, it["out"]
-    assert "interrupted" in it["out"]
-    assert 1 <= len(it["lines"]) < 4
-    for line in it["lines"]:
-        assert json.loads(line)["task"].startswith("robosuite/")
+    assert re.search(r"waa eval: interrupted; \d episode\(s\) left; run the same command again", it["out"])
+    reported = EPISODE_LINE.findall(it["out"])
+    rows = [json.loads(line) for line in it["lines"]]  # each line a whole row
+    assert reported, it["out"]
+    # every reported episode is a row; a row appended in the instant before the interrupt may be unreported
+    assert {(r["task"], r["init_index"]) for r in rows} >= {(task, int(init)) for task, init in reported}
+    assert len(rows) - len(reported) in (0, 1) and len(rows) < 4, (rows, it["out"])
     assert it["tables"]
 
 
@@ -184,7 +193,7 @@ def test_crashed_and_hung_workers_are_recorded_and_the_rest_completes(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["statuses"] == {"finished": 1, "crashed": 1, "timeout": 1}
     pid = int((tmp_path / "hung.pid").read_text())
-    with pytest.raises(ProcessLookupError):  # the hung process did not outlive the run
+    with pytest.raises(ProcessLookupError, match="No such process"):  # the hung process did not outlive the run
         os.kill(pid, 0)
 
 
