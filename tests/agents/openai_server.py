@@ -1,7 +1,7 @@
 """A local OpenAI-compatible chat-completions server on 127.0.0.1 for offline tests.
 
 Real HTTP, spoken to by the real ``openai`` SDK. A ``responder(request_json)`` decides each
-answer (a :class:`Answer`: status, JSON body, headers, optional delay before answering).
+answer (a :class:`Answer`: status, JSON body, headers; or a stall: no answer until the client gives up).
 """
 
 from __future__ import annotations
@@ -19,13 +19,18 @@ from typing import Any
 import numpy as np
 from PIL import Image
 
+#: How long a stalled answer waits for the client to give up before it is sent after all (a hang guard: a client
+#: that never times out gets the stalled answer, and the test sees it instead of hanging).
+STALL_GUARD_S = 60.0
+
 
 @dataclass
 class Answer:
     status: int = 200
     body: dict[str, Any] = field(default_factory=dict)
     headers: dict[str, str] = field(default_factory=dict)
-    delay_s: float = 0.0
+    #: Hold this answer until the client sends its next request (it gave up on this one) or the server closes.
+    stall: bool = False
     raw: bytes | None = None  # a body that is not JSON (a proxy's HTML error page), sent as text/html
 
 
@@ -100,6 +105,8 @@ class FakeOpenAI:
         self.requests: list[dict[str, Any]] = []
         self.keys: list[str] = []
         self.errors: list[str] = []
+        self._arrived = threading.Condition()  # notified on every request and on close
+        self._closed = False
         outer = self
 
         class Handler(BaseHTTPRequestHandler):
@@ -109,15 +116,19 @@ class FakeOpenAI:
             def do_POST(self) -> None:
                 n = int(self.headers.get("content-length", 0))
                 req = json.loads(self.rfile.read(n))
-                outer.keys.append(self.headers.get("authorization", "").removeprefix("Bearer "))
-                outer.requests.append(req)
+                with outer._arrived:
+                    outer.keys.append(self.headers.get("authorization", "").removeprefix("Bearer "))
+                    outer.requests.append(req)
+                    seen = len(outer.requests)
+                    outer._arrived.notify_all()
                 try:
                     ans = outer.responder(req)
                 except Exception as e:  # a failed check in the responder: answer 400 and remember why
                     outer.errors.append(f"{type(e).__name__}: {e}")
                     ans = error(400, f"responder failed: {e}")
-                if ans.delay_s:
-                    time.sleep(ans.delay_s)
+                if ans.stall:
+                    with outer._arrived:
+                        outer._arrived.wait_for(lambda: len(outer.requests) > seen or outer._closed, STALL_GUARD_S)
                 payload = ans.raw if ans.raw is not None else json.dumps(ans.body).encode()
                 try:
                     self.send_response(ans.status)
@@ -140,6 +151,9 @@ class FakeOpenAI:
         return f"http://127.0.0.1:{self._server.server_address[1]}/v1"
 
     def close(self) -> None:
+        with self._arrived:
+            self._closed = True
+            self._arrived.notify_all()
         self._server.shutdown()
         self._server.server_close()
 

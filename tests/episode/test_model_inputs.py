@@ -108,7 +108,7 @@ FAULTS = [
     completion("bad", [("detect_region", '{"query": ')]),
     error(500, "boom"),
     completion("junk", [("dance", {"style": "waltz"})]),
-    Answer(delay_s=1.5),  # longer than the client's timeout
+    Answer(stall=True),  # no answer until the client times out and asks again
     completion("nothing to call"),
     Answer(body={"id": "x", "object": "chat.completion", "choices": []}),
     completion("two", [("open_gripper", {}), ("open_gripper", {})]),

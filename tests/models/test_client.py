@@ -81,10 +81,10 @@ def test_client_error_is_not_retried():
 def test_stalled_response_times_out_and_is_retried():
     """An answer that stalls past the per-call timeout is abandoned and retried."""
     waits = []
-    stalled = Answer(delay_s=1.5, body=completion("late").body)
+    stalled = Answer(stall=True, body=completion("late").body)  # held until the client gives up on it
     with FakeOpenAI(sequence(stalled, completion("in time"))) as srv:
         r = backend(srv.base_url, waits, timeout_s=0.3).complete(MSG)
-    assert r.text == "in time" and len(waits) == 1
+    assert r.text == "in time" and len(waits) == 1 and len(srv.requests) == 2
 
 
 def test_endpoint_down_raises_pilot_error():
