@@ -42,6 +42,13 @@ def wait_turn(page, turn: int, timeout_ms: float = 120_000) -> dict:
     return page.evaluate("waa.view")
 
 
+def episode_over(session):
+    """The session's result once its episode thread (and any continuation) has ended; the bound only guards a hang."""
+    result = session.wait(60)
+    assert not session.running, "the GUI episode thread did not end"
+    return result
+
+
 def panel(view: dict, name: str) -> dict:
     return next(p for p in view["calibration"]["panels"] if p["name"] == name)
 

@@ -9,6 +9,7 @@ import pytest
 from tests.gui.conftest import (
     ARTIFACTS,
     canvas_to_page,
+    episode_over,
     lift_drag,
     open_page,
     red_pixels,
@@ -92,7 +93,7 @@ def test_take_over_a_scripted_episode_then_branch_it_and_finish_by_hand(served, 
     page.wait_for_function("waa.ended !== null", timeout=120_000)
     page.screenshot(path=str(ARTIFACTS / "12_branch_finished.png"), full_page=True)
     assert page.evaluate("waa.ended.success")
-    served.session.wait(60)
+    episode_over(served.session)
     branch = EpisodeTrace.open(served.session.out)
     assert branch.episode["parent"]["turn"] == middle
     assert branch.episode["parent"]["run_dir"].rstrip("/").endswith(live.folder.name)

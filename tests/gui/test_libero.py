@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.gui.conftest import ARTIFACTS, open_page
+from tests.gui.conftest import ARTIFACTS, episode_over, open_page
 from waa.agents.pilot import make_pilot
 from waa.eval.report import TABLES_FILE, write_reports
 from waa.gui.auth import new_token
@@ -54,7 +54,7 @@ def test_a_person_following_the_experts_plan_solves_a_libero_pro_task(served, br
     page.screenshot(path=str(ARTIFACTS / "20_libero_by_hand.png"), full_page=True)
     ended = page.evaluate("waa.ended")
     assert ended["success"], ended
-    session.wait(60)
+    episode_over(session)
 
     trace = EpisodeTrace.open(session.out)
     assert trace.success and trace.episode["pilot"]["name"] == "human" and trace.episode["task"] == TASK

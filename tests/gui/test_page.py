@@ -9,6 +9,7 @@ from tests.gui.conftest import (
     ARTIFACTS,
     canvas_to_page,
     drag,
+    episode_over,
     lift_drag,
     open_page,
     red_pixels,
@@ -51,7 +52,8 @@ def test_without_token_the_page_is_refused(served, browser):
 
 
 def test_second_page_watches_and_cannot_act(served, browser):
-    """The first page controls; a second sees the same Canvas read-only and its calls are refused by the server."""
+    """The first page controls; a second sees the same Canvas read-only, its calls are refused, and it takes
+    control when the first page leaves."""
     first = open_page(browser, served.url)
     wait_turn(first, 1)
     second = open_page(browser, served.url)
@@ -59,15 +61,20 @@ def test_second_page_watches_and_cannot_act(served, browser):
     assert first.evaluate("waa.role") == "control" and second.evaluate("waa.role") == "watch"
     assert "read-only" in second.locator("#role").inner_text()
     assert second.locator("#quick button").first.is_disabled()
-    second.evaluate("send({type: 'call', name: 'open_gripper', arguments: {}})")
+    second.evaluate("send({type: 'call', name: 'open_gripper', arguments: {}})")  # past the page's own check
     second.wait_for_function("waa.errors.length > 0")
-    assert "only watches" in second.evaluate("waa.errors[0]")
+    assert "another page controls the episode" in second.evaluate("waa.errors[0]")  # the server's refusal
     cube = red_pixels(second, view, "now")
     second.mouse.click(*canvas_to_page(second, cube.mean(axis=0)))
+    second.wait_for_function("waa.errors.length > 1")  # a watcher's click is refused as it is made
+    assert second.evaluate("waa.errors[1]") == "this page only watches"
     assert served.session.state()["turn"] == 1 and served.session.state()["awaiting"]
     _shot(second, "00_watcher.png")
     first.close()
-    second.wait_for_function("true")
+    second.wait_for_function("waa.role === 'control'")  # the server hands control to the remaining page
+    assert second.locator("#role").inner_text() == "you control"
+    assert second.locator("#quick button").first.is_enabled()
+    assert served.session.state()["turn"] == 1, "no call was made on the way"
     second.close()
 
 
@@ -131,7 +138,7 @@ def test_person_lifts_the_cube_with_the_agents_tools(served, browser):
     assert not page.errors
 
     page.close()
-    served.session.wait(60)
+    episode_over(served.session)
     trace = EpisodeTrace.open(served.session.out)
     assert trace.episode["pilot"]["name"] == "human" and trace.success is True
     names = [t.call["name"] for t in trace.turns]
@@ -147,4 +154,4 @@ def test_person_lifts_the_cube_with_the_agents_tools(served, browser):
     ]
     assert (trace.folder / "report.html").is_file()
     grounding = [b for b in trace.episode["backends"] if b["role"] == "grounding"]
-    assert grounding == [{**grounding[0], "name": "human", "privileged": False}]
+    assert [(b["name"], b["privileged"]) for b in grounding] == [("human", False)]
