@@ -15,6 +15,7 @@ pytest.importorskip("ray")
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1200)  # Ray's start-up, then the run itself bounded at 900 s
 def test_eval_on_local_ray_brings_back_rows_and_episode_folders(tmp_path):
     """Two episodes as Ray tasks: rows recorded and each episode folder unpacked into the run folder."""
     out = tmp_path / "ray_run"

@@ -21,7 +21,8 @@ from waa.export.lerobot_layout import video_key
 from waa.traces.reader import EpisodeTrace
 from waa.traces.steps import read_steps
 
-pytestmark = pytest.mark.slow
+# the first run builds lerobot a venv (pip, bounded at 3600 s), then the check runs (bounded at 1800 s)
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(6000)]
 
 LEROBOT = "lerobot==0.4.4"
 CHECK = Path(__file__).with_name("lerobot_check.py")
