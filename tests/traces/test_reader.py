@@ -10,7 +10,8 @@ def test_damaged_middle_line_is_skipped_with_its_number(tmp_path, info):
     """A corrupt line inside the file is skipped, named by its line number, and later turns still load."""
     w = EpisodeWriter(tmp_path, info)
     w.record_turn(**turn_kwargs(1))
-    w._turns_file.write(b"{not json}\n")
+    with open(tmp_path / "turns.jsonl", "ab") as f:  # damaged on disk between two turns the writer appends
+        f.write(b"{not json}\n")
     w.record_turn(**turn_kwargs(2))
     w.close()
     with pytest.warns(TraceWarning, match="unreadable line 2"):
