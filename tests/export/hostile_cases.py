@@ -23,7 +23,7 @@ _PRISTINE: list[Path] = []
 def pristine() -> Path:
     """A recorded lift episode with a control-rate stream (made on first use, kept for the session)."""
     if not _PRISTINE:
-        from tests.export.conftest import run_lift
+        from tests.lift_episodes import run_lift
 
         folder = Path(tempfile.mkdtemp(prefix="waa-hostile-export-")) / "lift"
         run_lift(folder, 20.0)

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from tests.export.conftest import HZ, run_lift
+from tests.lift_episodes import HZ, run_lift
 from waa.config_codec import ConfigError
 from waa.episode.config import EpisodeConfig
 from waa.traces.reader import EpisodeTrace
