@@ -15,7 +15,7 @@ from waa.cli import main
         (["run", "robosuite/lift", "--pilot", "openai"], "needs a model"),
         (["run", "--turn", "3"], "--turn needs --branch"),
         (["canvas", "robosuite/lift", "--source", "lidar"], "unknown point-cloud source 'lidar'"),
-        (["canvas", "robosuite/lift", "--panel-size", "40"], "panel_size must be at least 64 px"),
+        (["canvas", "robosuite/lift", "--panel-size", "40"], "--panel-size: expected an integer >= 64"),
         (["eval", "--tasks", "robosuite/lift", "--grounding", "oracle"], "unknown grounding backend"),
         (["run", "--branch", "/nonexistent/run", "--turn", "2"], "--branch: /nonexistent/run does not exist"),
     ],
