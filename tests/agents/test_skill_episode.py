@@ -145,9 +145,10 @@ def test_pinning_validates_the_library_before_anything_runs(library, tmp_path, c
         pin_skills(config("robosuite/lift", tmp_path / "o", skills={"path": str(library)}))
     bad = tmp_path / "bad"
     bad.mkdir()
-    argv = ["eval", "--suite", "robosuite", "--skills", str(bad), "--model", "m", "--pilot", "openai", "--dry-run"]
-    assert main([*argv, "--out", str(tmp_path / "ev")]) == 2
+    argv = ["eval", "--suite", "robosuite", "--skills", str(bad), "--model", "m", "--pilot", "openai"]
+    assert main([*argv, "--out", str(tmp_path / "ev")]) == 2  # (a --dry-run lists the plan without the library)
     assert "missing library.yaml" in capsys.readouterr().err
+    assert not (tmp_path / "ev").exists(), "nothing ran"
 
 
 def test_zero_shot_offers_no_skill_function_and_no_skill_prompt(tmp_path):
