@@ -59,11 +59,11 @@ def _run(task: str, init: int, folder: Path, hz: float | None) -> tuple[float, b
     return time.perf_counter() - t, r.success
 
 
-def bench_recording(out: Path, hz: float) -> list[Path]:
-    print(f"recording at {hz:g} Hz (128 px agentview + wrist, JPEG q90), scripted expert, 10 episodes")
+def bench_recording(out: Path, hz: float, episodes: list[tuple[str, int]]) -> list[Path]:
+    print(f"recording at {hz:g} Hz (128 px agentview + wrist, JPEG q90), scripted expert, {len(episodes)} episodes")
     print(f"{'episode':<22} {'ok':>3} {'sim s':>6} {'wall off':>9} {'wall on':>8} {'steps/ MB':>9}")
     rows, recorded = [], []
-    for task, init in EPISODES:
+    for task, init in episodes:
         name = f"{task.replace('/', '_')}_{init}"
         off, ok_off = _run(task, init, out / "off" / name, None)
         on, ok_on = _run(task, init, out / "on" / name, hz)
@@ -143,6 +143,7 @@ def main() -> None:
     p.add_argument("--out", default="runs/bench_export", help="working folder (episodes, dataset, recordings)")
     p.add_argument("--hz", type=float, default=20.0, help="recording rate")
     p.add_argument("--figures", help="also write the README pictures into this folder")
+    p.add_argument("--smoke", action="store_true", help="one lift episode: a check that it runs")
     args = p.parse_args()
     from waa.traces.steps import StepsWriter
     from waa.world.step_recorder import StepRecorder
@@ -150,7 +151,7 @@ def main() -> None:
     _timed(StepRecorder, "__call__", "record")
     _timed(StepsWriter, "write", "write")
     out = Path(args.out)
-    recorded = bench_recording(out, args.hz)
+    recorded = bench_recording(out, args.hz, EPISODES[:1] if args.smoke else EPISODES)
     bench_exports(out, recorded, Path(args.figures) if args.figures else None)
 
 

@@ -14,6 +14,9 @@ from pathlib import Path
 
 import pytest
 
+#: Each bench runs in a subprocess guarded at 600 s; the test itself may take that long under load.
+pytestmark = pytest.mark.timeout(660)
+
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / "bench"
 
@@ -25,6 +28,7 @@ SUMMARY: dict[str, tuple[str, bool, tuple[str, ...]]] = {
     "context.py": (r"mean input tokens per main-agent call: \d+ \(OpenAI rule\)", True, ("--out", "{tmp}")),
     "eval.py": (r"mean: startup [\d.]+ s \+ build [\d.]+ s per fresh-process episode", False, ("--out", "{tmp}")),
     "evolution.py": (r"Editor first request \(.+\): \d+ system \+ \d+ user text tokens, \d+ images", True, ()),
+    "export.py": (r"waa export rerun \(with recomputed point clouds\): \d+ turns", True, ("--out", "{tmp}")),
     "grasps.py": (r"propose_grasps ms: median [\d.]+ \| p90 [\d.]+$", True, ()),
     "grounding.py": (r"medians over all queries: 1 view \d+ ms, 5 views \d+ ms, point \d+ ms, grasp \d+ ms", True, ()),
     "gui.py": (r"harness Canvas -> browser decoded: median \d+ ms", True, ()),
