@@ -11,7 +11,8 @@ def _turns(folder):
 
 
 def _red_cube_label(turns):
-    return next(t["feedback"]["data"]["label"] for t in turns if t["call"]["arguments"].get("query") == "red cube")
+    data = next(t["feedback"]["data"] for t in turns if t["call"]["arguments"].get("query") == "red cube")
+    return data["privileged_sim"]["label"]
 
 
 def test_grasp_and_release_of_the_cube_at_the_right_frames(stack_trace, stack_demo):

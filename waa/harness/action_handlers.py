@@ -7,7 +7,12 @@ bounded TCP displacement, rotate_tcp_delta and the gripper commands act directly
 
 A drag that lowers a held object may set it down: it is planned with the rest allowance
 (:func:`waa.motion.execute.lower_held`), ends where the object comes to rest on what lies
-below it, and the feedback names that support ("the held bowl rests on wooden_tray_1").
+below it, and the feedback names that support ("the held akita black bowl rests on the wooden
+tray"; ``rests`` in the data).
+
+Messages name things in words; the simulator's names of contacts and supports are in the data
+under :data:`~waa.perception.sim_names.PRIVILEGED_KEY` (in the ``feasibility`` and ``execution``
+records and, for a drag, its own).
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ import numpy as np
 
 from waa.harness.text import fmt_vec
 from waa.motion.errors import MotionError
+from waa.perception.sim_names import PRIVILEGED_KEY
 from waa.tools import Feedback
 from waa.workspace.errors import DragError
 from waa.workspace.overlays import DragArrow
@@ -117,6 +123,8 @@ def move_tcp_delta(h: Harness, args) -> Feedback:
         "start_kind": drag.start_kind,
         "execution": rep.execution.to_dict() if rep.execution else None,
         "feasibility": rep.feasibility.to_dict(),
+        "rests": bool(rep.resting_on),
+        PRIVILEGED_KEY: {"resting_on": list(rep.resting_on)},
     }
     return Feedback(moved, msg, data, moved_robot=moved)
 

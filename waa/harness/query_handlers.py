@@ -1,6 +1,9 @@
 """Handlers of the query tools: detect_region, locate_point, propose_grasps.
 
-They read the scene (never move it) and register what they found as references.
+They read the scene (never move it) and register what they found as references. Their
+messages name what was asked and what it was found to be in words (``'black bowl' is the 2nd
+of 3 akita black bowls from the left in the NOW view``); a privileged backend's simulator
+names stay in the data, under :data:`~waa.perception.sim_names.PRIVILEGED_KEY`.
 """
 
 from __future__ import annotations
@@ -12,7 +15,9 @@ import numpy as np
 from waa.harness.text import fmt_vec
 from waa.perception.errors import PerceptionError
 from waa.perception.grasps import propose_grasps as sample_grasps
-from waa.perception.grounding import GroundingError
+from waa.perception.grounding import GroundingError, NoMatchError
+from waa.perception.grounding_types import describe_others
+from waa.perception.sim_names import PRIVILEGED_KEY
 from waa.tools import Feedback
 
 if TYPE_CHECKING:
@@ -30,27 +35,32 @@ def _within(h: Harness, region_id: str | None):
     return h.references.get(region_id, "region").payload
 
 
+def _refused(e: GroundingError, privileged: bool) -> Feedback:
+    """A grounding refusal; a privileged backend's no-match lists the scene's names in the data
+    (``candidates``: objects, fixtures and parts; ``regions``: goal regions), its message in words."""
+    if not (privileged and isinstance(e, NoMatchError) and e.candidates):
+        return Feedback.refused(str(e))
+    things = [c for c in e.candidates if c not in e.regions]
+    return Feedback.refused(str(e), **{PRIVILEGED_KEY: {"candidates": things, "regions": list(e.regions)}})
+
+
 def detect_region(h: Harness, args) -> Feedback:
     try:
         region = h.grounding.detect_region(h.world, args.query, _view(h), _within(h, args.within_region_id))
     except GroundingError as e:
-        return Feedback.refused(str(e))
+        return _refused(e, h.grounding.privileged)
     ref = h.references.add("region", region, label=args.query, turn=h.control.turns + 1)
     h.focus_point, h.focus_points = region.centroid, region.points
     box = region.box
     top_z = float(np.percentile(region.points[:, 2], 95))
-    others = [a.describe() for a in region.alternatives[1:]]
+    others = describe_others(region.alternatives)
     msg = (
-        f"{ref.id}: '{args.query}' is {region.label}, {len(region.points)} visible points, centroid "
+        f"{ref.id}: '{args.query}' is {region.words}, {len(region.points)} visible points, centroid "
         f"{fmt_vec(region.centroid)} m, height {box[0, 2]:.3f}..{top_z:.3f} m"
     )
     if others:
-        msg += f"; other matches: {'; '.join(others)}"
-    instances = [
-        {"label": a.label, "centroid": None if a.centroid is None else [float(v) for v in a.centroid]}
-        for a in region.alternatives
-    ]
-    data = {"region_id": ref.id, **region.summary(), "box": box.tolist(), "top_z": top_z, "instances": instances}
+        msg += f"; other matches: {others}"
+    data = {"region_id": ref.id, **region.summary(), "box": box.tolist(), "top_z": top_z}
     return Feedback(True, msg, data)
 
 
@@ -60,10 +70,10 @@ def locate_point(h: Harness, args) -> Feedback:
             h.world, args.query, _view(h), _within(h, args.within_region_id), bool(args.force_refresh)
         )
     except GroundingError as e:
-        return Feedback.refused(str(e))
+        return _refused(e, h.grounding.privileged)
     ref = h.references.add("point", point, label=args.query, turn=h.control.turns + 1)
     h.focus_point, h.focus_points = point.position, None
-    msg = f"{ref.id}: '{args.query}' at {fmt_vec(point.position)} m (on {point.on})"
+    msg = f"{ref.id}: '{args.query}' at {fmt_vec(point.position)} m (on {point.name or point.on})"
     return Feedback(True, msg, {"point_id": ref.id, **point.summary()})
 
 
@@ -73,7 +83,8 @@ def propose_grasps(h: Harness, args) -> Feedback:
     try:
         seeds = sample_grasps(region)[: h.config.max_grasp_seeds]
     except PerceptionError as e:
-        return Feedback.refused(str(e))
+        # the sampler names the region by its label (a simulator name for a privileged backend): say its words
+        return Feedback.refused(str(e).replace(repr(region.label), region.words))
     if not seeds:
         return Feedback.refused(
             f"no collision-free grasp fits {args.region_id}; try detect_region on a part of it or preview_pose"

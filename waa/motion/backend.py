@@ -108,8 +108,9 @@ class MotionBackend:
             return None
         ran = applied * res.fraction
         msg = "; ".join(x for x in (note, res.message) if x)
+        on = list(res.resting_on) if res.rests else []
         return LocalMotionReport(
-            res.execution is not None, d.tolist(), ran.tolist(), note, res.feasibility, res.execution, msg
+            res.execution is not None, d.tolist(), ran.tolist(), note, res.feasibility, res.execution, msg, on
         )
 
     def rotate_tcp_delta(self, angle_deg: float, allowed_contacts: tuple[str, ...] = ()) -> LocalMotionReport:

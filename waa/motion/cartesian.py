@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -17,13 +18,25 @@ _MAX_JOINT_JUMP = 0.25  # rad between consecutive waypoints: more means IK switc
 
 @dataclass
 class CartesianResult:
-    """Joint waypoints along a straight TCP line (densely collision-checked when ok)."""
+    """Joint waypoints along a straight TCP line (densely collision-checked when ok).
+
+    Attributes:
+        collides_after_pct: Share (%) of the line that was free before a collision, as the message
+            says it (``None`` when nothing collided).
+        out_of_reach: The line broke off where IK found the pose out of reach.
+    """
 
     ok: bool
     waypoints: NDArray[np.float64]
     reason: Reason = Reason.OK
     message: str = ""
     contacts: list[Contact] = field(default_factory=list)
+    collides_after_pct: float | None = None
+    out_of_reach: bool = False
+
+    def details(self) -> dict[str, Any]:
+        """Where the line failed, as :class:`~waa.motion.feasibility.Feasibility` details."""
+        return {"collides_after_pct": self.collides_after_pct, "out_of_reach": self.out_of_reach}
 
 
 def cartesian_path(
@@ -50,7 +63,7 @@ def cartesian_path(
         res = ik.solve(p0 + s * (p1 - p0), slerp([s]).as_matrix()[0], qs[-1], restarts=0)
         if not res.ok:
             msg = f"the straight-line motion breaks off after {100 * (k - 1) / n:.0f}%: {res.message}"
-            return CartesianResult(False, np.stack(qs), res.reason, msg)
+            return CartesianResult(False, np.stack(qs), res.reason, msg, out_of_reach=res.out_of_reach)
         if np.max(np.abs(res.q - qs[-1])) > _MAX_JOINT_JUMP:
             msg = f"the straight-line motion needs a joint flip after {100 * (k - 1) / n:.0f}%"
             return CartesianResult(False, np.stack(qs), Reason.JOINT_LIMIT, msg)
@@ -58,13 +71,14 @@ def cartesian_path(
     path = np.stack(qs)
     if not checker(q0):
         contacts = checker.contacts(q0)
-        why = describe_contacts(contacts) if contacts else "outside the joint limits"
+        why = describe_contacts(contacts, checker.scene.names) if contacts else "outside the joint limits"
         return CartesianResult(False, path, Reason.START_IN_COLLISION, f"the start is invalid: {why}", contacts)
     hit = checker.first_invalid(path, dense_resolution)
     if hit is not None:
         i, contacts = hit
-        what = describe_contacts(contacts) if contacts else "a joint limit"
+        what = describe_contacts(contacts, checker.scene.names) if contacts else "a joint limit"
         reason = Reason.TARGET_IN_COLLISION if i == len(path) - 1 else Reason.PLANNING_FAILED
-        msg = f"the straight-line motion collides after {100 * max(i - 1, 0) / n:.0f}%: {what}"
-        return CartesianResult(False, path, reason, msg, contacts)
+        pct = f"{100 * max(i - 1, 0) / n:.0f}"
+        msg = f"the straight-line motion collides after {pct}%: {what}"
+        return CartesianResult(False, path, reason, msg, contacts, collides_after_pct=float(pct))
     return CartesianResult(True, path)

@@ -20,18 +20,26 @@ A :class:`CollisionChecker` answers "is the arm free at ``q``?" for the planner 
 
 Self-collisions of arm links are always collisions; contacts inside the gripper
 (finger vs finger, held object vs the fingers holding it) are not.
+
+A :class:`Contact` keeps the simulator's names (body and geom labels); a message names both
+sides in words through the scene's :class:`~waa.perception.sim_names.SceneNames`
+(:func:`describe_contacts`), and :meth:`Contact.to_record` is the privileged record of it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
 from numpy.typing import ArrayLike
 
 from waa.motion.scene import PlanningScene
+
+if TYPE_CHECKING:
+    from waa.perception.sim_names import SceneNames
 
 _DEEPEN_TOL = 1e-3  # m a start contact may deepen before it counts
 #: How deep (m) a held object may press onto its support in a lowering motion: a few mm
@@ -59,23 +67,43 @@ class Contact:
     depth: float
     self_collision: bool = False
 
-    def describe(self) -> str:
-        what = f"{self.robot_part} touches {self.other}"
+    def describe(self, names: SceneNames) -> str:
+        """The contact in words (``the left finger touches the table (0.4 mm deep)``)."""
+        what = f"{names.of(self.robot_part)} touches {names.of(self.other)}"
         if self.depth > 0:
             return f"{what} ({self.depth * 1000:.1f} mm deep)"
         return f"{what} (within {-self.depth * 1000:.1f} mm of the clearance)"
 
+    def to_record(self) -> dict[str, Any]:
+        """The contact by its simulator names (privileged: for traces and the scripted expert)."""
+        return {
+            "robot_part": self.robot_part,
+            "other": self.other,
+            "depth_m": self.depth,
+            "self_collision": self.self_collision,
+        }
 
-def describe_contacts(contacts: Iterable[Contact], limit: int = 3) -> str:
-    """Human-readable summary, deepest first, one entry per touching pair."""
+
+#: How many contacts a message lists (the deepest; the rest are counted).
+LISTED = 3
+
+
+def ranked_contacts(contacts: Iterable[Contact], limit: int = LISTED) -> list[Contact]:
+    """The contacts a message lists: one per touching pair (its deepest), deepest first, ``limit`` at most."""
     best: dict[tuple[str, str], Contact] = {}
     for c in contacts:
         key = (c.robot_part, c.other)
         if key not in best or c.depth > best[key].depth:
             best[key] = c
-    ordered = sorted(best.values(), key=lambda c: -c.depth)
-    text = "; ".join(c.describe() for c in ordered[:limit])
-    return text + (f"; and {len(ordered) - limit} more" if len(ordered) > limit else "")
+    return sorted(best.values(), key=lambda c: -c.depth)[:limit]
+
+
+def describe_contacts(contacts: Iterable[Contact], names: SceneNames, limit: int = LISTED) -> str:
+    """Summary in words, deepest first, one entry per touching pair (:func:`ranked_contacts`)."""
+    contacts = list(contacts)
+    pairs = len({(c.robot_part, c.other) for c in contacts})
+    text = "; ".join(c.describe(names) for c in ranked_contacts(contacts, limit))
+    return text + (f"; and {pairs - limit} more" if pairs > limit else "")
 
 
 class CollisionChecker:

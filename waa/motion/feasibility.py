@@ -1,4 +1,10 @@
-"""Feasibility reports: a reason code a program can branch on and a message a pilot can read."""
+"""Feasibility reports: a reason code a program can branch on and a message a pilot can read.
+
+The message names what stands in the way in words; :meth:`Feasibility.to_dict` adds the same
+facts as data a program can branch on -- where it failed, how far a straight line got, the
+contacts the message lists by their simulator names (privileged, under
+:data:`~waa.perception.sim_names.PRIVILEGED_KEY`).
+"""
 
 from __future__ import annotations
 
@@ -6,7 +12,8 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
-from waa.motion.collision import Contact
+from waa.motion.collision import Contact, ranked_contacts
+from waa.perception.sim_names import PRIVILEGED_KEY
 
 
 class Reason(StrEnum):
@@ -30,7 +37,13 @@ class Feasibility:
         reason: Machine-readable :class:`Reason`.
         message: One or two sentences for the pilot (what failed and with what).
         contacts: Offending contacts, when a collision is the reason.
-        details: Numbers behind the verdict (IK residuals, planning times, ...).
+        details: Numbers behind the verdict (IK residuals, planning times, ...) and where it failed:
+            ``stage`` (``prepose``: at the pre-pose of an approach; ``already_resting``: a lowering whose
+            held object already rests on its support), ``collides_after_pct`` (the share of a straight
+            line that was free, as the message says it), ``out_of_reach`` (an IK solve found the pose
+            out of reach: within the arm's reach, but no solution).
+        listed: The contacts the message lists; ``None``: those :func:`~waa.motion.collision.ranked_contacts`
+            picks from ``contacts`` (what :func:`~waa.motion.collision.describe_contacts` lists).
     """
 
     ok: bool
@@ -38,6 +51,7 @@ class Feasibility:
     message: str
     contacts: list[Contact] = field(default_factory=list)
     details: dict[str, Any] = field(default_factory=dict)
+    listed: list[Contact] | None = None
 
     @classmethod
     def success(cls, message: str = "feasible: a collision-free plan is ready", **details: Any) -> Feasibility:
@@ -45,17 +59,30 @@ class Feasibility:
 
     @classmethod
     def failure(
-        cls, reason: Reason, message: str, contacts: list[Contact] | None = None, **details: Any
+        cls,
+        reason: Reason,
+        message: str,
+        contacts: list[Contact] | None = None,
+        listed: list[Contact] | None = None,
+        **details: Any,
     ) -> Feasibility:
         if reason is Reason.OK:
             raise ValueError("a failure needs a reason other than OK")
-        return cls(False, reason, message, list(contacts or []), dict(details))
+        return cls(False, reason, message, list(contacts or []), dict(details), listed)
+
+    def listed_contacts(self) -> list[Contact]:
+        """The contacts :attr:`message` lists (see :attr:`listed`)."""
+        return ranked_contacts(self.contacts) if self.listed is None else list(self.listed)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-friendly form (for feedback and traces)."""
+        """JSON-friendly form (for feedback and traces); the simulator names of the contacts the
+        message lists are under :data:`~waa.perception.sim_names.PRIVILEGED_KEY`."""
         return {
             "ok": self.ok,
             "reason": self.reason.value,
             "message": self.message,
-            "contacts": [c.describe() for c in self.contacts],
+            "stage": self.details.get("stage"),
+            "collides_after_pct": self.details.get("collides_after_pct"),
+            "out_of_reach": bool(self.details.get("out_of_reach", False)),
+            PRIVILEGED_KEY: {"contacts": [c.to_record() for c in self.listed_contacts()]},
         }

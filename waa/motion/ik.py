@@ -41,6 +41,8 @@ class IKResult:
         message: Human-readable verdict.
         contacts: Contacts of the best colliding solution (``TARGET_IN_COLLISION``).
         seeds: Seeds tried.
+        out_of_reach: No solution although the target lies within the arm's reach (``UNREACHABLE``
+            for a target beyond that reach leaves it ``False``).
     """
 
     ok: bool
@@ -51,6 +53,7 @@ class IKResult:
     message: str
     contacts: list[Contact] = field(default_factory=list)
     seeds: int = 0
+    out_of_reach: bool = False
 
 
 def rotation_angle_deg(Ra: NDArray[np.float64], Rb: NDArray[np.float64]) -> float:
@@ -175,7 +178,7 @@ class IKSolver:
                 best = (score, pe, ae, q)
         if collided is not None:
             q, pe, ae, contacts = collided
-            msg = f"the target pose is in collision: {describe_contacts(contacts)}"
+            msg = f"the target pose is in collision: {describe_contacts(contacts, self.scene.names)}"
             return IKResult(False, q, pe, ae, Reason.TARGET_IN_COLLISION, msg, contacts, seeds)
         assert best is not None
         _, pe, ae, q = best
@@ -193,4 +196,4 @@ class IKSolver:
             msg = f"the target needs {joints} past its limit ({residual})"
             return IKResult(False, q, pe, ae, Reason.JOINT_LIMIT, msg, [], seeds)
         msg = f"the target pose is out of reach ({residual})"
-        return IKResult(False, q, pe, ae, Reason.UNREACHABLE, msg, [], seeds)
+        return IKResult(False, q, pe, ae, Reason.UNREACHABLE, msg, [], seeds, out_of_reach=True)

@@ -24,6 +24,7 @@ from waa.motion.execute import ExecutionReport, run_plan
 from waa.motion.feasibility import Feasibility, Reason
 from waa.motion.rehearsal import Plan, Rehearsal
 from waa.motion.validate import as_position
+from waa.perception.sim_names import PRIVILEGED_KEY
 
 
 def clamp_translation(delta: ArrayLike, bounds: MotionBounds) -> tuple[NDArray[np.float64], str]:
@@ -87,6 +88,8 @@ class LocalMotionReport:
         note: Why the request was shortened, empty when it was not.
         feasibility: Planning verdict; when not ok, nothing moved.
         execution: What happened when it ran.
+        resting_on: What the message says the held object rests on (labels: privileged), when it
+            says so (a lowering that set it down, or found it already resting).
     """
 
     executed: bool
@@ -96,6 +99,7 @@ class LocalMotionReport:
     feasibility: Feasibility
     execution: ExecutionReport | None = None
     message: str = field(default="")
+    resting_on: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly form (for feedback and traces)."""
@@ -107,6 +111,8 @@ class LocalMotionReport:
             "feasibility": self.feasibility.to_dict(),
             "execution": None if self.execution is None else self.execution.to_dict(),
             "message": self.message,
+            "rests": bool(self.resting_on),
+            PRIVILEGED_KEY: {"resting_on": list(self.resting_on)},
         }
 
 
@@ -126,13 +132,13 @@ def _move_to(
         r.config.planner.dense_resolution,
     )
     if not path.ok:
-        return Feasibility.failure(path.reason, path.message, path.contacts), None
+        return Feasibility.failure(path.reason, path.message, path.contacts, **path.details()), None
     timed = r.time_and_check(path.waypoints, loose)
     if timed is None:
         return Feasibility.failure(Reason.PLANNING_FAILED, "the timed motion fails the dense collision re-check"), None
     plan = Plan(timed.positions, timed.dt, [path.waypoints], ["cartesian"], True)
     planned = set(allowed) | set(start.start_contacts) | ({scene.held.label} if scene.held else set())
-    report = run_plan(r.world, plan, position, R, planned, r.config.execution)
+    report = run_plan(r.world, plan, position, R, planned, r.config.execution, scene.names)
     return Feasibility.success(f"feasible: straight Cartesian motion, {plan.duration:.1f} s"), report
 
 

@@ -124,7 +124,7 @@ class JointPlanner:
         timings: dict[str, float] = {}
         if not checker(qs):
             contacts = checker.contacts(qs)
-            why = describe_contacts(contacts) if contacts else "it is outside the joint limits"
+            why = describe_contacts(contacts, checker.scene.names) if contacts else "it is outside the joint limits"
             return _fail(
                 Reason.START_IN_COLLISION,
                 f"the robot's start configuration is invalid: {why}",
@@ -133,7 +133,7 @@ class JointPlanner:
             )
         if not checker(qg):
             contacts = checker.contacts(qg)
-            why = describe_contacts(contacts) if contacts else "it is outside the joint limits"
+            why = describe_contacts(contacts, checker.scene.names) if contacts else "it is outside the joint limits"
             return _fail(Reason.TARGET_IN_COLLISION, f"the goal configuration is invalid: {why}", contacts, timings)
         t0 = time.perf_counter()
         hit = checker.first_invalid(np.stack([qs, qg]), c.dense_resolution)
@@ -158,7 +158,7 @@ class JointPlanner:
             if hit is None:
                 return PlanResult(True, path, "rrtconnect", timings=timings)
             last_contacts = hit[1]
-        blocked = describe_contacts(last_contacts) if last_contacts else "joint limits"
+        blocked = describe_contacts(last_contacts, checker.scene.names) if last_contacts else "joint limits"
         if c.termination == "iterations":  # no wall time in the message: it must read the same at any load
             spent = f"{searches} searches of up to {c.max_iterations} RRTConnect iterations"
         else:

@@ -178,13 +178,17 @@ class Rehearsal:
         pre_ik = self.ik.solve(p - distance * R[:, 2], R, q_target, strict)
         if not pre_ik.ok:
             msg = f"the pre-pose {distance * 100:.0f} cm before the target fails: {pre_ik.message}"
-            return Feasibility.failure(pre_ik.reason, msg, pre_ik.contacts), None, np.zeros((0, 7))
+            fail = Feasibility.failure(
+                pre_ik.reason, msg, pre_ik.contacts, stage="prepose", out_of_reach=pre_ik.out_of_reach
+            )
+            return fail, None, np.zeros((0, 7))
         step, res = self.config.execution.cartesian_step, self.config.planner.dense_resolution
         approach = cartesian_path(self.ik, loose, pre_ik.q, p, R, step, res)
         if not approach.ok:
             reason = approach.reason if approach.reason != Reason.START_IN_COLLISION else Reason.PLANNING_FAILED
             msg = f"the straight approach from the pre-pose fails: {approach.message}"
-            return Feasibility.failure(reason, msg, approach.contacts), pre_ik.q, approach.waypoints
+            fail = Feasibility.failure(reason, msg, approach.contacts, **approach.details())
+            return fail, pre_ik.q, approach.waypoints
         return None, pre_ik.q, approach.waypoints
 
     def ghost_qpos(self, q: ArrayLike) -> NDArray[np.float64]:
@@ -223,13 +227,14 @@ class Rehearsal:
         def done(feas: Feasibility, q_goal=None, q_pre=None, plan=None) -> PlanOutcome:
             timings["total"] = time.perf_counter() - t_all
             if strict.start_contacts and feas.ok:
-                feas.message += f" (keeps touching {', '.join(strict.start_contacts)} as at the start, not deeper)"
+                kept = ", ".join(scene.names.of(c) for c in strict.start_contacts)
+                feas.message += f" (keeps touching {kept} as at the start, not deeper)"
             feas.details.update({f"time_{k}": v for k, v in timings.items()})
             return PlanOutcome(feas, q_goal, q_pre, plan, start, timings)
 
         if not strict(q0):
             contacts = strict.contacts(q0)
-            why = describe_contacts(contacts) if contacts else "outside the joint limits"
+            why = describe_contacts(contacts, scene.names) if contacts else "outside the joint limits"
             return done(
                 Feasibility.failure(Reason.START_IN_COLLISION, f"the robot starts in collision: {why}", contacts)
             )
@@ -242,7 +247,10 @@ class Rehearsal:
             "ik_angle_error_deg": goal_ik.angle_error_deg,
         }
         if not goal_ik.ok:
-            return done(Feasibility.failure(goal_ik.reason, goal_ik.message, goal_ik.contacts, **ik_details), q_goal)
+            fail = Feasibility.failure(
+                goal_ik.reason, goal_ik.message, goal_ik.contacts, out_of_reach=goal_ik.out_of_reach, **ik_details
+            )
+            return done(fail, q_goal)
         q_pre = None
         segments: list[tuple[str, NDArray[np.float64], CollisionChecker]] = []
         if approach_distance > 0:

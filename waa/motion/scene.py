@@ -33,6 +33,7 @@ from scipy.spatial.transform import Rotation
 
 from waa.motion.config import CollisionConfig
 from waa.motion.errors import UnsupportedWorldError
+from waa.perception.sim_names import SceneNames
 from waa.world.protocol import MujocoWorld, missing_members
 
 #: How far (rad) a contact may have pushed a joint past its limit for the scene to plan from
@@ -88,6 +89,8 @@ class PlanningScene:
         self.T_base_world = np.linalg.inv(self.T_world_base)
         self.labels: list[str] = list(world.geom_labels)
         self.body_names = [m.body(b).name for b in range(m.nbody)]
+        #: How messages name the scene's labels and bodies (look-alikes numbered as of the last sync).
+        self.names = SceneNames(world.model, world.geom_labels_by_body)
         self.site_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "gripper0_grip_site")
         self.pad_ids = [
             mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"gripper0_finger{i}_pad_collision") for i in (1, 2)
@@ -151,6 +154,7 @@ class PlanningScene:
             q = np.clip(q, lo, hi)
             d.qpos[self.arm_qpos_adr] = q
         mujoco.mj_kinematics(self.model, d)
+        self.names.refresh(live_d)  # the live data: its cameras are posed (the copy runs kinematics only)
         self._q_sync = q
         R = d.site_xmat[self.site_id].reshape(3, 3)
         pad_mid = d.geom_xpos[self.pad_ids].mean(axis=0)

@@ -26,11 +26,18 @@ class GroundingError(PerceptionError):
 
 
 class NoMatchError(GroundingError):
-    """No object, part or region of the scene matches the query's words."""
+    """No object, part or region of the scene matches the query's words.
 
-    def __init__(self, message: str, candidates: list[str] | None = None) -> None:
+    Attributes:
+        candidates: The scene's names a backend matched against (simulator labels for ``sim``; the
+            message says them in words).
+        regions: Those of ``candidates`` that are goal regions.
+    """
+
+    def __init__(self, message: str, candidates: list[str] | None = None, regions: list[str] | None = None) -> None:
         super().__init__(message)
         self.candidates = list(candidates or [])
+        self.regions = list(regions or [])
 
 
 class NotVisibleError(GroundingError):

@@ -117,7 +117,7 @@ class HumanGrounding(GroundingBackend):
         panel, uv = self._panel_at(x, y)
         pos = lift_pixel(panel.camera, panel.depth, uv, self.config.depth_window)
         if within is not None and not within.contains(pos, 0.02)[0]:
-            raise GroundingError(f"the clicked point lies outside region {within.label!r}")
+            raise GroundingError(f"the clicked point lies outside {within.words}")
         return Point(
             query=query,
             position=np.asarray(pos, np.float64),
@@ -128,6 +128,7 @@ class HumanGrounding(GroundingBackend):
             description=f"clicked at pixel ({uv[0]:.0f}, {uv[1]:.0f}) of {panel.title}, lifted with its depth",
             backend=self.name,
             privileged=False,
+            name=f"the surface clicked in {panel.title}",
         )
 
     def detect_region(self, world: World, query: str, view: Camera, within: Region | None = None) -> Region:
@@ -144,7 +145,7 @@ class HumanGrounding(GroundingBackend):
         robot = None
         if panel.label is not None:  # the robot's own body is known from its kinematics
             robot = panel.label == int(PointLabel.ROBOT)
-        return region_from_box(
+        region = region_from_box(
             cam,
             panel.depth,
             (u0, v0, u1, v1),
@@ -157,6 +158,8 @@ class HumanGrounding(GroundingBackend):
             within=within,
             exclude=robot,
         )
+        region.name = f"the box drawn in {panel.title}"
+        return region
 
 
 @register_grounding

@@ -10,6 +10,10 @@ viewpoints around the match (configurable) complete its far side, so grasps can 
 sampled from its shape; the scene points around it come along as collision context.
 ``locate_point`` turns the match into one anchor: the top surface at the centre of an
 object or region, the centroid of a part such as a handle or knob.
+
+Messages name things in words, look-alikes by their number from the left in the NOW view
+(:mod:`waa.perception.sim_names`), and a query may name a look-alike the same way ("the 2nd
+akita black bowl"). The labels stay in the regions' and points' privileged fields.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from waa.perception.grounding import (
 from waa.perception.grounding_types import Instance, Point, Region
 from waa.perception.query_words import ParsedQuery, match_score, parse_query
 from waa.perception.sim_entities import Entity, scene_entities
+from waa.perception.sim_names import SceneNames, base_name, ordinal, plural, split_ordinal, thing_words
 from waa.perception.sim_queries import check_query, describe_region, explicit_labels, fmt, inside_text, no_match_message
 from waa.perception.sim_views import SceneView, aim_point, entity_points, gather, render_view, top_centre
 from waa.world.camera import Camera
@@ -108,7 +113,7 @@ class SimGrounding(GroundingBackend):
 
     def __init__(self, config: SimGroundingConfig | None = None) -> None:
         super().__init__(config)
-        self._entities: tuple[tuple[int, str], list[Entity]] | None = None
+        self._entities: tuple[tuple[int, str], list[Entity], SceneNames] | None = None
         self._cache: OrderedDict[tuple, Point] = OrderedDict()
 
     def reset(self) -> None:
@@ -122,23 +127,44 @@ class SimGrounding(GroundingBackend):
         w = oracle.world
         key = (id(w.model), w.task.name)
         if self._entities is None or self._entities[0] != key:
-            self._entities = (key, scene_entities(w))
+            self._entities = (key, scene_entities(w), SceneNames(w.model, w.geom_labels_by_body))
         return self._entities[1]
 
+    def names(self, world: World) -> SceneNames:
+        """The scene's phrases, look-alikes numbered as they stand now."""
+        self.entities(world)
+        assert self._entities is not None
+        names = self._entities[2]
+        names.refresh(self._oracle(world).world.data)
+        return names
+
+    def phrase(self, world: World, entity: Entity, numbered: bool = True) -> str:
+        """What messages call ``entity`` (``the top drawer's handle of the wooden cabinet``); with
+        ``numbered=False`` look-alikes are not told apart (``the akita black bowl``)."""
+        names = self.names(world)
+        if entity.kind == "site":
+            parts = [e.label for e in self.entities(world) if e.kind == "part"]
+            return names.site(entity.label, entity.parent, parts, numbered)
+        return names.of(entity.label, numbered)
+
     def detect_region(self, world: World, query: str, view: Camera, within: Region | None = None) -> Region:
-        parsed = check_query(query)
+        words, nth = split_ordinal(query) if isinstance(query, str) else (query, None)
+        parsed = check_query(words)
         oracle = self._oracle(world)
         entities = self.entities(world)
+        names = self.names(world)
         main = render_view(oracle, view)
-        ranked = self._rank(parsed, entities, main, within)
+        ranked = self._rank(parsed, entities, main, within, world)
+        if nth is not None:
+            ranked = self._nth(ranked, nth, names, query)
         best = ranked[0]
-        alternatives = self._alternatives(best, ranked, entities, main, within)
+        alternatives = self._alternatives(best, ranked, entities, main, within, world)
         pts, context, mask = self._gather(oracle, best.entity, main, within)
         if len(pts) == 0:
-            others = [a.label for a in alternatives if a.label != best.entity.label]
+            others = [a.name for a in alternatives if a.label != best.entity.label]
             raise NotVisibleError(
-                f"{best.entity.label!r} matches {query!r} but none of it is visible "
-                f"(from {view.name} or around it){inside_text(within)}; it may be hidden inside or behind "
+                f"{alternatives[0].name} matches {query!r} but none of it is visible "
+                f"(from {_view_words(view)} or around it){inside_text(within)}; it may be hidden inside or behind "
                 "something" + (f"; other matches: {', '.join(others)}" if others else "")
             )
         rows, cols = np.nonzero(mask)
@@ -163,6 +189,7 @@ class SimGrounding(GroundingBackend):
             backend=self.name,
             privileged=self.privileged,
             notes=notes,
+            name=alternatives[0].name,
         )
         region.description = describe_region(region)
         return region
@@ -200,7 +227,8 @@ class SimGrounding(GroundingBackend):
             anchor, what = top_centre(region.points, self.config.anchor_radius), "top centre"
         uv, z = view.project(anchor)
         pixel = uv if z > 0 and bool(view.in_image(uv)[0]) else None
-        where = "outside the view" if pixel is None else f"pixel ({pixel[0]:.0f}, {pixel[1]:.0f}) in {view.name}"
+        seen = f"pixel ({pixel[0]:.0f}, {pixel[1]:.0f}) in {_view_words(view)}" if pixel is not None else ""
+        where = seen or "outside the view"
         point = Point(
             query=query,
             position=np.asarray(anchor, dtype=np.float64),
@@ -208,10 +236,11 @@ class SimGrounding(GroundingBackend):
             view=view,
             on=region.label,
             kind=region.kind,
-            description=f"{what} of {region.label}: [{fmt(anchor)}] m, {where}",
+            description=f"{what} of {region.words}: [{fmt(anchor)}] m, {where}",
             backend=self.name,
             privileged=self.privileged,
             alternatives=region.alternatives,
+            name=region.words,
         )
         if self.config.cache_size:
             self._cache[key] = point
@@ -229,7 +258,7 @@ class SimGrounding(GroundingBackend):
         return world.privileged(PURPOSE)  # type: ignore[attr-defined]
 
     def _rank(
-        self, parsed: ParsedQuery, entities: list[Entity], main: SceneView, within: Region | None
+        self, parsed: ParsedQuery, entities: list[Entity], main: SceneView, within: Region | None, world: World
     ) -> list[_Ranked]:
         explicit = explicit_labels(parsed.text, entities)
         scored = (
@@ -238,7 +267,13 @@ class SimGrounding(GroundingBackend):
             else [(e, s) for e in entities if (s := match_score(parsed.words, e.words, e.keys)) > 0]
         )
         if not scored:
-            raise NoMatchError(no_match_message(parsed, entities), [e.label for e in entities])
+            things = [self.phrase(world, e, numbered=False) for e in entities if e.kind != "site"]
+            sites = [self.phrase(world, e, numbered=False) for e in entities if e.kind == "site"]
+            raise NoMatchError(
+                no_match_message(parsed, things, sites),
+                [e.label for e in entities],
+                [e.label for e in entities if e.kind == "site"],
+            )
         n = max(len(parsed.words), 1)
         ranked = [
             _Ranked(
@@ -253,12 +288,38 @@ class SimGrounding(GroundingBackend):
             ranked = [r for r in ranked if len(r.points)]
             if not ranked:
                 raise NotVisibleError(
-                    f"nothing matching {parsed.text!r} is visible inside region {within.label!r}; "
+                    f"nothing matching {parsed.text!r} is visible{inside_text(within)}; "
                     "detect it without within_region_id or check the region"
                 )
         # best word match first; among equals the plainest name, then the most visible
         ranked.sort(key=lambda r: (-r.ratio, -r.score, len(r.points) == 0, -len(r.points), r.entity.label))
         return ranked
+
+    def _nth(self, ranked: list[_Ranked], nth: int, names: SceneNames, query: str) -> list[_Ranked]:
+        """``ranked`` with the ``nth`` look-alike of the best match first: the query numbered it (the
+        number counts the things of one name, or the fixtures of one name a part belongs to, from the
+        left in the NOW view)."""
+        best = ranked[0].entity
+        owner = best.label if best.kind in ("object", "fixture") else best.parent
+        group = names.groups.get(base_name(owner), [])
+        if not group:
+            if nth == 1:
+                return ranked
+            raise GroundingError(
+                f"{query!r} asks for the {ordinal(nth)} one, but there is only one {thing_words(owner)}; "
+                "ask for it without a number"
+            )
+        chosen = names.lookalike(base_name(owner), nth)
+        if chosen is None:
+            raise GroundingError(
+                f"{query!r} asks for the {ordinal(nth)} one, but there are {len(group)} "
+                f"{plural(thing_words(owner))}: number them 1 to {len(group)} from the left in the NOW view"
+            )
+        label = chosen + best.label[len(owner) :]
+        first = [r for r in ranked if r.entity.label == label]
+        if not first:
+            raise NotVisibleError(f"the {ordinal(nth)} {thing_words(owner)} does not match {query!r} here")
+        return first + [r for r in ranked if r.entity.label != label]
 
     def _alternatives(
         self,
@@ -267,6 +328,7 @@ class SimGrounding(GroundingBackend):
         entities: list[Entity],
         main: SceneView,
         within: Region | None,
+        world: World,
     ) -> list[Instance]:
         chosen = [r for r in ranked if r.ratio == best.ratio]
         labels = {r.entity.label for r in chosen}
@@ -274,12 +336,34 @@ class SimGrounding(GroundingBackend):
             if e.base_name == best.entity.base_name and e.label not in labels and e.kind == best.entity.kind:
                 chosen.append(_Ranked(e, 0.0, 0.0, self._restrict(entity_points(main, e), within)))
                 labels.add(e.label)
-        return [
-            Instance(
-                r.entity.label, r.entity.kind, r.points.mean(axis=0) if len(r.points) else None, len(r.points), r.ratio
+        names = self.names(world)
+        out = []
+        for r in chosen:
+            owner = r.entity.label if r.entity.kind in ("object", "fixture") else r.entity.parent
+            at = names.numbered(owner) if r.entity.kind != "site" else None
+            out.append(
+                Instance(
+                    r.entity.label,
+                    r.entity.kind,
+                    r.points.mean(axis=0) if len(r.points) else None,
+                    len(r.points),
+                    r.ratio,
+                    name=self.phrase(world, r.entity),
+                    ordinal=at[0] if at else 0,
+                    alike=self._alike(r.entity, owner) if at else "",
+                )
             )
-            for r in chosen
-        ]
+        return out
+
+    @staticmethod
+    def _alike(entity: Entity, owner: str) -> str:
+        """The look-alikes ``entity`` is numbered among, in words: ``akita black bowls``; for a part,
+        the same part of each (``top drawers of the wooden cabinets``)."""
+        things = plural(thing_words(owner))
+        if entity.label == owner:
+            return things
+        part = entity.label.split("/", 1)[1].replace("_", " ")
+        return f"{plural(part)} of the {things}"
 
     def _restrict(self, points: NDArray[np.float64], within: Region | None) -> NDArray[np.float64]:
         if within is None or len(points) == 0:
@@ -305,3 +389,8 @@ class SimGrounding(GroundingBackend):
             return ok if within is None else within.contains(points, cfg.within_margin)
 
         return gather(oracle, entity, main, cams, keep, cfg.voxel, cfg.context_radius)
+
+
+def _view_words(view: Camera) -> str:
+    """The view in a message: the Canvas's NOW view for the camera it shows, else the camera."""
+    return "the NOW view" if view.name == "agentview" else f"the {view.name} view"

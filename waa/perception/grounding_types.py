@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from waa.perception.sim_names import PRIVILEGED_KEY, ordinal, thing_words
 from waa.world.camera import Camera
 
 
@@ -26,6 +27,10 @@ class Instance:
         centroid: Centroid of its visible points, ``None`` when nothing of it is visible.
         visible_points: How many of its points the backend saw.
         score: How well the query's words matched (1 = every content word).
+        name: What it is called in messages (``the 2nd of 3 akita black bowls from the left in the
+            NOW view``): never the simulator's name, which ``label`` is.
+        ordinal: Its number among its look-alikes (0 when it has none).
+        alike: The look-alikes it is numbered among, in words (``akita black bowls``; empty when none).
     """
 
     label: str
@@ -33,10 +38,34 @@ class Instance:
     centroid: NDArray[np.float64] | None
     visible_points: int
     score: float
+    name: str = ""
+    ordinal: int = 0
+    alike: str = ""
+
+    @property
+    def where(self) -> str:
+        """``at [x, y, z]`` (its visible centroid) or ``not visible``."""
+        return "not visible" if self.centroid is None else "at [" + ", ".join(f"{c:.3f}" for c in self.centroid) + "]"
 
     def describe(self) -> str:
-        where = "not visible" if self.centroid is None else "at [" + ", ".join(f"{c:.3f}" for c in self.centroid) + "]"
-        return f"{self.label} ({where})"
+        """Its name and where it is, for a message (``the plate (at [0.512, -0.110, 0.012])``)."""
+        return f"{self.name or 'the ' + thing_words(self.label)} ({self.where})"
+
+
+def describe_others(instances: list[Instance]) -> str:
+    """The instances a query matched besides the chosen one (``instances[0]``), for a message: its own
+    look-alikes by their numbers (``the other akita black bowls: the 1st at [..], the 3rd not visible``),
+    anything else by name."""
+    if len(instances) < 2:
+        return ""
+    chosen, rest = instances[0], instances[1:]
+    same = [a for a in rest if chosen.alike and a.alike == chosen.alike and a.ordinal]
+    parts = []
+    if same:
+        listed = ", ".join(f"the {ordinal(a.ordinal)} {a.where}" for a in sorted(same, key=lambda a: a.ordinal))
+        parts.append(f"the other {chosen.alike}: {listed}")
+    parts += [a.describe() for a in rest if a not in same]
+    return "; ".join(parts)
 
 
 @dataclass
@@ -61,6 +90,8 @@ class Region:
         backend: Name of the grounding backend.
         privileged: Whether simulator-only information produced it.
         notes: Remarks for the pilot (e.g. a spatial qualifier that was left to it).
+        name: What messages call it (see :attr:`words`); ``label`` may be a simulator name and is
+            never shown to the pilot.
     """
 
     query: str
@@ -77,6 +108,12 @@ class Region:
     backend: str = ""
     privileged: bool = False
     notes: list[str] = field(default_factory=list)
+    name: str = ""
+
+    @property
+    def words(self) -> str:
+        """What messages call it: :attr:`name`, else the words it was found for."""
+        return self.name or f"the region found for {self.query!r}"
 
     @property
     def box(self) -> NDArray[np.float64]:
@@ -90,10 +127,15 @@ class Region:
         return np.all((p >= lo - margin) & (p <= hi + margin), axis=1)
 
     def summary(self) -> dict:
-        """JSON-able facts (for traces and feedback), without the point arrays."""
-        return {
+        """JSON-able facts (for traces and feedback), without the point arrays.
+
+        A privileged backend's simulator names (the matched ``label``, those of the ``alternatives``
+        and every instance with its centroid) are under :data:`~waa.perception.sim_names.PRIVILEGED_KEY`;
+        any other backend's ``label`` (made from the query's words) is a plain field.
+        """
+        out = {
             "query": self.query,
-            "label": self.label,
+            "name": self.words,
             "kind": self.kind,
             "centroid": [round(float(c), 4) for c in self.centroid],
             "num_points": int(len(self.points)),
@@ -105,6 +147,18 @@ class Region:
             "notes": list(self.notes),
             "description": self.description,
         }
+        if not self.privileged:
+            out["label"] = self.label
+            return out
+        out[PRIVILEGED_KEY] = {
+            "label": self.label,
+            "alternatives": [a.label for a in self.alternatives],
+            "instances": [
+                {"label": a.label, "centroid": None if a.centroid is None else [float(v) for v in a.centroid]}
+                for a in self.alternatives
+            ],
+        }
+        return out
 
 
 @dataclass
@@ -122,6 +176,7 @@ class Point:
         backend: Name of the grounding backend.
         privileged: Whether simulator-only information produced it.
         alternatives: Other instances the query matched as well, the chosen one first.
+        name: What messages call the thing it lies on (``on`` may be a simulator name).
     """
 
     query: str
@@ -134,17 +189,24 @@ class Point:
     backend: str = ""
     privileged: bool = False
     alternatives: list[Instance] = field(default_factory=list)
+    name: str = ""
 
     def summary(self) -> dict:
-        """JSON-able facts (for traces and feedback)."""
-        return {
+        """JSON-able facts (for traces and feedback); a privileged backend's ``on`` (a simulator name)
+        is under :data:`~waa.perception.sim_names.PRIVILEGED_KEY`."""
+        out = {
             "query": self.query,
             "position": [round(float(c), 4) for c in self.position],
             "pixel": None if self.pixel is None else [round(float(c), 1) for c in self.pixel],
             "view": self.view.name,
-            "on": self.on,
+            "name": self.name or ("" if self.privileged else self.on),
             "kind": self.kind,
             "backend": self.backend,
             "privileged": self.privileged,
             "description": self.description,
         }
+        if self.privileged:
+            out[PRIVILEGED_KEY] = {"on": self.on}
+        else:
+            out["on"] = self.on
+        return out

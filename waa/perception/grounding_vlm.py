@@ -171,7 +171,7 @@ class VLMGrounding(GroundingBackend):
         uv = self.ask("point", query, frame.rgb, view)
         pos = lift_pixel(view, frame.depth, uv, self.config.depth_window)
         if within is not None and not within.contains(pos, 0.02)[0]:
-            raise GroundingError(f"the model's point for {query!r} lies outside region {within.label!r}")
+            raise GroundingError(f"the model's point for {query!r} lies outside {within.words}")
         point = Point(
             query=query,
             position=np.asarray(pos, np.float64),
@@ -180,6 +180,7 @@ class VLMGrounding(GroundingBackend):
             on=query,
             kind="surface",
             description=f"VLM point at pixel ({uv[0]:.0f}, {uv[1]:.0f}) of {view.name}, lifted with depth",
+            name="the surface the grounding model pointed at",
             backend=self.name,
             privileged=False,
         )
@@ -192,7 +193,7 @@ class VLMGrounding(GroundingBackend):
         (u0, v0), (u1, v1) = np.floor(box[0]).astype(int), np.ceil(box[1]).astype(int)
         u1, v1 = max(u1, u0 + 1), max(v1, v0 + 1)
         c = self.config
-        return region_from_box(
+        region = region_from_box(
             view,
             frame.depth,
             (int(u0), int(v0), int(u1), int(v1)),
@@ -203,6 +204,8 @@ class VLMGrounding(GroundingBackend):
             lift=BoxLift(c.surface_tolerance_m, c.min_points, c.context_radius),
             within=within,
         )
+        region.name = "the box the grounding model drew in the global view"
+        return region
 
 
 def _tool_schemas(kind: str) -> list[dict[str, Any]]:

@@ -23,28 +23,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.perception.query_words import name_words, normalise
+from waa.perception.sim_names import EXTRA_WORDS
 from waa.world.sim import SimWorld
-
-#: Words a name does not say: colours of the robosuite cubes, what a LIBERO item looks like.
-EXTRA_WORDS: dict[str, str] = {
-    "cube": "red",  # robosuite lift: one red cube
-    "cubea": "red",  # robosuite stack / restack: cube A is red, cube B green
-    "cubeb": "green",
-    "cookies": "box",
-    "cream_cheese": "box",
-    "butter": "box",
-    "chocolate_pudding": "box",
-    "milk": "carton box",
-    "orange_juice": "carton box",
-    "alphabet_soup": "can",
-    "tomato_sauce": "can",
-    "ketchup": "bottle",
-    "bbq_sauce": "bottle",
-    "salad_dressing": "bottle",
-    "wine_rack": "rack",
-    "flat_stove": "stove",
-    "wooden_cabinet": "cabinet",
-}
 
 #: Child-body suffix of a fixture -> the part's readable name (``None``: not a part of its own).
 PART_NAMES: dict[str, str | None] = {

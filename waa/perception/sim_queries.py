@@ -1,4 +1,7 @@
-"""Query handling shared by the ``sim`` backend: validation, exact labels, feedback text."""
+"""Query handling shared by the ``sim`` backend: validation, exact labels, feedback text.
+
+Feedback text names things in words (:mod:`waa.perception.sim_names`), never by their labels.
+"""
 
 from __future__ import annotations
 
@@ -8,9 +11,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.perception.grounding import GroundingError
-from waa.perception.grounding_types import Region
+from waa.perception.grounding_types import Region, describe_others
 from waa.perception.query_words import ParsedQuery, parse_query
 from waa.perception.sim_entities import Entity
+from waa.perception.sim_names import plural
 
 
 def check_query(query: object) -> ParsedQuery:
@@ -41,19 +45,28 @@ def explicit_labels(text: str, entities: list[Entity]) -> list[Entity]:
     return [e for e in hits if len(e.label) == longest]
 
 
-def no_match_message(parsed: ParsedQuery, entities: list[Entity]) -> str:
-    things = [e.label for e in entities if e.kind != "site"]
-    sites = [e.label for e in entities if e.kind == "site"]
+def _counted(phrases: list[str]) -> list[str]:
+    """Each phrase once, in order; one said n times becomes ``n <plural>`` (``2 akita black bowls``)."""
+    counts: dict[str, int] = {}
+    for ph in phrases:
+        counts[ph] = counts.get(ph, 0) + 1
+    return [ph if n == 1 else f"{n} {plural(ph.removeprefix('the '))}" for ph, n in counts.items()]
+
+
+def no_match_message(parsed: ParsedQuery, things: list[str], sites: list[str]) -> str:
+    """A failed query's message: what was asked, the words it was reduced to, and what the scene holds
+    (``things``: its objects, fixtures and parts, ``sites``: its goal regions, both in words)."""
     msg = (
-        f"no match for {parsed.text!r} (words: {', '.join(sorted(parsed.words))}); candidates are: {', '.join(things)}"
+        f"no match for {parsed.text!r} (words: {', '.join(sorted(parsed.words))}); "
+        f"candidates are: {', '.join(_counted(things))}"
     )
     if sites:
-        msg += f"; goal regions (say 'region', 'front', 'inside' …): {', '.join(sites)}"
+        msg += f"; goal regions (say 'region', 'front', 'inside' …): {', '.join(_counted(sites))}"
     return msg
 
 
 def inside_text(within: Region | None) -> str:
-    return "" if within is None else f" inside region {within.label!r}"
+    return "" if within is None else f" inside {within.words}"
 
 
 def fmt(v: NDArray[np.float64]) -> str:
@@ -63,10 +76,10 @@ def fmt(v: NDArray[np.float64]) -> str:
 def describe_region(r: Region) -> str:
     size = (r.box[1] - r.box[0]) * 100
     text = (
-        f"{r.label} ({r.kind}): {len(r.points)} visible points, centroid [{fmt(r.centroid)}] m, "
+        f"{r.words} ({r.kind}): {len(r.points)} visible points, centroid [{fmt(r.centroid)}] m, "
         f"extent {size[0]:.1f} x {size[1]:.1f} x {size[2]:.1f} cm"
     )
-    others = [a for a in r.alternatives if a.label != r.label]
+    others = describe_others(r.alternatives)
     if others:
-        text += "; also matching: " + "; ".join(a.describe() for a in others)
+        text += "; also matching: " + others
     return text

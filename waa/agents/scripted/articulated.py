@@ -13,15 +13,17 @@ then the TCP is dragged out along the pull direction. A handle too low for that 
 
 from __future__ import annotations
 
-import re
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
+from waa.agents.scripted import sim_data
 from waa.agents.scripted.drags import best_drag
 from waa.agents.scripted.drawer_path import loose_in_way
+from waa.agents.scripted.refusals import contacts, touched
+from waa.agents.scripted.refusals import reason as refusal_reason
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move, tcp
 
 if TYPE_CHECKING:
@@ -80,6 +82,8 @@ def handle_grasp_quat(pull: ArrayLike, flip: bool = False) -> list[float]:
 
 
 def _preview(p: ScriptedPilot, point_id: str, anchor, goal, quat, why: str, refusals: list | None = None) -> Skill:
+    """Rehearse the pose ``goal`` from the anchor ``point_id``; its action id, or ``None`` (its
+    feedback then goes to ``refusals``)."""
     off = [round(float(v), 4) for v in np.asarray(goal, float) - anchor]
     args = {"point_id": point_id, "offset_xyz_m": off}
     if quat is not None:
@@ -88,7 +92,7 @@ def _preview(p: ScriptedPilot, point_id: str, anchor, goal, quat, why: str, refu
     if fb.ok and fb.data.get("feasible"):
         return fb.data["action_id"]
     if refusals is not None:
-        refusals.append(fb.message)
+        refusals.append(fb)
     return None
 
 
@@ -177,14 +181,15 @@ def open_drawer(
         return (yield from hook_detected(p, part, handle, pull, body, min_travel))
     yield from _allow_contact(p, handle, f"{part} drawer handle")
     point_id, anchor = yield from _locate(p, f"{part} drawer handle")
-    action, refusals, owner = None, [], handle["label"].split("/", 1)[0]
+    action, refusals, owner = None, [], sim_data.label(handle).split("/", 1)[0]
     for quat in (handle_grasp_quat(pull), handle_grasp_quat(pull, flip=True)):
         for depth in depths:
             grip = _grip_point(handle, anchor, pull, depth)
             why = f"rehearse gripping the {part} handle"
             action = yield from _preview(p, point_id, anchor, grip, quat, why, refusals)
-            said = refusals[-1] if action is None else ""
-            if action is not None or "joint_limit" in said or "unreachable" in said or loose_in_way([said], owner):
+            said = refusals[-1] if action is None else None
+            stuck = said is not None and refusal_reason(said) in ("joint_limit", "unreachable")
+            if action is not None or stuck or (said is not None and loose_in_way([said], owner)):
                 break  # (a few mm deeper or shallower brings no joint back inside its limits, moves nothing aside)
         if action is not None:
             break
@@ -296,10 +301,11 @@ def _retreat(p: ScriptedPilot, point_id: str, anchor: NDArray, pull: NDArray, qu
     return ok
 
 
-def _touched(refusals: list[str]) -> str:
-    """What refused push poses touched, most often first (``; the poses touch X, Y``): a later
-    strategy moves a loose one out of the way."""
-    names = [n for m in refusals for n in re.findall(r"touches ([A-Za-z0-9_]+)", m)]
-    names = [n for n in names if not n.startswith(("robot0", "gripper0")) and not n.endswith("table")]
+def _touched(refusals: list) -> str:
+    """What refused poses (their feedback) touched, most often first, by scene name
+    (``; in the refused poses the hand touches X, the hand touches Y``: the expert's own note, which
+    :func:`~waa.agents.scripted.refusals.touched_in_note` reads back): a later strategy moves a
+    loose one out of the way."""
+    names = [n for fb in refusals for n in touched(contacts(fb))]
     ranked = sorted(set(names), key=lambda n: (-names.count(n), names.index(n)))
     return f"; in the refused poses {', '.join(f'the hand touches {n}' for n in ranked)}" if ranked else ""

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from waa.agents.scripted import sim_data
 from waa.agents.scripted.articulated import (
     _LOW_HANDLE,
     _PANEL_BEHIND_FRONT,
@@ -39,7 +40,7 @@ def open_by(body: dict, part: str, handle: dict, pull: NDArray, unknown: float =
     closed drawer stops it."""
     others = [
         float(np.dot(np.asarray(i["centroid"], float)[:2], pull[:2]))
-        for i in body.get("instances", [])
+        for i in sim_data.instances(body)
         if i.get("centroid") is not None
         and i["label"].endswith("drawer_handle")
         and not i["label"].endswith(f"{part}_drawer_handle")

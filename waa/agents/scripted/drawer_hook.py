@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from waa.agents.scripted import sim_data
 from waa.agents.scripted.articulated import _UP, _locate, _preview, _touched, frame_quat, pull_direction
 from waa.agents.scripted.drags import best_drag
 from waa.agents.scripted.drawer_close import open_by
@@ -104,7 +105,7 @@ def _drag(p: ScriptedPilot, delta, why: str, axis: str = "diagonal") -> Skill:
 def _pull_hooked(p: ScriptedPilot, pull: NDArray, distance: float, part: str) -> Skill:
     """Pull ``distance`` along ``pull`` pressing down; stops after two drags that made under a
     quarter of their pull (the drawer at its stop, the tips off the bar, or a drag refused).
-    Returns the messages of the refused drags (they name what stood in the way)."""
+    Returns the feedback of the refused drags (it names what stood in the way)."""
     start, stalls, refused = tcp(p), 0, []
     why = f"pull the {part} drawer out, fingertips hooked"
     for _ in range(int(np.ceil(distance / (0.7 * _STEP))) + 2):
@@ -114,7 +115,7 @@ def _pull_hooked(p: ScriptedPilot, pull: NDArray, distance: float, part: str) ->
         along = min(_STEP, rest)
         moved, fb = yield from _drag_fb(p, along * pull - _PRESS * _UP, why)
         if fb is not None and not fb.moved_robot:
-            refused.append(fb.message)
+            refused.append(fb)
         if float(moved @ pull) < 0.25 * along:
             stalls += 1
             if stalls >= 2:
@@ -138,7 +139,7 @@ def _hook_pose(p: ScriptedPilot, part: str, point_id: str, anchor, tip: NDArray,
 
 def _hook_and_pull(p: ScriptedPilot, part: str, action: str, approach: NDArray, tip, pull, distance) -> Skill:
     """Run the rehearsed pose, slip the fingertips into the gap, pull, and take them out again.
-    Returns the messages of the pull's refused drags."""
+    Returns the feedback of the pull's refused drags."""
     fb = yield ("execute_action", {"action_id": action}, f"fingertips over the {part} handle's gap")
     if not fb.ok:
         raise SkillFailed(f"could not reach over the {part} drawer handle: {fb.message}")
@@ -175,7 +176,7 @@ def hook_open(
     no hook pose is feasible or the drawer is still short after the last pull (or one gained nothing)."""
     seen, handle, pull = observed or (yield from observe_open(p, part))
     first, refusals, declared, checked = handle, [], False, False
-    owner = handle["label"].split("/", 1)[0]
+    owner = sim_data.label(handle).split("/", 1)[0]
     out = already if seen is None else seen
     for _ in range(rounds):
         if out >= need:

@@ -15,21 +15,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.agents.scripted.grasping import grasp
-from waa.agents.scripted.refusals import blockers
+from waa.agents.scripted.refusals import blockers, contacts
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move_to, tcp
 
 if TYPE_CHECKING:
     from waa.agents.scripted.pilot import ScriptedPilot
+    from waa.tools import Feedback
 
 _CLEAR = 0.04  # the object's near side this far clear of what the hand sweeps (m)
 _SHIFT = (0.08, 0.22)  # the least and the most it is carried (m)
 _HAND_HALF = 0.10  # the hand's half width across its fingers: it sweeps this far either side of the drawer's axis
 
 
-def loose_in_way(messages: list[str], fixture: str) -> list[str]:
-    """Loose objects that refused motions say the hand touches: not the ``fixture`` (a cabinet and
-    its parts), the table or the robot; each once, in order."""
-    names = [n for m in messages for n in blockers(m, fixture) if not n.startswith(fixture)]
+def loose_in_way(refused: list[Feedback], fixture: str) -> list[str]:
+    """Loose objects that refused motions (their feedback) say the hand touches: not the ``fixture``
+    (a cabinet and its parts), the table or the robot; each once, in order."""
+    names = [n for fb in refused for n in blockers(contacts(fb), fixture) if not n.startswith(fixture)]
     return list(dict.fromkeys(names))
 
 

@@ -14,7 +14,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from waa.agents.scripted.refusals import blockers, free_part, grazes_table, held_touches, prepose_refused
+from waa.agents.scripted import sim_data
+from waa.agents.scripted.refusals import blockers, contacts, free_part, grazes_table, held_touches, prepose_refused
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, lift_answer, move, move_to
 
 if TYPE_CHECKING:
@@ -40,11 +41,12 @@ def _rehearsed(p: ScriptedPilot, seed: dict, blocked_by: str, retry: dict[str, l
         yield ("open_gripper", {}, "open the fingers for the grasp")
     fb = yield ("preview_grasp", {"seed_id": seed["seed_id"]}, f"rehearse {seed['seed_id']}")
     if not fb.ok or not fb.data.get("feasible"):
-        p.grasp_blockers.extend(blockers(fb.message, blocked_by))
-        graze = grazes_table(fb.message)
+        listed = contacts(fb)
+        p.grasp_blockers.extend(blockers(listed, blocked_by))
+        graze = grazes_table(listed)
         if graze is not None:
             retry["table"].append({**seed, "graze_m": graze})
-        elif prepose_refused(fb.message):
+        elif prepose_refused(fb):
             retry["prepose"].append(seed)
         return None
     quat = fb.data.get("quaternion_xyzw")
@@ -106,7 +108,7 @@ def _lift_held(p: ScriptedPilot, query: str, height: float = 0.08) -> Skill:
     fb = yield from lift_answer(p, height)
     if fb is None or fb.ok:
         return fb is not None
-    touched = held_touches(fb.message)
+    touched = held_touches(contacts(fb))
     if touched:
         here = yield from detect(p, query)
         other = yield from detect(p, touched[0])
@@ -118,7 +120,7 @@ def _lift_held(p: ScriptedPilot, query: str, height: float = 0.08) -> Skill:
         fb = yield from lift_answer(p, height)
         if fb is None or fb.ok:
             return fb is not None
-    part = free_part(fb.message) * height
+    part = free_part(fb) * height
     return part >= LOWEST_LIFT and (yield from lift(p, part))
 
 
@@ -141,7 +143,7 @@ def grasp(p: ScriptedPilot, query: str, max_seeds: int = 4, region: dict | None 
         k = 0
         while True:
             if k < len(seeds):
-                grasp_quat = yield from _rehearsed(p, seeds[k], region.get("label", query), retry)
+                grasp_quat = yield from _rehearsed(p, seeds[k], sim_data.label(region, query), retry)
                 k += 1
             else:
                 grasp_quat = yield from _retried(p, query, retry)

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from waa.agents.scripted import sim_data
 from waa.agents.scripted.articulated import _allow_contact, _locate, _preview, frame_quat
 from waa.agents.scripted.drags import best_drag
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, tcp
@@ -95,13 +96,13 @@ def door_frame(door_box: ArrayLike, door_centroid: ArrayLike, top_box: ArrayLike
 def _door(p: ScriptedPilot, noun: str) -> Skill:
     """Detect the body, its door (the instance named ``door``) and its top; returns (door region, frame)."""
     body = yield from detect(p, noun)
-    labels = [i["label"] for i in body.get("instances", [])]
+    labels = [i["label"] for i in sim_data.instances(body)]
     door_label = next((lb for lb in labels if "door" in lb.rsplit("/", 1)[-1]), None)
     if door_label is None:
         raise SkillFailed(f"the {noun} has no part named as a door (parts: {', '.join(labels) or 'none'})")
     door = yield from detect(p, door_label)
     top = yield from detect(p, f"top side of the {noun}")
-    if top["label"] == door["label"]:
+    if sim_data.label(top) == sim_data.label(door):
         raise SkillFailed(f"the top side of the {noun} grounded on its door")
     return door, door_frame(door["box"], door["centroid"], top["box"])
 
@@ -157,7 +158,7 @@ def close_door(p: ScriptedPilot, noun: str) -> Skill:
     if f.angle < np.radians(3):
         return 0.0  # already shut
     yield from _allow_contact(p, door, f"{noun} door")
-    point_id, anchor = yield from _locate(p, door["label"])
+    point_id, anchor = yield from _locate(p, sim_data.label(door))
     yield ("close_gripper", {}, "fingers together to push the door")
     radius = 0.65 * f.length
     # from far outside the door inwards: the first free start lies outside it (those between the
@@ -186,7 +187,7 @@ def open_door(p: ScriptedPilot, noun: str, goal: float = np.radians(95)) -> Skil
     if f.angle < np.radians(8):
         raise SkillFailed(f"the {noun} door did not come ajar (~{np.degrees(f.angle):.0f} deg by its box)")
     yield from _allow_contact(p, door, f"{noun} door")
-    point_id, anchor = yield from _locate(p, door["label"])
+    point_id, anchor = yield from _locate(p, sim_data.label(door))
     yield ("close_gripper", {}, "fingers together to push the door")
     radius = 0.8 * f.length
     angles = [a for a in np.radians(np.arange(60, 0, -4)) if a < f.angle - np.radians(4)]
@@ -213,7 +214,7 @@ def _pull_ajar(p: ScriptedPilot, noun: str, door: dict, f: DoorFrame, travel: fl
     outer = float(np.max(corners @ f.normal[:2]))  # the handle's front
     yield ("open_gripper", {}, "fingers apart to take the handle")
     yield from _allow_contact(p, door, f"{noun} door")  # (after opening: opening the fingers clears it)
-    point_id, anchor = yield from _locate(p, door["label"])
+    point_id, anchor = yield from _locate(p, sim_data.label(door))
     tried = []
     for inset in (0.025, 0.035, 0.015, 0.045):
         free = f.point(0.0, f.length - inset, f.hinge[2])

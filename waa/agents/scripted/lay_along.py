@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from waa.agents.scripted import sim_data
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, lower_to, tcp
 
 if TYPE_CHECKING:
@@ -72,18 +73,18 @@ def lay_along(p: ScriptedPilot, held_query: str, target_query: str, held: dict) 
         raise NotLaid(f"the {held_query} is not held hanging from one end")
     query = f"top region of the {target_query}"
     fb = yield ("detect_region", {"query": query}, f"find the {query}")
-    if not fb.ok or "region" not in (fb.data.get("kind", ""), *fb.data.get("label", "").split("_")):
+    if not fb.ok or "region" not in (fb.data.get("kind", ""), *sim_data.label(fb.data).split("_")):
         raise NotLaid(f"the {target_query} has no goal region to lay the {held_query} along")
     axis = strip_axis(fb.data["box"])
     if axis is None:
         raise NotLaid(f"the {query} is not a narrow strip")
-    region, centre = fb.data.get("label", ""), np.asarray(fb.data["centroid"], float)
+    region, centre = sim_data.label(fb.data), np.asarray(fb.data["centroid"], float)
     try:
         body = yield from detect(p, target_query)
     except SkillFailed as e:
         raise NotLaid(str(e)) from e
-    if not region.startswith(f"{body.get('label', '')}_"):  # the words found another fixture's region
-        raise NotLaid(f"the {query} found {region}, not a region of {body.get('label')}")
+    if not region.startswith(f"{sim_data.label(body)}_"):  # the words found another fixture's region
+        raise NotLaid(f"the {query} found {region}, not a region of {sim_data.label(body) or None}")
     across = np.array([-axis[1], axis[0], 0.0])
     side = float(np.dot(np.asarray(body["centroid"], float) - centre, across))
     centre = centre + INWARD * np.sign(side) * across

@@ -1,22 +1,24 @@
 """Reading an object's name off the scene when the instruction calls it something else.
 
-A failed ``detect_region`` lists the scene's candidates ("no match for 'frying pan' ...;
-candidates are: chefmate_8_frypan_1, flat_stove_1, ...;"). :func:`match_candidate` picks the
-one whose name parts spell the query's words ("frying" ~ "fry…", "pan" in "frypan"), as a
-person reading that list would; the pilot then asks for it by that name.
+A failed ``detect_region`` of a privileged backend lists the scene's candidates in its data
+(``chefmate_8_frypan_1``, ``flat_stove_1``, ...; its message says them in words).
+:func:`match_candidate` picks the one whose name parts spell the query's words ("frying" ~
+"fry…", "pan" in "frypan"), as a person reading that list would; the pilot then asks for it by
+that name.
 """
 
 from __future__ import annotations
 
 import re
+from typing import Any
+
+from waa.agents.scripted.sim_data import sim
 
 
-def candidates_in(message: str) -> list[str]:
-    """The candidate names a failed detection lists (empty when it lists none)."""
-    if "candidates are: " not in message:
-        return []
-    listed = message.split("candidates are: ", 1)[1].split(";", 1)[0]
-    return [c.strip() for c in listed.split(",") if c.strip()]
+def candidates_in(data: dict[str, Any] | None) -> list[str]:
+    """The scene names (objects, fixtures, parts: not goal regions) a failed detection's data lists
+    as its candidates (empty when it lists none)."""
+    return [str(c) for c in sim(data).get("candidates") or []]
 
 
 def _word_matches(word: str, token: str) -> bool:

@@ -28,6 +28,7 @@ from waa.agents.scripted import (
     naming,
     push,
     refusals,
+    sim_data,
     skills,
 )
 from waa.agents.scripted.instruction import InstructionParseError, ObjectPhrase, Selector, Step, parse_instruction
@@ -298,7 +299,8 @@ class ScriptedPilot(Pilot):
                 said = (
                     self.refused[self._step_start + refusal] if len(self.refused) > self._step_start + refusal else ""
                 )
-                loose = [b for b in refusals.blockers(said, "") if "cabinet" not in b]
+                named = refusals.touched_in_note(said)  # (the note names what the hand touched by scene name)
+                loose = [b for b in named if b != "floor" and "cabinet" not in b]
                 for name in loose[:2]:
                     try:
                         held = yield from grasping.grasp(self, name, n)
@@ -408,20 +410,20 @@ class ScriptedPilot(Pilot):
             data = yield from skills.detect(self, self._bound[key])
             return self._bound[key], data
         data = yield from skills.detect(self, phrase.noun)
-        if phrase.noun not in self.aliases and naming.extra_colours(phrase.noun, data["label"]):
+        if phrase.noun not in self.aliases and naming.extra_colours(phrase.noun, sim_data.label(data)):
             # "white mug" grounded on the yellow-and-white one: list the look-alikes and read their colours
             alike = yield from skills.detect(self, words[-1])
-            labels = [i["label"] for i in alike["instances"]]
-            labels += [a.split(" (")[0] for a in alike.get("alternatives", [])]
+            labels = [i["label"] for i in sim_data.instances(alike)] + sim_data.alternatives(alike)
             pick = naming.closest_colours(phrase.noun, [lb for lb in labels if "/" not in lb])
-            if pick is not None and pick != data["label"]:
+            if pick is not None and pick != sim_data.label(data):
                 self.aliases[phrase.noun] = pick
-                data = alike if pick == alike["label"] else (yield from skills.detect(self, pick))
+                data = alike if pick == sim_data.label(alike) else (yield from skills.detect(self, pick))
         # a look-alike the arm hides now is where it was last seen
-        instances = {i["label"]: i["centroid"] or self.seen.get(i["label"]) for i in data["instances"]}
+        seen = sim_data.instances(data)
+        instances = {i["label"]: i["centroid"] or self.seen.get(i["label"]) for i in seen}
         instances = {k: v for k, v in instances.items() if v is not None}
         if phrase.selector is None or len(instances) <= 1:
-            return (data["label"] if len(instances) > 1 else self.aliases.get(phrase.noun, phrase.noun)), data
+            return (sim_data.label(data) if len(instances) > 1 else self.aliases.get(phrase.noun, phrase.noun)), data
         anchors = []
         for a in phrase.selector.anchors:
             ad = yield from skills.detect(self, a)
@@ -436,7 +438,7 @@ class ScriptedPilot(Pilot):
         others = {b for k, b in self._bound.items() if k[0] == phrase.noun}
         free = {k: v for k, v in instances.items() if k not in others} or instances
         label = self._bound[key] = choose_instance(free, phrase.selector, anchors, center, instances)
-        return label, (data if label == data["label"] else None)
+        return label, (data if label == sim_data.label(data) else None)
 
     def _resolve_target(self, step: Step) -> Skill:
         t = step.target

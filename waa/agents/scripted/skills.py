@@ -8,16 +8,16 @@ whose calibration it uses to draw drags.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Generator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from waa.agents.scripted import fit
+from waa.agents.scripted import fit, refusals
 from waa.agents.scripted.drags import drag_for
 from waa.agents.scripted.naming import candidates_in, match_candidate
+from waa.agents.scripted.sim_data import instances
 
 if TYPE_CHECKING:
     from waa.agents.scripted.pilot import ScriptedPilot
@@ -41,7 +41,7 @@ def detect(p: ScriptedPilot, query: str) -> Skill:
     fb = yield ("detect_region", {"query": query}, f"find the {query}")
     if not fb.ok:
         # the scene may call it otherwise ("frying pan" is chefmate_8_frypan_1): read its name off the list
-        name = match_candidate(query, candidates_in(fb.message))
+        name = match_candidate(query, candidates_in(fb.data))
         if name is not None and name != query:
             again = yield ("detect_region", {"query": name}, f"find the {query}: the scene calls it {name}")
             if again.ok:
@@ -55,7 +55,7 @@ def detect(p: ScriptedPilot, query: str) -> Skill:
 
 def _remember(p: ScriptedPilot, data: dict) -> None:
     """Note where every instance a detection saw lies (``p.seen``), for when the arm hides it later."""
-    for i in data.get("instances") or ():
+    for i in instances(data):
         if i.get("centroid") is not None:
             p.seen[i["label"]] = i["centroid"]
 
@@ -110,7 +110,7 @@ def lift_answer(p: ScriptedPilot, height: float = 0.08, lowest: float = 0.02) ->
         if args is None:
             return None
         fb = yield ("move_tcp_delta", args, f"lift {height * 100:.0f} cm")
-        if fb.ok or height / 2 < lowest or "out of reach" not in fb.message:
+        if fb.ok or height / 2 < lowest or not refusals.out_of_reach(fb):
             return fb
         height /= 2
 
@@ -281,10 +281,6 @@ def _transport_preview(
     return first, np.zeros(2)
 
 
-#: How the harness says a lowered object came to rest on something (or already rests on it).
-RESTS = re.compile(r"the held \S+ (?:already )?rests on ")
-
-
 #: How far (m) below the expected contact a settling lowering aims: the detections' heights are
 #: off by millimetres to a centimetre, and the harness cuts the lowering short where it rests.
 SETTLE_BELOW = 0.01
@@ -306,7 +302,7 @@ def lower_to(p: ScriptedPilot, z: float, why: str, tol: float = 0.004, max_drags
         if args is None:
             return False
         fb = yield ("move_tcp_delta", args, why)
-        if RESTS.search(fb.message):
+        if refusals.rests(fb):
             return True
         if not fb.ok:
             frac *= 0.5

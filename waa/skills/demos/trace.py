@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from waa.perception.sim_names import PRIVILEGED_KEY
 from waa.skills.demos.episode import open_episode
 from waa.skills.demos.errors import DemoError
 from waa.skills.demos.sim_probe import PRIVILEGED_PURPOSE, StateProbe
@@ -32,7 +33,9 @@ _GRIPPER_TOOLS = {"close_gripper": True, "open_gripper": False}
 def _action(call: dict[str, Any], feedback: dict[str, Any]) -> dict[str, Any]:
     data = feedback.get("data") or {}
     execution = data.get("execution") if isinstance(data.get("execution"), dict) else data
-    touched = execution.get("contacts") if isinstance(execution, dict) else None
+    # what was touched, by the simulator's names (privileged; the record's own "contacts" are words)
+    names = execution.get(PRIVILEGED_KEY) if isinstance(execution, dict) else None
+    touched = names.get("contacts") if isinstance(names, dict) else None
     return {
         "tool": call.get("name"),
         "arguments": call.get("arguments") or {},
