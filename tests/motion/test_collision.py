@@ -37,7 +37,9 @@ def test_hand_in_the_table_names_the_table(scene, lift_world):
     q = _low_pose(scene, lift_world, table_z - 0.01)
     contacts = CollisionChecker(scene).contacts(q)
     assert contacts and any(c.other == "table" and c.depth > 0 for c in contacts)
-    assert "table" in describe_contacts(contacts)
+    text = describe_contacts(contacts, scene.names)
+    assert "touches the table" in text
+    assert not any(s in text for s in ("robot0_", "gripper0_", "_collision"))  # robot bodies in words
 
 
 def test_self_collision_is_detected(scene):
@@ -89,11 +91,17 @@ def test_dense_check_finds_the_failing_segment(scene, lift_world):
     assert hit is not None and hit[0] == 2 and any(c.other == "table" for c in hit[1])
 
 
-def test_describe_is_deepest_first():
-    """Summaries list the deepest contact first and count the rest."""
-    cs = [Contact("a", "x", 0.001), Contact("b", "y", 0.01), Contact("c", "z", 0.002), Contact("d", "w", 0.0)]
-    text = describe_contacts(cs, limit=2)
-    assert text.startswith("b touches y") and text.endswith("and 2 more")
+def test_describe_is_deepest_first(scene):
+    """Summaries list the deepest contact first, in words, and count the rest."""
+    cs = [
+        Contact("robot0_link3", "cube", 0.001),
+        Contact("gripper0_leftfinger", "table", 0.01),
+        Contact("robot0_link4", "cube", 0.002),
+        Contact("robot0_link5", "table", 0.0),
+    ]
+    text = describe_contacts(cs, scene.names, limit=2)
+    assert text.startswith("the left finger touches the table (10.0 mm deep); the arm's link 4 touches the red cube")
+    assert text.endswith("and 2 more")
 
 
 def test_hand_meets_the_static_base_but_link1_does_not(scene, lift_world):

@@ -7,6 +7,7 @@ from waa.motion.collision import REST_DEPTH
 from waa.motion.errors import NotExecutableError
 from waa.motion.execute import run_plan
 from waa.motion.rehearsal import Plan
+from waa.perception.sim_names import PRIVILEGED_KEY
 
 from .conftest import angle_deg, tcp_rotation
 
@@ -54,7 +55,7 @@ def test_unchecked_plan_is_never_run(lift, lift_world):
     q = lift_world.robot_state().joint_positions
     plan = Plan(np.stack([q, q + 0.01]), 0.05, dense_checked=False)
     with pytest.raises(NotExecutableError, match="dense"):
-        run_plan(lift_world, plan, np.zeros(3), np.eye(3), set(), lift.config.execution)
+        run_plan(lift_world, plan, np.zeros(3), np.eye(3), set(), lift.config.execution, lift.rehearsal.scene.names)
 
 
 def _cube_bottom(scene, q) -> float:
@@ -109,14 +110,17 @@ def test_a_lowered_cube_comes_to_rest_on_the_table(lift, lift_world):
     lifted = box()[0][2]
     z0 = lift_world.robot_state().tcp_position[2]
     plain = lift.move_tcp_delta([0.0, 0.0, -0.03])
-    assert not plain.executed and "held cube touches table" in plain.message
+    assert not plain.executed and "the held red cube touches the table" in plain.message
+    assert plain.feasibility.to_dict()[PRIVILEGED_KEY]["contacts"][0]["robot_part"] == "held cube"
     rep = lift.move_tcp_delta([0.0, 0.0, -0.03], rest=True)
-    assert rep.executed and "the held cube rests on table" in rep.message, rep.message
+    assert rep.executed and "the held red cube rests on the table" in rep.message, rep.message
+    assert rep.resting_on == ["table"] and rep.to_dict()["rests"]
     dropped = z0 - lift_world.robot_state().tcp_position[2]
     assert 0.01 < dropped < 0.028 and -0.028 < rep.applied[2] < -0.01
     assert lifted - box()[0][2] > 0.01  # the cube came down with the hand
     again = lift.move_tcp_delta([0.0, 0.0, -0.03], rest=True)  # resting, it goes down no more than the rest depth
-    assert "rests on table" in again.message and again.applied[2] >= -REST_DEPTH, again.message
+    assert "rests on the table" in again.message and again.applied[2] >= -REST_DEPTH, again.message
+    assert again.resting_on == ["table"]
 
 
 def test_a_rest_lowering_with_nothing_held_is_an_ordinary_motion(lift, lift_world):

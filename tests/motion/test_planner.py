@@ -1,5 +1,7 @@
 """Joint-space planning: validity first, straight line, RRTConnect, dense re-check."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -12,8 +14,17 @@ LIMITS = np.array([[-2.9, 2.9], [-1.76, 1.76], [-2.9, 2.9], [-3.07, -0.07], [-2.
 HOME = np.array([0.0, 0.2, 0.0, -2.6, 0.0, 2.9, 0.78])
 
 
+class _Words:
+    """Names in words, as a scene's :class:`~waa.perception.sim_names.SceneNames` gives them."""
+
+    def of(self, label: str) -> str:
+        return "the " + label.replace("_", " ")
+
+
 class BoxChecker:
     """A joint-space obstacle: joints 1 and 2 may not both be near their box centre."""
+
+    scene = SimpleNamespace(names=_Words())  # how the planner's messages name the contacts
 
     def __init__(self, centre: tuple[float, float] = (0.0, 0.2), half: float = 0.25) -> None:
         self.centre, self.half, self.calls = np.array(centre), half, 0

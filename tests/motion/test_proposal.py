@@ -140,7 +140,7 @@ def test_start_contacts_are_explicit(lift, lift_world):
     p = strict.propose(up)
     assert not p.ok and p.feasibility.reason is Reason.START_IN_COLLISION and "table" in p.feasibility.message
     q = lift.propose(up)
-    assert q.ok and "keeps touching table" in q.feasibility.message
+    assert q.ok and "keeps touching the table" in q.feasibility.message
 
 
 def test_ghost_qpos_puts_the_arm_at_the_goal(lift, lift_world):

@@ -197,7 +197,7 @@ def test_within_restricts_to_a_region(worlds, fast):
     assert handle.label == "wooden_cabinet_1/top_drawer_handle"
     assert drawer.contains(handle.points, 0.011).all()
     plate = fast.detect_region(world, "plate", view)
-    with pytest.raises(NotVisibleError, match="inside region 'plate_1'"):
+    with pytest.raises(NotVisibleError, match="visible inside the plate;"):
         fast.detect_region(world, "drawer handle", view, within=plate)
 
 

@@ -124,12 +124,20 @@ def test_scripted_pilot_closes_an_open_drawer(tmp_path):
 
 
 def test_touched_ranks_what_refused_poses_touch():
-    """Refused push poses name what they touch, most often first, robot and table left out."""
+    """Refused push poses name what they touch in their data, most often first, robot and table left out."""
     from waa.agents.scripted.articulated import _touched
+    from waa.perception.sim_names import PRIVILEGED_KEY
+    from waa.tools import Feedback
+
+    def refused(*pairs):
+        listed = [{"robot_part": a, "other": b, "depth_m": 0.001, "self_collision": False} for a, b in pairs]
+        return Feedback(
+            True, "NOT executable: the hand touches the table", {"feasibility": {PRIVILEGED_KEY: {"contacts": listed}}}
+        )
 
     msgs = [
-        "in collision: gripper0_rightfinger touches akita_black_bowl_1 (8.9 mm deep); robot0_link5 touches wine_rack_1",
-        "in collision: gripper0_leftfinger touches akita_black_bowl_1; gripper0_right_gripper touches table",
+        refused(("gripper0_rightfinger", "akita_black_bowl_1"), ("robot0_link5", "wine_rack_1")),
+        refused(("gripper0_leftfinger", "akita_black_bowl_1"), ("gripper0_right_gripper", "table")),
     ]
     said = _touched(msgs)
     assert said == "; in the refused poses the hand touches akita_black_bowl_1, the hand touches wine_rack_1"

@@ -10,6 +10,7 @@ from waa.agents.scripted.articulated import handle_grasp_quat
 from waa.agents.scripted.drawer_close import _push_poses, open_by
 from waa.agents.scripted.pilot import ScriptedPilot
 from waa.episode.loop import run_task
+from waa.perception.sim_names import PRIVILEGED_KEY
 
 
 def _axes(q) -> np.ndarray:
@@ -18,17 +19,16 @@ def _axes(q) -> np.ndarray:
 
 def test_open_by_measures_against_the_other_drawers_handles():
     """The open drawer stands out beyond the most pushed-in other handle; unknown without one."""
-    body = {
-        "instances": [
-            {"label": "cab/top_drawer_handle", "centroid": [0.68, -0.04, 0.18]},
-            {"label": "cab/middle_drawer_handle", "centroid": None},
-            {"label": "cab/bottom_drawer_handle", "centroid": [0.70, -0.19, 0.04]},
-            {"label": "cab/bottom_drawer", "centroid": [0.70, -0.30, 0.04]},
-        ]
-    }
+    instances = [
+        {"label": "cab/top_drawer_handle", "centroid": [0.68, -0.04, 0.18]},
+        {"label": "cab/middle_drawer_handle", "centroid": None},
+        {"label": "cab/bottom_drawer_handle", "centroid": [0.70, -0.19, 0.04]},
+        {"label": "cab/bottom_drawer", "centroid": [0.70, -0.30, 0.04]},
+    ]
+    body = {PRIVILEGED_KEY: {"instances": instances}}  # (the detection's scene names are privileged data)
     handle = {"centroid": [0.68, -0.042, 0.18]}
     assert open_by(body, "top", handle, np.array([0.0, 1.0, 0.0])) == pytest.approx(0.148)
-    assert open_by({"instances": body["instances"][:2]}, "top", handle, np.array([0.0, 1.0, 0.0])) == 0.2
+    assert open_by({PRIVILEGED_KEY: {"instances": instances[:2]}}, "top", handle, np.array([0.0, 1.0, 0.0])) == 0.2
 
 
 def test_low_handle_push_poses_leave_out_the_facing_hand():

@@ -6,14 +6,29 @@ import numpy as np
 import pytest
 
 from waa.agents.scripted.drawer_path import _CLEAR, _HAND_HALF, _SHIFT, loose_in_way, shift_out, shift_side
+from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.tools import Feedback
+
+
+def _refused(*pairs) -> Feedback:
+    """A refused drag's feedback: the contacts its message lists, by their scene names, in the data."""
+    listed = [{"robot_part": a, "other": b, "depth_m": 0.001, "self_collision": False} for a, b in pairs]
+    return Feedback(
+        False,
+        "nothing moved: the left finger touches the akita black bowl",
+        {"feasibility": {PRIVILEGED_KEY: {"contacts": listed}}},
+    )
 
 
 def test_loose_in_way_keeps_loose_objects_once_in_order():
     """The cabinet's own parts, the table and the robot are not in the way; a bowl and a bottle are, once each."""
     said = [
-        "collides: gripper0_leftfinger touches akita_black_bowl_1 (within 1.7 mm); robot0_link6 touches table",
-        "in collision: gripper0_right_gripper touches wooden_cabinet_1 (5 mm deep); gripper0_rightfinger touches "
-        "wine_bottle_1; gripper0_leftfinger touches akita_black_bowl_1",
+        _refused(("gripper0_leftfinger", "akita_black_bowl_1"), ("robot0_link6", "table")),
+        _refused(
+            ("gripper0_right_gripper", "wooden_cabinet_1"),
+            ("gripper0_rightfinger", "wine_bottle_1"),
+            ("gripper0_leftfinger", "akita_black_bowl_1"),
+        ),
     ]
     assert loose_in_way(said, "wooden_cabinet_1") == ["akita_black_bowl_1", "wine_bottle_1"]
     assert loose_in_way([], "wooden_cabinet_1") == []

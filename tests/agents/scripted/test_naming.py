@@ -1,19 +1,30 @@
 """Tests of reading an object's scene name off a failed detection's candidate list."""
 
 from waa.agents.scripted.naming import candidates_in, match_candidate
+from waa.perception.sim_names import PRIVILEGED_KEY
 
-MESSAGE = (
-    "no match for 'frying pan' (words: frying, pan); candidates are: chefmate_8_frypan_1, flat_stove_1, "
-    "flat_stove_1/burner, flat_stove_1/knob, table, white_bowl_1, wooden_two_layer_shelf_1; goal regions "
-    "(say 'region', 'front', 'inside' …): kitchen_table_flat_stove_init_region, flat_stove_1_cook_region"
-)
+MESSAGE = {
+    PRIVILEGED_KEY: {
+        "candidates": [
+            "chefmate_8_frypan_1",
+            "flat_stove_1",
+            "flat_stove_1/burner",
+            "flat_stove_1/knob",
+            "table",
+            "white_bowl_1",
+            "wooden_two_layer_shelf_1",
+        ],
+        "regions": ["kitchen_table_flat_stove_init_region", "flat_stove_1_cook_region"],
+    }
+}
 
 
-def test_candidates_are_read_up_to_the_goal_regions():
-    """The list ends at the ';' before the goal regions."""
+def test_candidates_are_read_from_the_data_not_the_goal_regions():
+    """The candidates are the privileged data's objects, fixtures and parts; goal regions are not among them."""
     names = candidates_in(MESSAGE)
     assert names[0] == "chefmate_8_frypan_1" and names[-1] == "wooden_two_layer_shelf_1"
-    assert candidates_in("no match for 'x'") == []
+    assert "flat_stove_1_cook_region" not in names
+    assert candidates_in({}) == [] and candidates_in(None) == []
 
 
 def test_a_frying_pan_is_the_frypan():

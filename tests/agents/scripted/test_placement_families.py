@@ -40,7 +40,8 @@ def test_a_bowl_is_lowered_until_it_rests_on_the_other(tmp_path):
     ends where the harness finds the held bowl resting on the other one, and only then is it let go."""
     res = run_task("libero/90/16", 2, ScriptedPilot(), tmp_path / "ep")
     assert res.success, res.failure_reason
-    assert any("rests on akita_black_bowl" in m for m in _feedback(res.folder, "move_tcp_delta"))
+    rests = [m.split(" rests on ", 1)[1] for m in _feedback(res.folder, "move_tcp_delta") if " rests on " in m]
+    assert any("akita black bowl" in on.split(";", 1)[0] for on in rests)
 
 
 @pytest.mark.slow
