@@ -58,8 +58,14 @@ def _episode(job: tuple[str, int]) -> dict:
             rec = json.loads(line)
             call, fb = rec.get("call") or {}, rec.get("feedback") or {}
             calls.append({"name": call.get("name"), "arguments": call.get("arguments"), "ok": fb.get("ok")})
-    return {"task": task, "init": init, "success": success, "reason": reason, "calls": calls,
-            "wall_s": round(time.monotonic() - t, 1)}
+    return {
+        "task": task,
+        "init": init,
+        "success": success,
+        "reason": reason,
+        "calls": calls,
+        "wall_s": round(time.monotonic() - t, 1),
+    }
 
 
 def record(path: str, which: str = "") -> None:
@@ -68,8 +74,11 @@ def record(path: str, which: str = "") -> None:
     with mp.get_context("spawn").Pool(1, maxtasksperchild=1) as pool:
         for r in pool.imap(_episode, episodes):
             rows.append(r)
-            print(f"{r['task']} init {r['init']}: success={r['success']} {len(r['calls'])} calls "
-                  f"{r['wall_s']:.0f} s {r['reason'][:80]}", flush=True)
+            print(
+                f"{r['task']} init {r['init']}: success={r['success']} {len(r['calls'])} calls "
+                f"{r['wall_s']:.0f} s {r['reason'][:80]}",
+                flush=True,
+            )
     Path(path).write_text(json.dumps(rows, indent=1))
 
 
@@ -83,13 +92,16 @@ def compare(a: str, b: str) -> int:
             print(f"{key}: only in one recording")
             differ += 1
             continue
-        same_calls = [(c["name"], c["arguments"]) for c in x["calls"]] == [(c["name"], c["arguments"]) for c in y["calls"]]
+        calls = [[(c["name"], c["arguments"]) for c in r["calls"]] for r in (x, y)]
+        same_calls = calls[0] == calls[1]
         same_ok = [c["ok"] for c in x["calls"]] == [c["ok"] for c in y["calls"]]
         same = same_calls and same_ok and x["success"] == y["success"]
         differ += not same
-        print(f"{key[0]} init {key[1]}: {len(x['calls'])}/{len(y['calls'])} calls, success {x['success']}/"
-              f"{y['success']}: calls {'identical' if same_calls else 'DIFFER'}, results "
-              f"{'identical' if same_ok else 'DIFFER'}")
+        print(
+            f"{key[0]} init {key[1]}: {len(x['calls'])}/{len(y['calls'])} calls, success {x['success']}/"
+            f"{y['success']}: calls {'identical' if same_calls else 'DIFFER'}, results "
+            f"{'identical' if same_ok else 'DIFFER'}"
+        )
     print(f"{len(ra)} episodes, {differ} differ")
     return 1 if differ else 0
 

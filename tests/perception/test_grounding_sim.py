@@ -1,5 +1,7 @@
 """Tests for the ``sim`` grounding backend on real robosuite and LIBERO-Pro scenes."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -12,6 +14,7 @@ from waa.perception.grounding import (
     make_grounding,
 )
 from waa.perception.grounding_sim import SimGrounding, SimGroundingConfig
+from waa.perception.sim_names import PRIVILEGED_KEY
 from waa.world import make_world
 
 GOAL = "libero_pro/goal_task/0"
@@ -265,3 +268,77 @@ def test_needs_a_simulated_world(fast):
     cam = Camera.look_at("v", [1, 0, 1], [0, 0, 0], 32, 32, 50)
     with pytest.raises(GroundingError, match="needs a simulated world"):
         fast.detect_region(object(), "cube", cam)
+
+
+def internal_names(world) -> set[str]:
+    """The simulator's own names in a scene that are no plain word (they hold ``_``, ``/``, a digit or a
+    capital): bodies, geoms, sites, cameras and the groundable things' labels."""
+    from waa.perception.sim_entities import scene_entities
+
+    m = world.model
+    names = {m.body(i).name for i in range(m.nbody)} | {m.geom(i).name for i in range(m.ngeom)}
+    names |= {m.site(i).name for i in range(m.nsite)} | set(world.geom_labels)
+    names |= {e.label for e in scene_entities(world)}
+    return {n for n in names if n and re.search(r"[_/0-9A-Z]", n)}
+
+
+def named(text: str, names: set[str]) -> list[str]:
+    """Which of ``names`` appear in ``text`` as a name (not as part of a longer one)."""
+    return [n for n in names if re.search(r"(?<![A-Za-z0-9_/])" + re.escape(n) + r"(?![A-Za-z0-9_])", text)]
+
+
+def test_look_alikes_are_numbered_from_the_left_in_the_now_view(worlds, fast):
+    """Two akita black bowls: the region and its alternatives say which one by its number, counted left to
+    right in the NOW (agentview) image, and the rule; the words name no body, geom or site."""
+    world = worlds.get(SPATIAL)
+    view = _view(world)
+    region = fast.detect_region(world, "black bowl", view)
+    bowls = [a for a in region.alternatives if a.label.startswith("akita_black_bowl")]
+    assert len(bowls) == 2 and {a.ordinal for a in bowls} == {1, 2}
+    by_u = sorted(bowls, key=lambda a: view.project(a.centroid)[0][0])  # left to right in the image
+    assert [a.ordinal for a in by_u] == [1, 2]
+    for a in bowls:
+        assert (
+            a.name == f"the {'1st' if a.ordinal == 1 else '2nd'} of 2 akita black bowls from the left in the NOW view"
+        )
+    assert region.name == next(a.name for a in bowls if a.label == region.label)
+    text = region.description + " " + " ".join(a.describe() for a in region.alternatives)
+    assert named(text, internal_names(world)) == []
+
+
+def test_a_numbered_look_alike_can_be_asked_for(worlds, fast):
+    """'the 2nd akita black bowl', or the phrase a message used, grounds that bowl; a number past the
+    look-alikes is refused with how many there are."""
+    world = worlds.get(SPATIAL)
+    view = _view(world)
+    region = fast.detect_region(world, "black bowl", view)
+    for a in region.alternatives:
+        if a.ordinal:
+            assert fast.detect_region(world, a.name, view).label == a.label
+            assert (
+                fast.detect_region(world, f"{'1st' if a.ordinal == 1 else '2nd'} akita black bowl", view).label
+                == a.label
+            )
+    with pytest.raises(GroundingError, match="there are 2 akita black bowls: number them 1 to 2"):
+        fast.detect_region(world, "the 3rd black bowl", view)
+    with pytest.raises(GroundingError, match="there is only one plate"):
+        fast.detect_region(world, "the 2nd plate", view)
+
+
+def test_the_simulator_names_are_privileged_data(worlds, fast):
+    """The summary keeps the label and the instances under the privileged key only; a no-match says the
+    candidates in words, while the error keeps their labels."""
+    world = worlds.get(SPATIAL)
+    view = _view(world)
+    region = fast.detect_region(world, "plate", view)
+    data = region.summary()
+    assert "label" not in data and data["name"] == "the plate" and data["privileged"] is True
+    assert data[PRIVILEGED_KEY]["label"] == region.label
+    assert [i["label"] for i in data[PRIVILEGED_KEY]["instances"]] == [a.label for a in region.alternatives]
+    assert named(repr({k: v for k, v in data.items() if k != PRIVILEGED_KEY}), internal_names(world)) == []
+    with pytest.raises(NoMatchError, match=r"candidates are: 2 akita black bowls, .*the plate") as err:
+        fast.detect_region(world, "banana", view)
+    assert named(str(err.value), internal_names(world)) == []
+    assert "akita_black_bowl_1" in err.value.candidates and err.value.regions
+    point = fast.locate_point(world, "plate", view)
+    assert point.summary()[PRIVILEGED_KEY] == {"on": region.label} and point.summary()["name"] == "the plate"

@@ -138,10 +138,11 @@ class SimGrounding(GroundingBackend):
         names.refresh(self._oracle(world).world.data)
         return names
 
-    def phrase(self, world: World, entity: Entity, numbered: bool = True) -> str:
+    def phrase(self, world: World, entity: Entity, numbered: bool = True, names: SceneNames | None = None) -> str:
         """What messages call ``entity`` (``the top drawer's handle of the wooden cabinet``); with
-        ``numbered=False`` look-alikes are not told apart (``the akita black bowl``)."""
-        names = self.names(world)
+        ``numbered=False`` look-alikes are not told apart (``the akita black bowl``). ``names``: the
+        scene's phrases just refreshed (else they are refreshed now)."""
+        names = names or self.names(world)
         if entity.kind == "site":
             parts = [e.label for e in self.entities(world) if e.kind == "part"]
             return names.site(entity.label, entity.parent, parts, numbered)
@@ -267,8 +268,9 @@ class SimGrounding(GroundingBackend):
             else [(e, s) for e in entities if (s := match_score(parsed.words, e.words, e.keys)) > 0]
         )
         if not scored:
-            things = [self.phrase(world, e, numbered=False) for e in entities if e.kind != "site"]
-            sites = [self.phrase(world, e, numbered=False) for e in entities if e.kind == "site"]
+            names = self.names(world)
+            things = [self.phrase(world, e, False, names) for e in entities if e.kind != "site"]
+            sites = [self.phrase(world, e, False, names) for e in entities if e.kind == "site"]
             raise NoMatchError(
                 no_match_message(parsed, things, sites),
                 [e.label for e in entities],
@@ -348,7 +350,7 @@ class SimGrounding(GroundingBackend):
                     r.points.mean(axis=0) if len(r.points) else None,
                     len(r.points),
                     r.ratio,
-                    name=self.phrase(world, r.entity),
+                    name=self.phrase(world, r.entity, names=names),
                     ordinal=at[0] if at else 0,
                     alike=self._alike(r.entity, owner) if at else "",
                 )

@@ -64,7 +64,8 @@ def describe_others(instances: list[Instance]) -> str:
     if same:
         listed = ", ".join(f"the {ordinal(a.ordinal)} {a.where}" for a in sorted(same, key=lambda a: a.ordinal))
         parts.append(f"the other {chosen.alike}: {listed}")
-    parts += [a.describe() for a in rest if a not in same]
+    numbered = {id(a) for a in same}
+    parts += [a.describe() for a in rest if id(a) not in numbered]
     return "; ".join(parts)
 
 
