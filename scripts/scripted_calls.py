@@ -1,8 +1,8 @@
 """Record, or compare, the scripted expert's tool calls on a fixed set of episodes.
 
 Run from a worktree with ``PYTHONPATH=.`` (its ``waa`` is imported): ``python scripts/scripted_calls.py
-record OUT.json [all]`` runs each episode of :data:`EPISODES` (with ``all``: of :func:`all_episodes`) in a
-fresh process and writes, per episode, the calls (tool name and
+record OUT.json [all|paths]`` runs each episode of :data:`EPISODES` (with ``all``: of :func:`all_episodes`;
+with ``paths``: of :data:`PATHS`) in a fresh process and writes, per episode, the calls (tool name and
 arguments, in order), each call's ``ok`` and the episode's success. ``python scripts/scripted_calls.py
 compare A.json B.json`` says, episode by episode, whether the two recordings made the same calls with
 the same results. It shows that a change to feedback wording leaves the expert's behaviour as it was.
@@ -29,6 +29,39 @@ EPISODES: list[tuple[str, int]] = [
     ("libero_pro/spatial_swap/0", 3),
     ("libero_pro/spatial_task/4", 3),
 ]
+
+#: Scenes where the expert reads refusals: drawers blocked by a bowl, hooks, hinges, a held object lifted
+#: part way, bowls lowered onto bowls, a bottle laid along a rack, a frying pan the scene names otherwise.
+PATHS: list[tuple[str, int]] = [
+    ("libero/90/0", 4),
+    ("libero/90/5", 9),
+    ("libero/90/16", 2),
+    ("libero/90/18", 0),
+    ("libero/90/21", 1),
+    ("libero/90/22", 2),
+    ("libero/90/27", 1),
+    ("libero/90/33", 2),
+    ("libero/90/35", 2),
+    ("libero/90/41", 0),
+    ("libero_pro/goal_task/0", 12),
+    ("libero_pro/goal_swap/0", 15),
+    ("libero_pro/goal_task/4", 6),
+    ("libero_pro/goal_swap/3", 0),
+]
+
+
+def _facts(data: dict) -> dict:
+    """What a feedback's data says the expert branches on (recorded to see which paths ran, not compared)."""
+    feas = data.get("feasibility") if isinstance(data.get("feasibility"), dict) else {}
+    names = feas.get("privileged_sim") or {}
+    out = {k: feas.get(k) for k in ("reason", "stage", "collides_after_pct", "out_of_reach") if feas.get(k)}
+    if names.get("contacts"):
+        out["contacts"] = len(names["contacts"])
+    if data.get("rests"):
+        out["rests"] = True
+    if (data.get("privileged_sim") or {}).get("candidates"):
+        out["candidates"] = True
+    return out
 
 
 def all_episodes() -> list[tuple[str, int]]:
@@ -57,7 +90,10 @@ def _episode(job: tuple[str, int]) -> dict:
         for line in turns.read_text().splitlines() if turns.exists() else []:
             rec = json.loads(line)
             call, fb = rec.get("call") or {}, rec.get("feedback") or {}
-            calls.append({"name": call.get("name"), "arguments": call.get("arguments"), "ok": fb.get("ok")})
+            facts = _facts(fb.get("data") or {})
+            calls.append(
+                {"name": call.get("name"), "arguments": call.get("arguments"), "ok": fb.get("ok"), "facts": facts}
+            )
     return {
         "task": task,
         "init": init,
@@ -70,7 +106,7 @@ def _episode(job: tuple[str, int]) -> dict:
 
 def record(path: str, which: str = "") -> None:
     rows = []
-    episodes = all_episodes() if which == "all" else EPISODES
+    episodes = {"all": all_episodes, "paths": lambda: PATHS}.get(which, lambda: EPISODES)()
     with mp.get_context("spawn").Pool(1, maxtasksperchild=1) as pool:
         for r in pool.imap(_episode, episodes):
             rows.append(r)
