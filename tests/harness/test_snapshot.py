@@ -122,3 +122,17 @@ def test_a_non_object_document_is_refused():
     """A document that is a list or a string is refused before anything is read from it."""
     with pytest.raises(SessionSnapshotError, match=r"session: must be an object, got list"):
         decode_session([], {})
+
+
+def test_the_names_a_pilot_reads_survive_a_branch(saved):
+    """What messages call a region, a point and each look-alike comes back after a round trip."""
+    h, doc, arrays = saved
+    before = {r.id: r.payload for r in h.references.records() if r.kind in ("region", "point")}
+    state = decode_session(doc, arrays)
+    after = {r.id: r.payload for r in state.references if r.kind in ("region", "point")}
+    assert before and all(after[k].name == v.name for k, v in before.items())
+    assert any(v.name for v in before.values())
+    for k, v in before.items():
+        assert [(a.name, a.ordinal, a.alike) for a in after[k].alternatives] == [
+            (a.name, a.ordinal, a.alike) for a in v.alternatives
+        ]

@@ -23,7 +23,8 @@ Document, version 1 (``"format": "waa-session"``; ``{"$array": KEY}`` names an a
                   seed:   {position, approach, closing: [3], quat_xyzw: [4], width, depth, kind,
                            yaw_deg, clearance, score, region, description}
                   action: {position: [3], quat_xyzw: [4], approach_distance, allowed_contacts: [str]}
-      instance    {label, kind, centroid: [3] | null, visible_points: int, score}
+      instance    {label, kind, centroid: [3] | null, visible_points: int, score, name, ordinal: int, alike}
+      (``name`` / ``ordinal`` / ``alike``: what messages call it; optional, ``""`` / 0 when absent)
       camera      {name, width, height, K: 3x3, T_base_cam: 4x4}
     focus_point   [3] | null;  focus_points: $array (N,3) | null;  grasp_target: str | null
     previous_views {front: camera, side: camera, score, terms: {str: number}} | null
@@ -105,7 +106,7 @@ def _camera(c: Camera) -> dict[str, Any]:
 
 def _instance(w: _Writer, a: Instance) -> dict[str, Any]:
     return {"label": a.label, "kind": a.kind, "centroid": w.vec(a.centroid), "visible_points": int(a.visible_points),
-            "score": float(a.score)}  # fmt: skip
+            "score": float(a.score), "name": a.name, "ordinal": int(a.ordinal), "alike": a.alike}  # fmt: skip
 
 
 def _payload(w: _Writer, ref: Reference) -> dict[str, Any]:
@@ -117,13 +118,14 @@ def _payload(w: _Writer, ref: Reference) -> dict[str, Any]:
             "bbox": None if p.bbox is None else [int(v) for v in p.bbox],
             "context": w.array(f"{key}/context", p.context), "alternatives": [_instance(w, a) for a in p.alternatives],
             "description": p.description, "backend": p.backend, "privileged": bool(p.privileged),
-            "notes": list(p.notes),
+            "notes": list(p.notes), "name": p.name,
         }  # fmt: skip
     if ref.kind == "point":
         return {
             "query": p.query, "position": w.vec(p.position), "pixel": w.vec(p.pixel), "view": _camera(p.view),
             "on": p.on, "kind": p.kind, "description": p.description, "backend": p.backend,
             "privileged": bool(p.privileged), "alternatives": [_instance(w, a) for a in p.alternatives],
+            "name": p.name,
         }  # fmt: skip
     if ref.kind == "seed":
         return {
@@ -204,6 +206,10 @@ class _Reader:
         if not isinstance(v, str):
             raise self.fail(f"{where}.{key}", f"must be a string, got {type(v).__name__}")
         return v
+
+    def words(self, d: dict[str, Any], key: str, where: str) -> str:
+        """An optional text field (what messages call a thing; ``""`` when a snapshot predates it)."""
+        return self.str(d, key, where, optional=True) or ""
 
     def int(self, d: dict[str, Any], key: str, where: str, optional: bool = False, low: int = 0) -> int | None:
         v = d.get(key) if optional else self.get(d, key, where)
@@ -288,7 +294,8 @@ class _Reader:
             w = f"{where}.alternatives[{i}]"
             a = self.obj(a, w)
             out.append(Instance(self.str(a, "label", w), self.str(a, "kind", w), self.vec(a, "centroid", w, 3, True),
-                                self.int(a, "visible_points", w), self.float(a, "score", w)))  # fmt: skip
+                                self.int(a, "visible_points", w), self.float(a, "score", w), self.words(a, "name", w),
+                                self.int(a, "ordinal", w, True) or 0, self.words(a, "alike", w)))  # fmt: skip
         return out
 
 
@@ -304,6 +311,7 @@ def _region(r: _Reader, d: dict[str, Any], w: str) -> Region:
         r.str(d, "query", w), r.str(d, "label", w), r.str(d, "kind", w), r.array(d, "points", w, "f", 3),
         r.vec(d, "centroid", w, 3), view, mask, bbox, r.array(d, "context", w, "f", 3), r.instances(d, w),
         r.str(d, "description", w), r.str(d, "backend", w), r.bool(d, "privileged", w), r.strs(d, "notes", w),
+        r.words(d, "name", w),
     )  # fmt: skip
 
 
@@ -312,6 +320,7 @@ def _point(r: _Reader, d: dict[str, Any], w: str) -> Point:
         r.str(d, "query", w), r.vec(d, "position", w, 3), r.vec(d, "pixel", w, 2, True),
         r.camera(r.get(d, "view", w), f"{w}.view"), r.str(d, "on", w), r.str(d, "kind", w),
         r.str(d, "description", w), r.str(d, "backend", w), r.bool(d, "privileged", w), r.instances(d, w),
+        r.words(d, "name", w),
     )  # fmt: skip
 
 
