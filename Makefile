@@ -39,11 +39,13 @@ test: setup-train
 test-all: setup-train
 	$(PY) -m pytest -q -m ""
 
-## Style, formatting and security lint (bandit: medium severity and above; each kept finding has a `# nosec` with its reason).
+## Style, formatting, security lint (bandit: medium severity and above; each kept finding has a `# nosec` with its reason)
+## and the import floors of DESIGN.md (import-linter contracts in pyproject.toml).
 lint: setup
 	$(VENV)/bin/ruff check waa tests bench
 	$(VENV)/bin/ruff format --check waa tests bench
 	$(VENV)/bin/bandit -q -r waa -ll
+	$(VENV)/bin/lint-imports
 
 ## Every benchmark script, one after the other (long: the pilot bench runs 90 episodes).
 bench: setup

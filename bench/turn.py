@@ -51,7 +51,7 @@ def _sim_time(folder: Path, state: str) -> float:
 def tool_cpu(out: list[float]):
     """Appends the CPU seconds of every ``Harness.call`` made inside the block to ``out``."""
     from waa.harness.session import Harness
-    from waa.workspace.stopwatch import Stopwatch
+    from waa.stopwatch import Stopwatch
 
     original = Harness.call
 

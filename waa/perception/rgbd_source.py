@@ -40,7 +40,7 @@ from waa.perception.source import (
     register_source,
     state_key,
 )
-from waa.workspace.stopwatch import Stopwatch
+from waa.stopwatch import Stopwatch
 from waa.world.camera import Camera
 from waa.world.pointcloud import first_per_key, voxel_keys
 from waa.world.types import CameraFrame

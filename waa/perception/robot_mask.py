@@ -20,8 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.ndimage import grey_erosion
 
-from waa.workspace.projection import project_points
-from waa.world.camera import Camera
+from waa.world.camera import Camera, project_points
 
 
 def robot_depth(camera: Camera, robot: NDArray[np.float64], spacing: float) -> NDArray[np.float32]:

@@ -33,7 +33,7 @@ from waa.perception.source import (
     register_source,
     state_key,
 )
-from waa.workspace.stopwatch import Stopwatch
+from waa.stopwatch import Stopwatch
 from waa.world.camera import Camera
 from waa.world.pointcloud import fuse_frames, ring_cameras, voxel_indices
 

@@ -35,6 +35,7 @@ from waa.config_flags import IntArg, flag
 from waa.perception.fast_render import FastRGBDRenderer
 from waa.perception.labels import PointLabel
 from waa.perception.source import Capture, PointCloudSource
+from waa.stopwatch import Stopwatch
 from waa.workspace.canvas import Canvas, Panel, compose_canvas
 from waa.workspace.contact_views import ContactViewConfig, ContactViews, select_contact_views
 from waa.workspace.drag import DragConfig, DragResult, convert_drag
@@ -52,7 +53,6 @@ from waa.workspace.region import InteractionRegion, interaction_region
 from waa.workspace.reuse import CaptureMemo, array_key, camera_key
 from waa.workspace.shading import ShadingConfig, shade_panel
 from waa.workspace.splat import PanelRender, SplatConfig, render_points, typical_splat_px
-from waa.workspace.stopwatch import Stopwatch
 from waa.world.camera import Camera
 from waa.world.types import CameraFrame
 

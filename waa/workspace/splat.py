@@ -18,8 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.perception.labels import PointLabel
-from waa.workspace.projection import project_points
-from waa.world.camera import Camera
+from waa.world.camera import Camera, project_points
 
 BACKGROUND = (38, 40, 46)
 

@@ -1,6 +1,6 @@
 """Tests of the Canvas build's stopwatch."""
 
-from waa.workspace.stopwatch import Stopwatch
+from waa.stopwatch import Stopwatch
 
 
 def test_stages_add_up_and_total_has_wall_and_cpu():

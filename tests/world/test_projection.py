@@ -2,8 +2,7 @@
 
 import numpy as np
 
-from waa.workspace.projection import project_points
-from waa.world.camera import Camera
+from waa.world.camera import Camera, project_points
 
 CAM = Camera.look_at("c", [1.0, 0.0, 0.5], [0.0, 0.0, 0.0], 64, 48, 50.0)
 

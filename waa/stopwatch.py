@@ -1,4 +1,5 @@
-"""The one stopwatch of a Canvas build: wall seconds per named stage, and CPU seconds overall.
+"""A stopwatch (ground floor: perception and the workspace both time their stages): wall seconds per
+named stage, and CPU seconds overall.
 
 Wall times grow with the load of a shared machine; the process's CPU time (all its threads,
 llvmpipe's render threads included) does much less, so benchmarks report both.
