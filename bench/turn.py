@@ -15,8 +15,8 @@ It also prints each episode's success, turns, wall time and simulated seconds (f
 first turn's recorded state to the last turn's, so the last turn's own motion is not in it).
 The last line is ``median harness ms per turn: query Q | proposal P | execution E | canvas C``.
 
-Run: ``.venv/bin/python bench/turn.py [--tasks robosuite/stack ...] [--init 0] [--smoke]`` (``--smoke``: one
-robosuite/lift episode: a check that it runs).
+Run: ``.venv/bin/python bench/turn.py [--tasks robosuite/stack ...] [--init 0] [--panel-size paper] [--smoke]``
+(``--smoke``: one robosuite/lift episode: a check that it runs; ``--panel-size``: px, ``default`` or ``paper``).
 """
 
 from __future__ import annotations
@@ -69,15 +69,18 @@ def tool_cpu(out: list[float]):
         Harness.call = original
 
 
-def run_task(task: str, init: int, out: Path) -> dict:
-    """One scripted episode; per-class tool times, Canvas times and episode figures."""
+def run_task(task: str, init: int, out: Path, panel_size: int | None = None) -> dict:
+    """One scripted episode (at ``panel_size`` px panels, default the workspace's); per-class tool times,
+    Canvas times and episode figures."""
     import waa  # noqa: F401  (environment first)
     from waa.agents.pilot import make_pilot
+    from waa.episode.config import EpisodeConfig
     from waa.episode.loop import run_task as run_episode
 
+    doc = {"harness": {"workspace": {"panel_size": panel_size}}} if panel_size else {}
     call_cpu: list[float] = []
     with tool_cpu(call_cpu):
-        res = run_episode(task, init, make_pilot("scripted"), out)
+        res = run_episode(task, init, make_pilot("scripted"), out, config=EpisodeConfig.from_dict(doc))
     times: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
     cpu: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
     records = [json.loads(line) for line in (out / "turns.jsonl").read_text().splitlines()]
@@ -114,7 +117,12 @@ def main() -> None:
     ap.add_argument("--init", type=int, default=0)
     ap.add_argument("--out", help="episode folders (default: a temporary folder)")
     ap.add_argument("--smoke", action="store_true", help="one robosuite/lift episode (overrides --tasks)")
+    ap.add_argument("--panel-size", help="Canvas panel edge: px, or default / paper (1024) (default: the workspace's)")
     args = ap.parse_args()
+    from waa.config_flags import IntArg
+    from waa.workspace.builder import PANEL_SIZES
+
+    panel = IntArg(64, presets=PANEL_SIZES)(args.panel_size) if args.panel_size else None
     if args.smoke:
         args.tasks = ["robosuite/lift"]
     base = Path(args.out or tempfile.mkdtemp(prefix="bench_turn_"))
@@ -124,7 +132,7 @@ def main() -> None:
     pooled: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
     pooled_cpu: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
     for task in args.tasks:
-        r = run_task(task, args.init, base / task.replace("/", "_"))
+        r = run_task(task, args.init, base / task.replace("/", "_"), panel)
         for k, v in r["times"].items():
             pooled[k] += v
         for k, v in r["cpu"].items():
