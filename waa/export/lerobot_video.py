@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from waa.export.errors import ExportError
+from waa.export.sched import kept_scheduling
 
 
 @dataclass(frozen=True)
@@ -66,11 +67,13 @@ class VideoWriter:
         path.parent.mkdir(parents=True, exist_ok=True)
         self.path = path
         self.frames = 0
-        self._container = av.open(str(path), "w")
+        with kept_scheduling():
+            self._container = av.open(str(path), "w")
         options = {"g": str(config.gop), "crf": str(config.crf)}
         if config.codec == "libsvtav1":
             options["preset"] = str(config.preset)
-        self._stream = self._container.add_stream(config.codec, rate=fps, options=options)
+        with kept_scheduling():
+            self._stream = self._container.add_stream(config.codec, rate=fps, options=options)
         self._stream.width = self._stream.height = size
         self._stream.pix_fmt = "yuv420p"
         self._time_base = Fraction(1, fps)
@@ -81,15 +84,17 @@ class VideoWriter:
         frame = self._av.VideoFrame.from_ndarray(np.ascontiguousarray(rgb), format="rgb24").reformat(format="yuv420p")
         frame.pts = self.frames
         frame.time_base = self._time_base
-        for packet in self._stream.encode(frame):
-            self._container.mux(packet)
+        with kept_scheduling():  # the encoder opens at the first frame and raises this thread's priority
+            for packet in self._stream.encode(frame):
+                self._container.mux(packet)
         self.frames += 1
 
     def close(self) -> None:
         """Flush the encoder and finish the file."""
-        for packet in self._stream.encode():
-            self._container.mux(packet)
-        self._container.close()
+        with kept_scheduling():
+            for packet in self._stream.encode():
+                self._container.mux(packet)
+            self._container.close()
 
 
 def video_info(path: Path) -> dict[str, Any]:
