@@ -43,7 +43,7 @@ def _sim_time(folder: Path, state: str) -> float:
     """Simulated time (s) of a recorded turn's state (MuJoCo's flattened state starts with it)."""
     import numpy as np
 
-    with np.load(folder / state, allow_pickle=True) as z:
+    with np.load(folder / state, allow_pickle=False) as z:
         return float(z["mujoco"][0])
 
 
