@@ -126,7 +126,7 @@ class LiberoWorld(SimWorld):
     def _check_success(self) -> bool:
         return bool(self.env._check_success())
 
-    def _goal_predicates(self) -> list[list[str]]:
+    def benchmark_goal(self) -> list[list[str]]:
         return [list(map(str, g)) for g in self.env.parsed_problem["goal_state"]]
 
     def _table_center_world(self) -> NDArray[np.float64]:

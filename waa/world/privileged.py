@@ -110,7 +110,7 @@ class SimOracle:
 
     def goal_predicates(self) -> list[list[str]]:
         """The task's goal as the benchmark defines it (LIBERO: the BDDL goal state)."""
-        return self.world._goal_predicates()
+        return self.world.benchmark_goal()
 
     def _joint(self, name: str) -> int:
         joints = self._free_joints()
@@ -120,7 +120,7 @@ class SimOracle:
 
     def segmentation(self, camera: Camera) -> NDArray[np.int32]:
         """Per-pixel label index into :attr:`label_names` (-1 for background)."""
-        view = self.world._get_renderer().render(self.world.data, camera, rgb=False, depth=False, segmentation=True)
+        view = self.world.renderer().render(self.world.data, camera, rgb=False, depth=False, segmentation=True)
         names = self.label_names
         lut = np.array([names.index(lbl) for lbl in self.world.geom_labels] + [-1], dtype=np.int32)
         return lut[np.where(view.geom_ids >= 0, view.geom_ids, -1)]
@@ -136,7 +136,7 @@ class SimOracle:
     ) -> tuple[NDArray[np.float32] | None, NDArray[np.int32]]:
         """Metric depth (``inf`` where nothing was hit; ``None`` unless asked for) and
         the geom id per pixel (see :meth:`geom_segmentation`), without rendering colour."""
-        view = self.world._get_renderer().render(self.world.data, camera, rgb=False, depth=depth, segmentation=True)
+        view = self.world.renderer().render(self.world.data, camera, rgb=False, depth=depth, segmentation=True)
         return view.depth, np.where(view.geom_ids >= 0, view.geom_ids, -1).astype(np.int32)
 
     def labelled_point_cloud(

@@ -8,7 +8,6 @@ calibration, proprioception, path following, gripper, snapshots) lives here.
 from __future__ import annotations
 
 from abc import abstractmethod
-from dataclasses import dataclass
 from typing import Any
 
 import mujoco
@@ -19,46 +18,18 @@ from scipy.spatial.transform import Rotation
 from waa.world.base import World, joint_path_array
 from waa.world.camera import Camera
 from waa.world.errors import SimulatorError, WorldError
+from waa.world.model_index import ARM_DOF, index_model
 from waa.world.pointcloud import PointCloud, fuse_frames, ring_cameras
 from waa.world.privileged import SimOracle
 from waa.world.registry import TaskSpec, get_task
 from waa.world.render import MujocoRenderer
+from waa.world.sim_config import SimWorldConfig
 from waa.world.state_check import check_state
 from waa.world.steps import StepCommand
 from waa.world.types import CameraFrame, GripperResult, Observation, PathResult, RobotState
 
-ARM_DOF = 7
 # MuJoCo cameras look along -z with y up; OpenCV cameras along +z with y down.
 _MJ_TO_CV = np.diag([1.0, -1.0, -1.0])
-
-
-@dataclass
-class SimWorldConfig:
-    """Settings of a simulated world."""
-
-    control_freq: int = 20  # controller rate (Hz) of robosuite's joint-position controller
-    kp: float = 150.0  # joint stiffness; robosuite's default 50 lags a plan by ~0.1 rad
-    # rad ahead of the current angle the controller may be asked for; the PD then tracks up to
-    # sqrt(kp) * step / 2 = 1.5 rad/s (0.05 capped plans at 0.31 rad/s, a third of a real Panda)
-    max_joint_step: float = 0.25
-    settle_steps: int = 60  # max extra steps spent converging at the end of a path
-    settle_tol: float = 2e-3  # rad: "reached" when every joint is this close
-    gripper_steps: int = 40  # max steps waited for the fingers to settle
-    init_settle_steps: int = 10  # steps run after loading an init state (objects settle)
-    show_collision_geoms: bool = False
-
-    def __post_init__(self) -> None:
-        if self.control_freq <= 0 or self.kp <= 0 or self.max_joint_step <= 0:
-            raise ValueError("control_freq, kp and max_joint_step must be positive")
-
-
-def _root_label(model: mujoco.MjModel, body_id: int) -> str:
-    """Name of the top-level body that owns ``body_id`` (robot parts -> ``robot``)."""
-    root = int(model.body_rootid[body_id])
-    name = model.body(root).name or f"body{root}"
-    if name.startswith(("robot0_", "gripper0_", "mount0_")):
-        return "robot"
-    return name.removesuffix("_main")
 
 
 class SimWorld(World):
@@ -92,8 +63,9 @@ class SimWorld(World):
     def _check_success(self) -> bool:
         """The benchmark's own success predicate."""
 
-    def _goal_predicates(self) -> list[list[str]]:
-        """Goal predicates of the task when the benchmark states them (privileged)."""
+    def benchmark_goal(self) -> list[list[str]]:
+        """Goal predicates of the task when the benchmark states them; privileged: read through
+        ``privileged().goal_predicates()``, which records the access."""
         return []
 
     def _env_kwargs(self) -> dict[str, Any]:
@@ -197,31 +169,24 @@ class SimWorld(World):
         return float(self.data.time) if self._env is not None else 0.0
 
     def _index_model(self) -> None:
-        m = self.model
-        names = [f"robot0_joint{i}" for i in range(1, ARM_DOF + 1)]
-        jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
-        if min(jids) < 0:
-            raise SimulatorError("the scene has no Panda arm joints robot0_joint1..7")
-        self.arm_joint_ids = np.array(jids)
-        self.arm_qpos_adr = m.jnt_qposadr[jids].copy()
-        self.arm_dof_adr = m.jnt_dofadr[jids].copy()
-        self.joint_limits = m.jnt_range[jids].copy()
-        fj = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"gripper0_finger_joint{i}") for i in (1, 2)]
-        self.finger_qpos_adr = m.jnt_qposadr[fj].copy()
-        self.pad_geom_ids = np.array(
-            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"gripper0_finger{i}_pad_collision") for i in (1, 2)]
+        index = index_model(self.model, self.data)
+        self.arm_joint_ids, self.arm_qpos_adr, self.arm_dof_adr = (
+            index.arm_joint_ids,
+            index.arm_qpos_adr,
+            index.arm_dof_adr,
         )
-        self.grip_site_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "gripper0_grip_site")
-        self.base_body_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "robot0_base")
-        mujoco.mj_forward(m, self.data)
-        T = np.eye(4)
-        T[:3, :3] = self.data.xmat[self.base_body_id].reshape(3, 3)
-        T[:3, 3] = self.data.xpos[self.base_body_id]
-        self.T_world_base = T
-        self.T_base_world = np.linalg.inv(T)
-        self.geom_labels_by_body = [_root_label(m, b) for b in range(m.nbody)]
-        self.geom_labels = [self.geom_labels_by_body[int(m.geom_bodyid[g])] for g in range(m.ngeom)]
-        self.robot_geom = np.array([lbl == "robot" for lbl in self.geom_labels])
+        self.joint_limits, self.finger_qpos_adr, self.pad_geom_ids = (
+            index.joint_limits,
+            index.finger_qpos_adr,
+            index.pad_geom_ids,
+        )
+        self.grip_site_id, self.base_body_id = index.grip_site_id, index.base_body_id
+        self.T_world_base, self.T_base_world = index.T_world_base, index.T_base_world
+        self.geom_labels_by_body, self.geom_labels, self.robot_geom = (
+            index.labels_by_body,
+            index.geom_labels,
+            index.robot_geom,
+        )
 
     # ------------------------------------------------------------------ cameras
     def camera_names(self) -> list[str]:
@@ -238,10 +203,11 @@ class SimWorld(World):
         return Camera.from_fovy(name, width, height, fovy, self.T_base_world @ T_world_cam)
 
     def render(self, camera: Camera) -> CameraFrame:
-        view = self._get_renderer().render(self.data, camera, rgb=True, depth=True)
+        view = self.renderer().render(self.data, camera, rgb=True, depth=True)
         return CameraFrame(camera, view.rgb, view.depth)
 
-    def _get_renderer(self) -> MujocoRenderer:
+    def renderer(self) -> MujocoRenderer:
+        """The offscreen renderer of this world's model (made at first use; the oracle renders segmentation with it)."""
         if self._renderer is None:
             self._renderer = MujocoRenderer(self.model, self.T_world_base, self.config.show_collision_geoms)
         return self._renderer
