@@ -44,7 +44,7 @@ def test_total_length_is_bounded():
 def test_rotation_is_clipped():
     """Rotations beyond +-10 degrees are clipped and reported; bad values raise."""
     assert clamp_rotation(-25, B)[0] == -10.0 and clamp_rotation(7, B) == (7.0, "")
-    with pytest.raises(InvalidTargetError):
+    with pytest.raises(InvalidTargetError, match=r"angle_deg must be finite, got inf"):
         clamp_rotation(float("inf"), B)
 
 
@@ -111,10 +111,18 @@ def test_tool_frame_move_goes_along_the_approach_axis(lift, lift_world):
     assert np.linalg.norm(moved - 0.02 * axis) < 0.004
 
 
-@pytest.mark.parametrize(("delta", "frame"), [("up", "base"), ([0, 0, 0.01], "world"), ([0, 0], "base")])
-def test_bad_local_requests_are_rejected(lift, lift_world, delta, frame):
+@pytest.mark.parametrize(
+    ("delta", "frame", "message"),
+    [
+        ("up", "base", r"delta_xyz_m must be 3 numbers \(metres\), got 'up'"),
+        ([0, 0, 0.01], "world", r"frame must be 'base' or 'tool', got 'world'"),
+        ([0, 0], "base", r"delta_xyz_m must be 3 finite numbers \(metres\), got \[0, 0\]"),
+    ],
+    ids=["text-delta", "unknown-frame", "two-numbers"],
+)
+def test_bad_local_requests_are_rejected(lift, lift_world, delta, frame, message):
     """Malformed deltas or frames raise InvalidTargetError and nothing moves."""
     before = lift_world.data.qpos.copy()
-    with pytest.raises(InvalidTargetError):
+    with pytest.raises(InvalidTargetError, match=message):
         lift.move_tcp_delta(delta, frame=frame)
     assert np.array_equal(lift_world.data.qpos, before)

@@ -139,7 +139,7 @@ def test_no_match_lists_candidates(worlds, fast):
     with pytest.raises(NoMatchError, match=r"no match for 'banana'.*candidates are: .*cube") as err:
         fast.detect_region(world, "banana", _view(world))
     assert "cube" in err.value.candidates
-    with pytest.raises(NoMatchError):
+    with pytest.raises(NoMatchError, match=r"no match for 'green cube'.*candidates are: .*cube"):
         fast.detect_region(world, "green cube", _view(world))
 
 
@@ -147,7 +147,12 @@ def test_no_match_lists_candidates(worlds, fast):
 def test_empty_query_is_refused(worlds, fast, query):
     """A query without words naming a thing gets its own error, not a no-match."""
     world = worlds.get("robosuite/lift")
-    with pytest.raises(GroundingError) as err:
+    message = (
+        r"query 'the' has no words that name a thing"
+        if query == "the"
+        else r"query must be a non-empty string naming something in the scene, got " + re.escape(repr(query))
+    )
+    with pytest.raises(GroundingError, match=message) as err:
         fast.detect_region(world, query, _view(world))
     assert not isinstance(err.value, NoMatchError)
 
@@ -257,7 +262,7 @@ def test_registry_and_config():
         make_grounding("vlm-pointer")
     with pytest.raises(ValueError, match="extra_views"):
         SimGroundingConfig(extra_views=-1)
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match=r"SimGrounding takes a SimGroundingConfig, got <class 'dict'>"):
         SimGrounding(config={"extra_views": 2})
 
 

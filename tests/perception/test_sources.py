@@ -37,7 +37,7 @@ def test_wrong_config_type_is_refused():
     """A source refuses another source's config."""
     from waa.perception import SimSourceConfig
 
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match=r"RGBDSource takes a RGBDSourceConfig, got .*SimSourceConfig"):
         make_source("rgbd", SimSourceConfig())
 
 

@@ -111,7 +111,9 @@ def test_drag_round_trip_on_the_real_canvas(world, workspace, panel_name):
 def test_drag_in_the_global_view_is_refused(world, workspace):
     """A drag drawn in NOW gets the not-in-Contact-view error."""
     canvas = workspace.build_canvas(world)
-    with pytest.raises(DragNotInContactViewError):
+    with pytest.raises(
+        DragNotInContactViewError, match=r"the drag end lies in the NOW panel; drags are drawn in a Contact view"
+    ):
         workspace.drag("vertical", canvas.to_canvas("now", np.array([100.0, 100.0])))
 
 

@@ -35,5 +35,5 @@ def test_resized_and_from_cameras():
     b = CameraBatch.from_cameras(cams)
     assert np.allclose(b.forwards, [c.forward for c in cams])
     assert np.isclose(b.resized(32, 32).K[0, 0], cams[0].K[0, 0] / 2)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"cameras of a batch must share intrinsics and image size"):
         CameraBatch.from_cameras([cams[0], cams[1].resized(32, 32)])

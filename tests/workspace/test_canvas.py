@@ -46,7 +46,7 @@ def test_caption_bar_and_gaps_are_outside_every_panel(canvas):
     """Points on a caption bar or outside the image raise CoordinateError."""
     with pytest.raises(CoordinateError, match="in no panel"):
         canvas.locate(GAP + 5, GAP + 5)
-    with pytest.raises(CoordinateError):
+    with pytest.raises(CoordinateError, match=rf"canvas pixel \({canvas.width + 10:.1f}, 10\.0\) is in no panel"):
         canvas.locate(canvas.width + 10, 10)
 
 

@@ -87,8 +87,8 @@ def test_stability_term_keeps_previous_views():
 
 def test_bad_config_and_empty_region_are_refused():
     """Invalid weights and an empty region give clear errors."""
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"eq\. 2 weights must be non-negative"):
         ContactViewConfig(lambda_red=-1.0)
     empty = InteractionRegion(np.zeros(3), 0.05, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)))
-    with pytest.raises(ViewSelectionError):
+    with pytest.raises(ViewSelectionError, match=r"the interaction region is empty"):
         select_contact_views(empty)

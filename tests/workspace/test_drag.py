@@ -129,7 +129,7 @@ def test_cross_panel_drag(canvas):
 
 def test_drag_outside_the_canvas(canvas):
     """An endpoint outside every panel raises DragOutOfCanvasError."""
-    with pytest.raises(DragOutOfCanvasError):
+    with pytest.raises(DragOutOfCanvasError, match=r"the drag end \[.*\] lies outside every panel: .* is in no panel"):
         convert_drag(canvas, "vertical", [canvas.width + 50, 10])
 
 
@@ -144,7 +144,7 @@ def test_empty_space_start(canvas):
     panel = canvas.panel("contact_front")
     rows, cols = np.nonzero(~np.isfinite(panel.depth))
     uv = [cols[0] + 0.5, rows[0] + 0.5]
-    with pytest.raises(DragEmptyStartError):
+    with pytest.raises(DragEmptyStartError, match=r"the drag start shows empty space"):
         convert_drag(canvas, "horizontal", _px(canvas, panel.name, [100, 100]), _px(canvas, panel.name, uv))
 
 
@@ -155,7 +155,7 @@ def test_stationary_start(canvas):
     rows, cols = np.nonzero(panel.label == 0)
     k = np.argmax((rows - tcp_uv[1]) ** 2 + (cols - tcp_uv[0]) ** 2)
     uv = [cols[k] + 0.5, rows[k] + 0.5]
-    with pytest.raises(DragStationaryStartError):
+    with pytest.raises(DragStationaryStartError, match=r"the drag start lies on a stationary object"):
         convert_drag(canvas, "horizontal", _px(canvas, panel.name, [100, 100]), _px(canvas, panel.name, uv))
 
 
@@ -170,7 +170,7 @@ def test_occluded_start(canvas):
     depth[r - 4 : r + 5, c - 4 : c + 5] = 0.1
     panel_copy = type(panel)(panel.name, panel.title, panel.camera, panel.rgb, depth, lab, True, panel.rect)
     canvas2 = type(canvas)(canvas.image, [panel_copy], canvas.tcp)
-    with pytest.raises(DragOccludedStartError):
+    with pytest.raises(DragOccludedStartError, match=r"the gripper is hidden behind the scene at the drag start"):
         convert_drag(
             canvas2,
             "vertical",
@@ -196,7 +196,9 @@ def test_unknown_axis_and_error_reasons(canvas):
         )
     }
     assert len(reasons) == 6
-    with pytest.raises(ValueError):
+    with pytest.raises(
+        ValueError, match=r"snap_px >= 0, occlusion_tol > 0 and 0 < min_ray_angle_deg < 90 are required"
+    ):
         DragConfig(occlusion_tol=0.0)
 
 

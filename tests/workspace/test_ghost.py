@@ -17,9 +17,11 @@ def _square(z):
 def test_spec_validation():
     """A goal needs 7 finite angles and a plausible opening."""
     GhostSpec(tuple([0.0] * 7), 0.04)
-    with pytest.raises(ValueError):
+    with pytest.raises(
+        ValueError, match=r"q_goal must be 7 finite joint angles, got \[0\.0, 0\.0, 0\.0, 0\.0, 0\.0, 0\.0\]"
+    ):
         GhostSpec(tuple([0.0] * 6))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"gripper_opening must lie in \[0, 0\.1\] m, got 0\.5"):
         GhostSpec(tuple([0.0] * 7), gripper_opening=0.5)
 
 

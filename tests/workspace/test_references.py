@@ -16,7 +16,7 @@ def test_wrong_kind_is_refused_with_conversion_hint():
     """A grasp seed given to execute_action is refused and the pilot is told to use preview_grasp."""
     refs = References()
     seed = refs.add("seed", None)
-    with pytest.raises(ReferenceRefused) as e:
+    with pytest.raises(ReferenceRefused, match=r"seed_1 is a grasp seed, but execute_action needs an action id") as e:
         refs.get(seed.id, "action", "execute_action")
     assert str(e.value) == (
         "seed_1 is a grasp seed, but execute_action needs an action id; "
@@ -80,7 +80,7 @@ def test_discard_and_execute_consume_actions():
     refs.mark_executed(a2.id)
     assert "was discarded" in refs.refusal(a1.id, "action", "execute_action")
     assert "was already executed" in refs.refusal(a2.id, "action", "execute_action")
-    with pytest.raises(ReferenceRefused):
+    with pytest.raises(ReferenceRefused, match=r"action_1 was discarded"):
         refs.discard(a1.id)
 
 

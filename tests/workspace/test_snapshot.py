@@ -22,6 +22,6 @@ def test_write_canvas_with_preview(tmp_path):
 
 def test_unknown_source_fails_before_building_a_world(tmp_path):
     """A bad source name raises UnknownSourceError and writes nothing."""
-    with pytest.raises(UnknownSourceError):
+    with pytest.raises(UnknownSourceError, match=r"unknown point-cloud source 'nope'"):
         write_canvas("robosuite/lift", 0, "nope", tmp_path / "c.png")
     assert not (tmp_path / "c.png").exists()

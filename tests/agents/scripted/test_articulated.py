@@ -70,7 +70,7 @@ def test_knob_sweep_sense_and_arc():
     np.testing.assert_allclose([np.linalg.norm(p[:2] - c[:2]) for p in pts], 0.03, atol=1e-12)
     # from -x, a counter-clockwise quarter turn ends at -y of the centre
     np.testing.assert_allclose(pts[-1], c + [0, -0.03, 0], atol=1e-12)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"radius and step must be positive"):
         arc_points(c, 0.0, 0.0, 1.0, 0.1)
 
 
@@ -83,7 +83,7 @@ def test_tangent_step_turns_about_the_axis_and_keeps_the_radius():
     np.testing.assert_allclose(d_off, [0.0, 0.02, 0.0], atol=1e-12)
     d2 = tangent_step(c, c + [-0.05, 0.0, 0.0], 0.035, 1.0, 0.0)
     np.testing.assert_allclose(d2, [0.015, 0.0, 0.0], atol=1e-12)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"TCP offset from the knob axis must be a non-zero finite vector"):
         tangent_step(c, c, 0.035, 1.0, 0.02)
 
 
