@@ -118,6 +118,7 @@ def main() -> None:
     ap.add_argument("--out", help="episode folders (default: a temporary folder)")
     ap.add_argument("--smoke", action="store_true", help="one robosuite/lift episode (overrides --tasks)")
     ap.add_argument("--panel-size", help="Canvas panel edge: px, or default / paper (1024) (default: the workspace's)")
+    ap.add_argument("--json", help="also write the rows and the medians (ms) to this JSON file")
     args = ap.parse_args()
     from waa.config_flags import IntArg
     from waa.workspace.builder import PANEL_SIZES
@@ -131,6 +132,8 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|")
     pooled: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
     pooled_cpu: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
+    load_before = os.getloadavg()[0]
+    rows = []
     for task in args.tasks:
         r = run_task(task, args.init, base / task.replace("/", "_"), panel)
         for k, v in r["times"].items():
@@ -139,11 +142,22 @@ def main() -> None:
             pooled_cpu[k] += v
         cells = " | ".join(f"{_med_ms(r['times'][k])} ({_med_ms(r['cpu'][k])})" for k in (*CLASSES, "canvas"))
         ok = "yes" if r["success"] else "no"
+        rows.append({"task": task, "success": r["success"], "turns": r["turns"], "wall_s": round(r["wall_s"], 2)})
         print(f"| {task} | {ok} | {r['turns']} | {r['wall_s']:.1f} | {r['sim_s']:.1f} | {cells} |", flush=True)
     print(f"load average after: {os.getloadavg()[0]:.2f}; cells: median wall ms (CPU ms)")
     q, p, e, c = (_med_ms(pooled_cpu[k]) for k in (*CLASSES, "canvas"))
     print(f"median harness CPU ms per turn: query {q} | proposal {p} | execution {e} | canvas {c}")
     q, p, e, c = (_med_ms(pooled[k]) for k in (*CLASSES, "canvas"))
+    if args.json:
+        doc = {
+            "panel_size": panel,
+            "tasks": rows,
+            "load_before": round(load_before, 2),
+            "load_after": round(os.getloadavg()[0], 2),
+            "median_ms": {k: round(statistics.median(v) * 1e3) for k, v in pooled.items() if v},
+            "median_cpu_ms": {k: round(statistics.median(v) * 1e3) for k, v in pooled_cpu.items() if v},
+        }
+        Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
     print(f"median harness ms per turn: query {q} | proposal {p} | execution {e} | canvas {c}")
 
 
