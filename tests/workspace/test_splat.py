@@ -1,6 +1,7 @@
 """Tests of z-buffered splat rendering and the fast projection."""
 
 import numpy as np
+import pytest
 from scipy.ndimage import binary_erosion
 from scipy.spatial import Delaunay
 
@@ -119,3 +120,85 @@ def test_per_point_spacing_closes_a_sparsely_measured_surface():
     plain = zbuffer_splat(cam, plane, cfg)[1]
     spaced = zbuffer_splat(cam, plane, cfg, spacing=np.full(len(plane), 0.01, np.float32))[1]
     assert (plain[mid] < 0).mean() > 0.3 and (spaced[mid] >= 0).all()
+
+
+def _reference_fill(keys, cfg):
+    """Gap filling as first written: every pass tests every pixel against its 8 neighbours ``fill_step`` away."""
+    from waa.workspace.splat import _EMPTY, _INDEX_BITS
+
+    d = cfg.fill_step
+    offsets = [(dr * d, dc * d) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
+    H, W = keys.shape
+    for _ in range(cfg.fill_passes):
+        padded = np.full((H + 2 * d, W + 2 * d), _EMPTY, np.int64)
+        padded[d:-d, d:-d] = keys
+        depth = np.where(padded != _EMPTY, (padded >> _INDEX_BITS) * np.float32(1e-4), np.inf).astype(np.float32)
+        z = depth[d:-d, d:-d]
+        hit = np.isfinite(z)
+        with np.errstate(invalid="ignore"):
+            limit = np.where(hit, z - np.maximum(np.float32(cfg.fill_gap), np.float32(0.01) * z), np.inf)
+        nearer = sum(depth[d + dr : d + dr + H, d + dc : d + dc + W] < limit for dr, dc in offsets)
+        gap = nearer >= cfg.fill_neighbours
+        if not gap.any():
+            break
+        best = np.min([padded[d + dr : d + dr + H, d + dc : d + dc + W] for dr, dc in offsets], axis=0)
+        keys = np.where(gap, best, keys)
+    return keys
+
+
+def test_gap_filling_equals_testing_every_pixel_every_pass():
+    """Looking only beside the pixels just filled gives the same image as testing every pixel in every pass."""
+    from waa.workspace.splat import _EMPTY, _INDEX_BITS, fill_gaps
+
+    rng = np.random.default_rng(3)
+    depth = np.round(rng.choice([0.3, 0.31, 0.5, 0.9], size=(70, 90)) * 1e4).astype(np.int64)
+    keys = (depth << _INDEX_BITS) | np.arange(depth.size).reshape(depth.shape)
+    keys[rng.random(keys.shape) < 0.35] = _EMPTY
+    for cfg in (SplatConfig(fill_passes=6), SplatConfig(fill_passes=4, fill_step=3), SplatConfig(fill_neighbours=3)):
+        assert np.array_equal(fill_gaps(keys, cfg), _reference_fill(keys, cfg))
+
+
+def test_wider_gap_test_closes_a_slit_the_plain_one_leaves():
+    """A slit 3 px wide in a surface stays open with neighbours 1 px away and closes with them 3 px away."""
+    plane = np.stack(np.meshgrid(np.arange(-0.1, 0.1, 0.0005), np.arange(-0.1, 0.1, 0.0005)), -1).reshape(-1, 2)
+    cam = Camera.look_at("top", [0.0, 0.001, 0.5], [0.0, 0.0, 0.0], 128, 128, 20.0)
+    u = cam.project(np.column_stack([plane, np.zeros(len(plane))]))[0][:, 0]
+    slit = plane[(u < 61) | (u >= 64)]  # no sample projects into columns 61-63
+    wall = np.column_stack([plane, np.full(len(plane), -0.2)])  # a surface far behind shows through the slit
+    pts = np.concatenate([np.column_stack([slit, np.zeros(len(slit))]), wall])
+    near = len(slit)
+    mid = np.s_[40:88, 61:64]
+    plain = zbuffer_splat(cam, pts, SplatConfig(voxel=0.0001, max_size=1))[1]
+    wide = zbuffer_splat(cam, pts, SplatConfig(voxel=0.0001, max_size=1, fill_step=3))[1]
+    assert (plain[mid] >= near).all() and (wide[mid] < near).all()
+
+
+def test_coarse_grids_cover_the_squares_but_a_thin_rim_and_reach_little_beyond():
+    """Splats drawn on coarse grids cover their squares less a rim of half a coarse pixel, and reach at most
+    1.5 coarse pixels beyond them."""
+    from scipy.ndimage import binary_dilation, binary_erosion
+
+    rng = np.random.default_rng(2)
+    pts = rng.uniform([-0.1, -0.1, 0.0], [0.1, 0.1, 0.05], size=(300, 3))
+    cam = Camera.look_at("c", [0.25, 0.0, 0.15], [0.0, 0.0, 0.02], 256, 256, 45.0)
+    exact = SplatConfig(voxel=0.015, max_size=64, fill_passes=0)
+    coarse = SplatConfig(voxel=0.015, max_size=64, fill_passes=0, coarse_above=8)
+    ref = _reference_splat_keys(cam, pts, exact) != np.int64(1 << 62)
+    got = zbuffer_splat(cam, pts, coarse)[1] >= 0
+    sizes = np.ceil(1.6 * cam.K[0, 0] * 0.015 / cam.project(pts)[1])
+    assert sizes.min() <= 32 < sizes.max()  # two coarse levels: 4 and 8 px
+    square = np.ones((3, 3), bool)
+    assert (got | ~binary_erosion(ref, square, iterations=4)).all()
+    assert not (got & ~binary_dilation(ref, square, iterations=12)).any()
+
+
+def test_scaled_settings_grow_with_the_panel_and_keep_the_tuned_ones():
+    """Scaled splat settings widen the largest splat and the gap test; a factor up to 1 changes nothing."""
+    cfg = SplatConfig()
+    assert cfg.scaled(1.0) is cfg and cfg.scaled(0.4) is cfg
+    big = cfg.scaled(3.2)
+    assert (big.max_size, big.fill_step, big.coarse_above, big.fill_passes) == (48, 3, 8, cfg.fill_passes)
+    with pytest.raises(ValueError, match="coarse_above"):
+        SplatConfig(coarse_above=-1)
+    with pytest.raises(ValueError, match="fill_step"):
+        SplatConfig(fill_step=0)

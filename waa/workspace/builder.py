@@ -38,7 +38,7 @@ from waa.perception.source import Capture, PointCloudSource
 from waa.workspace.canvas import Canvas, Panel, compose_canvas
 from waa.workspace.contact_views import ContactViewConfig, ContactViews, select_contact_views
 from waa.workspace.drag import DragConfig, DragResult, convert_drag
-from waa.workspace.ghost import GhostSpec, blend_ghost, ghost_points, ghost_splat
+from waa.workspace.ghost import GHOST_SPLAT, GhostSpec, blend_ghost, ghost_points, ghost_splat
 from waa.workspace.overlays import (
     Anchor,
     DragArrow,
@@ -65,6 +65,9 @@ CONTACT_PANELS = ("contact_front", "contact_side")
 #: Named panel edges (px): ``default`` is ours; ``paper`` the paper's Canvas, whose panels are 1024 px
 #: wide (its figures crop 1024-px columns from a two-column Canvas).
 PANEL_SIZES = {"default": 320, "paper": 1024}
+#: The panel edge (px) the splat, shading and overlay settings are tuned for; larger panels scale them
+#: (:attr:`WorkspaceConfig.panel_scale`), so a panel of any size shows the same picture at its resolution.
+REFERENCE_PANEL = PANEL_SIZES["default"]
 
 
 @dataclass(frozen=True)
@@ -83,6 +86,12 @@ class WorkspaceConfig:
     profile: str = "pixel_xy"
     show_wrist: bool = True
     overlap_panels: bool = True  # splat the Contact panels in a helper thread (see the module docstring)
+
+    @property
+    def panel_scale(self) -> float:
+        """Panel edge over :data:`REFERENCE_PANEL`: pixel sizes of splats, outlines and marks grow with it
+        (never shrink: smaller panels keep the tuned ones)."""
+        return self.panel_size / REFERENCE_PANEL
 
     def __post_init__(self) -> None:
         if self.panel_size < 64:
@@ -133,6 +142,11 @@ class VisualWorkspace:
         self._memo = CaptureMemo()
         self._world: SimWorld | None = None
         self._helper: ThreadPoolExecutor | None = None
+        # the settings at this panel size (the same objects at the reference size)
+        scale = self.config.panel_scale
+        self._splat_config = self.config.splat.scaled(scale)
+        self._shading_config = self.config.shading.scaled(scale)
+        self._ghost_config = GHOST_SPLAT.scaled(scale)
 
     def close(self) -> None:
         if self._helper is not None:
@@ -177,12 +191,10 @@ class VisualWorkspace:
     def _splat(self, camera: Camera, capture: Capture, region: InteractionRegion) -> PanelRender:
         def render() -> PanelRender:
             c = capture.cloud
-            cfg = self.config
-            pr = render_points(camera, self._points32(c.points), c.colors, c.labels, cfg.splat, spacing=c.spacing)
-            splat_px = typical_splat_px(camera, pr.depth, cfg.splat)
-            pr.rgb = shade_panel(
-                pr.rgb, pr.depth, pr.label, camera, cfg.shading, region.center, region.radius, splat_px
-            )
+            splat, shading = self._splat_config, self._shading_config
+            pr = render_points(camera, self._points32(c.points), c.colors, c.labels, splat, spacing=c.spacing)
+            splat_px = typical_splat_px(camera, pr.depth, splat)
+            pr.rgb = shade_panel(pr.rgb, pr.depth, pr.label, camera, shading, region.center, region.radius, splat_px)
             return _frozen(pr)
 
         key = (camera_key(camera), array_key(region.center), region.radius)
@@ -236,7 +248,7 @@ class VisualWorkspace:
 
     def _ghost_splat(self, pr: PanelRender, ghost: GhostSpec) -> tuple[NDArray, NDArray]:
         pts = self._memo.get("ghost_points", (ghost,), lambda: self._ghost_points(ghost))
-        return ghost_splat(pr.camera, pts)
+        return ghost_splat(pr.camera, pts, self._ghost_config)
 
     def _ghost_points(self, ghost: GhostSpec) -> NDArray[np.float64]:
         # every other surface sample: ~4 mm apart, as dense as the ghost's splats need

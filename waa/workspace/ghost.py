@@ -97,13 +97,22 @@ def blend_ghost(
     max_cover: float = 0.35,
 ) -> NDArray[np.uint8]:
     """:func:`draw_ghost` from a splat :func:`ghost_splat` already made."""
-    out = rgb.astype(np.float32)
+    rows, cols = np.flatnonzero(hit.any(axis=1)), np.flatnonzero(hit.any(axis=0))
+    if not len(rows):
+        return rgb.copy()
+    fade = min(1.0, max_cover / max(float(hit.mean()), 1e-9))
+    # only the ghost's bounding box changes (the rim test looks one pixel beyond it, which the border
+    # value of the erosion stands for: outside the box nothing is hit)
+    box = np.s_[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1]
+    hit, gdepth, depth = hit[box], gdepth[box], depth[box]
+    out = rgb[box].astype(np.float32)
     front = hit & (gdepth <= depth + 0.005)
     behind = hit & ~front
-    fade = min(1.0, max_cover / max(float(hit.mean()), 1e-9))
     col = np.asarray(color, np.float32)
     out[front] = (1 - alpha_front * fade) * out[front] + alpha_front * fade * col
     out[behind] = (1 - alpha_behind * fade) * out[behind] + alpha_behind * fade * col
     rim = hit & ~binary_erosion(hit, iterations=1, border_value=0)
     out[rim] = (1 - alpha_outline) * out[rim] + alpha_outline * col
-    return np.clip(out, 0, 255).astype(np.uint8)
+    blended = rgb.copy()
+    blended[box] = np.clip(out, 0, 255).astype(np.uint8)
+    return blended

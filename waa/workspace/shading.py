@@ -14,7 +14,7 @@ cheap screen-space passes over the panel's own depth fix that:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,6 +41,8 @@ class ShadingConfig:
         focus_dim: Brightness factor far from the interaction region (1 = no dimming).
         focus_reach: "Far" starts at this multiple of the region's radius.
         held_rim: Width of the held object's rim (px).
+        coarse: The depth is smoothed for the normals on a grid this many times coarser and
+            interpolated back (1 = at full resolution; see :func:`smooth_depth`).
     """
 
     edl_strength: float = 60.0
@@ -52,12 +54,29 @@ class ShadingConfig:
     focus_dim: float = 0.75
     focus_reach: float = 1.6
     held_rim: int = 2
+    coarse: int = 1
 
     def __post_init__(self) -> None:
         if min(self.edl_strength, self.edl_floor, self.lambert, self.smooth_px) < 0 or self.edl_radius < 1:
             raise ValueError("edl_strength, edl_floor, lambert and smooth_px must be >= 0 and edl_radius >= 1")
         if not 0 < self.focus_dim <= 1 or self.focus_reach <= 0 or self.held_rim < 0 or self.lambert > 1:
             raise ValueError("0 < focus_dim <= 1, focus_reach > 0, held_rim >= 0 and lambert <= 1 are required")
+        if self.coarse < 1:
+            raise ValueError(f"coarse must be >= 1 (1: smoothing at full resolution), got {self.coarse}")
+
+    def scaled(self, factor: float) -> ShadingConfig:
+        """These settings for images ``factor`` times wider than the ones they are tuned for: outlines,
+        rims and smoothing as wide in the picture (so in pixels ``factor`` times wider), the smoothing
+        on a grid ``floor(factor)`` times coarser. ``factor <= 1``: unchanged."""
+        if factor <= 1:
+            return self
+        return replace(
+            self,
+            edl_radius=round(self.edl_radius * factor),
+            smooth_px=self.smooth_px * factor,
+            held_rim=round(self.held_rim * factor),
+            coarse=max(self.coarse, int(factor)),
+        )
 
 
 def eye_dome(depth: NDArray[np.float32], strength: float, radius: int, floor: float) -> NDArray[np.float32]:
@@ -71,13 +90,17 @@ def eye_dome(depth: NDArray[np.float32], strength: float, radius: int, floor: fl
     hit = np.isfinite(depth)
     far = np.float32(1e3)  # empty pixels: farther than anything, so they darken nothing
     logz = np.full((H + 2 * r, W + 2 * r), far, np.float32)
-    logz[r:-r, r:-r][hit] = np.log(depth[hit])
     centre = logz[r:-r, r:-r]
+    np.log(depth, out=centre, where=hit)  # masks as irregular as a splat image are slow to index with
     resp = np.zeros((H, W), np.float32)
+    step = np.empty((H, W), np.float32)
     for dr, dc in ((2 * r, r), (0, r), (r, 2 * r), (r, 0), (2 * r, 2 * r), (0, 0)):
-        step = centre - logz[dr : dr + H, dc : dc + W] - np.float32(floor)
-        resp += np.where(hit & (step > 0), step, np.float32(0))
-    return np.exp(np.float32(-strength / 6.0) * resp)
+        np.subtract(centre, logz[dr : dr + H, dc : dc + W], out=step)
+        step -= np.float32(floor)
+        resp += np.maximum(step, np.float32(0), out=step)
+    resp *= np.float32(-strength / 6.0)
+    np.copyto(resp, np.float32(0), where=~hit)
+    return np.exp(resp, out=resp)
 
 
 def _pixel_rays(camera: Camera, H: int, W: int) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
@@ -86,18 +109,66 @@ def _pixel_rays(camera: Camera, H: int, W: int) -> tuple[NDArray[np.float32], ND
     return u[None, :], v[:, None]
 
 
-def lambert(depth: NDArray[np.float32], camera: Camera, weight: float, smooth_px: float) -> NDArray[np.float32]:
+def _block_mean(a: NDArray[np.float32], k: int) -> NDArray[np.float32]:
+    """Means over ``k x k`` blocks (the image zero-padded to whole blocks)."""
+    H, W = a.shape
+    Hc, Wc = -(-H // k), -(-W // k)
+    padded = np.zeros((Hc * k, Wc * k), np.float32)
+    padded[:H, :W] = a
+    # sums of strided slices: several times faster than a mean over a reshaped view's inner axes
+    rows = padded[0::k].copy()
+    for i in range(1, k):
+        rows += padded[i::k]
+    out = rows[:, 0::k].copy()
+    for j in range(1, k):
+        out += rows[:, j::k]
+    out *= np.float32(1 / (k * k))
+    return out
+
+
+def _upsample(c: NDArray[np.float32], k: int, H: int, W: int) -> NDArray[np.float32]:
+    """Bilinear interpolation of a grid ``k`` times coarser (:func:`_block_mean`'s blocks) at every
+    pixel centre of an (H, W) image; clamped at the borders."""
+
+    def taps(n: int, n_coarse: int) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float32]]:
+        x = (np.arange(n) + 0.5) / k - 0.5  # pixel centre in coarse pixel units
+        i0 = np.clip(np.floor(x).astype(np.intp), 0, n_coarse - 1)
+        w = np.clip(x - i0, 0.0, 1.0).astype(np.float32)
+        return i0, np.minimum(i0 + 1, n_coarse - 1), w
+
+    r0, r1, wr = taps(H, c.shape[0])
+    rows = np.take(c, r0, axis=0) * (1 - wr)[:, None] + np.take(c, r1, axis=0) * wr[:, None]
+    c0, c1, wc = taps(W, c.shape[1])
+    return np.take(rows, c0, axis=1) * (1 - wc) + np.take(rows, c1, axis=1) * wc
+
+
+def smooth_depth(depth: NDArray[np.float32], sigma: float, coarse: int = 1) -> NDArray[np.float32]:
+    """Gaussian-smoothed depth by normalised convolution (empty pixels neither count nor pull surfaces
+    toward zero; 0 far from any surface). ``coarse > 1``: on block means ``coarse`` times coarser,
+    with ``sigma / coarse``, interpolated back: the same smooth surface for a fraction of the work."""
+    H, W = depth.shape
+    hit = np.isfinite(depth)
+    z = np.where(hit, depth, np.float32(0)).astype(np.float32)
+    w = hit.astype(np.float32)
+    if coarse > 1:
+        z, w, sigma = _block_mean(z, coarse), _block_mean(w, coarse), sigma / coarse
+    wgt = gaussian_filter(w, sigma)
+    zs = np.where(wgt > 1e-3, gaussian_filter(z, sigma) / np.maximum(wgt, np.float32(1e-3)), np.float32(0))
+    return _upsample(zs, coarse, H, W) if coarse > 1 else zs
+
+
+def lambert(
+    depth: NDArray[np.float32], camera: Camera, weight: float, smooth_px: float, coarse: int = 1
+) -> NDArray[np.float32]:
     """Brightness factor (H, W): ``1 - weight + weight * max(n . l, 0)``, light from above and the camera.
 
     The normal of a depth map ``z(u, v)`` (pinhole, focal lengths ``fx, fy``, ray
     ``(x, y, 1)``) is ``(-fx z_u, -fy z_v, fx x z_u + fy y z_v + z)``; the depth is first
-    smoothed (normalised convolution, so empty pixels do not pull surfaces toward zero).
+    smoothed (:func:`smooth_depth`, ``coarse`` times coarser).
     """
     H, W = depth.shape
     hit = np.isfinite(depth)
-    z = np.where(hit, depth, np.float32(0)).astype(np.float32)
-    wgt = gaussian_filter(hit.astype(np.float32), smooth_px)
-    zs = np.where(wgt > 1e-3, gaussian_filter(z, smooth_px) / np.maximum(wgt, np.float32(1e-3)), np.float32(0))
+    zs = smooth_depth(depth, smooth_px, coarse)
     zu = np.zeros_like(zs)
     zv = np.zeros_like(zs)
     zu[:, 1:-1] = 0.5 * (zs[:, 2:] - zs[:, :-2])
@@ -148,13 +219,15 @@ def shade_panel(
     if config.edl_strength > 0:
         f *= eye_dome(depth, config.edl_strength, config.edl_radius, config.edl_floor)
     if config.lambert > 0 and config.smooth_px > 0:
-        f *= lambert(depth, camera, config.lambert, max(config.smooth_px, config.smooth_per_splat * splat_px))
+        sigma = max(config.smooth_px, config.smooth_per_splat * splat_px)
+        f *= lambert(depth, camera, config.lambert, sigma, config.coarse)
     if region_center is not None and region_radius > 0 and config.focus_dim < 1:
         f *= focus(depth, camera, region_center, config.focus_reach * region_radius, config.focus_dim)
-    out = rgb.astype(np.float32) * f[..., None]
+    out = rgb.astype(np.float32)
+    out *= f[..., None]
     if label is not None and config.held_rim > 0:
         held = label == int(PointLabel.HELD)
         if held.any():
             rim = held & ~binary_erosion(held, iterations=config.held_rim, border_value=0)
             out[rim] = HELD_COLOR
-    return np.clip(out, 0, 255).astype(np.uint8)
+    return np.clip(out, 0, 255, out=out).astype(np.uint8)
