@@ -7,7 +7,7 @@ from scipy.ndimage import binary_erosion
 from waa.perception.labels import PointLabel
 from waa.workspace.builder import REFERENCE_PANEL, VisualWorkspace, WorkspaceConfig
 from waa.workspace.ghost import GHOST_COLOR, blend_ghost
-from waa.workspace.shading import ShadingConfig, shade_panel, smooth_depth
+from waa.workspace.shading import ShadingConfig, lambert, shade_panel
 from waa.workspace.splat import SplatConfig, render_points
 from waa.world.camera import Camera
 
@@ -50,15 +50,18 @@ def test_large_panel_closes_a_surface_the_tuned_splats_leave_open():
     assert (scaled.depth[inner] < 0.21).all()
 
 
-def test_coarse_smoothing_matches_full_resolution_on_a_smooth_surface():
-    """Smoothing on a coarser grid gives the full-resolution result on a slanted surface, and 0 far from it."""
+def test_coarse_lambert_matches_full_resolution_on_smooth_surfaces():
+    """The Lambert factor worked out on a coarser grid is the full-resolution one on a curved surface,
+    and leaves what is empty untouched."""
+    cam = Camera.look_at("c", [0.4, 0.0, 0.3], [0.0, 0.0, 0.0], 300, 300, 40.0)
     rows, cols = np.mgrid[0:300, 0:300]
-    depth = (0.4 + 0.0004 * rows + 0.0002 * cols).astype(np.float32)
-    depth[:, 220:] = np.inf  # nothing there
-    full, coarse = smooth_depth(depth, 9.0), smooth_depth(depth, 9.0, coarse=3)
-    inside = np.s_[30:270, 30:190]
-    assert np.abs(coarse[inside] - full[inside]).max() < 1e-4
-    assert (coarse[:, 290:] == 0).all() and (full[:, 290:] == 0).all()
+    depth = (0.45 + 0.0004 * rows + 1e-5 * (cols - 150) ** 2).astype(np.float32)
+    depth[:, 240:] = np.inf  # nothing there
+    full, coarse = lambert(depth, cam, 0.4, 9.0), lambert(depth, cam, 0.4, 9.0, coarse=3)
+    inside = np.s_[30:270, 30:210]
+    assert np.ptp(full[inside]) > 0.05  # the light does vary over the surface
+    assert np.abs(coarse[inside] - full[inside]).max() < 0.01
+    assert (coarse[:, 240:] == 1).all()
 
 
 def test_large_panel_shading_looks_like_the_reference_one():

@@ -23,7 +23,7 @@ the calling thread.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor, wait
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
@@ -39,6 +39,7 @@ from waa.workspace.canvas import Canvas, Panel, compose_canvas
 from waa.workspace.contact_views import ContactViewConfig, ContactViews, select_contact_views
 from waa.workspace.drag import DragConfig, DragResult, convert_drag
 from waa.workspace.ghost import GHOST_SPLAT, GhostSpec, blend_ghost, ghost_points, ghost_splat
+from waa.workspace.jobs import share_jobs
 from waa.workspace.overlays import (
     Anchor,
     DragArrow,
@@ -65,6 +66,7 @@ CONTACT_PANELS = ("contact_front", "contact_side")
 #: Named panel edges (px): ``default`` is ours; ``paper`` the paper's Canvas, whose panels are 1024 px
 #: wide (its figures crop 1024-px columns from a two-column Canvas).
 PANEL_SIZES = {"default": 320, "paper": 1024}
+_GhostSplat = tuple[NDArray[np.float32], NDArray[np.bool_]]  # the ghost's depth and coverage in a panel
 #: The panel edge (px) the splat, shading and overlay settings are tuned for; larger panels scale them
 #: (:attr:`WorkspaceConfig.panel_scale`), so a panel of any size shows the same picture at its resolution.
 REFERENCE_PANEL = PANEL_SIZES["default"]
@@ -183,11 +185,6 @@ class VisualWorkspace:
         key = self._image_key(world, name)
         return self._memo.get("image", key, lambda: _frozen(_frame_panel(self._camera_frame(world, capture, name), s)))
 
-    def _draws_images(self, world: SimWorld, capture: Capture, names: Sequence[str]) -> bool:
-        """Whether a camera panel of ``names`` will be drawn this turn (neither the source's own
-        image nor kept from the previous Canvas of this capture)."""
-        return any(n not in capture.frames and not self._memo.has("image", self._image_key(world, n)) for n in names)
-
     def _splat(self, camera: Camera, capture: Capture, region: InteractionRegion) -> PanelRender:
         def render() -> PanelRender:
             c = capture.cloud
@@ -204,12 +201,8 @@ class VisualWorkspace:
         # projection runs in single precision: convert the cloud once per capture, not per view
         return self._memo.get("points32", (), lambda: points.astype(np.float32), count=False)
 
-    def _decorate(self, pr: PanelRender, capture: Capture, ghost: GhostSpec | None, ov: Overlays) -> NDArray:
-        rgb = pr.rgb
-        if ghost is not None:
-            key = (ghost, camera_key(pr.camera))
-            gdepth, hit = self._memo.get("ghost_splat", key, lambda: self._ghost_splat(pr, ghost))
-            rgb = blend_ghost(rgb, pr.depth, gdepth, hit)
+    def _decorate(self, pr: PanelRender, capture: Capture, ghost: _GhostSplat | None, ov: Overlays) -> NDArray:
+        rgb = pr.rgb if ghost is None else blend_ghost(pr.rgb, pr.depth, *ghost)
         img = Image.fromarray(rgb)
         d = ImageDraw.Draw(img)
         for r in ov.regions:
@@ -221,34 +214,18 @@ class VisualWorkspace:
         draw_tcp_marker(d, pr.camera, capture.robot.tcp_position)
         return np.asarray(img)
 
-    def _make_panels(
-        self, make: dict[str, Callable[[], PanelRender]], sw: Stopwatch, drawn: bool
-    ) -> dict[str, PanelRender]:
-        """Every panel of ``make``, each timed as ``panel_<name>``: the Contact panels in the helper
-        thread while the camera panels are ``drawn`` here; when none is (the source's own images,
-        or kept ones), one Contact panel here beside the other (all here without ``overlap_panels``)."""
-
-        def timed(name: str) -> PanelRender:
-            with sw.stage(f"panel_{name}"):
-                return make[name]()
-
-        away = [n for n in make if n in CONTACT_PANELS] if self.config.overlap_panels else []
-        away = away if drawn else away[:1]
-        if not away:
-            return {n: timed(n) for n in make}
-        if self._helper is None:
-            self._helper = ThreadPoolExecutor(max_workers=1, thread_name_prefix="waa-splat")
-        future = self._helper.submit(lambda: {n: timed(n) for n in away})
-        try:
-            made = {n: timed(n) for n in make if n not in away}
-        finally:
-            wait([future])  # never leave the helper writing into the memo after this turn
-        made.update(future.result())
-        return made
-
-    def _ghost_splat(self, pr: PanelRender, ghost: GhostSpec) -> tuple[NDArray, NDArray]:
-        pts = self._memo.get("ghost_points", (ghost,), lambda: self._ghost_points(ghost))
-        return ghost_splat(pr.camera, pts, self._ghost_config)
+    def _panel(
+        self, name: str, make: Callable[[], PanelRender], ghost: GhostSpec | None, sw: Stopwatch
+    ) -> tuple[PanelRender, _GhostSplat | None]:
+        """Panel ``name`` (timed as ``panel_<name>``) and the ghost's splat in its camera (``ghost_<name>``)."""
+        with sw.stage(f"panel_{name}"):
+            pr = make()
+        if ghost is None:
+            return pr, None
+        with sw.stage(f"ghost_{name}"):
+            pts = self._memo.get("ghost_points", (ghost,), lambda: self._ghost_points(ghost))
+            key = (ghost, camera_key(pr.camera))
+            return pr, self._memo.get("ghost_splat", key, lambda: ghost_splat(pr.camera, pts, self._ghost_config))
 
     def _ghost_points(self, ghost: GhostSpec) -> NDArray[np.float64]:
         # every other surface sample: ~4 mm apart, as dense as the ghost's splats need
@@ -278,37 +255,58 @@ class VisualWorkspace:
             cap = self.source.capture(world)
         self._memo.begin(cap)
         tcp = cap.robot.tcp_position
-        with sw.stage("region"):
-            region = self._memo.get(
-                "region",
-                (array_key(target), array_key(target_points)),
-                lambda: interaction_region(cap.cloud, tcp, target=target, target_points=target_points),
-            )
-        with sw.stage("select"):
-            prev = self.previous_views
-            views = self._memo.get(
-                "views",
-                (id(region), None if prev is None else (camera_key(prev.front), camera_key(prev.side))),
-                lambda: select_contact_views(region, world.camera(GLOBAL_CAMERA, s, s), prev, self.config.contact),
-            )
-        make: dict[str, Callable[[], PanelRender]] = {
-            "now": lambda: self._image_panel(world, cap, GLOBAL_CAMERA),
-            "contact_front": lambda: self._splat(views.front, cap, region),
-            "contact_side": lambda: self._splat(views.side, cap, region),
-        }
-        if self.config.show_wrist:
-            make["wrist"] = lambda: self._image_panel(world, cap, WRIST_CAMERA)
+        if ov.ghost is not None:
+            # FK on the robot surface's own MuJoCo data, which one thread at a time may use: here, first
+            self._memo.get("ghost_points", (ov.ghost,), lambda: self._ghost_points(ov.ghost))
+
+        def views_of() -> tuple[InteractionRegion, ContactViews]:
+            self._points32(cap.cloud.points)  # before any splat asks for it, in either thread
+            with sw.stage("region"):
+                region = self._memo.get(
+                    "region",
+                    (array_key(target), array_key(target_points)),
+                    lambda: interaction_region(cap.cloud, tcp, target=target, target_points=target_points),
+                )
+            with sw.stage("select"):
+                prev = self.previous_views
+                views = self._memo.get(
+                    "views",
+                    (id(region), None if prev is None else (camera_key(prev.front), camera_key(prev.side))),
+                    lambda: select_contact_views(region, world.camera(GLOBAL_CAMERA, s, s), prev, self.config.contact),
+                )
+            return region, views
+
+        def contact(name: str) -> Callable[[tuple[InteractionRegion, ContactViews]], tuple]:
+            def job(rv: tuple[InteractionRegion, ContactViews]) -> tuple:
+                region, views = rv
+                camera = views.front if name == "contact_front" else views.side
+                return self._panel(name, lambda: self._splat(camera, cap, region), ov.ghost, sw)
+
+            return job
+
+        def image(name: str, camera: str) -> Callable[[], tuple]:
+            return lambda: self._panel(name, lambda: self._image_panel(world, cap, camera), ov.ghost, sw)
+
+        images = [("now", GLOBAL_CAMERA)] + ([("wrist", WRIST_CAMERA)] if self.config.show_wrist else [])
+        if self.config.overlap_panels and self._helper is None:
+            self._helper = ThreadPoolExecutor(max_workers=1, thread_name_prefix="waa-splat")
         with sw.stage("render"):
-            images = [GLOBAL_CAMERA, WRIST_CAMERA] if self.config.show_wrist else [GLOBAL_CAMERA]
-            made = self._make_panels(make, sw, drawn=self._draws_images(world, cap, images))
+            (_, views), drawn, splatted = share_jobs(
+                self._helper if self.config.overlap_panels else None,
+                views_of,
+                [image(n, c) for n, c in images],
+                [contact(n) for n in CONTACT_PANELS],
+            )
+        made = dict(zip([n for n, _ in images] + list(CONTACT_PANELS), drawn + splatted, strict=True))
+        order = ["now", *CONTACT_PANELS] + (["wrist"] if self.config.show_wrist else [])
         titles = {"now": "NOW", "contact_front": "Contact Front", "contact_side": "Contact Side", "wrist": "Wrist"}
-        renders = [(name, titles[name], made[name], name in CONTACT_PANELS) for name in make]
         with sw.stage("overlay_compose"):
             # the paper draws the target configuration, arm and hand, in every view
-            panels = [
-                Panel(name, title, pr.camera, self._decorate(pr, cap, ov.ghost, ov), pr.depth, pr.label, contact)
-                for name, title, pr, contact in renders
-            ]
+            panels = []
+            for name in order:
+                pr, ghost = made[name]
+                rgb = self._decorate(pr, cap, ghost, ov)
+                panels.append(Panel(name, titles[name], pr.camera, rgb, pr.depth, pr.label, name in CONTACT_PANELS))
             canvas = compose_canvas(
                 panels,
                 columns=2,

@@ -41,8 +41,8 @@ class ShadingConfig:
         focus_dim: Brightness factor far from the interaction region (1 = no dimming).
         focus_reach: "Far" starts at this multiple of the region's radius.
         held_rim: Width of the held object's rim (px).
-        coarse: The depth is smoothed for the normals on a grid this many times coarser and
-            interpolated back (1 = at full resolution; see :func:`smooth_depth`).
+        coarse: The Lambert term runs on a grid this many times coarser and is interpolated
+            back (1 = at full resolution; see :func:`lambert`).
     """
 
     edl_strength: float = 60.0
@@ -66,8 +66,8 @@ class ShadingConfig:
 
     def scaled(self, factor: float) -> ShadingConfig:
         """These settings for images ``factor`` times wider than the ones they are tuned for: outlines,
-        rims and smoothing as wide in the picture (so in pixels ``factor`` times wider), the smoothing
-        on a grid ``floor(factor)`` times coarser. ``factor <= 1``: unchanged."""
+        rims and smoothing as wide in the picture (so in pixels ``factor`` times wider), the Lambert
+        term on a grid ``floor(factor)`` times coarser. ``factor <= 1``: unchanged."""
         if factor <= 1:
             return self
         return replace(
@@ -142,39 +142,32 @@ def _upsample(c: NDArray[np.float32], k: int, H: int, W: int) -> NDArray[np.floa
     return np.take(rows, c0, axis=1) * (1 - wc) + np.take(rows, c1, axis=1) * wc
 
 
-def smooth_depth(depth: NDArray[np.float32], sigma: float, coarse: int = 1) -> NDArray[np.float32]:
-    """Gaussian-smoothed depth by normalised convolution (empty pixels neither count nor pull surfaces
-    toward zero; 0 far from any surface). ``coarse > 1``: on block means ``coarse`` times coarser,
-    with ``sigma / coarse``, interpolated back: the same smooth surface for a fraction of the work."""
-    H, W = depth.shape
-    hit = np.isfinite(depth)
-    z = np.where(hit, depth, np.float32(0)).astype(np.float32)
-    w = hit.astype(np.float32)
-    if coarse > 1:
-        z, w, sigma = _block_mean(z, coarse), _block_mean(w, coarse), sigma / coarse
+def _normalised_gaussian(z: NDArray[np.float32], w: NDArray[np.float32], sigma: float) -> NDArray[np.float32]:
+    """Gaussian smoothing of ``z`` weighted by ``w`` (normalised convolution; 0 far from any weight)."""
     wgt = gaussian_filter(w, sigma)
-    zs = np.where(wgt > 1e-3, gaussian_filter(z, sigma) / np.maximum(wgt, np.float32(1e-3)), np.float32(0))
-    return _upsample(zs, coarse, H, W) if coarse > 1 else zs
+    return np.where(wgt > 1e-3, gaussian_filter(z, sigma) / np.maximum(wgt, np.float32(1e-3)), np.float32(0))
 
 
-def lambert(
-    depth: NDArray[np.float32], camera: Camera, weight: float, smooth_px: float, coarse: int = 1
-) -> NDArray[np.float32]:
-    """Brightness factor (H, W): ``1 - weight + weight * max(n . l, 0)``, light from above and the camera.
-
-    The normal of a depth map ``z(u, v)`` (pinhole, focal lengths ``fx, fy``, ray
-    ``(x, y, 1)``) is ``(-fx z_u, -fy z_v, fx x z_u + fy y z_v + z)``; the depth is first
-    smoothed (:func:`smooth_depth`, ``coarse`` times coarser).
-    """
-    H, W = depth.shape
+def smooth_depth(depth: NDArray[np.float32], sigma: float) -> NDArray[np.float32]:
+    """Gaussian-smoothed depth by normalised convolution: empty pixels neither count nor pull surfaces
+    toward zero (0 far from any surface)."""
     hit = np.isfinite(depth)
-    zs = smooth_depth(depth, smooth_px, coarse)
+    return _normalised_gaussian(np.where(hit, depth, np.float32(0)).astype(np.float32), hit.astype(np.float32), sigma)
+
+
+def _lit(
+    zs: NDArray[np.float32], hit: NDArray[np.bool_], K: NDArray[np.float64], camera: Camera, weight: float, edge: float
+) -> NDArray[np.float32]:
+    """Lambert factor of a smoothed depth ``zs`` on a grid of intrinsics ``K`` (a jump of ``edge`` m between
+    neighbours is a depth edge, left flat); see :func:`lambert`."""
+    H, W = zs.shape
     zu = np.zeros_like(zs)
     zv = np.zeros_like(zs)
     zu[:, 1:-1] = 0.5 * (zs[:, 2:] - zs[:, :-2])
     zv[1:-1] = 0.5 * (zs[2:] - zs[:-2])
-    fx, fy = np.float32(camera.K[0, 0]), np.float32(camera.K[1, 1])
-    x, y = _pixel_rays(camera, H, W)
+    fx, fy = np.float32(K[0, 0]), np.float32(K[1, 1])
+    x = ((np.arange(W) + 0.5 - K[0, 2]) / K[0, 0]).astype(np.float32)[None, :]
+    y = ((np.arange(H) + 0.5 - K[1, 2]) / K[1, 1]).astype(np.float32)[:, None]
     nx, ny = -fx * zu, -fy * zv
     nz = fx * x * zu + fy * y * zv + zs
     norm = np.sqrt(nx * nx + ny * ny + nz * nz)
@@ -184,8 +177,33 @@ def lambert(
     lx, ly, lz = ((light / np.linalg.norm(light)) @ R).astype(np.float32)  # base -> camera frame
     # the normal faces the camera (-z side); depth edges (a jump over one pixel) are left flat
     lit = -(nx * lx + ny * ly + nz * lz) / np.maximum(norm, np.float32(1e-12))
-    known = hit & (norm > 0) & (np.abs(zu) < 0.01) & (np.abs(zv) < 0.01)
+    known = hit & (norm > 0) & (np.abs(zu) < edge) & (np.abs(zv) < edge)
     return np.where(known, np.float32(1 - weight) + np.float32(weight) * np.clip(lit, 0, 1), np.float32(1))
+
+
+def lambert(
+    depth: NDArray[np.float32], camera: Camera, weight: float, smooth_px: float, coarse: int = 1
+) -> NDArray[np.float32]:
+    """Brightness factor (H, W): ``1 - weight + weight * max(n . l, 0)``, light from above and the camera.
+
+    The normal of a depth map ``z(u, v)`` (pinhole, focal lengths ``fx, fy``, ray
+    ``(x, y, 1)``) is ``(-fx z_u, -fy z_v, fx x z_u + fy y z_v + z)``; the depth is first
+    smoothed (:func:`smooth_depth`). With ``coarse = k > 1`` all of it runs on ``k x k`` block
+    means of the depth (focal lengths ``f / k``, smoothing ``smooth_px / k``), and the factor is
+    interpolated back: the light varies smoothly, so the picture is the same for a fraction of the work.
+    """
+    hit = np.isfinite(depth)
+    if coarse <= 1:
+        return _lit(smooth_depth(depth, smooth_px), hit, camera.K, camera, weight, 0.01)
+    k = coarse
+    H, W = depth.shape
+    z = _block_mean(np.where(hit, depth, np.float32(0)).astype(np.float32), k)
+    w = _block_mean(hit.astype(np.float32), k)
+    zs = _normalised_gaussian(z, w, smooth_px / k)
+    K = camera.K.copy()
+    K[:2] /= k  # coarse pixel j covers full pixels [k j, k j + k): its centre is k (j + 1/2)
+    f = _lit(zs, w > 0.5, K, camera, weight, 0.01 * k)
+    return np.where(hit, _upsample(f, k, H, W), np.float32(1))
 
 
 def focus(

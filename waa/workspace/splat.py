@@ -277,56 +277,59 @@ def zbuffer_splat(
     """
     cfg = config or SplatConfig()
     W, H = camera.width, camera.height
-    keys = np.full((H, W), _EMPTY, np.int64)
-    if len(points):
-        uv, z = project_points(camera, points, float32=True)
-        ok = (z > 1e-3) & (uv[:, 0] >= 0) & (uv[:, 0] < W) & (uv[:, 1] >= 0) & (uv[:, 1] < H) & (z < 6.0)
-        ids = np.flatnonzero(ok)
-        if len(ids):
-            zq = np.round(z[ids] * 1e4).astype(np.int64)
-            key = (zq << _INDEX_BITS) | ids
-            zs = z[ids] if cfg.depth_adaptive else np.full(len(ids), np.median(z[ids]))
-            edge = cfg.voxel if spacing is None else np.maximum(np.float32(cfg.voxel), spacing[ids])
-            size = np.clip(np.ceil(cfg.scale * camera.K[0, 0] * edge / zs), cfg.min_size, cfg.max_size)
-            size = size.astype(np.intp)
-            rows, cols = uv[ids, 1].astype(np.intp), uv[ids, 0].astype(np.intp)
-            level = np.zeros(len(size), np.intp)
-            if cfg.coarse_above:
-                while (big := size > cfg.coarse_above << level).any():
-                    level += big
-            box = [H, 0, W, 0]  # rows and columns any splat reached
-            for lv in np.unique(level).tolist():
-                sel = level == lv
-                f = 1 << lv
-                shape = ((H + f - 1) >> lv, (W + f - 1) >> lv)
-                coarse_size = -(-size[sel] // f)
-                # an odd square is centred on its coarse pixel's centre, an even one on its corner: each
-                # goes to the coarse pixel that puts that centre nearest the point's pixel
-                even = (coarse_size % 2 == 0) if lv else 0
-                half = even * (f // 2)
-                r0, c0, win = _square_splats(
-                    shape,
-                    np.clip(((rows[sel] + half) >> lv) - even, 0, shape[0] - 1),
-                    np.clip(((cols[sel] + half) >> lv) - even, 0, shape[1] - 1),
-                    coarse_size,
-                    key[sel],
-                )
-                if lv:
-                    win = np.repeat(np.repeat(win, f, axis=0), f, axis=1)
-                r0, c0 = r0 << lv, c0 << lv
-                r1, c1 = min(r0 + win.shape[0], H), min(c0 + win.shape[1], W)
-                part = keys[r0:r1, c0:c1]
-                np.minimum(part, win[: r1 - r0, : c1 - c0], out=part)
-                box = [min(box[0], r0), max(box[1], r1), min(box[2], c0), max(box[3], c1)]
-            # a pass grows a surface by at most fill_step pixels: beyond this margin every pixel stays empty
-            m = cfg.fill_passes * cfg.fill_step
-            r0, r1, c0, c1 = max(box[0] - m, 0), min(box[1] + m, H), max(box[2] - m, 0), min(box[3] + m, W)
-            keys[r0:r1, c0:c1] = fill_gaps(keys[r0:r1, c0:c1], cfg)
-    hit = keys != _EMPTY
+    depth = np.full((H, W), np.inf, np.float32)
+    winner = np.full((H, W), -1, np.intp)
+    if not len(points):
+        return depth, winner
+    uv, z = project_points(camera, points, float32=True)
+    ok = (z > 1e-3) & (uv[:, 0] >= 0) & (uv[:, 0] < W) & (uv[:, 1] >= 0) & (uv[:, 1] < H) & (z < 6.0)
+    ids = np.flatnonzero(ok)
+    if not len(ids):
+        return depth, winner
+    zq = np.round(z[ids] * 1e4).astype(np.int64)
+    key = (zq << _INDEX_BITS) | ids
+    zs = z[ids] if cfg.depth_adaptive else np.full(len(ids), np.median(z[ids]))
+    edge = cfg.voxel if spacing is None else np.maximum(np.float32(cfg.voxel), spacing[ids])
+    size = np.clip(np.ceil(cfg.scale * camera.K[0, 0] * edge / zs), cfg.min_size, cfg.max_size)
+    size = size.astype(np.intp)
+    rows, cols = uv[ids, 1].astype(np.intp), uv[ids, 0].astype(np.intp)
+    level = np.zeros(len(size), np.intp)
+    if cfg.coarse_above:
+        while (big := size > cfg.coarse_above << level).any():
+            level += big
+    # the key image is padded to whole pixels of the coarsest grid, so each grid's pixels are whole blocks
+    top = 1 << int(level.max())
+    keys = np.full((-(-H // top) * top, -(-W // top) * top), _EMPTY, np.int64)
+    box = [H, 0, W, 0]  # rows and columns any splat reached
+    for lv in np.unique(level).tolist():
+        sel = level == lv
+        f = 1 << lv
+        shape = ((H + f - 1) >> lv, (W + f - 1) >> lv)
+        coarse_size = -(-size[sel] // f)
+        # an odd square is centred on its coarse pixel's centre, an even one on its corner: each
+        # goes to the coarse pixel that puts that centre nearest the point's pixel
+        even = (coarse_size % 2 == 0) if lv else 0
+        half = even * (f // 2)
+        r0, c0, win = _square_splats(
+            shape,
+            np.clip(((rows[sel] + half) >> lv) - even, 0, shape[0] - 1),
+            np.clip(((cols[sel] + half) >> lv) - even, 0, shape[1] - 1),
+            coarse_size,
+            key[sel],
+        )
+        h, w = win.shape
+        # each coarse pixel's key over its f x f block: a reshaped view of the key image, no copies
+        part = keys[r0 << lv : (r0 + h) << lv, c0 << lv : (c0 + w) << lv].reshape(h, f, w, f)
+        np.minimum(part, win[:, None, :, None], out=part)
+        box = [min(box[0], r0 << lv), max(box[1], (r0 + h) << lv), min(box[2], c0 << lv), max(box[3], (c0 + w) << lv)]
+    # a pass grows a surface by at most fill_step pixels: beyond this margin every pixel stays empty
+    m = cfg.fill_passes * cfg.fill_step
+    r0, r1, c0, c1 = max(box[0] - m, 0), min(box[1] + m, H), max(box[2] - m, 0), min(box[3] + m, W)
+    filled = fill_gaps(keys[r0:r1, c0:c1], cfg)
     # np.where, not masked assignment: a mask as irregular as a splat image is slow to index with
-    winner = np.where(hit, keys & ((1 << _INDEX_BITS) - 1), -1).astype(np.intp, copy=False)
+    winner[r0:r1, c0:c1] = np.where(filled != _EMPTY, filled & ((1 << _INDEX_BITS) - 1), -1)
     # depth from a table of every 0.1 mm step (points lie nearer than 6 m; the last entry: empty)
-    depth = np.take(_DEPTH_TABLE, np.minimum(keys >> _INDEX_BITS, len(_DEPTH_TABLE) - 1))
+    depth[r0:r1, c0:c1] = np.take(_DEPTH_TABLE, np.minimum(filled >> _INDEX_BITS, len(_DEPTH_TABLE) - 1))
     return depth, winner
 
 
