@@ -53,6 +53,7 @@ from waa.workspace.region import InteractionRegion, interaction_region
 from waa.workspace.reuse import CaptureMemo, array_key, camera_key
 from waa.workspace.shading import ShadingConfig, shade_panel
 from waa.workspace.splat import PanelRender, SplatConfig, render_points, typical_splat_px
+from waa.workspace.static_layer import StaticLayers
 from waa.workspace.stopwatch import Stopwatch
 from waa.world.camera import Camera
 from waa.world.types import CameraFrame
@@ -140,6 +141,7 @@ class VisualWorkspace:
         self.last_capture: Capture | None = None
         self.timings: dict[str, float] = {}
         self._sim_renderer: FastRGBDRenderer | None = None
+        self._sim_layers: StaticLayers | None = None
         self._sim_model: int | None = None
         self._memo = CaptureMemo()
         self._world: SimWorld | None = None
@@ -157,6 +159,7 @@ class VisualWorkspace:
         if self._sim_renderer is not None:
             self._sim_renderer.close()
             self._sim_renderer = None
+            self._sim_layers = None
         self.source.close()
         self._memo.clear()
 
@@ -171,10 +174,13 @@ class VisualWorkspace:
         if name in capture.frames:
             return capture.frames[name]
         if self._sim_renderer is None or self._sim_model != id(world.model):
+            if self._sim_renderer is not None:
+                self._sim_renderer.close()
             self._sim_renderer = FastRGBDRenderer(world.model, world.T_world_base)
+            self._sim_layers = StaticLayers(self._sim_renderer)
             self._sim_model = id(world.model)
         s = self.config.panel_size
-        return self._sim_renderer.render_rgbd(world.data, world.camera(name, s, s))
+        return self._sim_layers.render(world.data, world.camera(name, s, s))
 
     def _image_key(self, world: SimWorld, name: str) -> tuple:
         s = self.config.panel_size
