@@ -173,25 +173,27 @@ def test_a_failed_camera_panel_raises_after_the_helper_is_done(world, monkeypatc
         ws.close()
 
 
-def test_contact_panels_share_the_threads_when_no_camera_panel_is_drawn(world, monkeypatch):
-    """While the camera panels are drawn, the helper splats both Contact panels; a Canvas of the
-    same instant keeps its camera panels, so one Contact panel is splatted here beside the other."""
+def test_contact_panels_go_to_whichever_thread_is_free(world, monkeypatch):
+    """The helper finds the views and takes a Contact panel; this thread, once its camera panels are
+    drawn (or kept, on a Canvas of the same instant), takes the other: one each while splats are slow."""
     import threading
+    import time
 
     ws = VisualWorkspace(make_source("sim"))
     where: list[str] = []
     splat = ws._splat
 
-    def recorded(camera, capture, region):
+    def slow(camera, capture, region):
         where.append(threading.current_thread().name)
+        time.sleep(1.0)  # far longer than drawing the camera panels
         return splat(camera, capture, region)
 
-    monkeypatch.setattr(ws, "_splat", recorded)
+    monkeypatch.setattr(ws, "_splat", slow)
     try:
         ws.build_canvas(world)
         ws.build_canvas(world, target=ws.last_capture.robot.tcp_position + [0.05, 0.0, 0.0])  # new region
         here = threading.current_thread().name
-        assert where[0].startswith("waa-splat") and where[1].startswith("waa-splat")
-        assert sorted(n == here for n in where[2:]) == [False, True]
+        assert len(where) == 4
+        assert sorted(n == here for n in where[:2]) == sorted(n == here for n in where[2:]) == [False, True]
     finally:
         ws.close()

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from tests.workspace.canvas_fixture import SIZE, make_canvas
-from waa.workspace.canvas import GAP, TITLE_HEIGHT
+from waa.workspace.canvas import GAP, TITLE_HEIGHT, Panel, compose_canvas
 from waa.workspace.errors import CoordinateError
+from waa.world.camera import Camera
 
 
 @pytest.fixture(scope="module")
@@ -57,3 +58,12 @@ def test_save_writes_png_and_calibration(canvas, tmp_path):
     assert path.stat().st_size > 1000
     assert [p["name"] for p in meta["panels"]] == ["now", "contact_front", "contact_side"]
     assert meta["panels"][1]["contact"] and meta["panels"][1]["camera"]["width"] == SIZE
+
+
+def test_caption_bars_grow_with_the_panel_scale():
+    """A Canvas composed for panels three times the reference size has caption bars and gaps three times as tall."""
+    cam = Camera.look_at("c", [0.6, 0.0, 0.4], [0.0, 0.0, 0.0], 96, 96, 40.0)
+    panel = Panel("now", "NOW", cam, np.zeros((96, 96, 3), np.uint8), np.full((96, 96), np.inf, np.float32), None)
+    canvas = compose_canvas([panel], columns=1, scale=3.0)
+    assert panel.rect == (3 * GAP, 3 * GAP + 3 * TITLE_HEIGHT, 96, 96)
+    assert canvas.height == 96 + 3 * TITLE_HEIGHT + 2 * 3 * GAP

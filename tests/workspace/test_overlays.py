@@ -48,3 +48,18 @@ def test_marks_behind_the_camera_are_skipped():
     behind = 2 * CAM.position
     assert not _draw(draw_tcp_marker, behind).any()
     assert not _draw(draw_anchor, Anchor("p", tuple(behind))).any()
+
+
+def test_marks_grow_with_the_panel_scale():
+    """Drawn for a panel three times wider, a mark covers about nine times the pixels; at scale 1 it is unchanged."""
+    big = Camera.look_at("c", [0.6, 0.0, 0.4], [0.0, 0.0, 0.0], 288, 288, 40.0)
+
+    def pixels(cam, size, scale, fn, *args):
+        img = Image.new("RGB", (size, size), (0, 0, 0))
+        fn(ImageDraw.Draw(img), cam, *args, scale=scale)
+        return (np.asarray(img).sum(axis=2) > 0).sum()
+
+    for fn, arg in ((draw_tcp_marker, np.zeros(3)), (draw_anchor, Anchor("p1", (0.0, 0.0, 0.0)))):
+        assert pixels(CAM, 96, 1.0, fn, arg) == (_draw(fn, arg).sum(axis=2) > 0).sum()
+        ratio = pixels(big, 288, 3.0, fn, arg) / pixels(CAM, 96, 1.0, fn, arg)
+        assert 5.0 < ratio < 13.0

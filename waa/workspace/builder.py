@@ -211,13 +211,14 @@ class VisualWorkspace:
         rgb = pr.rgb if ghost is None else blend_ghost(pr.rgb, pr.depth, *ghost)
         img = Image.fromarray(rgb)
         d = ImageDraw.Draw(img)
+        k = self.config.panel_scale
         for r in ov.regions:
-            draw_region(d, pr.camera, r)
+            draw_region(d, pr.camera, r, scale=k)
         for a in ov.arrows:
-            draw_arrow(d, pr.camera, a)
+            draw_arrow(d, pr.camera, a, scale=k)
         for a in ov.anchors:
-            draw_anchor(d, pr.camera, a)
-        draw_tcp_marker(d, pr.camera, capture.robot.tcp_position)
+            draw_anchor(d, pr.camera, a, scale=k)
+        draw_tcp_marker(d, pr.camera, capture.robot.tcp_position, scale=k)
         return np.asarray(img)
 
     def _panel(
@@ -317,6 +318,7 @@ class VisualWorkspace:
                 panels,
                 columns=2,
                 meta={"source": cap.source, "privileged": cap.privileged, "contact_terms": views.terms},
+                scale=self.config.panel_scale,
             )
             canvas.tcp = tcp.copy()
         self.previous_views = views

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
-from PIL import Image, ImageDraw
+from PIL import Image, ImageDraw, ImageFont
 
 from waa.workspace.errors import CoordinateError
 from waa.world.camera import Camera
@@ -125,23 +125,32 @@ class Canvas:
         return path
 
 
-def compose_canvas(panels: list[Panel], columns: int = 2, meta: dict | None = None) -> Canvas:
-    """Lay panels out in a grid (row-major), each under a caption bar, and draw them."""
+def label_font(scale: float) -> ImageFont.FreeTypeFont | None:
+    """PIL's default font (10 px) grown by ``scale``; ``None`` (the default itself) up to 1."""
+    return None if scale <= 1 else ImageFont.load_default(size=round(10 * scale))
+
+
+def compose_canvas(panels: list[Panel], columns: int = 2, meta: dict | None = None, scale: float = 1.0) -> Canvas:
+    """Lay panels out in a grid (row-major), each under a caption bar, and draw them; ``scale`` > 1 grows
+    the caption bars, their text and the gaps for panels that many times wider than the reference ones."""
     if not panels:
         raise CoordinateError("a Canvas needs at least one panel")
+    k = max(scale, 1.0)
+    title_h, gap = round(TITLE_HEIGHT * k), round(GAP * k)
     cell_w = max(p.camera.width for p in panels)
-    cell_h = max(p.camera.height for p in panels) + TITLE_HEIGHT
+    cell_h = max(p.camera.height for p in panels) + title_h
     rows = (len(panels) + columns - 1) // columns
-    W = columns * cell_w + (columns + 1) * GAP
-    H = rows * cell_h + (rows + 1) * GAP
+    W = columns * cell_w + (columns + 1) * gap
+    H = rows * cell_h + (rows + 1) * gap
     img = Image.new("RGB", (W, H), CANVAS_BACKGROUND)
     draw = ImageDraw.Draw(img)
-    for k, p in enumerate(panels):
-        r, c = divmod(k, columns)
-        x0 = GAP + c * (cell_w + GAP)
-        y0 = GAP + r * (cell_h + GAP)
-        p.rect = (x0, y0 + TITLE_HEIGHT, p.camera.width, p.camera.height)
-        draw.rectangle([x0, y0, x0 + p.camera.width - 1, y0 + TITLE_HEIGHT - 1], fill=(44, 44, 56))
-        draw.text((x0 + 6, y0 + 4), p.title, fill=(235, 235, 235))
-        img.paste(Image.fromarray(p.rgb), (x0, y0 + TITLE_HEIGHT))
+    font = label_font(k)
+    for n, p in enumerate(panels):
+        r, c = divmod(n, columns)
+        x0 = gap + c * (cell_w + gap)
+        y0 = gap + r * (cell_h + gap)
+        p.rect = (x0, y0 + title_h, p.camera.width, p.camera.height)
+        draw.rectangle([x0, y0, x0 + p.camera.width - 1, y0 + title_h - 1], fill=(44, 44, 56))
+        draw.text((x0 + round(6 * k), y0 + round(4 * k)), p.title, fill=(235, 235, 235), font=font)
+        img.paste(Image.fromarray(p.rgb), (x0, y0 + title_h))
     return Canvas(np.asarray(img), panels, meta=dict(meta or {}))

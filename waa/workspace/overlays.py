@@ -1,7 +1,8 @@
 """Marks drawn on a panel: the TCP marker, point anchors, region outlines, drag arrows.
 
 Marks are given in 3-D (base frame) and projected through each panel's camera, so
-the same reference appears consistently in every view.
+the same reference appears consistently in every view. ``scale`` draws them for a panel that many
+times wider than the reference one (line widths, radii and text grow with it), so they read the same.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from numpy.typing import NDArray
 from PIL import ImageDraw
 from scipy.spatial import ConvexHull, QhullError
 
+from waa.workspace.canvas import label_font
 from waa.world.camera import Camera
 
 TCP_COLOR = (255, 220, 40)
@@ -51,27 +53,35 @@ def _visible(camera: Camera, p: NDArray[np.float64]) -> tuple[NDArray, NDArray[n
     return uv, z > 1e-3
 
 
-def draw_tcp_marker(draw: ImageDraw.ImageDraw, camera: Camera, tcp: NDArray[np.float64], r: int = 5) -> None:
-    """A ring with a cross at the finger-pad midpoint."""
+def _label(draw: ImageDraw.ImageDraw, xy: tuple[float, float], text: str, color, scale: float) -> None:
+    draw.text(xy, text, fill=color, stroke_width=max(1, round(scale)), stroke_fill=(0, 0, 0), font=label_font(scale))
+
+
+def draw_tcp_marker(
+    draw: ImageDraw.ImageDraw, camera: Camera, tcp: NDArray[np.float64], r: int = 5, scale: float = 1.0
+) -> None:
+    """A ring with a cross at the finger-pad midpoint (``scale``: sizes for a panel that many times wider)."""
     uv, ok = _visible(camera, tcp)
     if not ok[0]:
         return
     u, v = uv[0]
-    draw.ellipse([u - r, v - r, u + r, v + r], outline=TCP_COLOR, width=2)
-    draw.line([u - r - 3, v, u + r + 3, v], fill=TCP_COLOR, width=1)
-    draw.line([u, v - r - 3, u, v + r + 3], fill=TCP_COLOR, width=1)
+    r, arm, thin = r * scale, 3 * scale, max(1, round(scale))
+    draw.ellipse([u - r, v - r, u + r, v + r], outline=TCP_COLOR, width=round(2 * scale))
+    draw.line([u - r - arm, v, u + r + arm, v], fill=TCP_COLOR, width=thin)
+    draw.line([u, v - r - arm, u, v + r + arm], fill=TCP_COLOR, width=thin)
 
 
-def draw_anchor(draw: ImageDraw.ImageDraw, camera: Camera, anchor: Anchor) -> None:
+def draw_anchor(draw: ImageDraw.ImageDraw, camera: Camera, anchor: Anchor, scale: float = 1.0) -> None:
     uv, ok = _visible(camera, np.asarray(anchor.position))
     if not ok[0]:
         return
     u, v = uv[0]
-    draw.ellipse([u - 4, v - 4, u + 4, v + 4], fill=ANCHOR_COLOR, outline=(0, 0, 0))
-    draw.text((u + 6, v - 12), anchor.id, fill=ANCHOR_COLOR, stroke_width=1, stroke_fill=(0, 0, 0))
+    r = 4 * scale
+    draw.ellipse([u - r, v - r, u + r, v + r], fill=ANCHOR_COLOR, outline=(0, 0, 0), width=max(1, round(scale)))
+    _label(draw, (u + 6 * scale, v - 12 * scale), anchor.id, ANCHOR_COLOR, scale)
 
 
-def draw_region(draw: ImageDraw.ImageDraw, camera: Camera, region: RegionMark) -> None:
+def draw_region(draw: ImageDraw.ImageDraw, camera: Camera, region: RegionMark, scale: float = 1.0) -> None:
     """Convex outline of the region's projected points, labelled at its top."""
     uv, ok = _visible(camera, np.asarray(region.points))
     uv = uv[ok]
@@ -81,24 +91,25 @@ def draw_region(draw: ImageDraw.ImageDraw, camera: Camera, region: RegionMark) -
         hull = uv[ConvexHull(uv).vertices]
     except QhullError:  # collinear projection
         return
-    draw.polygon([tuple(p) for p in hull], outline=REGION_COLOR, width=2)
+    draw.polygon([tuple(p) for p in hull], outline=REGION_COLOR, width=round(2 * scale))
     top = hull[np.argmin(hull[:, 1])]
-    draw.text((top[0] + 3, top[1] - 14), region.id, fill=REGION_COLOR, stroke_width=1, stroke_fill=(0, 0, 0))
+    _label(draw, (top[0] + 3 * scale, top[1] - 14 * scale), region.id, REGION_COLOR, scale)
 
 
-def draw_arrow(draw: ImageDraw.ImageDraw, camera: Camera, arrow: DragArrow) -> None:
+def draw_arrow(draw: ImageDraw.ImageDraw, camera: Camera, arrow: DragArrow, scale: float = 1.0) -> None:
     uv, ok = _visible(camera, np.array([arrow.start, arrow.end]))
     if not ok.all():
         return
     (u0, v0), (u1, v1) = uv
-    draw.line([u0, v0, u1, v1], fill=ARROW_COLOR, width=3)
+    draw.line([u0, v0, u1, v1], fill=ARROW_COLOR, width=round(3 * scale))
     d = np.array([u1 - u0, v1 - v0])
     n = np.linalg.norm(d)
     if n > 1e-6:
         d /= n
         side = np.array([-d[1], d[0]])
         tip = np.array([u1, v1])
-        head = [tuple(tip), tuple(tip - 9 * d + 5 * side), tuple(tip - 9 * d - 5 * side)]
+        back, wing = 9 * scale * d, 5 * scale * side
+        head = [tuple(tip), tuple(tip - back + wing), tuple(tip - back - wing)]
         draw.polygon(head, fill=ARROW_COLOR)
     if arrow.label:
-        draw.text((u1 + 5, v1 + 3), arrow.label, fill=ARROW_COLOR, stroke_width=1, stroke_fill=(0, 0, 0))
+        _label(draw, (u1 + 5 * scale, v1 + 3 * scale), arrow.label, ARROW_COLOR, scale)
