@@ -15,7 +15,9 @@ of the same camera (depth + geom segmentation, used here only to measure):
 
 * holes: the share of pixels inside the robot's and the objects' true silhouettes
   (eroded by 2 px, so anti-aliased rims do not count) where the panel shows nothing, or
-  a surface more than 1.5 cm behind the true one (seen through a gap);
+  a surface more than 1.5 cm behind the true one (seen through a gap). Rims are 2 px at the
+  reference 320 px panels and as wide in the picture above (6 px at 1024: a splat's edge, like the
+  splat, is three times wider there); the figures with 2 px rims are printed too;
 * seen holes (``rgbd`` only): the same share counted only over the object pixels whose true
   surface point some rig camera measured (a rig frame's pixel, after the self-filter, lifts to
   within 5 mm of it; 2 px off the unseen part, as the silhouettes are eroded): the rest no rig
@@ -43,7 +45,7 @@ import waa  # noqa: F401  (first: it sets one BLAS thread, as the `waa` command 
 import numpy as np
 
 from waa.perception.source import make_source
-from waa.workspace.builder import CONTACT_PANELS, Overlays, VisualWorkspace, WorkspaceConfig
+from waa.workspace.builder import CONTACT_PANELS, REFERENCE_PANEL, Overlays, VisualWorkspace, WorkspaceConfig
 from waa.workspace.ghost import GhostSpec
 from waa.world import make_world
 from waa.world.privileged import SimOracle
@@ -100,9 +102,10 @@ def seen_by_rig(camera, true_depth: np.ndarray, pixels: np.ndarray, measured, to
     return out
 
 
-def readability(world, canvas, frames=None) -> dict[str, tuple[int, int, list[float]]]:
+def readability(world, canvas, frames=None, rim: int = 2) -> dict[str, tuple[int, int, list[float]]]:
     """Hole pixels / silhouette pixels for robot and objects, and the robot's rim contrast, per Contact
-    panel; with the rig's ``frames`` also ``seen``: holes / pixels over the object surface the rig saw."""
+    panel; with the rig's ``frames`` also ``seen``: holes / pixels over the object surface the rig saw.
+    ``rim``: the silhouettes' rims left out (px; 2 at the reference panel size, grown with the panel)."""
     from scipy.ndimage import binary_dilation, binary_erosion
 
     oracle = SimOracle(world)
@@ -111,29 +114,36 @@ def readability(world, canvas, frames=None) -> dict[str, tuple[int, int, list[fl
     robot_geom = np.asarray(world.robot_geom, bool)
     out: dict[str, tuple[int, int, list[float]]] = {"robot": (0, 0, []), "object": (0, 0, []), "seen": (0, 0, [])}
     measured = None if frames is None else rig_tree(frames)  # the same for both panels
+    band = round(1.5 * rim)  # the scene band outside the robot the contrast compares with (3 px at rim 2)
     for name in CONTACT_PANELS:
         p = canvas.panel(name)
         true_depth, geoms = oracle.depth_and_geoms(p.camera)
         hit = geoms >= 0
         shown = np.isfinite(p.depth) & (p.depth < true_depth + 0.015)
         for kind, mask in (("robot", robot_geom), ("object", is_object)):
-            sil = binary_erosion(hit & mask[np.where(hit, geoms, 0)], iterations=2)
+            sil = binary_erosion(hit & mask[np.where(hit, geoms, 0)], iterations=rim)
             holes, total, contrast = out[kind]
             out[kind] = (holes + int((sil & ~shown).sum()), total + int(sil.sum()), contrast)
             if kind == "object" and measured is not None:
-                # 2 px off the unseen part, as the silhouettes are eroded: the rim of what the rig saw is
+                # off the unseen part by the rim, as the silhouettes are eroded: the rim of what the rig saw is
                 # not a hole either (the silhouette's own rim is off already)
                 unseen = sil & ~seen_by_rig(p.camera, true_depth, sil, measured)
-                sil = sil & ~binary_dilation(unseen, iterations=2)
+                sil = sil & ~binary_dilation(unseen, iterations=rim)
                 holes, total, _ = out["seen"]
                 out["seen"] = (holes + int((sil & ~shown).sum()), total + int(sil.sum()), [])
         robot = p.label == 1
-        inner = robot & ~binary_erosion(robot, iterations=2)
-        outer = binary_dilation(robot, iterations=3) & ~robot & np.isfinite(p.depth)  # scene behind, not void
+        inner = robot & ~binary_erosion(robot, iterations=rim)
+        outer = binary_dilation(robot, iterations=band) & ~robot & np.isfinite(p.depth)  # scene behind, not void
         if inner.sum() > 20 and outer.sum() > 20:
             lum = _luma(p.rgb)
             out["robot"][2].append(abs(float(lum[inner].mean() - lum[outer].mean())))
     return out
+
+
+def rim_px(panel_size: int) -> int:
+    """The silhouette rim the readability figures leave out: 2 px at the reference panel size and below,
+    as wide in the picture above it (splats, and so the uncertainty of an edge, grow with the panel)."""
+    return round(2 * max(1.0, panel_size / REFERENCE_PANEL))
 
 
 def lower_arm(world, height: float = 0.05) -> np.ndarray:
@@ -179,7 +189,9 @@ def bench_task(task: str, repeats: int, config: WorkspaceConfig, save: Path | No
             if not moved:
                 plain = ws.build_canvas(world)
                 frames = list(ws.last_capture.frames.values()) if source == "rgbd" else None
-                row["read"] = readability(world, plain, frames)
+                row["read"] = readability(world, plain, frames, rim_px(config.panel_size))
+                if rim_px(config.panel_size) != 2:  # the fixed 2 px rims as well, for comparison
+                    row["read2"] = readability(world, plain, frames, 2)
                 if save is not None:
                     stem = f"{task.replace('/', '_')}_{source}"
                     plain.save(save / f"{stem}.png", with_calibration=False)
@@ -221,7 +233,11 @@ def main() -> None:
         cells = [f"{r['task']:<26}", f"{r['source']:<6}", f"{r['first turn'] * 1e3:>10.0f}"]
         cells += [f"{r[k] * 1e3:>10.1f}" for k, _ in COLUMNS] + [f"{r['cpu'] * 1e3:>10.0f}"]
         print(" | ".join(cells))
-    print("\nContact views: hole % inside silhouettes (robot, objects) and robot rim contrast (luminance, 0-255)")
+    rim = rim_px(config.panel_size)
+    print(
+        "\nContact views: hole % inside silhouettes (robot, objects) and robot rim contrast (luminance, 0-255); "
+        f"rims of {rim} px left out"
+    )
     agg: dict[str, list[int]] = {}
     for r in rows:
         if "read" not in r:
@@ -238,6 +254,12 @@ def main() -> None:
             a[0] += rd[k][0]
             a[1] += rd[k][1]
         agg.setdefault(f"{r['source']}_contrast", []).extend(int(round(c)) for c in con)
+    for src in ("sim", "rgbd"):  # the same images measured with the reference size's 2 px rims
+        fixed = [r["read2"] for r in rows if r["source"] == src and "read2" in r]
+        if fixed:
+            h = {k: [sum(f[k][0] for f in fixed), sum(f[k][1] for f in fixed)] for k in ("robot", "object", "seen")}
+            seen = f" (seen by the rig {_pct(*h['seen'])} %)" if h["seen"][1] else ""
+            print(f"{src:<5} with 2 px rims: holes robot {_pct(*h['robot'])} %, objects {_pct(*h['object'])} %{seen}")
     for src in ("sim", "sim*", "rgbd"):
         tot = [r["total"] for r in rows if r["source"] == src]
         print(f"{src:<5} over tasks: Canvas median {statistics.median(tot) * 1e3:.0f} ms", end="")

@@ -15,8 +15,9 @@ It also prints each episode's success, turns, wall time and simulated seconds (f
 first turn's recorded state to the last turn's, so the last turn's own motion is not in it).
 The last line is ``median harness ms per turn: query Q | proposal P | execution E | canvas C``.
 
-Run: ``.venv/bin/python bench/turn.py [--tasks robosuite/stack ...] [--init 0] [--smoke]`` (``--smoke``: one
-robosuite/lift episode: a check that it runs).
+Run: ``.venv/bin/python bench/turn.py [--tasks robosuite/stack ...] [--init 0] [--panel-size N|paper] [--smoke]``
+(``--smoke``: one robosuite/lift episode: a check that it runs; ``--panel-size``: the Canvas's panel edge, as
+``waa run --panel-size``).
 """
 
 from __future__ import annotations
@@ -69,15 +70,22 @@ def tool_cpu(out: list[float]):
         Harness.call = original
 
 
-def run_task(task: str, init: int, out: Path) -> dict:
-    """One scripted episode; per-class tool times, Canvas times and episode figures."""
+def run_task(task: str, init: int, out: Path, panel_size: int | None = None) -> dict:
+    """One scripted episode (Canvas panels of ``panel_size`` px, default the workspace's); per-class tool
+    times, Canvas times and episode figures."""
     import waa  # noqa: F401  (environment first)
     from waa.agents.pilot import make_pilot
+    from waa.episode.config import EpisodeConfig
     from waa.episode.loop import run_task as run_episode
 
+    config = None
+    if panel_size is not None:
+        doc = EpisodeConfig().to_dict()
+        doc["harness"]["workspace"]["panel_size"] = panel_size
+        config = EpisodeConfig.from_dict(doc)
     call_cpu: list[float] = []
     with tool_cpu(call_cpu):
-        res = run_episode(task, init, make_pilot("scripted"), out)
+        res = run_episode(task, init, make_pilot("scripted"), out, config)
     times: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
     cpu: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
     records = [json.loads(line) for line in (out / "turns.jsonl").read_text().splitlines()]
@@ -114,17 +122,28 @@ def main() -> None:
     ap.add_argument("--init", type=int, default=0)
     ap.add_argument("--out", help="episode folders (default: a temporary folder)")
     ap.add_argument("--smoke", action="store_true", help="one robosuite/lift episode (overrides --tasks)")
+    ap.add_argument(
+        "--panel-size",
+        default=None,
+        help="Canvas panel edge (px, or a preset: default = 320, paper = 1024); default: the workspace's",
+    )
     args = ap.parse_args()
+    import waa  # noqa: F401  (environment first: one BLAS thread, as `waa run`)
+    from waa.workspace.builder import PANEL_SIZES
+
+    panel_size = None if args.panel_size is None else PANEL_SIZES.get(args.panel_size) or int(args.panel_size)
     if args.smoke:
         args.tasks = ["robosuite/lift"]
     base = Path(args.out or tempfile.mkdtemp(prefix="bench_turn_"))
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (wall times grow with load)")
+    if panel_size is not None:
+        print(f"Canvas panels {panel_size} px")
     print("| task | ok | turns | episode wall s | simulated s | query ms | proposal ms | execution ms | canvas ms |")
     print("|---|---|---|---|---|---|---|---|---|")
     pooled: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
     pooled_cpu: dict[str, list[float]] = {k: [] for k in (*CLASSES, "canvas")}
     for task in args.tasks:
-        r = run_task(task, args.init, base / task.replace("/", "_"))
+        r = run_task(task, args.init, base / task.replace("/", "_"), panel_size)
         for k, v in r["times"].items():
             pooled[k] += v
         for k, v in r["cpu"].items():
