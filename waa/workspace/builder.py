@@ -4,7 +4,8 @@
 views (for the stability term) and the last Canvas (for drags). Panels:
 
 * ``now`` ("NOW"): the source's own agentview image when it has one (``rgbd``),
-  otherwise the simulator's agentview image (a one-pass render);
+  otherwise the simulator's agentview image (one pass, or the movable geoms over a kept
+  layer of the unmovable ones: :mod:`waa.workspace.static_layer`);
 * ``contact_front`` / ``contact_side``: splat renders of the cloud through the
   selected Contact cameras (with depth and labels: drags are drawn here);
 * ``wrist``: the same for the wrist camera.
@@ -14,10 +15,16 @@ normals, held-object rim, interaction-region emphasis). Every panel gets the ove
 the whole ghost robot (arm and hand) where it projects, TCP marker, anchors, region
 outlines, arrows.
 
-The Contact panels are splatted in a helper thread while this one draws the camera
-panels: MuJoCo's drawing lets go of Python's GIL, so the two overlap (about 40-55 ms of
-a ~220 ms Canvas on two cores). The helper never draws with GL, whose contexts stay in
-the calling thread.
+A helper thread finds the interaction region and the Contact views and splats the Contact
+panels while this one draws the camera panels; whichever is free takes the next Contact panel
+(:mod:`waa.workspace.jobs`). MuJoCo's drawing and most of numpy's work let go of Python's GIL,
+so on two cores the two overlap. The helper never draws with GL, whose contexts stay in the
+calling thread.
+
+Panel size: splat, shading and overlay settings are tuned for :data:`REFERENCE_PANEL` (320 px)
+panels; larger panels scale them (``SplatConfig.scaled``, ``ShadingConfig.scaled``, the marks'
+``scale``), so a 1024 px panel shows the 320 px picture at its own resolution: splats as wide in
+the picture (wider than 8 px on coarse grids), gaps closed as far, outlines and rims as thick.
 """
 
 from __future__ import annotations
