@@ -62,6 +62,11 @@ class FastRGBDRenderer(MujocoRenderer):
         self.private = private
         self._held: dict[int, _Context] = {}
 
+    @property
+    def visible_groups(self) -> NDArray[np.uint8]:
+        """Per geom group, whether this renderer draws it (``MjvOption.geomgroup``)."""
+        return np.asarray(self._option.geomgroup, np.uint8)
+
     def prepare_context(self, width: int, height: int) -> None:
         """Make the context that ``width x height`` images are drawn with, if there is none yet."""
         self._renderer(width, height)

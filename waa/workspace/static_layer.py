@@ -54,7 +54,7 @@ class StaticLayers:
         self._still_ids = np.flatnonzero(~moving)
         #: Whether frames may be drawn in layers at all (both kinds of geoms, nothing translucent).
         self.layered = bool(self._moving and self._still) and not has_visible_transparency(
-            model, renderer._option.geomgroup
+            model, renderer.visible_groups
         )
         # per camera name: its last pose, and the kept layer (pose, unmovable geoms' poses, frame)
         self._last: dict[str, tuple] = {}
