@@ -175,20 +175,20 @@ def test_a_failed_camera_panel_raises_after_the_helper_is_done(world, monkeypatc
 
 def test_contact_panels_go_to_whichever_thread_is_free(world, monkeypatch):
     """The helper finds the views and takes a Contact panel; this thread, once its camera panels are
-    drawn (or kept, on a Canvas of the same instant), takes the other: one each while splats are slow."""
+    drawn (or kept, on a Canvas of the same instant), takes the other: both splats run at once."""
     import threading
-    import time
 
     ws = VisualWorkspace(make_source("sim"))
     where: list[str] = []
     splat = ws._splat
+    both = threading.Barrier(2, timeout=120)  # passes only when two splats are running together
 
-    def slow(camera, capture, region):
+    def together(camera, capture, region):
         where.append(threading.current_thread().name)
-        time.sleep(1.0)  # far longer than drawing the camera panels
+        both.wait()
         return splat(camera, capture, region)
 
-    monkeypatch.setattr(ws, "_splat", slow)
+    monkeypatch.setattr(ws, "_splat", together)
     try:
         ws.build_canvas(world)
         ws.build_canvas(world, target=ws.last_capture.robot.tcp_position + [0.05, 0.0, 0.0])  # new region

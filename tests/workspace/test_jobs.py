@@ -43,10 +43,11 @@ def test_results_come_back_in_order_whoever_ran_them(pool):
 def test_a_free_caller_takes_shared_jobs(pool):
     """With no own jobs, the calling thread shares the splatted jobs with the helper."""
     ran_by = []
+    pair = threading.Barrier(2, timeout=60)  # each job waits for one running beside it
 
     def job(s):
         ran_by.append(threading.get_ident())
-        time.sleep(0.05)
+        pair.wait()
         return s
 
     _, _, out = share_jobs(pool, lambda: 1, [], [job] * 4)
