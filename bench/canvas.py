@@ -259,7 +259,11 @@ def main() -> None:
         if fixed:
             h = {k: [sum(f[k][0] for f in fixed), sum(f[k][1] for f in fixed)] for k in ("robot", "object", "seen")}
             seen = f" (seen by the rig {_pct(*h['seen'])} %)" if h["seen"][1] else ""
-            print(f"{src:<5} with 2 px rims: holes robot {_pct(*h['robot'])} %, objects {_pct(*h['object'])} %{seen}")
+            con = [c for f in fixed for c in f["robot"][2]]
+            print(
+                f"{src:<5} with 2 px rims: holes robot {_pct(*h['robot'])} %, objects {_pct(*h['object'])} %{seen}; "
+                f"robot contrast {statistics.mean(con) if con else float('nan'):.0f}"
+            )
     for src in ("sim", "sim*", "rgbd"):
         tot = [r["total"] for r in rows if r["source"] == src]
         print(f"{src:<5} over tasks: Canvas median {statistics.median(tot) * 1e3:.0f} ms", end="")
