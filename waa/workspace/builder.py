@@ -4,7 +4,8 @@
 views (for the stability term) and the last Canvas (for drags). Panels:
 
 * ``now`` ("NOW"): the source's own agentview image when it has one (``rgbd``),
-  otherwise the simulator's agentview image (a one-pass render);
+  otherwise the simulator's agentview image (one pass, or the movable geoms over a kept
+  layer of the unmovable ones: :mod:`waa.workspace.static_layer`);
 * ``contact_front`` / ``contact_side``: splat renders of the cloud through the
   selected Contact cameras (with depth and labels: drags are drawn here);
 * ``wrist``: the same for the wrist camera.
@@ -14,16 +15,22 @@ normals, held-object rim, interaction-region emphasis). Every panel gets the ove
 the whole ghost robot (arm and hand) where it projects, TCP marker, anchors, region
 outlines, arrows.
 
-The Contact panels are splatted in a helper thread while this one draws the camera
-panels: MuJoCo's drawing lets go of Python's GIL, so the two overlap (about 40-55 ms of
-a ~220 ms Canvas on two cores). The helper never draws with GL, whose contexts stay in
-the calling thread.
+A helper thread finds the interaction region and the Contact views and splats the Contact
+panels while this one draws the camera panels; whichever is free takes the next Contact panel
+(:mod:`waa.workspace.jobs`). MuJoCo's drawing and most of numpy's work let go of Python's GIL,
+so on two cores the two overlap. The helper never draws with GL, whose contexts stay in the
+calling thread.
+
+Panel size: splat, shading and overlay settings are tuned for :data:`REFERENCE_PANEL` (320 px)
+panels; larger panels scale them (``SplatConfig.scaled``, ``ShadingConfig.scaled``, the marks'
+``scale``), so a 1024 px panel shows the 320 px picture at its own resolution: splats as wide in
+the picture (wider than 8 px on coarse grids), gaps closed as far, outlines and rims as thick.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor, wait
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
@@ -39,7 +46,8 @@ from waa.stopwatch import Stopwatch
 from waa.workspace.canvas import Canvas, Panel, compose_canvas
 from waa.workspace.contact_views import ContactViewConfig, ContactViews, select_contact_views
 from waa.workspace.drag import DragConfig, DragResult, convert_drag
-from waa.workspace.ghost import GhostSpec, blend_ghost, ghost_points, ghost_splat
+from waa.workspace.ghost import GHOST_SPLAT, GhostSpec, blend_ghost, ghost_points, ghost_splat
+from waa.workspace.jobs import share_jobs
 from waa.workspace.overlays import (
     Anchor,
     DragArrow,
@@ -53,6 +61,7 @@ from waa.workspace.region import InteractionRegion, interaction_region
 from waa.workspace.reuse import CaptureMemo, array_key, camera_key
 from waa.workspace.shading import ShadingConfig, shade_panel
 from waa.workspace.splat import PanelRender, SplatConfig, render_points, typical_splat_px
+from waa.workspace.static_layer import StaticLayers
 from waa.world.camera import Camera
 from waa.world.types import CameraFrame
 
@@ -65,6 +74,10 @@ CONTACT_PANELS = ("contact_front", "contact_side")
 #: Named panel edges (px): ``default`` is ours; ``paper`` the paper's Canvas, whose panels are 1024 px
 #: wide (its figures crop 1024-px columns from a two-column Canvas).
 PANEL_SIZES = {"default": 320, "paper": 1024}
+_GhostSplat = tuple[NDArray[np.float32], NDArray[np.bool_]]  # the ghost's depth and coverage in a panel
+#: The panel edge (px) the splat, shading and overlay settings are tuned for; larger panels scale them
+#: (:attr:`WorkspaceConfig.panel_scale`), so a panel of any size shows the same picture at its resolution.
+REFERENCE_PANEL = PANEL_SIZES["default"]
 
 
 @dataclass(frozen=True)
@@ -83,6 +96,12 @@ class WorkspaceConfig:
     profile: str = "pixel_xy"
     show_wrist: bool = True
     overlap_panels: bool = True  # splat the Contact panels in a helper thread (see the module docstring)
+
+    @property
+    def panel_scale(self) -> float:
+        """Panel edge over :data:`REFERENCE_PANEL`: pixel sizes of splats, outlines and marks grow with it
+        (never shrink: smaller panels keep the tuned ones)."""
+        return self.panel_size / REFERENCE_PANEL
 
     def __post_init__(self) -> None:
         if self.panel_size < 64:
@@ -129,10 +148,16 @@ class VisualWorkspace:
         self.last_capture: Capture | None = None
         self.timings: dict[str, float] = {}
         self._sim_renderer: FastRGBDRenderer | None = None
+        self._sim_layers: StaticLayers | None = None
         self._sim_model: int | None = None
         self._memo = CaptureMemo()
         self._world: SimWorld | None = None
         self._helper: ThreadPoolExecutor | None = None
+        # the settings at this panel size (the same objects at the reference size)
+        scale = self.config.panel_scale
+        self._splat_config = self.config.splat.scaled(scale)
+        self._shading_config = self.config.shading.scaled(scale)
+        self._ghost_config = GHOST_SPLAT.scaled(scale)
 
     def close(self) -> None:
         if self._helper is not None:
@@ -141,6 +166,7 @@ class VisualWorkspace:
         if self._sim_renderer is not None:
             self._sim_renderer.close()
             self._sim_renderer = None
+            self._sim_layers = None
         self.source.close()
         self._memo.clear()
 
@@ -155,10 +181,13 @@ class VisualWorkspace:
         if name in capture.frames:
             return capture.frames[name]
         if self._sim_renderer is None or self._sim_model != id(world.model):
+            if self._sim_renderer is not None:
+                self._sim_renderer.close()
             self._sim_renderer = FastRGBDRenderer(world.model, world.T_world_base)
+            self._sim_layers = StaticLayers(self._sim_renderer)
             self._sim_model = id(world.model)
         s = self.config.panel_size
-        return self._sim_renderer.render_rgbd(world.data, world.camera(name, s, s))
+        return self._sim_layers.render(world.data, world.camera(name, s, s))
 
     def _image_key(self, world: SimWorld, name: str) -> tuple:
         s = self.config.panel_size
@@ -169,20 +198,13 @@ class VisualWorkspace:
         key = self._image_key(world, name)
         return self._memo.get("image", key, lambda: _frozen(_frame_panel(self._camera_frame(world, capture, name), s)))
 
-    def _draws_images(self, world: SimWorld, capture: Capture, names: Sequence[str]) -> bool:
-        """Whether a camera panel of ``names`` will be drawn this turn (neither the source's own
-        image nor kept from the previous Canvas of this capture)."""
-        return any(n not in capture.frames and not self._memo.has("image", self._image_key(world, n)) for n in names)
-
     def _splat(self, camera: Camera, capture: Capture, region: InteractionRegion) -> PanelRender:
         def render() -> PanelRender:
             c = capture.cloud
-            cfg = self.config
-            pr = render_points(camera, self._points32(c.points), c.colors, c.labels, cfg.splat, spacing=c.spacing)
-            splat_px = typical_splat_px(camera, pr.depth, cfg.splat)
-            pr.rgb = shade_panel(
-                pr.rgb, pr.depth, pr.label, camera, cfg.shading, region.center, region.radius, splat_px
-            )
+            splat, shading = self._splat_config, self._shading_config
+            pr = render_points(camera, self._points32(c.points), c.colors, c.labels, splat, spacing=c.spacing)
+            splat_px = typical_splat_px(camera, pr.depth, splat)
+            pr.rgb = shade_panel(pr.rgb, pr.depth, pr.label, camera, shading, region.center, region.radius, splat_px)
             return _frozen(pr)
 
         key = (camera_key(camera), array_key(region.center), region.radius)
@@ -192,51 +214,32 @@ class VisualWorkspace:
         # projection runs in single precision: convert the cloud once per capture, not per view
         return self._memo.get("points32", (), lambda: points.astype(np.float32), count=False)
 
-    def _decorate(self, pr: PanelRender, capture: Capture, ghost: GhostSpec | None, ov: Overlays) -> NDArray:
-        rgb = pr.rgb
-        if ghost is not None:
-            key = (ghost, camera_key(pr.camera))
-            gdepth, hit = self._memo.get("ghost_splat", key, lambda: self._ghost_splat(pr, ghost))
-            rgb = blend_ghost(rgb, pr.depth, gdepth, hit)
+    def _decorate(self, pr: PanelRender, capture: Capture, ghost: _GhostSplat | None, ov: Overlays) -> NDArray:
+        rgb = pr.rgb if ghost is None else blend_ghost(pr.rgb, pr.depth, *ghost)
         img = Image.fromarray(rgb)
         d = ImageDraw.Draw(img)
+        k = self.config.panel_scale
         for r in ov.regions:
-            draw_region(d, pr.camera, r)
+            draw_region(d, pr.camera, r, scale=k)
         for a in ov.arrows:
-            draw_arrow(d, pr.camera, a)
+            draw_arrow(d, pr.camera, a, scale=k)
         for a in ov.anchors:
-            draw_anchor(d, pr.camera, a)
-        draw_tcp_marker(d, pr.camera, capture.robot.tcp_position)
+            draw_anchor(d, pr.camera, a, scale=k)
+        draw_tcp_marker(d, pr.camera, capture.robot.tcp_position, scale=k)
         return np.asarray(img)
 
-    def _make_panels(
-        self, make: dict[str, Callable[[], PanelRender]], sw: Stopwatch, drawn: bool
-    ) -> dict[str, PanelRender]:
-        """Every panel of ``make``, each timed as ``panel_<name>``: the Contact panels in the helper
-        thread while the camera panels are ``drawn`` here; when none is (the source's own images,
-        or kept ones), one Contact panel here beside the other (all here without ``overlap_panels``)."""
-
-        def timed(name: str) -> PanelRender:
-            with sw.stage(f"panel_{name}"):
-                return make[name]()
-
-        away = [n for n in make if n in CONTACT_PANELS] if self.config.overlap_panels else []
-        away = away if drawn else away[:1]
-        if not away:
-            return {n: timed(n) for n in make}
-        if self._helper is None:
-            self._helper = ThreadPoolExecutor(max_workers=1, thread_name_prefix="waa-splat")
-        future = self._helper.submit(lambda: {n: timed(n) for n in away})
-        try:
-            made = {n: timed(n) for n in make if n not in away}
-        finally:
-            wait([future])  # never leave the helper writing into the memo after this turn
-        made.update(future.result())
-        return made
-
-    def _ghost_splat(self, pr: PanelRender, ghost: GhostSpec) -> tuple[NDArray, NDArray]:
-        pts = self._memo.get("ghost_points", (ghost,), lambda: self._ghost_points(ghost))
-        return ghost_splat(pr.camera, pts)
+    def _panel(
+        self, name: str, make: Callable[[], PanelRender], ghost: GhostSpec | None, sw: Stopwatch
+    ) -> tuple[PanelRender, _GhostSplat | None]:
+        """Panel ``name`` (timed as ``panel_<name>``) and the ghost's splat in its camera (``ghost_<name>``)."""
+        with sw.stage(f"panel_{name}"):
+            pr = make()
+        if ghost is None:
+            return pr, None
+        with sw.stage(f"ghost_{name}"):
+            pts = self._memo.get("ghost_points", (ghost,), lambda: self._ghost_points(ghost))
+            key = (ghost, camera_key(pr.camera))
+            return pr, self._memo.get("ghost_splat", key, lambda: ghost_splat(pr.camera, pts, self._ghost_config))
 
     def _ghost_points(self, ghost: GhostSpec) -> NDArray[np.float64]:
         # every other surface sample: ~4 mm apart, as dense as the ghost's splats need
@@ -266,41 +269,63 @@ class VisualWorkspace:
             cap = self.source.capture(world)
         self._memo.begin(cap)
         tcp = cap.robot.tcp_position
-        with sw.stage("region"):
-            region = self._memo.get(
-                "region",
-                (array_key(target), array_key(target_points)),
-                lambda: interaction_region(cap.cloud, tcp, target=target, target_points=target_points),
-            )
-        with sw.stage("select"):
-            prev = self.previous_views
-            views = self._memo.get(
-                "views",
-                (id(region), None if prev is None else (camera_key(prev.front), camera_key(prev.side))),
-                lambda: select_contact_views(region, world.camera(GLOBAL_CAMERA, s, s), prev, self.config.contact),
-            )
-        make: dict[str, Callable[[], PanelRender]] = {
-            "now": lambda: self._image_panel(world, cap, GLOBAL_CAMERA),
-            "contact_front": lambda: self._splat(views.front, cap, region),
-            "contact_side": lambda: self._splat(views.side, cap, region),
-        }
-        if self.config.show_wrist:
-            make["wrist"] = lambda: self._image_panel(world, cap, WRIST_CAMERA)
+        if ov.ghost is not None:
+            # FK on the robot surface's own MuJoCo data, which one thread at a time may use: here, first
+            self._memo.get("ghost_points", (ov.ghost,), lambda: self._ghost_points(ov.ghost))
+
+        def views_of() -> tuple[InteractionRegion, ContactViews]:
+            self._points32(cap.cloud.points)  # before any splat asks for it, in either thread
+            with sw.stage("region"):
+                region = self._memo.get(
+                    "region",
+                    (array_key(target), array_key(target_points)),
+                    lambda: interaction_region(cap.cloud, tcp, target=target, target_points=target_points),
+                )
+            with sw.stage("select"):
+                prev = self.previous_views
+                views = self._memo.get(
+                    "views",
+                    (id(region), None if prev is None else (camera_key(prev.front), camera_key(prev.side))),
+                    lambda: select_contact_views(region, world.camera(GLOBAL_CAMERA, s, s), prev, self.config.contact),
+                )
+            return region, views
+
+        def contact(name: str) -> Callable[[tuple[InteractionRegion, ContactViews]], tuple]:
+            def job(rv: tuple[InteractionRegion, ContactViews]) -> tuple:
+                region, views = rv
+                camera = views.front if name == "contact_front" else views.side
+                return self._panel(name, lambda: self._splat(camera, cap, region), ov.ghost, sw)
+
+            return job
+
+        def image(name: str, camera: str) -> Callable[[], tuple]:
+            return lambda: self._panel(name, lambda: self._image_panel(world, cap, camera), ov.ghost, sw)
+
+        images = [("now", GLOBAL_CAMERA)] + ([("wrist", WRIST_CAMERA)] if self.config.show_wrist else [])
+        if self.config.overlap_panels and self._helper is None:
+            self._helper = ThreadPoolExecutor(max_workers=1, thread_name_prefix="waa-splat")
         with sw.stage("render"):
-            images = [GLOBAL_CAMERA, WRIST_CAMERA] if self.config.show_wrist else [GLOBAL_CAMERA]
-            made = self._make_panels(make, sw, drawn=self._draws_images(world, cap, images))
+            (_, views), drawn, splatted = share_jobs(
+                self._helper if self.config.overlap_panels else None,
+                views_of,
+                [image(n, c) for n, c in images],
+                [contact(n) for n in CONTACT_PANELS],
+            )
+        made = dict(zip([n for n, _ in images] + list(CONTACT_PANELS), drawn + splatted, strict=True))
+        order = ["now", *CONTACT_PANELS] + (["wrist"] if self.config.show_wrist else [])
         titles = {"now": "NOW", "contact_front": "Contact Front", "contact_side": "Contact Side", "wrist": "Wrist"}
-        renders = [(name, titles[name], made[name], name in CONTACT_PANELS) for name in make]
         with sw.stage("overlay_compose"):
             # the paper draws the target configuration, arm and hand, in every view
-            panels = [
-                Panel(name, title, pr.camera, self._decorate(pr, cap, ov.ghost, ov), pr.depth, pr.label, contact)
-                for name, title, pr, contact in renders
-            ]
+            panels = []
+            for name in order:
+                pr, ghost = made[name]
+                rgb = self._decorate(pr, cap, ghost, ov)
+                panels.append(Panel(name, titles[name], pr.camera, rgb, pr.depth, pr.label, name in CONTACT_PANELS))
             canvas = compose_canvas(
                 panels,
                 columns=2,
                 meta={"source": cap.source, "privileged": cap.privileged, "contact_terms": views.terms},
+                scale=self.config.panel_scale,
             )
             canvas.tcp = tcp.copy()
         self.previous_views = views
