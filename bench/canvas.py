@@ -42,7 +42,7 @@ import waa  # noqa: F401  (first: it sets one BLAS thread, as the `waa` command 
 # isort: split
 import numpy as np
 
-from waa.perception.source import make_source
+from waa.perception.sources.base import make_source
 from waa.workspace.builder import CONTACT_PANELS, Overlays, VisualWorkspace, WorkspaceConfig
 from waa.workspace.ghost import GhostSpec
 from waa.world import make_world

@@ -29,8 +29,8 @@ import numpy as np
 
 import waa  # noqa: F401  (environment first)
 from waa._runtime import project_cache_dir
-from waa.perception.grasps import NoGraspError, propose_grasps
-from waa.perception.grounding_types import Region
+from waa.perception.grasps.propose import NoGraspError, propose_grasps
+from waa.perception.grounding.types import Region
 from waa.world.camera import Camera
 
 # Things a pilot would grasp in each scene (objects and fixture parts; goal sites are left out:
@@ -50,7 +50,7 @@ SMOKE = {"robosuite/lift": ["red cube"]}
 
 def build_regions(scenes: dict[str, list[str]]) -> list[tuple[str, Region]]:
     """``(task, region)`` for every query that grounds (printing those that do not)."""
-    from waa.perception.grounding import GroundingError, make_grounding
+    from waa.perception.grounding.base import GroundingError, make_grounding
     from waa.world import make_world
 
     grounding = make_grounding("sim")

@@ -14,9 +14,9 @@ import statistics
 import time
 
 import waa  # noqa: F401  (environment first)
-from waa.perception.grasps import NoGraspError, propose_grasps
-from waa.perception.grounding import GroundingError, make_grounding
-from waa.perception.grounding_sim import SimGroundingConfig
+from waa.perception.grasps.propose import NoGraspError, propose_grasps
+from waa.perception.grounding.base import GroundingError, make_grounding
+from waa.perception.grounding.sim import SimGroundingConfig
 from waa.world import make_world
 
 # Queries a pilot would ask for each scene's instruction (the objects, fixtures and places).

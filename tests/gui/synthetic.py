@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from waa.perception.labels import PointLabel
+from waa.perception.sources.labels import PointLabel
 from waa.workspace.canvas import Canvas, Panel, compose_canvas
 from waa.world.camera import Camera
 

@@ -9,8 +9,8 @@ import re
 import pytest
 
 from waa.harness import Harness
-from waa.perception.sim_entities import scene_entities
-from waa.perception.sim_names import ORDER_RULE, PRIVILEGED_KEY
+from waa.perception.grounding.sim_entities import scene_entities
+from waa.perception.grounding.sim_names import ORDER_RULE, PRIVILEGED_KEY
 from waa.world import make_world
 
 TASK = "libero_pro/spatial_task/0"  # two akita black bowls, a plate, a ramekin, a cabinet

@@ -7,7 +7,7 @@ from waa.motion.collision import REST_DEPTH
 from waa.motion.errors import NotExecutableError
 from waa.motion.execute import run_plan
 from waa.motion.rehearsal import Plan
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
 
 from .conftest import angle_deg, tcp_rotation
 

@@ -4,7 +4,7 @@ import pytest
 
 from waa.motion.collision import Contact
 from waa.motion.feasibility import Feasibility, Reason
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
 
 
 def test_failure_needs_a_real_reason():

@@ -15,7 +15,7 @@ HOME = np.array([0.0, 0.2, 0.0, -2.6, 0.0, 2.9, 0.78])
 
 
 class _Words:
-    """Names in words, as a scene's :class:`~waa.perception.sim_names.SceneNames` gives them."""
+    """Names in words, as a scene's :class:`~waa.perception.grounding.sim_names.SceneNames` gives them."""
 
     def of(self, label: str) -> str:
         return "the " + label.replace("_", " ")

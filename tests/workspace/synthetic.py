@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from waa.perception.labels import LABEL_NAMES, PointLabel
+from waa.perception.sources.labels import LABEL_NAMES, PointLabel
 from waa.world.pointcloud import PointCloud
 
 TCP = np.array([0.5, 0.0, 0.15])

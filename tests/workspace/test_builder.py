@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from waa.perception.source import make_source
+from waa.perception.sources.base import make_source
 from waa.workspace.builder import Overlays, VisualWorkspace, WorkspaceConfig
 from waa.workspace.contact_terms import horizontal_angle_deg
 from waa.workspace.drag import panel_horizontal

@@ -3,7 +3,7 @@
 import numpy as np
 
 from tests.workspace.synthetic import TCP, box_points, scene_cloud
-from waa.perception.labels import PointLabel
+from waa.perception.sources.labels import PointLabel
 from waa.workspace.region import interaction_region
 
 

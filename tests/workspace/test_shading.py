@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from waa.perception.labels import PointLabel
+from waa.perception.sources.labels import PointLabel
 from waa.workspace.shading import HELD_COLOR, ShadingConfig, eye_dome, focus, lambert, shade_panel
 from waa.workspace.splat import SplatConfig, zbuffer_splat
 from waa.world.camera import Camera

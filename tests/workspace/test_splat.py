@@ -4,7 +4,7 @@ import numpy as np
 from scipy.ndimage import binary_erosion
 from scipy.spatial import Delaunay
 
-from waa.perception.labels import PointLabel
+from waa.perception.sources.labels import PointLabel
 from waa.workspace.splat import SplatConfig, render_points, zbuffer_splat
 from waa.world.camera import Camera
 

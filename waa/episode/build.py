@@ -54,7 +54,7 @@ def build_harness(config: EpisodeConfig, world: Any) -> tuple[Harness, SubAgents
     """The harness for ``world`` with the sub-agents the config asks for."""
     grounding_config = None
     if config.harness.grounding == "vlm":
-        from waa.perception.grounding_vlm import VLMGroundingConfig
+        from waa.perception.grounding.vlm import VLMGroundingConfig
 
         grounding_config = VLMGroundingConfig(model=config.models.for_role("grounding"), profile=config.harness.profile)
     harness = Harness(world, config.harness, grounding_config=grounding_config)

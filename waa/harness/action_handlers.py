@@ -11,7 +11,7 @@ below it, and the feedback names that support ("the held akita black bowl rests 
 tray"; ``rests`` in the data).
 
 Messages name things in words; the simulator's names of contacts and supports are in the data
-under :data:`~waa.perception.sim_names.PRIVILEGED_KEY` (in the ``feasibility`` and ``execution``
+under :data:`~waa.perception.grounding.sim_names.PRIVILEGED_KEY` (in the ``feasibility`` and ``execution``
 records and, for a drag, its own).
 """
 
@@ -23,7 +23,7 @@ import numpy as np
 
 from waa.harness.text import fmt_vec
 from waa.motion.errors import MotionError
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
 from waa.tools import Feedback
 from waa.workspace.errors import DragError
 from waa.workspace.overlays import DragArrow

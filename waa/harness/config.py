@@ -49,8 +49,8 @@ class HarnessConfig:
 
     def __post_init__(self) -> None:
         from waa.models.coordinates import get_profile
-        from waa.perception.grounding import BACKENDS as GROUNDING
-        from waa.perception.source import SOURCES
+        from waa.perception.grounding.base import BACKENDS as GROUNDING
+        from waa.perception.sources.base import SOURCES
 
         get_profile(self.profile)
         if self.source not in SOURCES.names():

@@ -3,7 +3,7 @@
 They read the scene (never move it) and register what they found as references. Their
 messages name what was asked and what it was found to be in words (``'black bowl' is the 2nd
 of 3 akita black bowls from the left in the NOW view``); a privileged backend's simulator
-names stay in the data, under :data:`~waa.perception.sim_names.PRIVILEGED_KEY`.
+names stay in the data, under :data:`~waa.perception.grounding.sim_names.PRIVILEGED_KEY`.
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ import numpy as np
 
 from waa.harness.text import fmt_vec
 from waa.perception.errors import PerceptionError
-from waa.perception.grasps import propose_grasps as sample_grasps
-from waa.perception.grounding import GroundingError, NoMatchError
-from waa.perception.grounding_types import describe_others
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grasps.propose import propose_grasps as sample_grasps
+from waa.perception.grounding.base import GroundingError, NoMatchError
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.types import describe_others
 from waa.tools import Feedback
 
 if TYPE_CHECKING:

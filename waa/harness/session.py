@@ -13,8 +13,8 @@ from waa.harness.config import HarnessConfig
 from waa.harness.query_handlers import QUERY_HANDLERS
 from waa.models.coordinates import get_profile
 from waa.motion import MotionBackend
-from waa.perception.grounding import make_grounding
-from waa.perception.source import make_source
+from waa.perception.grounding.base import make_grounding
+from waa.perception.sources.base import make_source
 from waa.tools import Feedback, MainToolsConfig, ToolCall, ToolRegistry, main_registry, run_tool
 from waa.workspace.builder import Overlays, VisualWorkspace
 from waa.workspace.canvas import Canvas
@@ -38,7 +38,7 @@ class Harness:
         world: A simulated world, already reset to its task.
         config: Backends, budgets and bounds.
         grounding_config: Settings of the grounding backend (its default when ``None``), e.g.
-            :class:`waa.perception.grounding_vlm.VLMGroundingConfig` with the model for ``vlm``.
+            :class:`waa.perception.grounding.vlm.VLMGroundingConfig` with the model for ``vlm``.
     """
 
     def __init__(

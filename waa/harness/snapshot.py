@@ -39,8 +39,8 @@ from typing import Any
 
 import numpy as np
 
-from waa.perception.grasp_types import GraspSeed
-from waa.perception.grounding_types import Instance, Point, Region
+from waa.perception.grasps.types import GraspSeed
+from waa.perception.grounding.types import Instance, Point, Region
 from waa.workspace.contact_views import ContactViews
 from waa.workspace.control import SKILL_STATE
 from waa.workspace.overlays import DragArrow

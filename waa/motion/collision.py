@@ -22,7 +22,7 @@ Self-collisions of arm links are always collisions; contacts inside the gripper
 (finger vs finger, held object vs the fingers holding it) are not.
 
 A :class:`Contact` keeps the simulator's names (body and geom labels); a message names both
-sides in words through the scene's :class:`~waa.perception.sim_names.SceneNames`
+sides in words through the scene's :class:`~waa.perception.grounding.sim_names.SceneNames`
 (:func:`describe_contacts`), and :meth:`Contact.to_record` is the privileged record of it.
 """
 
@@ -39,7 +39,7 @@ from numpy.typing import ArrayLike
 from waa.motion.scene import PlanningScene
 
 if TYPE_CHECKING:
-    from waa.perception.sim_names import SceneNames
+    from waa.perception.grounding.sim_names import SceneNames
 
 _DEEPEN_TOL = 1e-3  # m a start contact may deepen before it counts
 #: How deep (m) a held object may press onto its support in a lowering motion: a few mm

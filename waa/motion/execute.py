@@ -24,7 +24,7 @@ from waa.motion.feasibility import Feasibility, Reason
 from waa.motion.ik import rotation_angle_deg
 from waa.motion.proposal import Proposal
 from waa.motion.rehearsal import Plan, Rehearsal
-from waa.perception.sim_names import PRIVILEGED_KEY, SceneNames
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY, SceneNames
 from waa.world.protocol import MujocoWorld
 
 
@@ -57,7 +57,7 @@ class ExecutionReport:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly form: what was touched in words, by its simulator names under
-        :data:`~waa.perception.sim_names.PRIVILEGED_KEY`."""
+        :data:`~waa.perception.grounding.sim_names.PRIVILEGED_KEY`."""
         return {
             "reached": self.reached,
             "stopped_early": self.stopped_early,

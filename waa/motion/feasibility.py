@@ -3,7 +3,7 @@
 The message names what stands in the way in words; :meth:`Feasibility.to_dict` adds the same
 facts as data a program can branch on -- where it failed, how far a straight line got, the
 contacts the message lists by their simulator names (privileged, under
-:data:`~waa.perception.sim_names.PRIVILEGED_KEY`).
+:data:`~waa.perception.grounding.sim_names.PRIVILEGED_KEY`).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from enum import StrEnum
 from typing import Any
 
 from waa.motion.collision import Contact, ranked_contacts
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
 
 
 class Reason(StrEnum):
@@ -76,7 +76,7 @@ class Feasibility:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly form (for feedback and traces); the simulator names of the contacts the
-        message lists are under :data:`~waa.perception.sim_names.PRIVILEGED_KEY`."""
+        message lists are under :data:`~waa.perception.grounding.sim_names.PRIVILEGED_KEY`."""
         return {
             "ok": self.ok,
             "reason": self.reason.value,

@@ -24,7 +24,7 @@ from waa.motion.execute import ExecutionReport, run_plan
 from waa.motion.feasibility import Feasibility, Reason
 from waa.motion.rehearsal import Plan, Rehearsal
 from waa.motion.validate import as_position
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
 
 
 def clamp_translation(delta: ArrayLike, bounds: MotionBounds) -> tuple[NDArray[np.float64], str]:

@@ -33,7 +33,7 @@ from scipy.spatial.transform import Rotation
 
 from waa.motion.config import CollisionConfig
 from waa.motion.errors import UnsupportedWorldError
-from waa.perception.sim_names import SceneNames
+from waa.perception.grounding.sim_names import SceneNames
 from waa.world.protocol import MujocoWorld, missing_members
 
 #: How far (rad) a contact may have pushed a joint past its limit for the scene to plan from

@@ -32,9 +32,9 @@ from numpy.typing import ArrayLike, NDArray
 from PIL import Image, ImageDraw
 
 from waa.config_flags import IntArg, flag
-from waa.perception.fast_render import FastRGBDRenderer
-from waa.perception.labels import PointLabel
-from waa.perception.source import Capture, PointCloudSource
+from waa.perception.sources.base import Capture, PointCloudSource
+from waa.perception.sources.fast_render import FastRGBDRenderer
+from waa.perception.sources.labels import PointLabel
 from waa.stopwatch import Stopwatch
 from waa.workspace.canvas import Canvas, Panel, compose_canvas
 from waa.workspace.contact_views import ContactViewConfig, ContactViews, select_contact_views

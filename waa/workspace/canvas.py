@@ -33,7 +33,7 @@ class Panel:
         camera: Calibration of the panel image (its resolution is the image's).
         rgb: Panel image (H, W, 3) with overlays.
         depth: Metric z-depth per pixel (``inf`` where empty).
-        label: :class:`~waa.perception.labels.PointLabel` per pixel, or ``None`` for
+        label: :class:`~waa.perception.sources.labels.PointLabel` per pixel, or ``None`` for
             panels taken from a camera image rather than the point cloud.
         contact: Whether drags may be drawn in it.
         rect: ``(x0, y0, width, height)`` of the image inside the Canvas.

@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 from waa.models.coordinates import CoordinateProfile, get_profile
 from waa.motion.config import MotionBounds
 from waa.motion.local import clamp_translation
-from waa.perception.labels import PointLabel
+from waa.perception.sources.labels import PointLabel
 from waa.workspace.canvas import Canvas, Panel
 from waa.workspace.errors import (
     CoordinateError,

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.ndimage import binary_erosion
 
-from waa.perception.robot_surface import RobotSurface
+from waa.perception.sources.robot_surface import RobotSurface
 from waa.workspace.splat import SplatConfig, zbuffer_splat
 from waa.world.camera import Camera
 

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
-from waa.perception.labels import PointLabel
+from waa.perception.sources.labels import PointLabel
 from waa.workspace.errors import ViewSelectionError
 from waa.world.pointcloud import PointCloud, voxel_indices
 

@@ -1,7 +1,7 @@
 """What a Canvas can reuse from the previous one built on the same capture.
 
 A query or proposal turn does not move the world, so the source hands back the same
-:class:`~waa.perception.source.Capture` object and everything computed from it (camera
+:class:`~waa.perception.sources.base.Capture` object and everything computed from it (camera
 images, the interaction region for the same target, the Contact views, their splats and
 shading, the ghost's samples and splats) is the same as last time; only the overlays are
 drawn anew. Entries are keyed by every input besides the capture; a new capture drops

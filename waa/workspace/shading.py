@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.ndimage import binary_erosion, gaussian_filter
 
-from waa.perception.labels import PointLabel
+from waa.perception.sources.labels import PointLabel
 from waa.world.camera import Camera
 
 HELD_COLOR = (255, 150, 40)

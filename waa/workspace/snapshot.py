@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from waa.perception.source import make_source
+from waa.perception.sources.base import make_source
 from waa.workspace.builder import Overlays, VisualWorkspace, WorkspaceConfig
 from waa.workspace.ghost import GhostSpec
 

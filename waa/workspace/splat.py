@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from waa.perception.labels import PointLabel
+from waa.perception.sources.labels import PointLabel
 from waa.world.camera import Camera, project_points
 
 BACKGROUND = (38, 40, 46)

@@ -126,7 +126,7 @@ def test_scripted_pilot_closes_an_open_drawer(tmp_path):
 def test_touched_ranks_what_refused_poses_touch():
     """Refused push poses name what they touch in their data, most often first, robot and table left out."""
     from waa.agents.scripted.articulated import _touched
-    from waa.perception.sim_names import PRIVILEGED_KEY
+    from waa.perception.grounding.sim_names import PRIVILEGED_KEY
     from waa.tools import Feedback
 
     def refused(*pairs):

@@ -10,7 +10,7 @@ from waa.agents.scripted.articulated import handle_grasp_quat
 from waa.agents.scripted.drawer_close import _push_poses, open_by
 from waa.agents.scripted.pilot import ScriptedPilot
 from waa.episode.loop import run_task
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
 
 
 def _axes(q) -> np.ndarray:

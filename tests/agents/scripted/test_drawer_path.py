@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from waa.agents.scripted.drawer_path import _CLEAR, _HAND_HALF, _SHIFT, loose_in_way, shift_out, shift_side
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
 from waa.tools import Feedback
 
 

@@ -1,7 +1,7 @@
 """Tests of reading an object's scene name off a failed detection's candidate list."""
 
 from waa.agents.scripted.naming import candidates_in, match_candidate
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
 
 MESSAGE = {
     PRIVILEGED_KEY: {

@@ -14,7 +14,7 @@ from waa.agents.scripted.refusals import (
     touched,
     touched_in_note,
 )
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
 from waa.tools import Feedback
 
 

@@ -3,7 +3,7 @@
 A rehearsal's or local motion's feedback carries a ``feasibility`` record
 (:meth:`waa.motion.feasibility.Feasibility.to_dict`): where it failed (``stage``), how far a
 straight line got (``collides_after_pct``), whether IK found the pose out of reach, and -- under
-:data:`~waa.perception.sim_names.PRIVILEGED_KEY` -- the contacts its message lists, deepest
+:data:`~waa.perception.grounding.sim_names.PRIVILEGED_KEY` -- the contacts its message lists, deepest
 first, each with both sides' simulator names and its depth past the clearance (negative: closer
 than the clearance without touching). The expert reads those, never the message's words.
 """

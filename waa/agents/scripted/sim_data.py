@@ -2,7 +2,7 @@
 
 The expert plays the same tools as any pilot, but as the privileged demonstrator it reads the
 simulator names that a privileged backend puts in the data, under
-:data:`~waa.perception.sim_names.PRIVILEGED_KEY` (the messages say them in words only): which
+:data:`~waa.perception.grounding.sim_names.PRIVILEGED_KEY` (the messages say them in words only): which
 object a detection found (``akita_black_bowl_2``), the instances it saw, the candidates of a
 failed one. A non-privileged backend's own ``label`` (made from the query) stands in for them.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
 
 
 def sim(data: dict[str, Any] | None) -> dict[str, Any]:

@@ -66,7 +66,7 @@ def add_canvases(
         snapshot: The world snapshot of a frame.
         workspace: A :class:`~waa.workspace.builder.WorkspaceConfig` (default: the harness's).
     """
-    from waa.perception.source import make_source
+    from waa.perception.sources.base import make_source
     from waa.skills.segment import segment
     from waa.workspace.builder import VisualWorkspace
 

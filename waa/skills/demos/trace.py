@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from waa.perception.sim_names import PRIVILEGED_KEY
+from waa.perception.grounding.sim_names import PRIVILEGED_KEY
 from waa.skills.demos.episode import open_episode
 from waa.skills.demos.errors import DemoError
 from waa.skills.demos.sim_probe import PRIVILEGED_PURPOSE, StateProbe
