@@ -67,7 +67,7 @@ def test_hand_samples_cover_the_mesh_evenly(surface, world):
     import mujoco
     from scipy.spatial import cKDTree
 
-    from waa.perception.sources.robot_surface import _mesh_area, _sample_mesh
+    from waa.perception.sources.robot_surface import mesh_area, sample_mesh
 
     m = world.model
     hand = [g for g in np.unique(surface.geom_of) if (m.geom(g).name or "").startswith("gripper0_")]
@@ -75,8 +75,8 @@ def test_hand_samples_cover_the_mesh_evenly(surface, world):
     assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH
     mesh = int(m.geom_dataid[g])
     samples = surface.local[surface.geom_of == g]
-    spacing = np.sqrt(_mesh_area(m, mesh) / len(samples))
-    probes = _sample_mesh(m, mesh, 20_000, np.random.default_rng(7))
+    spacing = np.sqrt(mesh_area(m, mesh) / len(samples))
+    probes = sample_mesh(m, mesh, 20_000, np.random.default_rng(7))
     d, _ = cKDTree(samples).query(probes)
     assert np.mean(d > spacing) < 0.01
 

@@ -47,7 +47,7 @@ def _runs(values: NDArray[np.int32]) -> Iterator[tuple[int, slice]]:
         yield int(values[a]), slice(a, b)
 
 
-def _sample_mesh(model: mujoco.MjModel, mesh_id: int, n: int, rng: np.random.Generator) -> NDArray:
+def sample_mesh(model: mujoco.MjModel, mesh_id: int, n: int, rng: np.random.Generator) -> NDArray:
     """``n`` area-weighted uniform samples on a mesh's triangles (mesh = geom frame)."""
     va, fa = model.mesh_vertadr[mesh_id], model.mesh_faceadr[mesh_id]
     verts = model.mesh_vert[va : va + model.mesh_vertnum[mesh_id]].astype(np.float64)
@@ -65,11 +65,12 @@ def _even_samples(model: mujoco.MjModel, mesh_id: int, area: float, n: int, rng:
     uniform samples clump and leave gaps wider than a splat, through which the far side of
     the hand shows. A surface crosses ~1.1 voxels of edge ``h`` per ``h^2`` of its area, so
     ``h = sqrt(1.1 area / n)`` keeps about ``n``."""
-    dense = _sample_mesh(model, mesh_id, 4 * n, rng)
+    dense = sample_mesh(model, mesh_id, 4 * n, rng)
     return dense[voxel_indices(dense, float(np.sqrt(1.1 * area / n)))]
 
 
-def _mesh_area(model: mujoco.MjModel, mesh_id: int) -> float:
+def mesh_area(model: mujoco.MjModel, mesh_id: int) -> float:
+    """Total area of a mesh's triangles (m^2)."""
     va, fa = model.mesh_vertadr[mesh_id], model.mesh_faceadr[mesh_id]
     verts = model.mesh_vert[va : va + model.mesh_vertnum[mesh_id]].astype(np.float64)
     f = model.mesh_face[fa : fa + model.mesh_facenum[mesh_id]]
@@ -117,7 +118,7 @@ class RobotSurface:
             mesh = int(model.geom_dataid[g])
             is_hand = name.startswith("gripper0_")
             density = cfg.hand_density if is_hand else cfg.arm_density
-            area = _mesh_area(model, mesh)
+            area = mesh_area(model, mesh)
             n = int(np.clip(area * density, 16, cfg.max_points_per_geom))
             local.append(_even_samples(model, mesh, area, n, rng))
             n = len(local[-1])
