@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.ndimage import binary_erosion
 
-from waa.perception.labels import PointLabel
+from waa.perception.sources.labels import PointLabel
 from waa.workspace.builder import REFERENCE_PANEL, VisualWorkspace, WorkspaceConfig
 from waa.workspace.ghost import GHOST_COLOR, blend_ghost
 from waa.workspace.shading import ShadingConfig, lambert, shade_panel

@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from waa.perception.fast_render import FastRGBDRenderer
+from waa.perception.sources.fast_render import FastRGBDRenderer
 from waa.workspace.static_layer import StaticLayers, has_visible_transparency, movable_geoms
 from waa.world import make_world
 

@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from waa.perception.fast_render import FastRGBDRenderer
+from waa.perception.sources.fast_render import FastRGBDRenderer
 from waa.workspace.reuse import camera_key
 from waa.world.camera import Camera
 from waa.world.types import CameraFrame
