@@ -196,6 +196,7 @@ RENDERERS: dict[str, tuple[str, Callable[[dict], list[str]]]] = {
     "scripted_robosuite.json": ("results/scripted-expert.md", _per_task),
     "scripted_libero90.json": ("results/scripted-expert.md", _libero90),
     "turn_speed.json": ("results/speed-and-costs.md", _turn_speed),
+    "canvas_resolution.json": ("results/speed-and-costs.md", _generic),
     "panel_size.json": ("results/speed-and-costs.md", _generic),
     "costs.json": ("results/speed-and-costs.md", _generic),
 }
