@@ -13,7 +13,8 @@ waa (interpreter + mujoco/robosuite/LIBERO imports); ``build`` = scene build + h
 ``--smoke`` runs the smallest set that still goes through every path: one lift episode with
 1 worker (no 2-worker run), a 3-turn budget, and the two-episode reuse run (~15 s here).
 
-Run: ``.venv/bin/python bench/eval.py [--out runs/bench_eval] [--max-turns 20] [--smoke]``.
+Run: ``.venv/bin/python bench/eval.py [--out runs/bench_eval] [--max-turns 20] [--smoke]``; the last line is
+``episodes/h (fresh process per episode): 1 worker N | 2 workers M``.
 """
 
 from __future__ import annotations
@@ -66,7 +67,9 @@ def main() -> None:
     max_turns = 3 if args.smoke else args.max_turns
     episode = _episode(max_turns)
     common = dict(tasks=tasks, episodes_per_task=1, inits=(3,), episode=episode)
-    print(f"machine: {os.cpu_count()} CPU cores; other engineers' work was running on the same cores")
+    print(
+        f"machine: {os.cpu_count()} CPU cores; load average before {os.getloadavg()[0]:.2f} (wall times grow with load)"
+    )
     print(f"set: {', '.join(tasks)}; scripted pilot; 1 episode each at init 3; max {max_turns} turns\n")
     results = {}
     for workers in worker_counts:
@@ -100,7 +103,9 @@ def main() -> None:
         f"\none process, two lift episodes: first startup {a.startup_s:.1f} s, build {a.build_s:.1f} s; "
         f"second startup 0 s, build {b.build_s:.1f} s; run wall {reuse_wall:.0f} s"
     )
-    print("\nnote: timings taken on a shared 2-core machine while other engineers' work was running.")
+    print(f"\nload average after: {os.getloadavg()[0]:.2f}")
+    rate = {w: f"{3600 * len(rows) / wall:.0f}" for w, (wall, rows) in results.items()}
+    print(f"episodes/h (fresh process per episode): 1 worker {rate[1]} | 2 workers {rate.get(2, '-')}")
 
 
 if __name__ == "__main__":

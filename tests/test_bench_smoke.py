@@ -26,7 +26,11 @@ BENCH = ROOT / "bench"
 SUMMARY: dict[str, tuple[str, bool, tuple[str, ...]]] = {
     "canvas.py": (r"rgbd\s+over tasks: Canvas median \d+ ms", True, ()),
     "context.py": (r"mean input tokens per main-agent call: \d+ \(OpenAI rule\)", True, ("--out", "{tmp}")),
-    "eval.py": (r"mean: startup [\d.]+ s \+ build [\d.]+ s per fresh-process episode", False, ("--out", "{tmp}")),
+    "eval.py": (
+        r"episodes/h \(fresh process per episode\): 1 worker \d+ \| 2 workers (\d+|-)$",
+        True,
+        ("--out", "{tmp}"),
+    ),
     "evolution.py": (r"Editor first request \(.+\): \d+ system \+ \d+ user text tokens, \d+ images", True, ()),
     "export.py": (r"waa export rerun \(with recomputed point clouds\): \d+ turns", True, ("--out", "{tmp}")),
     "grasps.py": (r"propose_grasps ms: median [\d.]+ \| p90 [\d.]+$", True, ()),
