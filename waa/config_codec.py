@@ -40,7 +40,8 @@ def to_dict(obj: Any) -> Any:
 
 
 @cache
-def _hints(cls: type) -> dict[str, Any]:
+def field_types(cls: type) -> dict[str, Any]:
+    """The resolved type of each field of a config dataclass (cached: the flag tables ask often)."""
     return typing.get_type_hints(cls)
 
 
@@ -119,7 +120,7 @@ def from_dict(cls: type[T], data: Any, path: str = "") -> T:
         return data
     if not isinstance(data, dict):
         raise ConfigError(f"{path or cls.__name__}: expected a mapping, got {data!r}")
-    hints = _hints(cls)
+    hints = field_types(cls)
     known = {f.name: f for f in dataclasses.fields(cls) if f.init}
     unknown = sorted(set(data) - set(known))
     if unknown:

@@ -31,7 +31,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from waa.config_codec import ConfigError, _hints, from_dict
+from waa.config_codec import ConfigError, field_types, from_dict
 
 _PREFIX = "cfg:"
 
@@ -379,7 +379,7 @@ def add_flags(parser: argparse.ArgumentParser | Any, cls: type, prefix: str = ""
         prefix: Dotted path of ``cls`` inside the document (``harness.control``).
         skip: Dotted paths (and everything under them) to leave out: what a command does not use.
     """
-    hints = _hints(cls)
+    hints = field_types(cls)
     for f in dataclasses.fields(cls):
         path = f"{prefix}.{f.name}" if prefix else f.name
         if any(path == s or path.startswith(s + ".") for s in skip):
@@ -422,7 +422,7 @@ def field_of(cls: type, path: str) -> tuple[type, dataclasses.Field[Any]]:
     owner = cls
     *parents, leaf = path.split(".")
     for part in parents:
-        owner = _scalar(_hints(owner)[part])
+        owner = _scalar(field_types(owner)[part])
     by_name = {f.name: f for f in dataclasses.fields(owner)}
     if leaf not in by_name:
         raise KeyError(f"{cls.__name__} has no field {path!r}")

@@ -125,7 +125,7 @@ def test_scripted_pilot_closes_an_open_drawer(tmp_path):
 
 def test_touched_ranks_what_refused_poses_touch():
     """Refused push poses name what they touch in their data, most often first, robot and table left out."""
-    from waa.agents.scripted.articulated import _touched
+    from waa.agents.scripted.articulated import touched_by_refusals
     from waa.perception.grounding.sim_names import PRIVILEGED_KEY
     from waa.tools import Feedback
 
@@ -139,6 +139,6 @@ def test_touched_ranks_what_refused_poses_touch():
         refused(("gripper0_rightfinger", "akita_black_bowl_1"), ("robot0_link5", "wine_rack_1")),
         refused(("gripper0_leftfinger", "akita_black_bowl_1"), ("gripper0_right_gripper", "table")),
     ]
-    said = _touched(msgs)
+    said = touched_by_refusals(msgs)
     assert said == "; in the refused poses the hand touches akita_black_bowl_1, the hand touches wine_rack_1"
-    assert _touched([]) == ""
+    assert touched_by_refusals([]) == ""

@@ -30,13 +30,14 @@ if TYPE_CHECKING:
     from waa.agents.scripted.pilot import ScriptedPilot
 
 # Tool frame: +X is the finger closing axis, +Z the approach direction (see RobotState).
-_UP = np.array([0.0, 0.0, 1.0])
-_DOWN_QUAT = [1.0, 0.0, 0.0, 0.0]  # tool +Z pointing straight down, fingers closing along base x
+UP = np.array([0.0, 0.0, 1.0])
+DOWN_QUAT = [1.0, 0.0, 0.0, 0.0]  # tool +Z pointing straight down, fingers closing along base x
 _PANEL_BEHIND_FRONT = 0.046  # a drawer panel's inner side behind its handle's front face (m)
 _LOW_HANDLE = 0.08  # a handle this high above the cabinet's foot cannot be faced with the fingers closing vertically
 
 
-def _unit(v: ArrayLike, what: str) -> NDArray[np.float64]:
+def unit_vector(v: ArrayLike, what: str) -> NDArray[np.float64]:
+    """``v`` scaled to length 1; ``what`` names it in the error when it has no direction."""
     v = np.asarray(v, float)
     n = float(np.linalg.norm(v))
     if not np.isfinite(n) or n < 1e-9:
@@ -47,9 +48,9 @@ def _unit(v: ArrayLike, what: str) -> NDArray[np.float64]:
 def frame_quat(approach: ArrayLike, closing: ArrayLike) -> list[float]:
     """Quaternion (xyzw, base frame) of the tool with +Z along ``approach`` and +X along
     ``closing`` (made orthogonal to the approach; +Y completes a right-handed frame)."""
-    z = _unit(approach, "approach")
+    z = unit_vector(approach, "approach")
     x = np.asarray(closing, float) - np.dot(closing, z) * z
-    x = _unit(x, "closing axis (not parallel to the approach)")
+    x = unit_vector(x, "closing axis (not parallel to the approach)")
     R = np.column_stack([x, np.cross(z, x), z])
     return [float(c) for c in Rotation.from_matrix(R).as_quat()]
 
@@ -63,7 +64,7 @@ def pull_direction(handle_box: ArrayLike, handle_centroid: ArrayLike, body_centr
     """
     box = np.asarray(handle_box, float)
     away = np.asarray(handle_centroid, float)[:2] - np.asarray(body_centroid, float)[:2]
-    away = _unit(away, "handle minus cabinet centroid")
+    away = unit_vector(away, "handle minus cabinet centroid")
     ext = box[1, :2] - box[0, :2]
     if ext.max() > 2.0 * max(ext.min(), 1e-6):
         d = np.zeros(2)
@@ -77,11 +78,11 @@ def pull_direction(handle_box: ArrayLike, handle_centroid: ArrayLike, body_centr
 def handle_grasp_quat(pull: ArrayLike, flip: bool = False) -> list[float]:
     """Tool pointing against ``pull`` (into the cabinet), fingers closing vertically. Of the two
     such frames, the one with tool +X down (the wrist's usual side); ``flip`` gives the other."""
-    z = -_unit(pull, "pull")
-    return frame_quat(z, _UP if flip else -_UP)
+    z = -unit_vector(pull, "pull")
+    return frame_quat(z, UP if flip else -UP)
 
 
-def _preview(p: ScriptedPilot, point_id: str, anchor, goal, quat, why: str, refusals: list | None = None) -> Skill:
+def preview_at(p: ScriptedPilot, point_id: str, anchor, goal, quat, why: str, refusals: list | None = None) -> Skill:
     """Rehearse the pose ``goal`` from the anchor ``point_id``; its action id, or ``None`` (its
     feedback then goes to ``refusals``)."""
     off = [round(float(v), 4) for v in np.asarray(goal, float) - anchor]
@@ -96,20 +97,21 @@ def _preview(p: ScriptedPilot, point_id: str, anchor, goal, quat, why: str, refu
     return None
 
 
-def _locate(p: ScriptedPilot, query: str) -> Skill:
+def located_point(p: ScriptedPilot, query: str) -> Skill:
+    """Locate ``query`` as an anchor point: its point id and base-frame position."""
     fb = yield ("locate_point", {"query": query}, f"anchor on the {query}")
     if not fb.ok:
         raise SkillFailed(f"could not locate '{query}': {fb.message}")
     return fb.data["point_id"], np.asarray(fb.data["position"], float)
 
 
-def _allow_contact(p: ScriptedPilot, region: dict, what: str) -> Skill:
+def allow_contact(p: ScriptedPilot, region: dict, what: str) -> Skill:
     """Ask for grasp candidates of ``region``: the harness then lets the gripper touch it."""
     fb = yield ("propose_grasps", {"region_id": region["region_id"]}, f"declare the {what} as the contact target")
     return fb.ok
 
 
-def _drag_along(p: ScriptedPilot, direction, distance: float, why: str, step: float = 0.03) -> Skill:
+def drag_along(p: ScriptedPilot, direction, distance: float, why: str, step: float = 0.03) -> Skill:
     """Drag the TCP ``distance`` along ``direction``; returns the distance made.
 
     A horizontal drag moves along one view's horizontal direction only, and the harness
@@ -118,7 +120,7 @@ def _drag_along(p: ScriptedPilot, direction, distance: float, why: str, step: fl
     allows: a line at an angle to both views then takes one drag per 3 cm of each view's
     share (not two drags per 3 cm of the line), and the views alternate on their own.
     A drag that moves less than a quarter of what it drew counts as a stall; two end the pull."""
-    d = _unit(direction, "direction")
+    d = unit_vector(direction, "direction")
     start = tcp(p)
     goal = start + distance * d
     stalls = 0
@@ -179,14 +181,14 @@ def open_drawer(
 
         # the hand is some 20 cm across its fingers: facing a low handle would put it into the table
         return (yield from hook_detected(p, part, handle, pull, body, min_travel))
-    yield from _allow_contact(p, handle, f"{part} drawer handle")
-    point_id, anchor = yield from _locate(p, f"{part} drawer handle")
+    yield from allow_contact(p, handle, f"{part} drawer handle")
+    point_id, anchor = yield from located_point(p, f"{part} drawer handle")
     action, refusals, owner = None, [], sim_data.label(handle).split("/", 1)[0]
     for quat in (handle_grasp_quat(pull), handle_grasp_quat(pull, flip=True)):
         for depth in depths:
             grip = _grip_point(handle, anchor, pull, depth)
             why = f"rehearse gripping the {part} handle"
-            action = yield from _preview(p, point_id, anchor, grip, quat, why, refusals)
+            action = yield from preview_at(p, point_id, anchor, grip, quat, why, refusals)
             said = refusals[-1] if action is None else None
             stuck = said is not None and refusal_reason(said) in ("joint_limit", "unreachable")
             if action is not None or stuck or (said is not None and loose_in_way([said], owner)):
@@ -196,7 +198,7 @@ def open_drawer(
     if action is None:  # no grip of it: hook it (that fails with this refusal's reason too)
         from waa.agents.scripted.drawer_hook import hook_further
 
-        why = f"no feasible horizontal grasp of the {part} drawer handle{_touched(refusals)}"
+        why = f"no feasible horizontal grasp of the {part} drawer handle{touched_by_refusals(refusals)}"
         return (yield from hook_further(p, part, travel, min_travel, why))
     fb = yield ("execute_action", {"action_id": action}, f"fingers around the {part} drawer handle")
     if not fb.ok:
@@ -205,7 +207,7 @@ def open_drawer(
     if fb.data.get("empty"):
         yield ("open_gripper", {}, "missed: reopen")
         raise SkillFailed(f"the fingers missed the {part} drawer handle")
-    pulled = yield from _drag_along(p, pull, travel, f"pull the {part} drawer open")
+    pulled = yield from drag_along(p, pull, travel, f"pull the {part} drawer open")
     yield ("open_gripper", {}, "let go of the handle")
     yield from _retreat(p, point_id, anchor, pull, quat)
     if pulled < need and pulled > 0.05:
@@ -224,7 +226,7 @@ def hook_open(p: ScriptedPilot, part: str, travel: float = 0.155) -> Skill:
     fb = yield ("propose_grasps", {"region_id": handle["region_id"]}, f"grasp candidates for the {part} drawer handle")
     if not fb.ok:
         raise SkillFailed(f"no grasp candidate of the {part} drawer handle: {fb.message}")
-    point_id, anchor = yield from _locate(p, f"{part} drawer handle")
+    point_id, anchor = yield from located_point(p, f"{part} drawer handle")
     tried, seeds = 0, fb.data["seeds"]
     for seed in seeds:
         fb = yield ("preview_grasp", {"seed_id": seed["seed_id"]}, f"rehearse {seed['seed_id']} on the handle")
@@ -241,7 +243,7 @@ def hook_open(p: ScriptedPilot, part: str, travel: float = 0.155) -> Skill:
             yield ("open_gripper", {}, "missed: reopen")
             yield from lift(p, 0.05)
             continue
-        pulled = yield from _drag_along(p, pull, travel, f"pull the {part} drawer open")
+        pulled = yield from drag_along(p, pull, travel, f"pull the {part} drawer open")
         yield ("open_gripper", {}, "let go of the handle")
         yield from lift(p, 0.06)
         if travel - 0.025 > pulled > 0.05:
@@ -259,7 +261,7 @@ def _hook_pull(p: ScriptedPilot, part: str, point_id: str, anchor: NDArray, pull
     The panel's inner side is taken ``_PANEL_BEHIND_FRONT`` behind the handle's front face
     (bar, standoffs and panel), from a fresh detection of the handle."""
     handle = yield from detect(p, f"{part} drawer handle")
-    yield from _allow_contact(p, handle, f"{part} drawer")  # opening the gripper cleared it
+    yield from allow_contact(p, handle, f"{part} drawer")  # opening the gripper cleared it
     box = np.asarray(handle["box"], float)
     corners = np.array([[x, y] for x in box[:, 0] for y in box[:, 1]])
     along = float(np.max(corners @ pull[:2])) - _PANEL_BEHIND_FRONT - 0.02  # finger half width and a gap
@@ -267,7 +269,7 @@ def _hook_pull(p: ScriptedPilot, part: str, point_id: str, anchor: NDArray, pull
     hook[2] = float(handle["centroid"][2]) + 0.008  # hand above the drawer walls, fingertips above its floor
     q = frame_quat([0.0, 0.0, -1.0], [-pull[1], pull[0], 0.0])  # fingers side by side along the panel
     yield ("close_gripper", {}, "fingers together to hook the drawer")
-    action = yield from _preview(p, point_id, anchor, hook + [0, 0, 0.08], q, "rehearse above the open drawer")
+    action = yield from preview_at(p, point_id, anchor, hook + [0, 0, 0.08], q, "rehearse above the open drawer")
     if action is None:
         return 0.0
     fb = yield ("execute_action", {"action_id": action}, "above the inside of the open drawer")
@@ -280,7 +282,7 @@ def _hook_pull(p: ScriptedPilot, part: str, point_id: str, anchor: NDArray, pull
         if not ok:
             return 0.0
     slack = 0.02 - 0.01  # the fingers travel this far before they meet the panel
-    made = yield from _drag_along(p, pull, rest + slack + 0.01, "pull the drawer out by its front panel")
+    made = yield from drag_along(p, pull, rest + slack + 0.01, "pull the drawer out by its front panel")
     yield from lift(p, 0.08)
     yield ("open_gripper", {}, "reopen")
     return made - slack
@@ -290,8 +292,8 @@ def _retreat(p: ScriptedPilot, point_id: str, anchor: NDArray, pull: NDArray, qu
     """Back off and up from the handle with a planned motion: at the end of a pull the arm is
     stretched, and straight local moves from there often have no IK solution."""
     back = tcp(p) + 0.06 * pull + np.array([0.0, 0.0, 0.08])
-    for q in (quat, _DOWN_QUAT):
-        action = yield from _preview(p, point_id, anchor, back, q, "rehearse backing off the handle")
+    for q in (quat, DOWN_QUAT):
+        action = yield from preview_at(p, point_id, anchor, back, q, "rehearse backing off the handle")
         if action is not None:
             fb = yield ("execute_action", {"action_id": action}, "back off the handle")
             if fb.ok:
@@ -301,7 +303,7 @@ def _retreat(p: ScriptedPilot, point_id: str, anchor: NDArray, pull: NDArray, qu
     return ok
 
 
-def _touched(refusals: list) -> str:
+def touched_by_refusals(refusals: list) -> str:
     """What refused poses (their feedback) touched, most often first, by scene name
     (``; in the refused poses the hand touches X, the hand touches Y``: the expert's own note, which
     :func:`~waa.agents.scripted.refusals.touched_in_note` reads back): a later strategy moves a

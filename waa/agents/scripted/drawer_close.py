@@ -17,15 +17,15 @@ from waa.agents.scripted import sim_data
 from waa.agents.scripted.articulated import (
     _LOW_HANDLE,
     _PANEL_BEHIND_FRONT,
-    _UP,
-    _allow_contact,
-    _drag_along,
-    _locate,
-    _preview,
-    _touched,
+    UP,
+    allow_contact,
+    drag_along,
     frame_quat,
     handle_grasp_quat,
+    located_point,
+    preview_at,
     pull_direction,
+    touched_by_refusals,
 )
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move
 
@@ -53,10 +53,10 @@ def open_by(body: dict, part: str, handle: dict, pull: NDArray, unknown: float =
 def _allow_drawer_contact(p: ScriptedPilot, part: str, handle: dict) -> Skill:
     """Declare the handle as the contact target, or (a low handle has no grasp candidate, and a
     refused proposal declares nothing) the drawer itself, a part of the same cabinet."""
-    if (yield from _allow_contact(p, handle, f"{part} drawer handle")):
+    if (yield from allow_contact(p, handle, f"{part} drawer handle")):
         return True
     drawer = yield from detect(p, f"{part} drawer")
-    return (yield from _allow_contact(p, drawer, f"{part} drawer"))
+    return (yield from allow_contact(p, drawer, f"{part} drawer"))
 
 
 def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05, rounds: int = 2) -> Skill:
@@ -75,7 +75,7 @@ def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05, rounds: in
             return pushed
         if k == 0:  # (the declaration holds until the fingers open)
             yield from _allow_drawer_contact(p, part, handle)
-        point_id, anchor = yield from _locate(p, f"{part} drawer handle")
+        point_id, anchor = yield from located_point(p, f"{part} drawer handle")
         if k == 0:
             yield ("close_gripper", {}, "fingers together to push")
         low = float(handle["centroid"][2]) - float(np.asarray(body["box"])[0][2]) < _LOW_HANDLE
@@ -84,7 +84,7 @@ def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05, rounds: in
         while tries < 2:  # a pose whose push is refused at once: the next feasible pose, once
             action, gap, raised = None, standoff, 0.0
             for quat, offset, why in poses:
-                action = yield from _preview(p, point_id, anchor, anchor + offset, quat, why, refusals)
+                action = yield from preview_at(p, point_id, anchor, anchor + offset, quat, why, refusals)
                 if action is not None:
                     gap, raised = float(offset @ pull), float(offset[2])
                     break
@@ -94,7 +94,7 @@ def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05, rounds: in
             yield ("execute_action", {"action_id": action}, f"face the {part} drawer handle")
             # above the bar the fingertips meet the drawer's front, behind the bar: push that much further
             goal = gap + max(out, 0.0) + 0.02 + (_PANEL_BEHIND_FRONT if raised > 0.015 else 0.0)
-            made = yield from _drag_along(p, -pull, goal, f"push the {part} drawer shut")
+            made = yield from drag_along(p, -pull, goal, f"push the {part} drawer shut")
             pushed += max(made - gap, 0.0)
             if "pointing down" not in why and "leaning" not in why:  # a hand facing the cabinet backs off first
                 yield from move(p, pull * 0.04, "horizontal", "back off")
@@ -102,11 +102,11 @@ def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05, rounds: in
             if made >= gap + 0.01:
                 break
         if tries == 0 and k == 0:
-            raise SkillFailed(f"no feasible pose facing the {part} drawer handle{_touched(refusals)}")
+            raise SkillFailed(f"no feasible pose facing the {part} drawer handle{touched_by_refusals(refusals)}")
         if made >= goal - 0.01 and tries:
             return pushed
         if pushed < 0.01:
-            raise SkillFailed(f"every push of the {part} drawer was refused at once{_touched(refusals)}")
+            raise SkillFailed(f"every push of the {part} drawer was refused at once{touched_by_refusals(refusals)}")
         if tries == 0:
             break
     handle = yield from detect(p, f"{part} drawer handle")
@@ -114,7 +114,7 @@ def close_drawer(p: ScriptedPilot, part: str, standoff: float = 0.05, rounds: in
     pull = pull_direction(handle["box"], handle["centroid"], body["centroid"])
     left = open_by(body, part, handle, pull, unknown=0.0)
     if left > 0.015:
-        raise SkillFailed(f"the {part} drawer still stands {left:.3f} m open{_touched(refusals)}")
+        raise SkillFailed(f"the {part} drawer still stands {left:.3f} m open{touched_by_refusals(refusals)}")
     return pushed
 
 
@@ -126,7 +126,7 @@ def _push_poses(pull: NDArray, standoff: float, lean: bool, low: bool) -> list[t
         out = []
         for deg in (30.0, 45.0):
             a = np.radians(deg)
-            q = frame_quat(-np.cos(a) * _UP - np.sin(a) * pull, along)
+            q = frame_quat(-np.cos(a) * UP - np.sin(a) * pull, along)
             out += [(q, gap * pull, f"rehearse the hand leaning {deg:.0f} deg into the push") for gap in (0.03, 0.05)]
         return out + [(down, 0.03 * pull, "rehearse the hand pointing down")]
     # facing the handle (not for a low one: the hand's width across the fingers would reach into the
@@ -135,7 +135,7 @@ def _push_poses(pull: NDArray, standoff: float, lean: bool, low: bool) -> list[t
     # something stands in front of the drawer), or above the bar against the drawer's front (over an
     # object standing in front of it)
     flat = [
-        (frame_quat(-pull, along), standoff * pull + dz * _UP, "rehearse facing the handle, hand flat")
+        (frame_quat(-pull, along), standoff * pull + dz * UP, "rehearse facing the handle, hand flat")
         for dz in (0.012, 0.024)
     ]
     down_poses = [
@@ -144,7 +144,7 @@ def _push_poses(pull: NDArray, standoff: float, lean: bool, low: bool) -> list[t
         for side in (0.0, 0.03, -0.03)
     ]
     above = [
-        (down, 0.03 * pull + side * along + 0.025 * _UP, "rehearse the fingertips above the handle, hand pointing down")
+        (down, 0.03 * pull + side * along + 0.025 * UP, "rehearse the fingertips above the handle, hand pointing down")
         for side in (0.0, 0.03, -0.03)
     ]
     if low:  # above the bar first: clear of what stands on the table in front, and the longest push

@@ -22,7 +22,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from waa.agents.scripted import sim_data
-from waa.agents.scripted.articulated import _UP, _locate, _preview, _touched, frame_quat, pull_direction
+from waa.agents.scripted.articulated import (
+    UP,
+    frame_quat,
+    located_point,
+    preview_at,
+    pull_direction,
+    touched_by_refusals,
+)
 from waa.agents.scripted.drags import best_drag
 from waa.agents.scripted.drawer_close import open_by
 from waa.agents.scripted.drawer_path import loose_in_way, set_aside
@@ -49,7 +56,7 @@ def hook_quat(pull: ArrayLike, tilt_deg: float) -> list[float]:
     fingers closing along the handle bar (across the pull)."""
     pull = np.asarray(pull, float)
     t = np.radians(tilt_deg)
-    approach = -np.cos(t) * _UP - np.sin(t) * pull
+    approach = -np.cos(t) * UP - np.sin(t) * pull
     return frame_quat(approach, [-pull[1], pull[0], 0.0])
 
 
@@ -113,7 +120,7 @@ def _pull_hooked(p: ScriptedPilot, pull: NDArray, distance: float, part: str) ->
         if rest < 0.004:
             break
         along = min(_STEP, rest)
-        moved, fb = yield from _drag_fb(p, along * pull - _PRESS * _UP, why)
+        moved, fb = yield from _drag_fb(p, along * pull - _PRESS * UP, why)
         if fb is not None and not fb.moved_robot:
             refused.append(fb)
         if float(moved @ pull) < 0.25 * along:
@@ -127,11 +134,11 @@ def _hook_pose(p: ScriptedPilot, part: str, point_id: str, anchor, tip: NDArray,
     """The first feasible pose back along the approach from the hook, over the leans tried:
     ``(action id, approach)``, or ``(None, None)``."""
     for tilt in _TILTS:
-        approach = -np.cos(np.radians(tilt)) * _UP - np.sin(np.radians(tilt)) * pull
+        approach = -np.cos(np.radians(tilt)) * UP - np.sin(np.radians(tilt)) * pull
         quat = hook_quat(pull, tilt)
         for back in _BACK:
             why = f"rehearse the fingertips over the {part} handle's gap, hand leaning {tilt:.0f} deg"
-            action = yield from _preview(p, point_id, anchor, tip - back * approach, quat, why, refusals)
+            action = yield from preview_at(p, point_id, anchor, tip - back * approach, quat, why, refusals)
             if action is not None:
                 return action, approach
     return None, None
@@ -150,7 +157,7 @@ def _hook_and_pull(p: ScriptedPilot, part: str, action: str, approach: NDArray, 
         moved = yield from _drag(p, rest, f"fingertips into the gap behind the {part} handle")
         if np.linalg.norm(moved) < 0.003:
             break
-    yield from _drag(p, -0.01 * _UP, "press the fingertips down behind the bar", axis="vertical")
+    yield from _drag(p, -0.01 * UP, "press the fingertips down behind the bar", axis="vertical")
     refused = yield from _pull_hooked(p, pull, distance, part)
     yield from _drag(p, -0.03 * approach, "fingertips out of the gap")
     yield from lift(p, 0.05)
@@ -181,7 +188,7 @@ def hook_open(
     for _ in range(rounds):
         if out >= need:
             return out
-        point_id, anchor = yield from _locate(p, f"{part} drawer handle")
+        point_id, anchor = yield from located_point(p, f"{part} drawer handle")
         tip = hook_point(handle["box"], pull)
         distance = need - out + 0.02
         end_along = float(tip[:2] @ pull[:2]) + distance + _REACH_OUT
@@ -189,7 +196,7 @@ def hook_open(
             checked, said, quat = True, [], hook_quat(pull, _TILTS[0])
             for k in (0.5, 1.0):
                 why = f"rehearse the hand {'where the pull ends' if k == 1 else 'halfway through the pull'}"
-                yield from _preview(p, point_id, anchor, tip + k * distance * pull, quat, why, said)
+                yield from preview_at(p, point_id, anchor, tip + k * distance * pull, quat, why, said)
             if (yield from set_aside(p, loose_in_way(said, owner), pull, end_along, tip)):
                 declared = False  # (opening the fingers cleared the declaration)
         if not declared:  # (asking for its grasps declares it, and its cabinet, as what the hand may touch)
@@ -198,7 +205,7 @@ def hook_open(
             declared = True
         action, approach = yield from _hook_pose(p, part, point_id, anchor, tip, pull, refusals)
         if action is None:
-            raise SkillFailed(f"no feasible pose to hook the {part} drawer handle{_touched(refusals)}")
+            raise SkillFailed(f"no feasible pose to hook the {part} drawer handle{touched_by_refusals(refusals)}")
         refused = yield from _hook_and_pull(p, part, action, approach, tip, pull, distance)
         before = out
         seen, handle, pull = yield from observe_open(p, part)
@@ -209,7 +216,9 @@ def hook_open(
             break
     if out >= need:
         return out
-    raise SkillFailed(f"the {part} drawer stands only {out:.3f} m open after hooking its handle{_touched(refusals)}")
+    raise SkillFailed(
+        f"the {part} drawer stands only {out:.3f} m open after hooking its handle{touched_by_refusals(refusals)}"
+    )
 
 
 def verified(p: ScriptedPilot, part: str, pulled: float, need: float | None = None) -> Skill:

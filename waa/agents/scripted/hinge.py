@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from waa.agents.scripted import sim_data
-from waa.agents.scripted.articulated import _allow_contact, _locate, _preview, frame_quat
+from waa.agents.scripted.articulated import allow_contact, frame_quat, located_point, preview_at
 from waa.agents.scripted.drags import best_drag
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, tcp
 
@@ -144,7 +144,7 @@ def _start(p: ScriptedPilot, f: DoorFrame, point_id: str, anchor, angles, radius
         radial = f.point(a, 1.0, 0.0) - f.point(a, 0.0, 0.0)
         quat = frame_quat([0.0, 0.0, -1.0], radial)  # fingers side by side along the door: a narrow push
         for z in (f.top - 0.016, f.top - 0.024):  # the hand's body just above the door's top
-            action = yield from _preview(p, point_id, anchor, f.point(a, radius, z), quat, why)
+            action = yield from preview_at(p, point_id, anchor, f.point(a, radius, z), quat, why)
             if action is not None:
                 fb = yield ("execute_action", {"action_id": action}, why.replace("rehearse ", ""))
                 if fb.ok:
@@ -157,8 +157,8 @@ def close_door(p: ScriptedPilot, noun: str) -> Skill:
     door, f = yield from _door(p, noun)
     if f.angle < np.radians(3):
         return 0.0  # already shut
-    yield from _allow_contact(p, door, f"{noun} door")
-    point_id, anchor = yield from _locate(p, sim_data.label(door))
+    yield from allow_contact(p, door, f"{noun} door")
+    point_id, anchor = yield from located_point(p, sim_data.label(door))
     yield ("close_gripper", {}, "fingers together to push the door")
     radius = 0.65 * f.length
     # from far outside the door inwards: the first free start lies outside it (those between the
@@ -186,8 +186,8 @@ def open_door(p: ScriptedPilot, noun: str, goal: float = np.radians(95)) -> Skil
         door, f = yield from _door(p, noun)
     if f.angle < np.radians(8):
         raise SkillFailed(f"the {noun} door did not come ajar (~{np.degrees(f.angle):.0f} deg by its box)")
-    yield from _allow_contact(p, door, f"{noun} door")
-    point_id, anchor = yield from _locate(p, sim_data.label(door))
+    yield from allow_contact(p, door, f"{noun} door")
+    point_id, anchor = yield from located_point(p, sim_data.label(door))
     yield ("close_gripper", {}, "fingers together to push the door")
     radius = 0.8 * f.length
     angles = [a for a in np.radians(np.arange(60, 0, -4)) if a < f.angle - np.radians(4)]
@@ -213,15 +213,15 @@ def _pull_ajar(p: ScriptedPilot, noun: str, door: dict, f: DoorFrame, travel: fl
     corners = np.array([[x, y] for x in box[:, 0] for y in box[:, 1]])
     outer = float(np.max(corners @ f.normal[:2]))  # the handle's front
     yield ("open_gripper", {}, "fingers apart to take the handle")
-    yield from _allow_contact(p, door, f"{noun} door")  # (after opening: opening the fingers clears it)
-    point_id, anchor = yield from _locate(p, sim_data.label(door))
+    yield from allow_contact(p, door, f"{noun} door")  # (after opening: opening the fingers clears it)
+    point_id, anchor = yield from located_point(p, sim_data.label(door))
     tried = []
     for inset in (0.025, 0.035, 0.015, 0.045):
         free = f.point(0.0, f.length - inset, f.hinge[2])
         grip = free + (outer - 0.006 - float(free[:2] @ f.normal[:2])) * f.normal
         for closing in (f.closed, -f.closed):
             quat = frame_quat(-f.normal, closing)
-            action = yield from _preview(p, point_id, anchor, grip, quat, f"rehearse taking the {noun} door handle")
+            action = yield from preview_at(p, point_id, anchor, grip, quat, f"rehearse taking the {noun} door handle")
             if action is None:
                 continue
             ex = yield ("execute_action", {"action_id": action}, f"fingers round the {noun} door handle")
@@ -238,7 +238,7 @@ def _pull_ajar(p: ScriptedPilot, noun: str, door: dict, f: DoorFrame, travel: fl
             until = f.angle_of(tcp(p)) + travel / radius
             made = yield from _sweep(p, f, 1.0, until, f"pull the {noun} door ajar", 6)
             yield ("open_gripper", {}, "let go of the handle")
-            yield from _allow_contact(p, door, f"{noun} door")  # backing off may graze it
+            yield from allow_contact(p, door, f"{noun} door")  # backing off may graze it
             a = f.angle_of(tcp(p))
             out = -np.sin(a) * f.closed + np.cos(a) * f.normal  # the ajar door's outward normal
             yield from _away(p, 0.05 * out[:2])

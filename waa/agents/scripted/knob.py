@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from waa.agents.scripted.articulated import _DOWN_QUAT, _allow_contact, _locate, _preview, _unit
+from waa.agents.scripted.articulated import DOWN_QUAT, allow_contact, located_point, preview_at, unit_vector
 from waa.agents.scripted.drags import drag_for
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, tcp
 
@@ -40,7 +40,7 @@ def tangent_step(centre: ArrayLike, tcp_pos: ArrayLike, radius: float, sign: flo
     """Horizontal displacement moving ``tcp_pos`` about ``centre`` in the sense ``sign`` (+1:
     counter-clockwise from above) by ``length``, pulled back onto the circle of ``radius``."""
     r = np.asarray(tcp_pos, float)[:2] - np.asarray(centre, float)[:2]
-    u = _unit(r, "TCP offset from the knob axis")
+    u = unit_vector(r, "TCP offset from the knob axis")
     t = sign * np.array([-u[1], u[0]])
     d = length * t + (radius - float(np.linalg.norm(r))) * u
     return np.array([d[0], d[1], 0.0])
@@ -72,15 +72,15 @@ def turn_knob(
     region = yield from detect(p, query)
     box = np.asarray(region["box"], float)
     centre = np.array([*(0.5 * (box[0, :2] + box[1, :2])), box[0, 2] + height])
-    yield from _allow_contact(p, region, query)
-    point_id, anchor = yield from _locate(p, query)
+    yield from allow_contact(p, region, query)
+    point_id, anchor = yield from located_point(p, query)
     yield ("close_gripper", {}, "fingers together to push the lever")
     sign = sweep_sign(turn_on)
     action, start = None, np.pi
     for k in range(n_probe):
         start = np.pi - sign * k * (2 * np.pi / n_probe)
         goal = centre + radius * np.array([np.cos(start), np.sin(start), 0.0])
-        action = yield from _preview(p, point_id, anchor, goal, _DOWN_QUAT, "rehearse a start beside the lever")
+        action = yield from preview_at(p, point_id, anchor, goal, DOWN_QUAT, "rehearse a start beside the lever")
         if action is not None:
             break
     if action is None:

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from waa.agents.scripted.articulated import _allow_contact, _drag_along, _locate, _preview, frame_quat
+from waa.agents.scripted.articulated import allow_contact, drag_along, frame_quat, located_point, preview_at
 from waa.agents.scripted.skills import Skill, SkillFailed, detect, lift, move, tcp
 
 if TYPE_CHECKING:
@@ -35,16 +35,16 @@ def push_to(
     lowering stops above the object's top is given up for the next (the wrist leaning over the
     object, then slanted legs); the one that worked is tried first in the next round."""
     region = yield from detect(p, obj_query)
-    yield from _allow_contact(p, region, obj_query)
+    yield from allow_contact(p, region, obj_query)
     if target_query is None:
         if shift is None:
             raise ValueError("push_to needs a target query or a shift")
-        target_id, anchor = yield from _locate(p, obj_query)
+        target_id, anchor = yield from located_point(p, obj_query)
         goal = anchor.copy()
         goal[:2] = np.asarray(region["centroid"], float)[:2] + np.asarray(shift, float)
         target_query = "spot closer to the robot"
     else:
-        target_id, anchor = yield from _locate(p, target_query)
+        target_id, anchor = yield from located_point(p, target_query)
         goal = anchor
     yield ("close_gripper", {}, "fingers together to push")
     last, stuck = (0.0, 0.0), 0
@@ -69,7 +69,7 @@ def push_to(
         else:
             raise SkillFailed(f"no feasible pose behind the {obj_query} at push height")
         last, leg = (slant, lean), dist * max(np.cos(a), 0.3)  # the side found: pushed along its u
-        yield from _drag_along(p, u, leg, f"push the {obj_query} towards the {target_query}")
+        yield from drag_along(p, u, leg, f"push the {obj_query} towards the {target_query}")
         yield from lift(p, 0.05)
         region = yield from detect(p, obj_query)
         stuck = stuck + 1 if np.linalg.norm(np.asarray(region["centroid"], float)[:2] - goal[:2]) > dist - 0.01 else 0
@@ -92,7 +92,7 @@ def _behind(p: ScriptedPilot, target_id: str, anchor, box, c, u, height: float, 
     behind = np.array([*(c[:2] - reach * u[:2]), box[0, 2] + height])
     t = np.radians(lean)
     q = frame_quat([-u[0] * np.sin(t), -u[1] * np.sin(t), -np.cos(t)], [-u[1], u[0], 0.0])
-    action = yield from _preview(p, target_id, anchor, behind + [0, 0, 0.06], q, "rehearse above behind it")
+    action = yield from preview_at(p, target_id, anchor, behind + [0, 0, 0.06], q, "rehearse above behind it")
     if action is None:
         return False
     fb = yield ("execute_action", {"action_id": action}, f"above the far side of the {what}")
@@ -128,8 +128,8 @@ def pull_closer(p: ScriptedPilot, obj_query: str, distance: float = 0.12) -> Ski
         behind = str(e)
     yield from lift(p, 0.05)
     region = yield from detect(p, obj_query)
-    yield from _allow_contact(p, region, obj_query)
-    point_id, anchor = yield from _locate(p, obj_query)
+    yield from allow_contact(p, region, obj_query)
+    point_id, anchor = yield from located_point(p, obj_query)
     c = np.asarray(region["centroid"], float)
     floor = float(region["box"][0][2])
     away = -toward
@@ -139,7 +139,7 @@ def pull_closer(p: ScriptedPilot, obj_query: str, distance: float = 0.12) -> Ski
         a = np.radians(lean)
         q = frame_quat([away[0] * np.sin(a), away[1] * np.sin(a), -np.cos(a)], [-away[1], away[0], 0.0])
         inside = np.array([*(c[:2] + 0.01 * away), floor + 0.028])
-        action = yield from _preview(p, point_id, anchor, inside + [0, 0, 0.07], q, "rehearse above its inside")
+        action = yield from preview_at(p, point_id, anchor, inside + [0, 0, 0.07], q, "rehearse above its inside")
         if action is not None:
             break
     if action is None:
@@ -153,7 +153,7 @@ def pull_closer(p: ScriptedPilot, obj_query: str, distance: float = 0.12) -> Ski
         ok = yield from move(p, [0, 0, inside[2] - tcp(p)[2]], "vertical", f"fingertips down into the {obj_query}")
         if not ok:
             break
-    yield from _drag_along(p, np.array([*toward, 0.0]), distance, f"drag the {obj_query} towards the robot")
+    yield from drag_along(p, np.array([*toward, 0.0]), distance, f"drag the {obj_query} towards the robot")
     yield from lift(p, 0.06)
     yield ("open_gripper", {}, "reopen")
     moved = yield from detect(p, obj_query)

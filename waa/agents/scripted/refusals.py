@@ -43,7 +43,7 @@ def touched(listed: list[dict[str, Any]]) -> list[str]:
     return [n for n in names if n and not n.endswith("table") and not n.startswith(_ROBOT)]
 
 
-#: The expert's own note of what refused poses touched (see ``articulated._touched``).
+#: The expert's own note of what refused poses touched (see ``articulated.touched_by_refusals``).
 _NOTE = re.compile(r"in the refused poses ((?:the hand touches [A-Za-z0-9_]+(?:, )?)+)")
 
 
