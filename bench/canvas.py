@@ -1,6 +1,6 @@
 """Benchmark of the visual action workspace: time per Canvas and how readable the Contact views are.
 
-Run: ``.venv/bin/python bench/canvas.py [--repeats N] [--tasks ...] [--panel-size PX] [--save DIR] [--smoke]``
+Run: ``.venv/bin/python bench/canvas.py [--repeats N] [--tasks ...] [--panel-size PX] [--save DIR] [--json FILE] [--smoke]``
 (``--smoke``: robosuite/lift only, one timed turn, 128 px panels: a check that it runs).
 
 Timing. For every task and point-cloud source it builds the world, runs one untimed
@@ -34,6 +34,7 @@ the table, the situation a pilot has to read before a grasp.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import time
@@ -217,6 +218,7 @@ def main() -> None:
     ap.add_argument("--panel-size", type=int, default=None, help="panel edge (px); default: WorkspaceConfig's")
     ap.add_argument("--save", help="write each task's Canvas (plain and with a ghost) into this folder")
     ap.add_argument("--smoke", action="store_true", help="lift only, 1 turn, 128 px panels (overrides the sizes)")
+    ap.add_argument("--json", help="also write the per-source summary (the last lines' figures) to this JSON file")
     args = ap.parse_args()
     if args.smoke:
         args.tasks, args.repeats, args.panel_size = ["robosuite/lift"], 1, 128
@@ -239,6 +241,7 @@ def main() -> None:
         f"rims of {rim} px left out"
     )
     agg: dict[str, list[int]] = {}
+    summary: dict[str, dict] = {}
     for r in rows:
         if "read" not in r:
             continue
@@ -260,6 +263,7 @@ def main() -> None:
             h = {k: [sum(f[k][0] for f in fixed), sum(f[k][1] for f in fixed)] for k in ("robot", "object", "seen")}
             seen = f" (seen by the rig {_pct(*h['seen'])} %)" if h["seen"][1] else ""
             con = [c for f in fixed for c in f["robot"][2]]
+            summary.setdefault(src, {})["holes_2px_rims_pct"] = {k: _pct(*v) for k, v in h.items() if v[1]}
             print(
                 f"{src:<5} with 2 px rims: holes robot {_pct(*h['robot'])} %, objects {_pct(*h['object'])} %{seen}; "
                 f"robot contrast {statistics.mean(con) if con else float('nan'):.0f}"
@@ -267,9 +271,14 @@ def main() -> None:
     for src in ("sim", "sim*", "rgbd"):
         tot = [r["total"] for r in rows if r["source"] == src]
         print(f"{src:<5} over tasks: Canvas median {statistics.median(tot) * 1e3:.0f} ms", end="")
+        summary.setdefault(src, {})["canvas_median_ms"] = round(statistics.median(tot) * 1e3)
         if f"{src}_robot" in agg:
             hr, ho, con = agg[f"{src}_robot"], agg[f"{src}_object"], agg[f"{src}_contrast"]
             hs = agg[f"{src}_seen"]
+            summary[src][f"holes_{rim}px_rims_pct"] = {"robot": _pct(*hr), "object": _pct(*ho)} | (
+                {"seen": _pct(*hs)} if hs[1] else {}
+            )
+            summary[src]["robot_contrast"] = round(statistics.mean(con)) if con else None
             seen = f" (seen by the rig {_pct(*hs)} %)" if hs[1] else ""
             print(
                 f"; holes robot {_pct(*hr)} %, objects {_pct(*ho)} %{seen}; "
@@ -277,6 +286,9 @@ def main() -> None:
                 end="",
             )
         print()
+    if args.json:
+        doc = {"panel_size": config.panel_size, "repeats": args.repeats, "tasks": args.tasks, "sources": summary}
+        Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
 
 
 if __name__ == "__main__":
