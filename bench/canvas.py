@@ -1,6 +1,7 @@
 """Benchmark of the visual action workspace: time per Canvas and how readable the Contact views are.
 
-Run: ``.venv/bin/python bench/canvas.py [--repeats N] [--tasks ...] [--panel-size PX] [--save DIR] [--json FILE] [--smoke]``
+Run: ``.venv/bin/python bench/canvas.py [--repeats N] [--tasks ...] [--panel-size PX] [--save DIR] [--json FILE]
+[--smoke]`` (``--json``: the per-source summary as data as well).
 (``--smoke``: robosuite/lift only, one timed turn, 128 px panels: a check that it runs).
 
 Timing. For every task and point-cloud source it builds the world, runs one untimed
