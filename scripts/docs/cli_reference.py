@@ -19,6 +19,8 @@ ROOT = Path(__file__).resolve().parents[2]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from page_cli import page_main  # noqa: E402  (beside this script)
+
 PAGE = "reference/cli.md"
 
 
@@ -148,15 +150,7 @@ def render() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, help="write the page here (default: print it)")
-    a = ap.parse_args(argv)
-    page = render()
-    if a.out:
-        a.out.write_text(page, encoding="utf-8")
-    else:
-        sys.stdout.write(page)
-    return 0
+    return page_main(render, __doc__, argv)
 
 
 if __name__ == "__main__":

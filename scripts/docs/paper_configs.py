@@ -12,7 +12,6 @@ and the exact episodes ``waa eval --config FILE --dry-run`` lists, planned by th
 
 from __future__ import annotations
 
-import argparse
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -20,6 +19,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
+
+from page_cli import page_main  # noqa: E402  (beside this script)
 
 PAGE = "reproducing/configs.md"
 CONFIGS = ROOT / "configs" / "paper"
@@ -126,15 +127,7 @@ def render() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, help="write the page here (default: print it)")
-    a = ap.parse_args(argv)
-    page = render()
-    if a.out:
-        a.out.write_text(page, encoding="utf-8")
-    else:
-        sys.stdout.write(page)
-    return 0
+    return page_main(render, __doc__, argv)
 
 
 if __name__ == "__main__":

@@ -13,7 +13,6 @@ The documentation build (scripts/docs/mkdocs_hooks.py) renders it on every ``mkd
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -23,6 +22,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from mdtable import cell as _cell  # noqa: E402
+from page_cli import page_main  # noqa: E402
 
 from waa.tools import ToolDefinition, imagination_registry, main_registry, skill_registry  # noqa: E402
 from waa.tools.fields import ArgSpec  # noqa: E402
@@ -140,15 +140,7 @@ def render() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--out", type=Path, help="write the page here (default: print it)")
-    a = p.parse_args(argv)
-    page = render()
-    if a.out:
-        a.out.write_text(page, encoding="utf-8")
-    else:
-        sys.stdout.write(page)
-    return 0
+    return page_main(render, __doc__, argv)
 
 
 if __name__ == "__main__":
