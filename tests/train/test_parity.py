@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.train.served import served_messages
 from waa.train.chat_template import LLAMAFACTORY_SETTINGS, chat_template, variant_for
 from waa.train.export import ExportConfig, export
 from waa.train.tiny import FAMILIES, TinyModelConfig, build_tiny_model
@@ -55,28 +56,6 @@ def llamafactory_text(example: dict, family: str) -> tuple[str, str]:
         f"<|im_start|>user\n{user['content'].replace('<image>', VISION)}<|im_end|>\n<|im_start|>assistant\n{think}"
     )
     return prompt, answer["content"] + "<|im_end|>\n"
-
-
-def served_messages(row) -> list[dict]:
-    """The request a pilot sends for the row's messages: image parts as ``image_url`` data URLs."""
-    import base64
-
-    images = iter(row["images"])
-    out = []
-    for m in json.loads(row["messages"]):
-        content = m["content"]
-        if not isinstance(content, str):
-            content = [
-                p
-                if p["type"] == "text"
-                else {
-                    "type": "image_url",
-                    "image_url": {"url": "data:image/png;base64," + base64.b64encode(next(images)).decode()},
-                }
-                for p in content
-            ]
-        out.append({"role": m["role"], "content": content})
-    return out
 
 
 def test_training_text_is_the_served_text(family):

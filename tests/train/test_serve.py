@@ -5,6 +5,7 @@ import json
 import pytest
 
 from tests.train.conftest import run_waa
+from tests.train.served import served_messages
 from waa.traces.reader import EpisodeTrace
 from waa.train.errors import ServeError
 from waa.train.serve import LocalServer
@@ -48,7 +49,6 @@ def test_served_model_answers_with_image_and_tools(server, tiny_model, lift_run)
 def test_served_prompt_is_the_training_prompt(server, tiny_model, dataset):
     """For a training example's messages and tools, the server's prompt has exactly the tokens waa train encodes
     (the same chat template, tools block and image tokens)."""
-    import base64
 
     import openai
     from transformers import AutoProcessor
@@ -59,21 +59,7 @@ def test_served_prompt_is_the_training_prompt(server, tiny_model, dataset):
     processor = AutoProcessor.from_pretrained(tiny_model)
     client = openai.OpenAI(base_url=server.base_url, api_key="EMPTY")
     for row in list(load_split(str(dataset), "train"))[:2]:
-        images = iter(row["images"])
-        messages = []
-        for m in json.loads(row["messages"]):
-            content = m["content"]
-            if not isinstance(content, str):
-                content = [
-                    p
-                    if p["type"] == "text"
-                    else {
-                        "type": "image_url",
-                        "image_url": {"url": "data:image/png;base64," + base64.b64encode(next(images)).decode()},
-                    }
-                    for p in content
-                ]
-            messages.append({"role": m["role"], "content": content})
+        messages = served_messages(row)
         reply = client.chat.completions.create(
             model=str(tiny_model), messages=messages, tools=json.loads(row["tools"]), max_tokens=1
         )
