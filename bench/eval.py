@@ -82,11 +82,12 @@ def main() -> None:
         episode=episode,
     )  # fmt: skip
 
+    rate = {w: f"{3600 * len(rows) / wall:.0f}" for w, (wall, rows) in results.items()}
     print("\n| workers | episodes | successes | wall (s) | episodes / hour | mean episode (s) |")
     print("|---:|---:|---:|---:|---:|---:|")
     for workers, (wall, rows) in results.items():
         print(
-            f"| {workers} | {len(rows)} | {sum(r.success for r in rows)} | {wall:.0f} | {3600 * len(rows) / wall:.0f} "
+            f"| {workers} | {len(rows)} | {sum(r.success for r in rows)} | {wall:.0f} | {rate[workers]} "
             f"| {_mean(r.wall_s for r in rows):.1f} |"
         )
     rows = results[1][1]
@@ -104,7 +105,6 @@ def main() -> None:
         f"second startup 0 s, build {b.build_s:.1f} s; run wall {reuse_wall:.0f} s"
     )
     print(f"\nload average after: {os.getloadavg()[0]:.2f}")
-    rate = {w: f"{3600 * len(rows) / wall:.0f}" for w, (wall, rows) in results.items()}
     print(f"episodes/h (fresh process per episode): 1 worker {rate[1]} | 2 workers {rate.get(2, '-')}")
 
 
